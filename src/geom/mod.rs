@@ -1,0 +1,52 @@
+//! Geometric primitives shared by every stage: points, balls, and (in
+//! [`predicates`]) the exact predicates that are the only place where
+//! coordinates turn into decisions.
+
+pub mod predicates;
+
+/// A point or vector in 3D, as `[x, y, z]`. Coordinates are always `f64`.
+pub type Point3 = [f64; 3];
+
+/// A closed ball: every point `q` with `|q - center| <= radius`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Ball {
+    /// Centre of the ball.
+    pub center: Point3,
+    /// Radius of the ball, in mesh units (never negative).
+    pub radius: f64,
+}
+
+/// `a - b`.
+#[inline]
+pub fn sub(a: Point3, b: Point3) -> Point3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// Dot product.
+#[inline]
+pub fn dot(a: Point3, b: Point3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Cross product `a x b`.
+#[inline]
+pub fn cross(a: Point3, b: Point3) -> Point3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// Squared Euclidean distance.
+#[inline]
+pub fn dist2(a: Point3, b: Point3) -> f64 {
+    let d = sub(a, b);
+    dot(d, d)
+}
+
+/// Euclidean length of a vector.
+#[inline]
+pub fn norm(a: Point3) -> f64 {
+    dot(a, a).sqrt()
+}

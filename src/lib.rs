@@ -1,0 +1,16 @@
+//! # ballcover
+//!
+//! Turns a closed triangle mesh into a near-minimal set of balls that covers
+//! it, following "Approximating Boundary-Triangulated Objects with Balls".
+//! See `ARCHITECTURE.md` for the stages and how they depend on each other.
+
+#![warn(missing_docs)]
+
+pub mod delaunay;
+pub mod error;
+pub mod geom;
+pub mod mesh;
+pub mod settings;
+
+pub use error::{Error, Result};
+pub use settings::Settings;

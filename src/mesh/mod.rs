@@ -1,0 +1,178 @@
+//! Stage 1: the input mesh. Reading the supported file formats into a
+//! welded [`TriMesh`] ([`read`]), and checking the paper's preconditions
+//! with every defect located ([`validate`]).
+
+pub mod read;
+pub mod validate;
+
+use crate::geom::Point3;
+use std::fmt;
+
+pub use read::{read_bytes, read_path, MeshFormat, ReadError};
+pub use validate::{validate, CheckReport, Defect, DefectKind};
+
+/// A triangle mesh after reading: welded positions (no two equal, every one
+/// referenced by a triangle) and triangles as indices into `positions`,
+/// in the winding order of the file.
+#[derive(Clone, Debug, Default)]
+pub struct TriMesh {
+    /// Distinct vertex positions, in order of first appearance in the file.
+    pub positions: Vec<Point3>,
+    /// Triangles, as indices into `positions`.
+    pub triangles: Vec<[u32; 3]>,
+    /// Where each vertex and triangle came from in the file, for messages.
+    pub provenance: Provenance,
+}
+
+/// Where the parts of a [`TriMesh`] came from in its source file, so that
+/// defects can be reported as a user can find them.
+#[derive(Clone, Debug, Default)]
+pub struct Provenance {
+    /// Display name of the source (a path, or `<stdin>`).
+    pub source: String,
+    /// Format the file was read as.
+    pub format: Option<MeshFormat>,
+    /// Number of vertex records stored in the file (before welding).
+    pub stored_vertices: usize,
+    /// Number of face records stored in the file (before triangulation).
+    pub stored_faces: usize,
+    /// For each welded vertex, the 0-based index of its first vertex record.
+    pub vertex_record: Vec<u32>,
+    /// For each triangle, the 0-based index of the face record it came from.
+    pub triangle_face: Vec<u32>,
+    /// For text formats, the 1-based line of each face record (indexed by
+    /// face record); empty for binary formats.
+    pub face_line: Vec<u32>,
+}
+
+impl TriMesh {
+    /// Builds a mesh from positions and triangles that are already welded,
+    /// with a trivial provenance (record `i` is vertex `i`, face `i` is
+    /// triangle `i`). Used for meshes generated in code.
+    ///
+    /// ```
+    /// use ballcover::mesh::TriMesh;
+    /// let m = TriMesh::from_parts(
+    ///     vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+    ///     vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+    ///     "tetrahedron",
+    /// );
+    /// assert_eq!(m.triangles.len(), 4);
+    /// ```
+    pub fn from_parts(positions: Vec<Point3>, triangles: Vec<[u32; 3]>, source: &str) -> Self {
+        let provenance = Provenance {
+            source: source.to_string(),
+            format: None,
+            stored_vertices: positions.len(),
+            stored_faces: triangles.len(),
+            vertex_record: (0..positions.len() as u32).collect(),
+            triangle_face: (0..triangles.len() as u32).collect(),
+            face_line: Vec::new(),
+        };
+        TriMesh {
+            positions,
+            triangles,
+            provenance,
+        }
+    }
+
+    /// Where triangle `t` came from, as a user-facing location.
+    pub fn triangle_location(&self, t: usize) -> Location {
+        let face = self.provenance.triangle_face.get(t).copied();
+        let line = face.and_then(|f| self.provenance.face_line.get(f as usize).copied());
+        Location::Face {
+            triangle: t,
+            face: face.map(|f| f as usize),
+            line: line.map(|l| l as usize),
+        }
+    }
+
+    /// Where vertex `v` came from, as a user-facing location.
+    pub fn vertex_location(&self, v: usize) -> Location {
+        Location::Vertex {
+            vertex: v,
+            record: self.provenance.vertex_record.get(v).map(|&r| r as usize),
+            position: self.positions[v],
+        }
+    }
+
+    /// Where the edge `a-b` is, as a user-facing location.
+    pub fn edge_location(&self, a: u32, b: u32) -> Location {
+        Location::Edge {
+            a: a as usize,
+            b: b as usize,
+            a_position: self.positions[a as usize],
+            b_position: self.positions[b as usize],
+        }
+    }
+}
+
+/// A place in a mesh file that a message refers to.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum Location {
+    /// A triangle: its index after reading, the face record it came from
+    /// (0-based), and the line of that record in a text file (1-based).
+    Face {
+        /// Triangle index in the welded mesh (0-based).
+        triangle: usize,
+        /// Face record in the file (0-based).
+        face: Option<usize>,
+        /// Line in a text file (1-based).
+        line: Option<usize>,
+    },
+    /// A vertex: its index after welding, its first record in the file
+    /// (0-based), and its position.
+    Vertex {
+        /// Vertex index in the welded mesh (0-based).
+        vertex: usize,
+        /// First vertex record in the file (0-based).
+        record: Option<usize>,
+        /// Position of the vertex.
+        position: Point3,
+    },
+    /// An edge between two welded vertices, with their positions.
+    Edge {
+        /// First endpoint (welded index).
+        a: usize,
+        /// Second endpoint (welded index).
+        b: usize,
+        /// Position of `a`.
+        a_position: Point3,
+        /// Position of `b`.
+        b_position: Point3,
+    },
+    /// The mesh as a whole.
+    Mesh,
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Location::Face { triangle, face, line } => {
+                write!(f, "triangle {triangle}")?;
+                if let Some(face) = face {
+                    write!(f, " (face record {face}")?;
+                    if let Some(line) = line {
+                        write!(f, ", line {line}")?;
+                    }
+                    write!(f, ")")?;
+                }
+                Ok(())
+            }
+            Location::Vertex { vertex, record, position } => {
+                write!(f, "vertex {vertex} at ({}, {}, {})", position[0], position[1], position[2])?;
+                if let Some(r) = record {
+                    write!(f, " (vertex record {r})")?;
+                }
+                Ok(())
+            }
+            Location::Edge { a, b, a_position: p, b_position: q } => write!(
+                f,
+                "edge {a}-{b} from ({}, {}, {}) to ({}, {}, {})",
+                p[0], p[1], p[2], q[0], q[1], q[2]
+            ),
+            Location::Mesh => write!(f, "the whole mesh"),
+        }
+    }
+}

@@ -1,0 +1,69 @@
+//! All settings and tolerances, in one place, with documented defaults and
+//! a [`Settings::validate`].
+
+/// Why a setting is invalid.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SettingsError {
+    /// A limit is zero.
+    #[error("setting `{name}` must be at least 1, got {value}")]
+    ZeroLimit {
+        /// Name of the setting.
+        name: &'static str,
+        /// The value given.
+        value: u64,
+    },
+}
+
+/// Limits on input size, checked before anything large is allocated.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Limits {
+    /// Largest accepted number of vertex records in a file. Default 20 million.
+    pub max_vertices: u64,
+    /// Largest accepted number of face records in a file. Default 40 million.
+    pub max_faces: u64,
+    /// Largest accepted input file, in bytes. Default 4 GiB.
+    pub max_file_bytes: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_vertices: 20_000_000,
+            max_faces: 40_000_000,
+            max_file_bytes: 4 << 30,
+        }
+    }
+}
+
+/// Every setting of the pipeline.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Settings {
+    /// Input size limits.
+    pub limits: Limits,
+    /// Accept a mesh whose only defect is inward orientation (negative
+    /// volume) by flipping every triangle. Default `false`: such a mesh is
+    /// rejected unless the user asks for the fix.
+    pub fix_orientation: bool,
+}
+
+impl Settings {
+    /// Checks every setting; the pipeline calls this before it starts.
+    ///
+    /// ```
+    /// let s = ballcover::Settings::default();
+    /// assert!(s.validate().is_ok());
+    /// ```
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        let l = &self.limits;
+        for (name, value) in [
+            ("limits.max_vertices", l.max_vertices),
+            ("limits.max_faces", l.max_faces),
+            ("limits.max_file_bytes", l.max_file_bytes),
+        ] {
+            if value == 0 {
+                return Err(SettingsError::ZeroLimit { name, value });
+            }
+        }
+        Ok(())
+    }
+}
