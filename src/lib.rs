@@ -11,6 +11,8 @@ pub mod error;
 pub mod geom;
 pub mod mesh;
 pub mod settings;
+#[doc(hidden)]
+pub mod testdata;
 
 pub use error::{Error, Result};
 pub use settings::Settings;

@@ -51,7 +51,11 @@ mod tests {
     #[test]
     fn collinear_detects_exact_degeneracy() {
         assert!(collinear([0.0; 3], [1.0, 1.0, 1.0], [3.0, 3.0, 3.0]));
-        assert!(!collinear([0.0; 3], [1.0, 1.0, 1.0], [3.0, 3.0, 3.0 + 1e-12]));
+        assert!(!collinear(
+            [0.0; 3],
+            [1.0, 1.0, 1.0],
+            [3.0, 3.0, 3.0 + 1e-12]
+        ));
         assert!(collinear([0.1, 0.2, 0.3], [0.1, 0.2, 0.3], [5.0, 1.0, 2.0]));
     }
 
@@ -64,6 +68,9 @@ mod tests {
         let up = orient3d(a, b, c, [0.3, 0.3, 1e-300]);
         let down = orient3d(a, b, c, [0.3, 0.3, -1e-300]);
         assert!(up != 0.0 && down != 0.0 && up.signum() != down.signum());
-        assert!(orient3d(a, b, c, [0.0, 0.0, -1.0]) > 0.0, "below is positive");
+        assert!(
+            orient3d(a, b, c, [0.0, 0.0, -1.0]) > 0.0,
+            "below is positive"
+        );
     }
 }

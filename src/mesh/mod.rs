@@ -149,7 +149,11 @@ pub enum Location {
 impl fmt::Display for Location {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Location::Face { triangle, face, line } => {
+            Location::Face {
+                triangle,
+                face,
+                line,
+            } => {
                 write!(f, "triangle {triangle}")?;
                 if let Some(face) = face {
                     write!(f, " (face record {face}")?;
@@ -160,14 +164,27 @@ impl fmt::Display for Location {
                 }
                 Ok(())
             }
-            Location::Vertex { vertex, record, position } => {
-                write!(f, "vertex {vertex} at ({}, {}, {})", position[0], position[1], position[2])?;
+            Location::Vertex {
+                vertex,
+                record,
+                position,
+            } => {
+                write!(
+                    f,
+                    "vertex {vertex} at ({}, {}, {})",
+                    position[0], position[1], position[2]
+                )?;
                 if let Some(r) = record {
                     write!(f, " (vertex record {r})")?;
                 }
                 Ok(())
             }
-            Location::Edge { a, b, a_position: p, b_position: q } => write!(
+            Location::Edge {
+                a,
+                b,
+                a_position: p,
+                b_position: q,
+            } => write!(
                 f,
                 "edge {a}-{b} from ({}, {}, {}) to ({}, {}, {})",
                 p[0], p[1], p[2], q[0], q[1], q[2]

@@ -32,7 +32,11 @@ pub struct CheckReport {
 pub fn validate(mesh: &TriMesh) -> CheckReport {
     let mut defects = Vec::new();
     if mesh.triangles.is_empty() {
-        defects.push(Defect { kind: DefectKind::NoFaces, count: 1, first: Location::Mesh });
+        defects.push(Defect {
+            kind: DefectKind::NoFaces,
+            count: 1,
+            first: Location::Mesh,
+        });
     }
     CheckReport { defects }
 }

@@ -2,6 +2,7 @@
 //! endiannesses) and OFF, into a welded [`TriMesh`].
 
 use super::TriMesh;
+use crate::settings::Limits;
 use std::path::Path;
 
 /// A mesh file format.
@@ -33,12 +34,21 @@ pub enum ReadError {
 
 /// Reads a mesh from a file; the format comes from `format` or else from the
 /// file's extension.
-pub fn read_path(_path: &Path, _format: Option<MeshFormat>) -> Result<TriMesh, ReadError> {
+pub fn read_path(
+    _path: &Path,
+    _format: Option<MeshFormat>,
+    _limits: &Limits,
+) -> Result<TriMesh, ReadError> {
     todo!("readers")
 }
 
 /// Reads a mesh from bytes in a known format; `source_name` names the
 /// source in messages.
-pub fn read_bytes(_bytes: &[u8], _format: MeshFormat, _source_name: &str) -> Result<TriMesh, ReadError> {
+pub fn read_bytes(
+    _bytes: &[u8],
+    _format: MeshFormat,
+    _source_name: &str,
+    _limits: &Limits,
+) -> Result<TriMesh, ReadError> {
     todo!("readers")
 }

@@ -1,0 +1,45 @@
+//! Locating the shared test meshes, for tests and benchmarks.
+//!
+//! The meshes live outside the repository (some carry licences that forbid
+//! copying them in). By default they are read from `../shared/data/meshes`
+//! relative to the crate root; the environment variable
+//! [`DATA_ENV`] (`BALLCOVER_DATA`) points elsewhere.
+
+use std::path::PathBuf;
+
+/// Name of the environment variable that overrides the data folder.
+pub const DATA_ENV: &str = "BALLCOVER_DATA";
+
+/// The folder that holds the shared meshes (the one with `MANIFEST.md`).
+///
+/// # Panics
+/// When the folder does not exist, with a message that says how to set
+/// [`DATA_ENV`]: tests that need real meshes must fail, never pass silently.
+pub fn data_dir() -> PathBuf {
+    let dir = match std::env::var_os(DATA_ENV) {
+        Some(d) => PathBuf::from(d),
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes"),
+    };
+    if !dir.join("MANIFEST.md").is_file() {
+        panic!(
+            "test meshes not found: {} has no MANIFEST.md. Set {DATA_ENV}=/path/to/shared/data/meshes \
+             (the folder with MANIFEST.md) to run the tests that read real meshes.",
+            dir.display()
+        );
+    }
+    dir
+}
+
+/// Path of one shared mesh, e.g. `mesh_path("organic/bunny_closed_34834v.obj")`.
+///
+/// # Panics
+/// As [`data_dir`], and when the file is missing.
+pub fn mesh_path(relative: &str) -> PathBuf {
+    let p = data_dir().join(relative);
+    assert!(
+        p.is_file(),
+        "test mesh {} is missing from the data folder",
+        p.display()
+    );
+    p
+}
