@@ -1,7 +1,7 @@
 //! The top-level error: one variant per pipeline stage, each wrapping that
 //! stage's typed error.
 
-use crate::mesh::ReadError;
+use crate::mesh::{InvalidMesh, ReadError};
 use crate::settings::SettingsError;
 
 /// Any error the library returns.
@@ -14,8 +14,8 @@ pub enum Error {
     #[error(transparent)]
     Read(#[from] ReadError),
     /// The mesh does not meet the paper's preconditions.
-    #[error("{0}")]
-    InvalidMesh(String),
+    #[error(transparent)]
+    InvalidMesh(#[from] InvalidMesh),
 }
 
 /// Result with the library's [`Error`].

@@ -11,6 +11,7 @@ pub mod error;
 pub mod geom;
 pub mod mesh;
 pub mod settings;
+pub mod shapes;
 #[doc(hidden)]
 pub mod testdata;
 

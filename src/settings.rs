@@ -12,6 +12,14 @@ pub enum SettingsError {
         /// The value given.
         value: u64,
     },
+    /// A tolerance is negative, NaN or infinite.
+    #[error("tolerance `{name}` must be a finite number >= 0, got {value}")]
+    BadTolerance {
+        /// Name of the tolerance.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
 }
 
 /// Limits on input size, checked before anything large is allocated.
@@ -35,11 +43,32 @@ impl Default for Limits {
     }
 }
 
+/// Named numerical tolerances. Geometric *decisions* are exact (see
+/// `geom::predicates`); these tolerances only classify measured quantities.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Tolerances {
+    /// A closed surface whose |signed volume| is at most this fraction of
+    /// the cube of its longest bounding-box edge is reported as enclosing
+    /// zero volume. Default `1e-12` (a closed surface folded flat, in
+    /// f64 arithmetic, lands many orders of magnitude below any real solid).
+    pub zero_volume_relative: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            zero_volume_relative: 1e-12,
+        }
+    }
+}
+
 /// Every setting of the pipeline.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Settings {
     /// Input size limits.
     pub limits: Limits,
+    /// Numerical tolerances.
+    pub tolerances: Tolerances,
     /// Accept a mesh whose only defect is inward orientation (negative
     /// volume) by flipping every triangle. Default `false`: such a mesh is
     /// rejected unless the user asks for the fix.
@@ -63,6 +92,13 @@ impl Settings {
             if value == 0 {
                 return Err(SettingsError::ZeroLimit { name, value });
             }
+        }
+        let t = &self.tolerances;
+        if !(t.zero_volume_relative.is_finite() && t.zero_volume_relative >= 0.0) {
+            return Err(SettingsError::BadTolerance {
+                name: "tolerances.zero_volume_relative",
+                value: t.zero_volume_relative,
+            });
         }
         Ok(())
     }

@@ -9,7 +9,9 @@ use crate::geom::Point3;
 use std::fmt;
 
 pub use read::{read_bytes, read_path, MeshFormat, ReadError};
-pub use validate::{validate, CheckReport, Defect, DefectKind};
+pub use validate::{validate, validate_with, CheckReport, Defect, DefectKind};
+
+use crate::settings::Settings;
 
 /// A triangle mesh after reading: welded positions (no two equal, every one
 /// referenced by a triangle) and triangles as indices into `positions`,
@@ -73,6 +75,14 @@ impl TriMesh {
             positions,
             triangles,
             provenance,
+        }
+    }
+
+    /// Reverses the winding of every triangle (turns an inward-oriented
+    /// surface outward).
+    pub fn flip_orientation(&mut self) {
+        for t in &mut self.triangles {
+            t.swap(1, 2);
         }
     }
 
@@ -191,5 +201,74 @@ impl fmt::Display for Location {
             ),
             Location::Mesh => write!(f, "the whole mesh"),
         }
+    }
+}
+
+/// A mesh that meets the paper's preconditions: the input of every later
+/// stage. The only way to get one is [`ValidMesh::new`], which validates.
+#[derive(Clone, Debug)]
+pub struct ValidMesh {
+    mesh: TriMesh,
+    report: CheckReport,
+}
+
+/// A mesh that does not meet the preconditions, with the full report.
+#[derive(Clone, Debug, thiserror::Error)]
+#[error("{}", describe_invalid(.report))]
+pub struct InvalidMesh {
+    /// The check report, with every defect.
+    pub report: CheckReport,
+}
+
+fn describe_invalid(report: &CheckReport) -> String {
+    let mut s = format!(
+        "{}: the mesh does not meet ballcover's preconditions",
+        report.source
+    );
+    for d in &report.defects {
+        s.push_str(&format!(
+            "\n  {}: {} (first at {})",
+            d.kind, d.message, d.first
+        ));
+    }
+    s
+}
+
+impl ValidMesh {
+    /// Validates `mesh`. With `settings.fix_orientation`, a mesh whose only
+    /// defect is inward orientation is accepted with every triangle flipped
+    /// (and `report().orientation_fixed` set); never otherwise.
+    ///
+    /// ```
+    /// use ballcover::{mesh::ValidMesh, shapes, Settings};
+    /// let mut cube = shapes::cuboid([0.0; 3], [1.0; 3]);
+    /// cube.flip_orientation();
+    /// assert!(ValidMesh::new(cube.clone(), &Settings::default()).is_err());
+    /// let fixed = Settings { fix_orientation: true, ..Settings::default() };
+    /// let v = ValidMesh::new(cube, &fixed).unwrap();
+    /// assert!(v.report().orientation_fixed && v.report().volume > 0.0);
+    /// ```
+    pub fn new(mut mesh: TriMesh, settings: &Settings) -> Result<ValidMesh, InvalidMesh> {
+        let mut report = validate_with(&mesh, &settings.tolerances);
+        if settings.fix_orientation && report.only_inward() {
+            mesh.flip_orientation();
+            report = validate_with(&mesh, &settings.tolerances);
+            report.orientation_fixed = true;
+        }
+        if report.valid {
+            Ok(ValidMesh { mesh, report })
+        } else {
+            Err(InvalidMesh { report })
+        }
+    }
+
+    /// The mesh.
+    pub fn mesh(&self) -> &TriMesh {
+        &self.mesh
+    }
+
+    /// The check report (valid, with no defects).
+    pub fn report(&self) -> &CheckReport {
+        &self.report
     }
 }

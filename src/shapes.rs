@@ -1,0 +1,137 @@
+//! Closed meshes generated in code: the demo shape and test fixtures that
+//! need no file.
+
+use crate::geom::{self, Point3};
+use crate::mesh::TriMesh;
+use std::f64::consts::TAU;
+
+/// Triangles of a closed `nu x nv` grid on a torus-like surface: vertex
+/// `(i, j)` is `i * nv + j`, both directions wrap around. The winding is
+/// outward when the parametrisation `(u, v)` has an outward normal
+/// `d/du x d/dv`.
+fn wrapped_grid_triangles(nu: usize, nv: usize) -> Vec<[u32; 3]> {
+    let id = |i: usize, j: usize| ((i % nu) * nv + (j % nv)) as u32;
+    let mut tris = Vec::with_capacity(2 * nu * nv);
+    for i in 0..nu {
+        for j in 0..nv {
+            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            tris.push([a, b, c]);
+            tris.push([a, c, d]);
+        }
+    }
+    tris
+}
+
+/// A torus around the z axis with major radius `major`, minor radius
+/// `minor`, `nu` segments around the axis and `nv` around the tube.
+///
+/// ```
+/// let t = ballcover::shapes::torus(2.0, 0.5, 24, 12);
+/// let r = ballcover::mesh::validate(&t);
+/// assert!(r.valid && r.genus == Some(1));
+/// ```
+pub fn torus(major: f64, minor: f64, nu: usize, nv: usize) -> TriMesh {
+    let mut pos = Vec::with_capacity(nu * nv);
+    for i in 0..nu {
+        let u = TAU * i as f64 / nu as f64;
+        for j in 0..nv {
+            let v = TAU * j as f64 / nv as f64;
+            let rho = major + minor * v.cos();
+            pos.push([rho * u.cos(), rho * u.sin(), minor * v.sin()]);
+        }
+    }
+    TriMesh::from_parts(pos, wrapped_grid_triangles(nu, nv), "torus")
+}
+
+/// A tube of radius `tube` around the `(p, q)` torus knot (winding `p`
+/// times around the axis and `q` times through the hole), with `nu`
+/// segments along the knot and `nv` around the tube. Closed, genus 1 and
+/// far from convex: the demo shape.
+///
+/// ```
+/// let k = ballcover::shapes::torus_knot_tube(2, 3, 0.35, 180, 16);
+/// let r = ballcover::mesh::validate(&k);
+/// assert!(r.valid, "{:?}", r.defects);
+/// assert_eq!(r.genus, Some(1));
+/// ```
+pub fn torus_knot_tube(p: u32, q: u32, tube: f64, nu: usize, nv: usize) -> TriMesh {
+    let (pf, qf) = (f64::from(p), f64::from(q));
+    let curve = |t: f64| -> Point3 {
+        let r = 2.0 + (qf * t).cos();
+        [r * (pf * t).cos(), r * (pf * t).sin(), -(qf * t).sin()]
+    };
+    let mut pos = Vec::with_capacity(nu * nv);
+    for i in 0..nu {
+        let t = TAU * i as f64 / nu as f64;
+        let h = 1e-4;
+        let c = curve(t);
+        let tangent = normalized(geom::sub(curve(t + h), curve(t - h)));
+        let accel = geom::sub(geom::sub(curve(t + h), c), geom::sub(c, curve(t - h)));
+        // Frenet frame: a torus knot has no inflection points, so the
+        // normal is defined everywhere and the frame closes up smoothly.
+        let binormal = normalized(geom::cross(tangent, accel));
+        let normal = geom::cross(binormal, tangent);
+        for j in 0..nv {
+            let v = TAU * j as f64 / nv as f64;
+            let (s, co) = v.sin_cos();
+            pos.push([
+                c[0] + tube * (co * normal[0] + s * binormal[0]),
+                c[1] + tube * (co * normal[1] + s * binormal[1]),
+                c[2] + tube * (co * normal[2] + s * binormal[2]),
+            ]);
+        }
+    }
+    let mut mesh = TriMesh::from_parts(pos, wrapped_grid_triangles(nu, nv), "torus knot");
+    let report = crate::mesh::validate(&mesh);
+    if report.volume < 0.0 {
+        mesh.flip_orientation();
+    }
+    mesh
+}
+
+fn normalized(v: Point3) -> Point3 {
+    let n = geom::norm(v);
+    [v[0] / n, v[1] / n, v[2] / n]
+}
+
+/// The closed shape `ballcover demo` runs on: a (2, 3) torus-knot tube
+/// (a trefoil) with 4,320 vertices.
+pub fn demo_shape() -> TriMesh {
+    let mut m = torus_knot_tube(2, 3, 0.4, 270, 16);
+    m.provenance.source = "demo: trefoil knot tube".to_string();
+    m
+}
+
+/// An axis-aligned box with corners `lo` and `hi`, 8 vertices and 12
+/// outward-facing triangles.
+///
+/// ```
+/// let b = ballcover::shapes::cuboid([0.0; 3], [1.0, 2.0, 3.0]);
+/// assert!((ballcover::mesh::validate(&b).volume - 6.0).abs() < 1e-12);
+/// ```
+pub fn cuboid(lo: Point3, hi: Point3) -> TriMesh {
+    let pos: Vec<Point3> = (0..8)
+        .map(|i| {
+            [
+                if i & 1 == 0 { lo[0] } else { hi[0] },
+                if i & 2 == 0 { lo[1] } else { hi[1] },
+                if i & 4 == 0 { lo[2] } else { hi[2] },
+            ]
+        })
+        .collect();
+    let tris = vec![
+        [0, 2, 3],
+        [0, 3, 1], // z = lo
+        [4, 5, 7],
+        [4, 7, 6], // z = hi
+        [0, 1, 5],
+        [0, 5, 4], // y = lo
+        [2, 6, 7],
+        [2, 7, 3], // y = hi
+        [0, 4, 6],
+        [0, 6, 2], // x = lo
+        [1, 3, 7],
+        [1, 7, 5], // x = hi
+    ];
+    TriMesh::from_parts(pos, tris, "cuboid")
+}
