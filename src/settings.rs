@@ -52,12 +52,19 @@ pub struct Tolerances {
     /// zero volume. Default `1e-12` (a closed surface folded flat, in
     /// f64 arithmetic, lands many orders of magnitude below any real solid).
     pub zero_volume_relative: f64,
+    /// Vertices whose coordinates all agree within this fraction of the
+    /// longest bounding-box edge are merged after reading (round-off noise
+    /// in CAD exports, such as `0` next to `2.4e-18`). Default `1e-10`,
+    /// far below the resolution of an f32 file (about `6e-8`); `0` merges
+    /// only bit-identical positions. The number merged is reported.
+    pub merge_relative: f64,
 }
 
 impl Default for Tolerances {
     fn default() -> Self {
         Tolerances {
             zero_volume_relative: 1e-12,
+            merge_relative: 1e-10,
         }
     }
 }
@@ -94,11 +101,13 @@ impl Settings {
             }
         }
         let t = &self.tolerances;
-        if !(t.zero_volume_relative.is_finite() && t.zero_volume_relative >= 0.0) {
-            return Err(SettingsError::BadTolerance {
-                name: "tolerances.zero_volume_relative",
-                value: t.zero_volume_relative,
-            });
+        for (name, value) in [
+            ("tolerances.zero_volume_relative", t.zero_volume_relative),
+            ("tolerances.merge_relative", t.merge_relative),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(SettingsError::BadTolerance { name, value });
+            }
         }
         Ok(())
     }

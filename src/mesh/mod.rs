@@ -2,12 +2,14 @@
 //! welded [`TriMesh`] ([`read`]), and checking the paper's preconditions
 //! with every defect located ([`validate`]).
 
+mod merge;
 pub mod read;
 pub mod validate;
 
 use crate::geom::Point3;
 use std::fmt;
 
+pub use merge::merge_close_vertices;
 pub use read::{read_bytes, read_path, MeshFormat, ReadError};
 pub use validate::{validate, validate_with, CheckReport, Defect, DefectKind};
 
@@ -45,6 +47,8 @@ pub struct Provenance {
     /// For text formats, the 1-based line of each face record (indexed by
     /// face record); empty for binary formats.
     pub face_line: Vec<u32>,
+    /// Vertices merged into an earlier one by [`merge_close_vertices`].
+    pub merged_vertices: usize,
 }
 
 impl TriMesh {
@@ -70,6 +74,7 @@ impl TriMesh {
             vertex_record: (0..positions.len() as u32).collect(),
             triangle_face: (0..triangles.len() as u32).collect(),
             face_line: Vec::new(),
+            merged_vertices: 0,
         };
         TriMesh {
             positions,
@@ -202,6 +207,30 @@ impl fmt::Display for Location {
             Location::Mesh => write!(f, "the whole mesh"),
         }
     }
+}
+
+/// Reads a mesh file and merges close vertices as `settings` say: the way
+/// every command loads its input.
+pub fn load(
+    path: &std::path::Path,
+    format: Option<MeshFormat>,
+    settings: &Settings,
+) -> Result<TriMesh, ReadError> {
+    let mut mesh = read_path(path, format, &settings.limits)?;
+    merge_close_vertices(&mut mesh, settings.tolerances.merge_relative);
+    Ok(mesh)
+}
+
+/// As [`load`], from bytes already in memory (standard input).
+pub fn load_bytes(
+    bytes: &[u8],
+    format: MeshFormat,
+    source_name: &str,
+    settings: &Settings,
+) -> Result<TriMesh, ReadError> {
+    let mut mesh = read_bytes(bytes, format, source_name, &settings.limits)?;
+    merge_close_vertices(&mut mesh, settings.tolerances.merge_relative);
+    Ok(mesh)
 }
 
 /// A mesh that meets the paper's preconditions: the input of every later

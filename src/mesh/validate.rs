@@ -96,6 +96,9 @@ pub struct CheckReport {
     pub stored_vertices: usize,
     /// Face records in the file, before triangulation.
     pub stored_faces: usize,
+    /// Vertices merged into a close earlier one after reading (see
+    /// `Tolerances::merge_relative`).
+    pub merged_vertices: usize,
     /// Distinct referenced vertices.
     pub vertices: usize,
     /// Triangles.
@@ -415,7 +418,8 @@ pub fn validate_with(mesh: &TriMesh, tol: &Tolerances) -> CheckReport {
                 (
                     mesh.triangle_location(t1),
                     format!(
-                        "triangle {t1} has the same vertices as triangle {t0} ({})",
+                        "{} has the same vertices as {}",
+                        mesh.triangle_location(t1),
                         mesh.triangle_location(t0)
                     ),
                 )
@@ -449,7 +453,7 @@ pub fn validate_with(mesh: &TriMesh, tol: &Tolerances) -> CheckReport {
                 (
                     mesh.edge_location(a, b),
                     format!(
-                        "edge {a}-{b} of triangle {t} ({}) has no second face",
+                        "edge {a}-{b} of {} has no second face",
                         mesh.triangle_location(t)
                     ),
                 )
@@ -461,10 +465,8 @@ pub fn validate_with(mesh: &TriMesh, tol: &Tolerances) -> CheckReport {
                         (
                             mesh.edge_location(a, b),
                             format!(
-                                "edge {a}-{b} is traversed in the same direction by triangle {} ({}) and triangle {} ({})",
-                                h0.tri,
+                                "edge {a}-{b} is traversed in the same direction by {} and {}",
                                 mesh.triangle_location(h0.tri as usize),
-                                h1.tri,
                                 mesh.triangle_location(h1.tri as usize)
                             ),
                         )
@@ -539,8 +541,8 @@ pub fn validate_with(mesh: &TriMesh, tol: &Tolerances) -> CheckReport {
     let consistent = winding.count == 0;
     let mut inward = Tally::new(DefectKind::InwardOrientation);
     let mut zero_volume = Tally::new(DefectKind::ZeroVolume);
-    let sound = closed && manifold && consistent && non_finite.count == 0;
-    if sound {
+    let judge_orientation = closed && consistent && non_finite.count == 0;
+    if judge_orientation {
         let scale = bbox_longest_edge.powi(3);
         if m.volume.abs() <= tol.zero_volume_relative * scale {
             zero_volume.hit(|| {
@@ -561,7 +563,7 @@ pub fn validate_with(mesh: &TriMesh, tol: &Tolerances) -> CheckReport {
             });
         }
     }
-    let oriented = sound && consistent && m.volume > 0.0 && zero_volume.count == 0;
+    let oriented = judge_orientation && m.volume > 0.0 && zero_volume.count == 0;
 
     let euler = pos.len() as i64 - edges as i64 + tris.len() as i64;
     let genus =
@@ -589,6 +591,7 @@ pub fn validate_with(mesh: &TriMesh, tol: &Tolerances) -> CheckReport {
         source: mesh.provenance.source.clone(),
         stored_vertices: mesh.provenance.stored_vertices,
         stored_faces: mesh.provenance.stored_faces,
+        merged_vertices: mesh.provenance.merged_vertices,
         vertices: pos.len(),
         triangles: tris.len(),
         edges,
