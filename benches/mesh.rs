@@ -2,8 +2,8 @@
 //! 34,834-vertex bunny read and checked in under 0.2 s).
 
 use ballcover::mesh;
-use ballcover::settings::Limits;
 use ballcover::testdata;
+use ballcover::Settings;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
@@ -17,13 +17,13 @@ fn read_and_check(c: &mut Criterion) {
         let path = testdata::mesh_path(name);
         group.bench_function(name, |b| {
             b.iter(|| {
-                let m = mesh::read_path(&path, None, &Limits::default()).expect("readable");
+                let m = mesh::load(&path, None, &Settings::default()).expect("readable");
                 let r = mesh::validate(&m);
                 assert!(r.valid);
                 black_box(r)
             })
         });
-        let m = mesh::read_path(&path, None, &Limits::default()).unwrap();
+        let m = mesh::load(&path, None, &Settings::default()).unwrap();
         group.bench_function(format!("{name} (check only)"), |b| {
             b.iter(|| black_box(mesh::validate(&m)))
         });

@@ -145,7 +145,7 @@ fn settings_for(input: &InputArgs) -> anyhow::Result<Settings> {
 fn checked_report(mesh: TriMesh, settings: &Settings) -> CheckReport {
     match mesh::ValidMesh::new(mesh, settings) {
         Ok(valid) => valid.report().clone(),
-        Err(invalid) => invalid.report,
+        Err(invalid) => *invalid.report,
     }
 }
 

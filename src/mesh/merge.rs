@@ -32,7 +32,10 @@ use std::collections::HashMap;
 /// ```
 pub fn merge_close_vertices(mesh: &mut TriMesh, relative: f64) -> usize {
     let n = mesh.positions.len();
-    let finite = mesh.positions.iter().all(|p| p.iter().all(|c| c.is_finite()));
+    let finite = mesh
+        .positions
+        .iter()
+        .all(|p| p.iter().all(|c| c.is_finite()));
     if n == 0 || relative <= 0.0 || !finite {
         return 0; // non-finite coordinates are for validation to report
     }
@@ -52,9 +55,8 @@ pub fn merge_close_vertices(mesh: &mut TriMesh, relative: f64) -> usize {
     // Cells of side `tol` relative to the box corner: the cell index stays
     // below 1/relative, so it fits an i64; a close pair lies in the same or
     // an adjacent cell.
-    let cell = |p: &[f64; 3]| -> [i64; 3] {
-        [0, 1, 2].map(|k| ((p[k] - lo[k]) / tol).floor() as i64)
-    };
+    let cell =
+        |p: &[f64; 3]| -> [i64; 3] { [0, 1, 2].map(|k| ((p[k] - lo[k]) / tol).floor() as i64) };
     let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
     let mut rep: Vec<u32> = (0..n as u32).collect();
     for (v, p) in mesh.positions.iter().enumerate() {
@@ -63,7 +65,9 @@ pub fn merge_close_vertices(mesh: &mut TriMesh, relative: f64) -> usize {
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
-                    let Some(list) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else { continue };
+                    let Some(list) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
+                        continue;
+                    };
                     for &w in list {
                         let q = &mesh.positions[w as usize];
                         if (0..3).all(|k| (p[k] - q[k]).abs() <= tol) {
@@ -79,7 +83,11 @@ pub fn merge_close_vertices(mesh: &mut TriMesh, relative: f64) -> usize {
             grid.entry(c).or_default().push(v as u32);
         }
     }
-    let merged = rep.iter().enumerate().filter(|&(v, &r)| r as usize != v).count();
+    let merged = rep
+        .iter()
+        .enumerate()
+        .filter(|&(v, &r)| r as usize != v)
+        .count();
     if merged == 0 {
         return 0;
     }
@@ -90,7 +98,13 @@ pub fn merge_close_vertices(mesh: &mut TriMesh, relative: f64) -> usize {
         if rep[v] as usize == v {
             new_index[v] = positions.len() as u32;
             positions.push(mesh.positions[v]);
-            records.push(mesh.provenance.vertex_record.get(v).copied().unwrap_or(v as u32));
+            records.push(
+                mesh.provenance
+                    .vertex_record
+                    .get(v)
+                    .copied()
+                    .unwrap_or(v as u32),
+            );
         }
     }
     for t in &mut mesh.triangles {

@@ -1,6 +1,6 @@
 //! Stage 1: the input mesh. Reading the supported file formats into a
 //! welded [`TriMesh`] ([`read`]), and checking the paper's preconditions
-//! with every defect located ([`validate`]).
+//! with every defect located ([`validate()`]).
 
 mod merge;
 pub mod read;
@@ -10,7 +10,7 @@ use crate::geom::Point3;
 use std::fmt;
 
 pub use merge::merge_close_vertices;
-pub use read::{read_bytes, read_path, MeshFormat, ReadError};
+pub use read::{read_bytes, read_path, At, MeshFormat, ReadError};
 pub use validate::{validate, validate_with, CheckReport, Defect, DefectKind};
 
 use crate::settings::Settings;
@@ -246,7 +246,7 @@ pub struct ValidMesh {
 #[error("{}", describe_invalid(.report))]
 pub struct InvalidMesh {
     /// The check report, with every defect.
-    pub report: CheckReport,
+    pub report: Box<CheckReport>,
 }
 
 fn describe_invalid(report: &CheckReport) -> String {
@@ -287,7 +287,9 @@ impl ValidMesh {
         if report.valid {
             Ok(ValidMesh { mesh, report })
         } else {
-            Err(InvalidMesh { report })
+            Err(InvalidMesh {
+                report: Box::new(report),
+            })
         }
     }
 
