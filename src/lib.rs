@@ -6,9 +6,11 @@
 
 #![warn(missing_docs)]
 
+pub mod certify;
 pub mod delaunay;
 pub mod error;
 pub mod geom;
+pub mod label;
 pub mod mesh;
 pub mod settings;
 pub mod shapes;

@@ -135,3 +135,85 @@ pub fn cuboid(lo: Point3, hi: Point3) -> TriMesh {
     ];
     TriMesh::from_parts(pos, tris, "cuboid")
 }
+
+/// The boundary of a union of unit cubes: cube `(i, j, k)` for `0 <= i <
+/// nx`, ... is filled when `filled(i, j, k)`. Every exposed unit square
+/// becomes two triangles on the integer lattice, outward-facing, so the
+/// mesh is full of coplanar, collinear and cospherical vertices (a stress
+/// test for exact predicates). The caller keeps the union face-connected
+/// (cubes meeting only along an edge or a corner give a non-manifold
+/// surface, which validation reports).
+///
+/// ```
+/// let l = ballcover::shapes::voxels([2, 2, 1], |i, j, _| i == 0 || j == 0);
+/// let r = ballcover::mesh::validate(&l);
+/// assert!(r.valid, "{:?}", r.defects);
+/// assert_eq!(r.volume, 3.0);
+/// ```
+pub fn voxels(dims: [usize; 3], filled: impl Fn(usize, usize, usize) -> bool) -> TriMesh {
+    let [nx, ny, nz] = dims;
+    let is = |i: isize, j: isize, k: isize| {
+        i >= 0
+            && j >= 0
+            && k >= 0
+            && (i as usize) < nx
+            && (j as usize) < ny
+            && (k as usize) < nz
+            && filled(i as usize, j as usize, k as usize)
+    };
+    let id = |i: usize, j: usize, k: usize| (i * (ny + 1) + j) * (nz + 1) + k;
+    let mut used = vec![u32::MAX; (nx + 1) * (ny + 1) * (nz + 1)];
+    let mut pos = Vec::new();
+    let mut tris = Vec::new();
+    let mut vertex = |c: [usize; 3], pos: &mut Vec<Point3>| -> u32 {
+        let slot = &mut used[id(c[0], c[1], c[2])];
+        if *slot == u32::MAX {
+            *slot = pos.len() as u32;
+            pos.push([c[0] as f64, c[1] as f64, c[2] as f64]);
+        }
+        *slot
+    };
+    for i in 0..nx {
+        for j in 0..ny {
+            for k in 0..nz {
+                if !filled(i, j, k) {
+                    continue;
+                }
+                let c = [i as isize, j as isize, k as isize];
+                for axis in 0..3 {
+                    for dir in [-1isize, 1] {
+                        let mut n = c;
+                        n[axis] += dir;
+                        if is(n[0], n[1], n[2]) {
+                            continue;
+                        }
+                        // The square on the face: corners in counter-
+                        // clockwise order seen from outside.
+                        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+                        let base = {
+                            let mut b = [i, j, k];
+                            if dir > 0 {
+                                b[axis] += 1;
+                            }
+                            b
+                        };
+                        let corner = |du: usize, dv: usize| {
+                            let mut q = base;
+                            q[u] += du;
+                            q[v] += dv;
+                            q
+                        };
+                        let mut quad = [corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)];
+                        if dir < 0 {
+                            quad.reverse();
+                        }
+                        let q = quad.map(|c| vertex(c, &mut pos));
+                        tris.push([q[0], q[1], q[2]]);
+                        tris.push([q[0], q[2], q[3]]);
+                    }
+                }
+            }
+        }
+    }
+    TriMesh::from_parts(pos, tris, "voxels")
+}

@@ -2,6 +2,7 @@
 //! [`predicates`]) the exact predicates that are the only place where
 //! coordinates turn into decisions.
 
+pub mod kdtree;
 pub mod predicates;
 
 /// A point or vector in 3D, as `[x, y, z]`. Coordinates are always `f64`.

@@ -1,0 +1,389 @@
+//! An inside/outside oracle independent of `label`: ray parity over a
+//! bounding-volume hierarchy of the triangles, in f64, and the distance to
+//! the surface.
+//!
+//! A ray is cast in one of a few fixed, irrational directions and its
+//! crossings are counted with the Möller–Trumbore test. When a crossing
+//! comes close to an edge or a vertex, or the ray nearly grazes a triangle's
+//! plane, the ray is discarded and the next direction is tried, so that the
+//! parity is never decided on a degenerate crossing. The oracle is meant for
+//! points that are not on the surface: callers skip points within a small
+//! distance of it (see [`InsideOracle::distance`]).
+
+use crate::geom::{self, Point3};
+
+/// Fixed ray directions (unit vectors with irrational ratios).
+const DIRECTIONS: [Point3; 6] = [
+    [
+        0.539_163_866_017_5,
+        0.707_106_781_186_5,
+        0.457_495_710_997_8,
+    ],
+    [
+        -0.301_511_344_577_8,
+        0.904_534_033_733_2,
+        -0.301_511_344_577_8,
+    ],
+    [
+        0.801_783_725_737_3,
+        -0.267_261_241_912_4,
+        0.534_522_483_824_8,
+    ],
+    [
+        -0.577_350_269_189_6,
+        -0.577_350_269_189_6,
+        0.577_350_269_189_6,
+    ],
+    [
+        0.235_702_260_395_5,
+        -0.942_809_041_582_1,
+        -0.235_702_260_395_5,
+    ],
+    [
+        -0.666_666_666_666_7,
+        0.333_333_333_333_3,
+        -0.666_666_666_666_7,
+    ],
+];
+
+/// Barycentric and parallelism margin below which a crossing is treated as
+/// too close to a degenerate case and the ray is retried.
+const MARGIN: f64 = 1e-9;
+
+#[derive(Clone, Debug)]
+struct Node {
+    lo: Point3,
+    hi: Point3,
+    /// Leaf: `first..first + count` in `order`; inner: `count == 0` and the
+    /// children are `first` and `first + 1`.
+    first: u32,
+    count: u32,
+}
+
+/// Ray-parity inside test and distance queries over a closed triangle mesh.
+#[derive(Clone, Debug)]
+pub struct InsideOracle {
+    tris: Vec<[Point3; 3]>,
+    order: Vec<u32>,
+    nodes: Vec<Node>,
+    diagonal: f64,
+}
+
+/// Outcome of an oracle query.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    /// Inside the closed surface.
+    Inside,
+    /// Outside.
+    Outside,
+    /// Every ray direction came too close to a degenerate crossing.
+    Undecided,
+}
+
+impl InsideOracle {
+    /// Builds the hierarchy over the triangles of a mesh.
+    ///
+    /// ```
+    /// use ballcover::certify::inside::{InsideOracle, Verdict};
+    /// let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
+    /// let oracle = InsideOracle::new(&cube.positions, &cube.triangles);
+    /// assert_eq!(oracle.classify([0.5, 0.5, 0.5]), Verdict::Inside);
+    /// assert_eq!(oracle.classify([1.5, 0.5, 0.5]), Verdict::Outside);
+    /// assert!((oracle.distance([0.5, 0.5, 0.9]) - 0.1).abs() < 1e-12);
+    /// ```
+    pub fn new(positions: &[Point3], triangles: &[[u32; 3]]) -> Self {
+        let tris: Vec<[Point3; 3]> = triangles
+            .iter()
+            .map(|t| t.map(|i| positions[i as usize]))
+            .collect();
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for t in &tris {
+            for p in t {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+        }
+        let diagonal = geom::norm(geom::sub(hi, lo));
+        let mut oracle = InsideOracle {
+            order: (0..tris.len() as u32).collect(),
+            tris,
+            nodes: Vec::new(),
+            diagonal,
+        };
+        if !oracle.tris.is_empty() {
+            oracle.nodes.push(Node {
+                lo,
+                hi,
+                first: 0,
+                count: 0,
+            });
+            oracle.build(0, 0, oracle.tris.len());
+        }
+        oracle
+    }
+
+    /// Length of the diagonal of the triangles' bounding box.
+    pub fn diagonal(&self) -> f64 {
+        self.diagonal
+    }
+
+    fn centroid(&self, t: u32, k: usize) -> f64 {
+        let tri = &self.tris[t as usize];
+        tri[0][k] + tri[1][k] + tri[2][k]
+    }
+
+    fn build(&mut self, node: usize, start: usize, end: usize) {
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for &t in &self.order[start..end] {
+            for p in &self.tris[t as usize] {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+        }
+        self.nodes[node].lo = lo;
+        self.nodes[node].hi = hi;
+        if end - start <= 4 {
+            self.nodes[node].first = start as u32;
+            self.nodes[node].count = (end - start) as u32;
+            return;
+        }
+        let ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+        let axis = (0..3)
+            .max_by(|&a, &b| ext[a].total_cmp(&ext[b]))
+            .unwrap_or(0);
+        let mid = (start + end) / 2;
+        let mut order = std::mem::take(&mut self.order);
+        order[start..end].select_nth_unstable_by(mid - start, |&a, &b| {
+            self.centroid(a, axis)
+                .total_cmp(&self.centroid(b, axis))
+                .then(a.cmp(&b))
+        });
+        self.order = order;
+        let left = self.nodes.len();
+        let empty = Node {
+            lo: [0.0; 3],
+            hi: [0.0; 3],
+            first: 0,
+            count: 0,
+        };
+        self.nodes.push(empty.clone());
+        self.nodes.push(empty);
+        self.nodes[node].first = left as u32;
+        self.nodes[node].count = 0;
+        self.build(left, start, mid);
+        self.build(left + 1, mid, end);
+    }
+
+    /// Inside, outside, or undecided (every direction nearly degenerate).
+    pub fn classify(&self, x: Point3) -> Verdict {
+        for d in DIRECTIONS {
+            if let Some(count) = self.crossings(x, d) {
+                return if count % 2 == 1 {
+                    Verdict::Inside
+                } else {
+                    Verdict::Outside
+                };
+            }
+        }
+        Verdict::Undecided
+    }
+
+    /// Number of triangles crossed by the ray from `x` along `d`, or `None`
+    /// when a crossing is too close to degenerate to count.
+    fn crossings(&self, x: Point3, d: Point3) -> Option<usize> {
+        if self.nodes.is_empty() {
+            return Some(0);
+        }
+        let inv = d.map(|c| 1.0 / c);
+        let mut count = 0;
+        let mut stack = vec![0usize];
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n];
+            if !ray_hits_box(x, inv, node.lo, node.hi) {
+                continue;
+            }
+            if node.count == 0 {
+                stack.push(node.first as usize);
+                stack.push(node.first as usize + 1);
+                continue;
+            }
+            for &t in &self.order[node.first as usize..(node.first + node.count) as usize] {
+                match ray_triangle(x, d, &self.tris[t as usize]) {
+                    Crossing::Yes => count += 1,
+                    Crossing::No => {}
+                    Crossing::Unsure => return None,
+                }
+            }
+        }
+        Some(count)
+    }
+
+    /// Distance from `x` to the nearest point of the surface.
+    pub fn distance(&self, x: Point3) -> f64 {
+        if self.nodes.is_empty() {
+            return f64::INFINITY;
+        }
+        let mut best2 = f64::INFINITY;
+        let mut stack = vec![0usize];
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n];
+            if box_dist2(x, node.lo, node.hi) > best2 {
+                continue;
+            }
+            if node.count == 0 {
+                let (l, r) = (node.first as usize, node.first as usize + 1);
+                let (dl, dr) = (
+                    box_dist2(x, self.nodes[l].lo, self.nodes[l].hi),
+                    box_dist2(x, self.nodes[r].lo, self.nodes[r].hi),
+                );
+                // Nearer child last, so it is searched first.
+                if dl < dr {
+                    stack.push(r);
+                    stack.push(l);
+                } else {
+                    stack.push(l);
+                    stack.push(r);
+                }
+                continue;
+            }
+            for &t in &self.order[node.first as usize..(node.first + node.count) as usize] {
+                let q = closest_on_triangle(x, &self.tris[t as usize]);
+                best2 = best2.min(geom::dist2(x, q));
+            }
+        }
+        best2.sqrt()
+    }
+}
+
+enum Crossing {
+    Yes,
+    No,
+    Unsure,
+}
+
+fn ray_hits_box(x: Point3, inv: Point3, lo: Point3, hi: Point3) -> bool {
+    let (mut t0, mut t1) = (0.0f64, f64::INFINITY);
+    for k in 0..3 {
+        let (a, b) = ((lo[k] - x[k]) * inv[k], (hi[k] - x[k]) * inv[k]);
+        let (a, b) = if a < b { (a, b) } else { (b, a) };
+        t0 = t0.max(a);
+        t1 = t1.min(b);
+    }
+    // A small widening: a ray along a box face must not skip the box.
+    t0 <= t1 * (1.0 + 1e-12) + 1e-300
+}
+
+/// Möller–Trumbore, with a margin that reports near-degenerate crossings.
+fn ray_triangle(x: Point3, d: Point3, t: &[Point3; 3]) -> Crossing {
+    let e1 = geom::sub(t[1], t[0]);
+    let e2 = geom::sub(t[2], t[0]);
+    let pv = geom::cross(d, e2);
+    let det = geom::dot(e1, pv);
+    let scale = geom::norm(e1) * geom::norm(e2);
+    if det.abs() <= MARGIN * scale {
+        // The ray is (nearly) parallel to the plane: only a concern when it
+        // (nearly) lies in it, which the distance to the plane tells.
+        let n = geom::cross(e1, e2);
+        let nn = geom::norm(n);
+        let h = geom::dot(geom::sub(x, t[0]), n).abs() / nn.max(f64::MIN_POSITIVE);
+        return if nn == 0.0 || h <= MARGIN * scale.sqrt() {
+            Crossing::Unsure
+        } else {
+            Crossing::No
+        };
+    }
+    let inv = 1.0 / det;
+    let s = geom::sub(x, t[0]);
+    let u = geom::dot(s, pv) * inv;
+    let q = geom::cross(s, e1);
+    let v = geom::dot(d, q) * inv;
+    let dist = geom::dot(e2, q) * inv;
+    let w = 1.0 - u - v;
+    let near = |c: f64| c.abs() <= MARGIN;
+    if near(u) || near(v) || near(w) {
+        // Within the margin of an edge: inside or outside is unsure.
+        if u >= -MARGIN && v >= -MARGIN && w >= -MARGIN && dist >= -MARGIN * scale.sqrt() {
+            return Crossing::Unsure;
+        }
+        return Crossing::No;
+    }
+    if u < 0.0 || v < 0.0 || w < 0.0 {
+        return Crossing::No;
+    }
+    let len = scale.sqrt();
+    if dist.abs() <= MARGIN * len {
+        return Crossing::Unsure; // the start point is (nearly) on the triangle
+    }
+    if dist > 0.0 {
+        Crossing::Yes
+    } else {
+        Crossing::No
+    }
+}
+
+fn box_dist2(x: Point3, lo: Point3, hi: Point3) -> f64 {
+    let mut d2 = 0.0;
+    for k in 0..3 {
+        let d = (lo[k] - x[k]).max(x[k] - hi[k]).max(0.0);
+        d2 += d * d;
+    }
+    d2
+}
+
+/// The point of triangle `t` closest to `x` (Ericson, Real-Time Collision
+/// Detection, 5.1.5).
+fn closest_on_triangle(x: Point3, t: &[Point3; 3]) -> Point3 {
+    let [a, b, c] = *t;
+    let ab = geom::sub(b, a);
+    let ac = geom::sub(c, a);
+    let ap = geom::sub(x, a);
+    let d1 = geom::dot(ab, ap);
+    let d2 = geom::dot(ac, ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = geom::sub(x, b);
+    let d3 = geom::dot(ab, bp);
+    let d4 = geom::dot(ac, bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return [a[0] + v * ab[0], a[1] + v * ab[1], a[2] + v * ab[2]];
+    }
+    let cp = geom::sub(x, c);
+    let d5 = geom::dot(ab, cp);
+    let d6 = geom::dot(ac, cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return [a[0] + w * ac[0], a[1] + w * ac[1], a[2] + w * ac[2]];
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return [
+            b[0] + w * (c[0] - b[0]),
+            b[1] + w * (c[1] - b[1]),
+            b[2] + w * (c[2] - b[2]),
+        ];
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let v = vb * denom;
+    let w = vc * denom;
+    [
+        a[0] + ab[0] * v + ac[0] * w,
+        a[1] + ab[1] * v + ac[1] * w,
+        a[2] + ab[2] * v + ac[2] * w,
+    ]
+}

@@ -1,0 +1,8 @@
+//! Independent certification of results: checks that share no code or data
+//! structures with the pipeline, so that a bug in a stage cannot hide
+//! itself. [`inside::InsideOracle`] decides inside/outside by ray parity
+//! over its own bounding-volume hierarchy, in plain floating point with
+//! retries on near-degenerate rays, and measures the distance to the
+//! surface.
+
+pub mod inside;

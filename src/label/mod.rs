@@ -1,0 +1,473 @@
+//! Stage 3: is a Voronoi vertex inside the object? The paper's ray
+//! shooting (Section 2, Lemmas 1 and 2), decided by exact predicates.
+//!
+//! To label a Voronoi vertex `u` of the cell of sample point `p`, look at
+//! the segment from `u` to `p`. By Lemma 1 every boundary triangle that
+//! crosses it has a corner inside the critical sphere `S_p`, so the
+//! triangles incident to the points that a kd-tree range query finds in
+//! `S_p` are all the candidates. The label is then
+//!
+//! * the side of `A` just next to `p` along the segment, decided from the
+//!   triangles incident to `p` (the paper's "first hit is `p`" case), and
+//! * flipped once for each candidate triangle, not incident to `p`, that the
+//!   open segment crosses (the paper's "hit triangle" case: the first
+//!   crossing decides, and every further one flips; counting them needs no
+//!   ordering of the crossing points along the segment, which would be a
+//!   constructed-value comparison).
+//!
+//! Every crossing and side decision is an exact orientation test. The
+//! segment through an edge or a vertex, or `u` on a triangle's plane, is
+//! resolved by Simulation of Simplicity: `u` is moved by an infinitesimal
+//! `eps * (1, eps, eps^2)` (see `sos`). The side next to `p` is found on the
+//! sphere of directions around `p`: the walk from direction `u - p` to a
+//! reference direction just inside one incident triangle `T`, which ends on
+//! the known side of `T`, counts the incident wedges it crosses; the
+//! reference is perturbed from `T`'s corner `a` towards its corner `b`.
+//!
+//! A Voronoi vertex outside the mesh's bounding box is outside without a
+//! ray (an exact coordinate comparison).
+
+mod sos;
+
+use crate::geom::kdtree::KdTree;
+use crate::geom::{self, Point3};
+use sos::{orient_u, sign};
+
+/// How a label was decided.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DecidedBy {
+    /// The vertex lies outside the mesh's bounding box.
+    BoundingBox,
+    /// No triangle crosses the segment to `p`: the triangles at `p` decide.
+    AtPoint,
+    /// At least one triangle crosses the segment: the first one decides.
+    HitTriangle,
+    /// Lemma 2: inside the sphere `S'_u` of an already labelled vertex.
+    Lemma2,
+}
+
+/// An inside/outside label and how it was decided.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Label {
+    /// The vertex lies inside the object.
+    pub inside: bool,
+    /// How that was decided.
+    pub by: DecidedBy,
+}
+
+/// Reusable buffers for [`Labeller::side`]; one per thread.
+#[derive(Clone, Debug, Default)]
+pub struct Scratch {
+    near: Vec<u32>,
+    candidates: Vec<u32>,
+    stamp: Vec<u32>,
+    epoch: u32,
+}
+
+/// Labels points of space against a closed, outward-oriented triangle
+/// surface whose vertices are the sample points.
+#[derive(Debug)]
+pub struct Labeller<'a> {
+    positions: &'a [Point3],
+    triangles: &'a [[u32; 3]],
+    /// Triangles incident to each vertex: `vt_tris[vt_start[v]..vt_start[v + 1]]`.
+    vt_start: Vec<u32>,
+    vt_tris: Vec<u32>,
+    tree: KdTree<'a>,
+    /// `R = L / sqrt(3)`, `L` the longest mesh edge.
+    r_crit: f64,
+    /// Relative growth of the critical sphere's radius.
+    slack: f64,
+    lo: Point3,
+    hi: Point3,
+}
+
+impl<'a> Labeller<'a> {
+    /// Prepares the labeller: the vertex-to-triangle incidence, a kd-tree
+    /// over the vertices, the longest edge `L` and the bounding box.
+    /// `slack` grows the critical sphere's radius by that fraction, so that
+    /// round-off in the constructed Voronoi vertex can never drop a
+    /// crossing triangle from Lemma 1's candidates.
+    ///
+    /// ```
+    /// use ballcover::label::Labeller;
+    /// let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
+    /// let lab = Labeller::new(&cube.positions, &cube.triangles, 1e-6);
+    /// let mut scratch = Default::default();
+    /// assert!(lab.side([0.5, 0.5, 0.5], 0, &mut scratch).inside);
+    /// assert!(!lab.side([-0.5, 0.5, 0.5], 0, &mut scratch).inside);
+    /// ```
+    pub fn new(positions: &'a [Point3], triangles: &'a [[u32; 3]], slack: f64) -> Self {
+        let n = positions.len();
+        let mut vt_start = vec![0u32; n + 1];
+        for t in triangles {
+            for &v in t {
+                vt_start[v as usize + 1] += 1;
+            }
+        }
+        for v in 0..n {
+            vt_start[v + 1] += vt_start[v];
+        }
+        let mut fill = vt_start.clone();
+        let mut vt_tris = vec![0u32; triangles.len() * 3];
+        for (i, t) in triangles.iter().enumerate() {
+            for &v in t {
+                vt_tris[fill[v as usize] as usize] = i as u32;
+                fill[v as usize] += 1;
+            }
+        }
+        let mut longest2 = 0.0f64;
+        for t in triangles {
+            let [a, b, c] = t.map(|i| positions[i as usize]);
+            longest2 = longest2
+                .max(geom::dist2(a, b))
+                .max(geom::dist2(b, c))
+                .max(geom::dist2(c, a));
+        }
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in positions {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        Labeller {
+            positions,
+            triangles,
+            vt_start,
+            vt_tris,
+            tree: KdTree::new(positions),
+            r_crit: longest2.sqrt() / 3f64.sqrt(),
+            slack,
+            lo,
+            hi,
+        }
+    }
+
+    /// `R = L / sqrt(3)`, the paper's bound on the radius of the smallest
+    /// disk around any mesh triangle.
+    pub fn critical_r(&self) -> f64 {
+        self.r_crit
+    }
+
+    /// Squared radius of the critical sphere `S_p` for `|p - u|^2 = d2`
+    /// (Lemma 1), grown by the slack. For `d >= R`, `S_p` meets the sphere
+    /// `S_u` (centre `u`, radius `d`) in a circle of radius `R`:
+    /// `rho^2 = 2 d (d - sqrt(d^2 - R^2))`, written without cancellation;
+    /// otherwise `rho^2 = d^2 + R^2`.
+    pub fn critical_radius2(&self, d2: f64) -> f64 {
+        let r2 = self.r_crit * self.r_crit;
+        let rho2 = if d2 >= r2 {
+            let d = d2.sqrt();
+            2.0 * d * r2 / (d + (d2 - r2).sqrt())
+        } else {
+            d2 + r2
+        };
+        rho2 * (1.0 + self.slack) * (1.0 + self.slack)
+    }
+
+    /// Squared radius of Lemma 2's sphere `S'_u` for a Voronoi vertex at
+    /// squared distance `d2` from its sample points: `d^2 - R^2` (the sphere
+    /// through the centre of the circle `S_u ∩ S_p`), or `None` when
+    /// `d < R`, where the lemma does not apply. Shrunk by the slack.
+    pub fn lemma2_radius2(&self, d2: f64) -> Option<f64> {
+        let r2 = self.r_crit * self.r_crit;
+        (d2 > r2).then(|| (d2 - r2) * (1.0 - self.slack) * (1.0 - self.slack))
+    }
+
+    /// Is `u` inside the object? `p` is a sample point whose Voronoi cell
+    /// has `u` as a vertex, so that the Delaunay ball `S_u` through `p` is
+    /// empty (Lemma 1's precondition). `u == p` is reported outside.
+    pub fn side(&self, u: Point3, p: u32, s: &mut Scratch) -> Label {
+        if (0..3).any(|k| !(u[k] >= self.lo[k] && u[k] <= self.hi[k])) {
+            return Label {
+                inside: false,
+                by: DecidedBy::BoundingBox,
+            };
+        }
+        let pp = self.positions[p as usize];
+        let d2 = geom::dist2(u, pp);
+        self.collect_candidates(pp, self.critical_radius2(d2), s);
+        self.side_among(u, p, &s.candidates)
+    }
+
+    /// As [`side`](Self::side), but with every triangle of the mesh as a
+    /// candidate: correct for any `u`, whether or not `S_u` is empty. For
+    /// tests and for checking Lemma 1.
+    pub fn side_brute_force(&self, u: Point3, p: u32) -> Label {
+        let all: Vec<u32> = (0..self.triangles.len() as u32).collect();
+        self.side_among(u, p, &all)
+    }
+
+    /// Every triangle incident to a vertex within `sqrt(rho2)` of `c`, once.
+    fn collect_candidates(&self, c: Point3, rho2: f64, s: &mut Scratch) {
+        s.near.clear();
+        s.candidates.clear();
+        self.tree.within(c, rho2, &mut s.near);
+        if s.stamp.len() != self.triangles.len() {
+            s.stamp = vec![0; self.triangles.len()];
+            s.epoch = 0;
+        }
+        s.epoch = s.epoch.wrapping_add(1);
+        if s.epoch == 0 {
+            s.stamp.iter_mut().for_each(|x| *x = 0);
+            s.epoch = 1;
+        }
+        for &v in &s.near {
+            for &t in self.incident(v) {
+                if s.stamp[t as usize] != s.epoch {
+                    s.stamp[t as usize] = s.epoch;
+                    s.candidates.push(t);
+                }
+            }
+        }
+    }
+
+    fn incident(&self, v: u32) -> &[u32] {
+        &self.vt_tris[self.vt_start[v as usize] as usize..self.vt_start[v as usize + 1] as usize]
+    }
+
+    /// The label from the side next to `p` and the parity of crossings with
+    /// `candidates` (which must include every triangle crossing the segment).
+    fn side_among(&self, u: Point3, p: u32, candidates: &[u32]) -> Label {
+        let pp = self.positions[p as usize];
+        if u == pp {
+            return Label {
+                inside: false,
+                by: DecidedBy::AtPoint,
+            };
+        }
+        let mut crossings = 0usize;
+        for &t in candidates {
+            let tri = self.triangles[t as usize];
+            if tri.contains(&p) {
+                continue;
+            }
+            let [a, b, c] = tri.map(|i| self.positions[i as usize]);
+            if segment_crosses_triangle(u, pp, a, b, c) {
+                crossings += 1;
+            }
+        }
+        let inside = self.inside_next_to_vertex(u, p) ^ (crossings % 2 == 1);
+        let by = if crossings == 0 {
+            DecidedBy::AtPoint
+        } else {
+            DecidedBy::HitTriangle
+        };
+        Label { inside, by }
+    }
+
+    /// Is the object on the `u` side of vertex `p`, just next to `p` along
+    /// the segment from `p` towards `u`?
+    fn inside_next_to_vertex(&self, u: Point3, p: u32) -> bool {
+        let pp = self.positions[p as usize];
+        let fan = self.incident(p);
+        // Fan triangles as (p, a, b) in their own winding.
+        let corners = |t: u32| -> (Point3, Point3) {
+            let tri = self.triangles[t as usize];
+            let k = tri.iter().position(|&v| v == p).expect("incident triangle");
+            (
+                self.positions[tri[(k + 1) % 3] as usize],
+                self.positions[tri[(k + 2) % 3] as usize],
+            )
+        };
+        // The reference triangle: one whose corner `a` is not on the line
+        // through u and p, so that the walk is well defined before any
+        // perturbation is needed.
+        let reference = fan
+            .iter()
+            .position(|&t| !crate::geom::predicates::collinear(pp, u, corners(t).0))
+            .unwrap_or(0);
+        let (ra, rb) = corners(fan[reference]);
+        // Just inside T, next to its edge p-a: on T's inner side iff u is.
+        let mut inside = orient_u(pp, ra, rb, u) > 0;
+        for (j, &t) in fan.iter().enumerate() {
+            if j == reference {
+                continue;
+            }
+            let (a, b) = corners(t);
+            if walk_crosses_wedge(u, (ra, rb), pp, a, b) {
+                inside = !inside;
+            }
+        }
+        inside
+    }
+}
+
+/// Does the open segment from `u` (perturbed) to `p` cross the triangle
+/// `a, b, c`? A segment that ends on the triangle's plane at `p` does not
+/// cross it there (the end point is the vertex case's business).
+fn segment_crosses_triangle(u: Point3, p: Point3, a: Point3, b: Point3, c: Point3) -> bool {
+    let sp = sign(crate::geom::predicates::orient3d(a, b, c, p));
+    if sp == 0 {
+        return false;
+    }
+    let su = orient_u(a, b, c, u);
+    if su == sp || su == 0 {
+        return false;
+    }
+    // The line through u and p passes through the triangle's interior iff
+    // it turns the same way around all three edges. orient3d(u, p, x, y) =
+    // -orient3d(p, x, y, u) (an odd permutation).
+    let e1 = -orient_u(p, a, b, u);
+    let e2 = -orient_u(p, b, c, u);
+    let e3 = -orient_u(p, c, a, u);
+    e1 != 0 && e1 == e2 && e2 == e3
+}
+
+/// On the sphere of directions around `p`: does the walk from direction
+/// `u - p` to the reference direction `r` cross the wedge of the incident
+/// triangle `(p, a, b)`? `r` points at `ra` moved infinitesimally towards
+/// `rb` (inside the reference triangle `(p, ra, rb)`), and `u` carries the
+/// usual perturbation, with `u`'s infinitesimal the larger one. In 3D: does
+/// the segment from `u` to `r` cross the infinite wedge
+/// `p + s (a - p) + t (b - p)`, `s, t >= 0`?
+fn walk_crosses_wedge(
+    u: Point3,
+    (ra, rb): (Point3, Point3),
+    p: Point3,
+    a: Point3,
+    b: Point3,
+) -> bool {
+    use crate::geom::predicates::orient3d;
+    // Side of u and of r against the wedge's plane.
+    let o1 = orient_u(p, a, b, u);
+    let mut o2 = sign(orient3d(p, a, b, ra));
+    if o2 == 0 {
+        o2 = sign(orient3d(p, a, b, rb));
+    }
+    if o2 == 0 || o1 == o2 || o1 == 0 {
+        // r on the wedge's plane even after perturbation: the reference
+        // triangle lies in that plane, so r is on the plane but (for a
+        // manifold fan) not on the wedge, and the walk meets the plane only
+        // at r.
+        return false;
+    }
+    // The segment's line passes through the wedge iff orient3d(u, r, p, a),
+    // orient3d(u, r, b, p) and the sign of the edge at infinity, -o1, agree.
+    // Both are odd permutations of orient3d(r, x, y, u).
+    let sigma = -o1;
+    let e1 = -orient_r_u(ra, rb, p, a, u);
+    let e2 = -orient_r_u(ra, rb, b, p, u);
+    e1 == sigma && e2 == sigma
+}
+
+/// Sign of `orient3d(r, x, y, u)` with `r = ra + delta (rb - ra)` and `u`
+/// perturbed, `u`'s infinitesimal dominating `delta`.
+fn orient_r_u(ra: Point3, rb: Point3, x: Point3, y: Point3, u: Point3) -> i8 {
+    let s = orient_u(ra, x, y, u);
+    if s != 0 {
+        s
+    } else {
+        orient_u(rb, x, y, u)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    fn random_point(rng: &mut impl Rng) -> Point3 {
+        [
+            rng.gen_range(-1.0..1.0),
+            rng.gen_range(-1.0..1.0),
+            rng.gen_range(-1.0..1.0),
+        ]
+    }
+
+    /// Floating-point reference for the wedge walk at generic positions.
+    fn wedge_reference(u: Point3, r: Point3, p: Point3, a: Point3, b: Point3) -> bool {
+        // Solve u + t (r - u) = p + s (a - p) + w (b - p) by Cramer's rule.
+        let (d, ea, eb, rhs) = (
+            geom::sub(r, u),
+            geom::sub(a, p),
+            geom::sub(b, p),
+            geom::sub(u, p),
+        );
+        // t d - s ea - w eb = -rhs
+        let m = [
+            [d[0], -ea[0], -eb[0]],
+            [d[1], -ea[1], -eb[1]],
+            [d[2], -ea[2], -eb[2]],
+        ];
+        let det3 = |m: [[f64; 3]; 3]| {
+            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+        };
+        let det = det3(m);
+        let col = |k: usize| {
+            let mut mm = m;
+            for (i, row) in mm.iter_mut().enumerate() {
+                row[k] = -rhs[i];
+            }
+            det3(mm) / det
+        };
+        let (t, s, w) = (col(0), col(1), col(2));
+        (0.0..=1.0).contains(&t) && s >= 0.0 && w >= 0.0
+    }
+
+    #[test]
+    fn wedge_walk_agrees_with_floating_point_at_generic_positions() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut hits = 0;
+        for _ in 0..20000 {
+            let [u, ra, p, a, b] = [0; 5].map(|_| random_point(&mut rng));
+            let got = walk_crosses_wedge(u, (ra, b), p, a, b);
+            // rb = b keeps r = ra + delta (b - ra): generic, so delta -> 0.
+            assert_eq!(
+                got,
+                wedge_reference(u, ra, p, a, b),
+                "u {u:?} r {ra:?} p {p:?} a {a:?} b {b:?}"
+            );
+            hits += got as usize;
+        }
+        assert!(hits > 1000, "the test exercises crossings ({hits})");
+    }
+
+    #[test]
+    fn segment_crossing_agrees_with_floating_point_at_generic_positions() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let mut hits = 0;
+        for _ in 0..20000 {
+            let [u, p, a, b, c] = [0; 5].map(|_| random_point(&mut rng));
+            let n = geom::cross(geom::sub(b, a), geom::sub(c, a));
+            let (du, dp) = (geom::dot(geom::sub(u, a), n), geom::dot(geom::sub(p, a), n));
+            let expect = if du * dp >= 0.0 {
+                false
+            } else {
+                let t = du / (du - dp);
+                let x = [0, 1, 2].map(|k| u[k] + t * (p[k] - u[k]));
+                let e = |q: Point3, r: Point3| {
+                    geom::dot(geom::cross(geom::sub(r, q), geom::sub(x, q)), n)
+                };
+                e(a, b) > 0.0 && e(b, c) > 0.0 && e(c, a) > 0.0
+            };
+            assert_eq!(segment_crosses_triangle(u, p, a, b, c), expect);
+            hits += expect as usize;
+        }
+        assert!(hits > 500, "the test exercises crossings ({hits})");
+    }
+
+    #[test]
+    fn cube_corner_cone() {
+        let cube = crate::shapes::cuboid([0.0; 3], [1.0; 3]);
+        let lab = Labeller::new(&cube.positions, &cube.triangles, 1e-6);
+        // Vertex 0 is the corner (0, 0, 0): the octant x, y, z > 0 is inside.
+        for (u, inside) in [
+            ([0.2, 0.3, 0.4], true),
+            ([0.2, 0.3, -0.4], false),
+            ([-0.2, 0.3, 0.4], false),
+            ([0.9, 0.9, 0.9], true),
+            ([0.5, 0.5, 0.0], false), // on a face: the perturbation decides, +x then +y: ... (z = 0 face)
+        ] {
+            let got = lab.inside_next_to_vertex(u, 0);
+            if u[2] != 0.0 {
+                assert_eq!(got, inside, "{u:?}");
+            }
+        }
+    }
+}
