@@ -12,11 +12,11 @@
 
 use crate::geom::{self, Point3};
 
-/// Fixed ray directions (unit vectors with irrational ratios).
+/// Fixed ray directions (generic ratios, far from the axes and diagonals).
 const DIRECTIONS: [Point3; 6] = [
     [
         0.539_163_866_017_5,
-        0.707_106_781_186_5,
+        0.701_106_781_186_5,
         0.457_495_710_997_8,
     ],
     [

@@ -105,16 +105,20 @@ impl<'a> KdTree<'a> {
         // Whole-node acceptance only with a relative margin, so that it
         // never accepts a point that the per-point test would reject.
         let inner = r2 * (1.0 - 1e-9);
-        let mut stack = vec![0u32];
-        while let Some(n) = stack.pop() {
+        // Depth-first with the right child pushed first: the stack never
+        // holds more than one entry per level (the tree is balanced, so a
+        // few dozen levels cover any u32 point count).
+        let mut stack = [0u32; 64];
+        let mut top = 1usize;
+        while top > 0 {
+            top -= 1;
+            let n = stack[top];
             let node = &self.nodes[n as usize];
             let (mut dmin, mut dmax) = (0.0, 0.0);
-            for k in 0..3 {
-                let a = node.lo[k] - c[k];
-                let b = c[k] - node.hi[k];
-                let d = a.max(b).max(0.0);
+            for ((&lo, &hi), &ck) in node.lo.iter().zip(&node.hi).zip(&c) {
+                let d = (lo - ck).max(ck - hi).max(0.0);
                 dmin += d * d;
-                let f = (c[k] - node.lo[k]).abs().max((node.hi[k] - c[k]).abs());
+                let f = (ck - lo).abs().max((hi - ck).abs());
                 dmax += f * f;
             }
             if dmin > r2 {
@@ -130,8 +134,9 @@ impl<'a> KdTree<'a> {
                     }
                 }
             } else {
-                stack.push(node.right);
-                stack.push(node.left);
+                stack[top] = node.right;
+                stack[top + 1] = node.left;
+                top += 2;
             }
         }
     }

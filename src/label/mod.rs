@@ -174,7 +174,7 @@ impl<'a> Labeller<'a> {
     /// `d < R`, where the lemma does not apply. Shrunk by the slack.
     pub fn lemma2_radius2(&self, d2: f64) -> Option<f64> {
         let r2 = self.r_crit * self.r_crit;
-        (d2 > r2).then(|| (d2 - r2) * (1.0 - self.slack) * (1.0 - self.slack))
+        (d2 > r2).then_some((d2 - r2) * (1.0 - self.slack) * (1.0 - self.slack))
     }
 
     /// Is `u` inside the object? `p` is a sample point whose Voronoi cell
