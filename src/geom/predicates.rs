@@ -44,6 +44,235 @@ pub fn collinear(a: Point3, b: Point3, c: Point3) -> bool {
     (0..3).all(|drop| orient2d_projected(a, b, c, drop) == 0.0)
 }
 
+/// The sign of a determinant, as the predicates below report it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Sign {
+    /// The determinant is negative.
+    Negative,
+    /// The determinant is exactly zero (a degenerate configuration).
+    Zero,
+    /// The determinant is positive.
+    Positive,
+}
+
+impl Sign {
+    /// The sign of `x` (`Zero` for `0.0` and `-0.0`).
+    #[inline]
+    pub fn of(x: f64) -> Sign {
+        if x > 0.0 {
+            Sign::Positive
+        } else if x < 0.0 {
+            Sign::Negative
+        } else {
+            Sign::Zero
+        }
+    }
+
+    /// The opposite sign.
+    #[inline]
+    pub fn flip(self) -> Sign {
+        match self {
+            Sign::Negative => Sign::Positive,
+            Sign::Zero => Sign::Zero,
+            Sign::Positive => Sign::Negative,
+        }
+    }
+
+    /// The product of two signs.
+    #[inline]
+    pub fn times(self, other: Sign) -> Sign {
+        match other {
+            Sign::Positive => self,
+            Sign::Zero => Sign::Zero,
+            Sign::Negative => self.flip(),
+        }
+    }
+}
+
+/// Orientation of the tetrahedron `a, b, c, d` in the right-handed
+/// convention used by the Delaunay module: the exact sign of
+/// `det[b - a, c - a, d - a]`. `Positive` when `d` lies on the side of the
+/// plane through `a, b, c` from which `a, b, c` appear counter-clockwise
+/// (for example `a = 0, b = e_x, c = e_y, d = e_z`). This is the opposite
+/// sign of [`orient3d`] (Shewchuk's convention).
+///
+/// # Example
+/// ```
+/// use ballcover::geom::predicates::{orientation, Sign};
+/// let o = [0.0; 3];
+/// assert_eq!(orientation(o, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]), Sign::Positive);
+/// assert_eq!(orientation(o, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [3.0, 5.0, 0.0]), Sign::Zero);
+/// ```
+#[inline]
+pub fn orientation(a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
+    Sign::of(orient3d(a, b, c, d)).flip()
+}
+
+/// A value whose sign is exactly that of `det[b - a, c - a, d - a]` (six
+/// times the signed volume of the tetrahedron), and whose magnitude is a
+/// close approximation of it: nonzero exactly when the four points are not
+/// coplanar. Used as the denominator of circumcentre formulas.
+///
+/// # Example
+/// ```
+/// use ballcover::geom::predicates::signed_volume6;
+/// let v = signed_volume6([0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+/// assert!((v - 1.0).abs() < 1e-15);
+/// ```
+#[inline]
+pub fn signed_volume6(a: Point3, b: Point3, c: Point3, d: Point3) -> f64 {
+    -orient3d(a, b, c, d)
+}
+
+/// Exact side of `e` with respect to the sphere through `a, b, c, d`, which
+/// must be positively oriented in the sense of [`orientation`]: `Positive`
+/// when `e` is strictly inside, `Negative` strictly outside, `Zero` when
+/// the five points are cospherical. When `a, b, c, d` are negatively
+/// oriented the sign is reversed; when they are coplanar the result is
+/// meaningless.
+///
+/// # Example
+/// ```
+/// use ballcover::geom::predicates::{insphere, Sign};
+/// let (a, b, c, d) = ([0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+/// assert_eq!(insphere(a, b, c, d, [0.2, 0.2, 0.2]), Sign::Positive);
+/// assert_eq!(insphere(a, b, c, d, [1.0, 1.0, 1.0]), Sign::Zero);
+/// assert_eq!(insphere(a, b, c, d, [2.0, 2.0, 2.0]), Sign::Negative);
+/// ```
+#[inline]
+pub fn insphere(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
+    // Shewchuk's insphere is positive inside for his positive orientation,
+    // which is our negative one.
+    Sign::of(robust::insphere(coord(a), coord(b), coord(c), coord(d), coord(e))).flip()
+}
+
+/// [`insphere`] made total by symbolic perturbation (Devillers and
+/// Teillaud's scheme, as in CGAL's `Delaunay_triangulation_3`): point `k`
+/// is lifted to `|p|^2 + eps^(N - rank)` where the rank orders points by
+/// their index `ids` (larger index, larger perturbation). Never returns
+/// `Zero` for distinct points; `Positive` means "inside". `a, b, c, d`
+/// (`pts`) must be positively oriented; `ids` must be pairwise distinct.
+///
+/// # Example
+/// ```
+/// use ballcover::geom::predicates::{insphere_sos, Sign};
+/// // Eight vertices of a cube are cospherical; the perturbation decides.
+/// let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+/// let s = insphere_sos(pts, [0, 1, 2, 3], [1.0, 1.0, 1.0], 4);
+/// assert_ne!(s, Sign::Zero);
+/// ```
+pub fn insphere_sos(pts: [Point3; 4], ids: [u32; 4], e: Point3, eid: u32) -> Sign {
+    let s = insphere(pts[0], pts[1], pts[2], pts[3], e);
+    if s != Sign::Zero {
+        return s;
+    }
+    insphere_sos_degenerate(pts, ids, e, eid)
+}
+
+#[cold]
+#[inline(never)]
+fn insphere_sos_degenerate(pts: [Point3; 4], ids: [u32; 4], e: Point3, eid: u32) -> Sign {
+    // Sort the five points by perturbation order (index), then look at the
+    // coefficients of the perturbation polynomial from the leading one:
+    // each is an orientation with one point replaced by `e`.
+    let mut order = [0usize, 1, 2, 3, 4];
+    let key = |k: usize| if k == 4 { eid } else { ids[k] };
+    order.sort_unstable_by_key(|&k| key(k));
+    for &who in order[2..].iter().rev() {
+        if who == 4 {
+            return Sign::Negative;
+        }
+        let mut q = pts;
+        q[who] = e;
+        let o = orientation(q[0], q[1], q[2], q[3]);
+        if o != Sign::Zero {
+            return o;
+        }
+    }
+    // Unreachable for distinct points with a non-degenerate tetrahedron.
+    Sign::Negative
+}
+
+/// The coordinate axis to drop so that the projection of the triangle
+/// `a, b, c` onto the other two axes is non-degenerate, or `None` when the
+/// three points are collinear (exactly).
+#[inline]
+pub fn projection_axis(a: Point3, b: Point3, c: Point3) -> Option<usize> {
+    (0..3).find(|&drop| orient2d_projected(a, b, c, drop) != 0.0)
+}
+
+/// Exact side of `e` with respect to the circle through `a, b, c`, for four
+/// coplanar points with `a, b, c` not collinear: `Positive` strictly
+/// inside, `Negative` strictly outside, `Zero` on the circle. The answer
+/// does not depend on the order of `a, b, c`.
+///
+/// # Example
+/// ```
+/// use ballcover::geom::predicates::{incircle_coplanar, Sign};
+/// let (a, b, c) = ([0.0, 0.0, 5.0], [2.0, 0.0, 5.0], [0.0, 2.0, 5.0]);
+/// assert_eq!(incircle_coplanar(a, b, c, [0.5, 0.5, 5.0]), Sign::Positive);
+/// assert_eq!(incircle_coplanar(a, b, c, [2.0, 2.0, 5.0]), Sign::Zero);
+/// assert_eq!(incircle_coplanar(a, b, c, [3.0, 3.0, 5.0]), Sign::Negative);
+/// ```
+pub fn incircle_coplanar(a: Point3, b: Point3, c: Point3, e: Point3) -> Sign {
+    let Some(axis) = projection_axis(a, b, c) else {
+        return Sign::Zero;
+    };
+    // Any sphere through the circle meets the plane in that circle: lift
+    // `a` off the plane along the dropped axis (exactly representable,
+    // and exactly off the plane since the projection is non-degenerate).
+    let mut q = a;
+    let x = a[axis];
+    q[axis] = x + if x.abs() < 1.0 { 1.0 } else { x.abs() };
+    let o = orientation(a, b, c, q);
+    insphere(a, b, c, q, e).times(o)
+}
+
+/// [`incircle_coplanar`] made total by the same symbolic perturbation as
+/// [`insphere_sos`] restricted to the plane: never `Zero` for distinct
+/// points; `Positive` means inside. `ids` are the indices of `a, b, c`
+/// (pairwise distinct and distinct from `eid`).
+///
+/// # Example
+/// ```
+/// use ballcover::geom::predicates::{incircle_coplanar_sos, Sign};
+/// let tri = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+/// let s = incircle_coplanar_sos(tri, [0, 1, 2], [1.0, 1.0, 0.0], 3);
+/// assert_ne!(s, Sign::Zero);
+/// ```
+pub fn incircle_coplanar_sos(tri: [Point3; 3], ids: [u32; 3], e: Point3, eid: u32) -> Sign {
+    let s = incircle_coplanar(tri[0], tri[1], tri[2], e);
+    if s != Sign::Zero {
+        return s;
+    }
+    let Some(axis) = projection_axis(tri[0], tri[1], tri[2]) else {
+        return Sign::Negative;
+    };
+    let o2 = |a: Point3, b: Point3, c: Point3| Sign::of(orient2d_projected(a, b, c, axis));
+    let local = o2(tri[0], tri[1], tri[2]);
+    let mut order = [0usize, 1, 2, 3];
+    let key = |k: usize| if k == 3 { eid } else { ids[k] };
+    order.sort_unstable_by_key(|&k| key(k));
+    for &who in order[1..].iter().rev() {
+        if who == 3 {
+            return Sign::Negative;
+        }
+        let mut q = tri;
+        q[who] = e;
+        let o = o2(q[0], q[1], q[2]);
+        if o != Sign::Zero {
+            return o.times(local);
+        }
+    }
+    Sign::Negative
+}
+
+/// True when `a` and `b` are the same point (exact comparison).
+#[inline]
+pub fn same_point(a: Point3, b: Point3) -> bool {
+    a == b
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,0 +1,134 @@
+//! Point location: a visibility walk from the last inserted tetrahedron,
+//! with exact orientation tests. The face to try first is chosen by a
+//! fixed-seed pseudo-random generator, which makes the walk terminate even
+//! on degenerate input; a linear scan backs it up should it ever run long.
+
+use super::tds::{infinite_position, Tds, DEAD};
+use super::DelaunayError;
+use crate::geom::predicates::{orientation, same_point, Sign};
+use crate::geom::Point3;
+
+/// Walk state: where to start and the generator for face choice.
+#[derive(Debug)]
+pub(crate) struct Walker {
+    /// The tetrahedron to start the next walk from.
+    pub last: u32,
+    rng: u64,
+}
+
+impl Default for Walker {
+    fn default() -> Self {
+        Walker {
+            last: 0,
+            rng: 0x2545_F491_4F6C_DD1D,
+        }
+    }
+}
+
+/// The orientation of tetrahedron `v` with vertex `i` replaced by `p`
+/// (`v` finite).
+#[inline]
+fn orient_replaced(pts: &[Point3], v: [u32; 4], i: usize, p: Point3) -> Sign {
+    let mut q = [p; 4];
+    for j in 0..4 {
+        if j != i {
+            q[j] = pts[v[j] as usize];
+        }
+    }
+    orientation(q[0], q[1], q[2], q[3])
+}
+
+impl Walker {
+    #[inline]
+    fn next(&mut self) -> u64 {
+        // xorshift64
+        let mut x = self.rng;
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        self.rng = x;
+        x
+    }
+
+    /// A tetrahedron in conflict with point `pi` (its circumsphere contains
+    /// the point): a finite one containing the point in its closure, or an
+    /// infinite one whose finite face the point sees strictly from outside.
+    /// Fails when the point coincides with a vertex.
+    pub fn locate(&mut self, pts: &[Point3], tds: &Tds, pi: u32) -> Result<u32, DelaunayError> {
+        let p = pts[pi as usize];
+        let mut t = self.last;
+        if let Some(k) = infinite_position(&tds.verts[t as usize]) {
+            if orient_replaced(pts, tds.verts[t as usize], k, p) == Sign::Positive {
+                return Ok(t);
+            }
+            t = tds.nbrs[t as usize][k];
+        }
+        let mut prev = u32::MAX;
+        let mut steps = 0usize;
+        let limit = 64 + 4 * tds.verts.len();
+        'walk: loop {
+            steps += 1;
+            if steps > limit {
+                t = scan(pts, tds, p)?;
+                break;
+            }
+            let v = tds.verts[t as usize];
+            let nb = tds.nbrs[t as usize];
+            let r = (self.next() >> 32) as usize;
+            for kk in 0..4 {
+                let i = (r + kk) & 3;
+                let n = nb[i];
+                if n == prev {
+                    continue;
+                }
+                if orient_replaced(pts, v, i, p) == Sign::Negative {
+                    prev = t;
+                    t = n;
+                    if infinite_position(&tds.verts[n as usize]).is_some() {
+                        return Ok(n);
+                    }
+                    continue 'walk;
+                }
+            }
+            break;
+        }
+        let v = tds.verts[t as usize];
+        if infinite_position(&v).is_none() {
+            for &w in &v {
+                if same_point(pts[w as usize], p) {
+                    return Err(DelaunayError::Coincident {
+                        first: w.min(pi) as usize,
+                        second: w.max(pi) as usize,
+                        point: p,
+                    });
+                }
+            }
+        }
+        Ok(t)
+    }
+}
+
+/// Linear scan for the tetrahedron the walk looks for (a safety net that
+/// the visibility walk, which terminates on Delaunay triangulations, should
+/// never need).
+#[cold]
+fn scan(pts: &[Point3], tds: &Tds, p: Point3) -> Result<u32, DelaunayError> {
+    for (t, &v) in tds.verts.iter().enumerate() {
+        if v[0] == DEAD {
+            continue;
+        }
+        match infinite_position(&v) {
+            Some(k) => {
+                if orient_replaced(pts, v, k, p) == Sign::Positive {
+                    return Ok(t as u32);
+                }
+            }
+            None => {
+                if (0..4).all(|i| orient_replaced(pts, v, i, p) != Sign::Negative) {
+                    return Ok(t as u32);
+                }
+            }
+        }
+    }
+    Err(DelaunayError::Internal("point location found no tetrahedron"))
+}

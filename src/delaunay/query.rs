@@ -1,0 +1,130 @@
+//! Queries for the next stages: vertex stars (the Voronoi cell of a vertex
+//! has the circumcentres of its incident finite tetrahedra as vertices) and
+//! circumcentres.
+
+use super::Delaunay;
+use crate::geom::predicates::signed_volume6;
+use crate::geom::{cross, dot, norm, Point3};
+
+/// Finite tetrahedra incident to each vertex, in compressed rows.
+#[derive(Debug)]
+pub(crate) struct Star {
+    offsets: Vec<u32>,
+    tets: Vec<u32>,
+}
+
+impl Star {
+    fn build(dt: &Delaunay) -> Star {
+        let n = dt.points.len();
+        let mut offsets = vec![0u32; n + 1];
+        for v in &dt.verts[..dt.n_finite] {
+            for &w in v {
+                offsets[w as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut fill: Vec<u32> = offsets[..n].to_vec();
+        let mut tets = vec![0u32; 4 * dt.n_finite];
+        for (t, v) in dt.verts[..dt.n_finite].iter().enumerate() {
+            for &w in v {
+                let f = &mut fill[w as usize];
+                tets[*f as usize] = t as u32;
+                *f += 1;
+            }
+        }
+        Star { offsets, tets }
+    }
+}
+
+impl Delaunay {
+    /// The finite tetrahedra incident to vertex `v`, in increasing order:
+    /// their circumcentres are the vertices of the Voronoi cell of `v`. The
+    /// table for all vertices is built on the first call (about
+    /// `16 * num_finite_tets() + 4 * num_vertices()` bytes), then shared.
+    ///
+    /// # Panics
+    /// When `v >= num_vertices()`.
+    ///
+    /// # Example
+    /// ```
+    /// # use ballcover::delaunay::Delaunay;
+    /// let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0]];
+    /// let dt = Delaunay::new(&pts).unwrap();
+    /// for t in dt.incident_finite_tets(4) {
+    ///     assert!(dt.tet_vertices(*t as usize).contains(&4));
+    /// }
+    /// assert_eq!(dt.incident_finite_tets(4).len(), 1);
+    /// ```
+    pub fn incident_finite_tets(&self, v: usize) -> &[u32] {
+        let star = self.star.get_or_init(|| Star::build(self));
+        &star.tets[star.offsets[v] as usize..star.offsets[v + 1] as usize]
+    }
+
+    /// The circumcentre of the finite tetrahedron `t` (a vertex of the
+    /// Voronoi diagram), computed relative to its first vertex `a` as
+    /// `a + (|u|^2 (v x w) + |v|^2 (w x u) + |w|^2 (u x v)) / (2 det[u, v, w])`
+    /// with `u, v, w` its edge vectors from `a`. The determinant has an
+    /// exactly correct sign and is never zero (tetrahedra are never flat),
+    /// so the result is finite unless it overflows; for nearly flat
+    /// tetrahedra it is far away (and less accurate, relative to its
+    /// distance).
+    ///
+    /// # Panics
+    /// When `t` is not a finite tetrahedron.
+    ///
+    /// # Example
+    /// ```
+    /// # use ballcover::delaunay::Delaunay;
+    /// let pts = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]];
+    /// let dt = Delaunay::new(&pts).unwrap();
+    /// let c = dt.circumcenter(0);
+    /// assert!(c.iter().all(|x| (x - 1.0).abs() < 1e-15));
+    /// ```
+    pub fn circumcenter(&self, t: usize) -> Point3 {
+        let (a, off) = self.circum_offset(t);
+        [a[0] + off[0], a[1] + off[1], a[2] + off[2]]
+    }
+
+    /// The circumradius of the finite tetrahedron `t`: the length of the
+    /// offset from its first vertex computed in [`Delaunay::circumcenter`].
+    ///
+    /// # Panics
+    /// When `t` is not a finite tetrahedron.
+    ///
+    /// # Example
+    /// ```
+    /// # use ballcover::delaunay::Delaunay;
+    /// let pts = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]];
+    /// let dt = Delaunay::new(&pts).unwrap();
+    /// assert!((dt.circumradius(0) - 3f64.sqrt()).abs() < 1e-15);
+    /// ```
+    pub fn circumradius(&self, t: usize) -> f64 {
+        norm(self.circum_offset(t).1)
+    }
+
+    fn circum_offset(&self, t: usize) -> (Point3, Point3) {
+        assert!(
+            self.is_finite(t),
+            "circumcenter of tetrahedron {t}, which is not finite"
+        );
+        let v = self.verts[t];
+        let p = |k: usize| self.points[v[k] as usize];
+        let (a, b, c, d) = (p(0), p(1), p(2), p(3));
+        let u = crate::geom::sub(b, a);
+        let w1 = crate::geom::sub(c, a);
+        let w2 = crate::geom::sub(d, a);
+        let den = 2.0 * signed_volume6(a, b, c, d);
+        let (lu, l1, l2) = (dot(u, u), dot(w1, w1), dot(w2, w2));
+        let c12 = cross(w1, w2);
+        let c2u = cross(w2, u);
+        let cu1 = cross(u, w1);
+        let off = [
+            (lu * c12[0] + l1 * c2u[0] + l2 * cu1[0]) / den,
+            (lu * c12[1] + l1 * c2u[1] + l2 * cu1[1]) / den,
+            (lu * c12[2] + l1 * c2u[2] + l2 * cu1[2]) / den,
+        ];
+        (a, off)
+    }
+}
