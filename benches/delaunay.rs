@@ -1,7 +1,8 @@
 //! Throughput and memory of `Delaunay::new` on the five cases.
 //! Prints a table. `cargo bench --bench delaunay`; set
 //! `BALLCOVER_BENCH_N` (default 1000000) for the size of the synthetic
-//! cube and torus cases.
+//! cube and torus cases, and `BALLCOVER_BENCH_CASES` (comma-separated name
+//! prefixes, e.g. `cube,grid`) to run only some cases.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -106,6 +107,11 @@ fn obj_vertices(relative: &str) -> Vec<Point3> {
 }
 
 fn run(name: &str, pts: &[Point3]) {
+    if let Ok(only) = std::env::var("BALLCOVER_BENCH_CASES") {
+        if !only.split(',').any(|c| name.starts_with(c.trim())) {
+            return;
+        }
+    }
     let n = pts.len();
     let base = LIVE.load(Ordering::Relaxed);
     PEAK.store(base, Ordering::Relaxed);

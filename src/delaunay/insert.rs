@@ -4,7 +4,7 @@
 
 use super::locate::Walker;
 use super::order::brio_hilbert_order;
-use super::tds::{infinite_position, Tds, EDGE, NONE};
+use super::tds::{infinite_position, Tds, Tet, DEAD, EDGE, FLAG, IDX, MAX_TETS, NONE};
 use super::{DelaunayError, INFINITE};
 use crate::geom::predicates::{
     incircle_coplanar_sos, insphere_sos, orientation, projection_axis, same_point, Sign,
@@ -15,8 +15,12 @@ use crate::geom::Point3;
 /// `pi`? For an infinite tetrahedron the "circumsphere" is the open half
 /// space beyond its finite face, plus the (perturbed) circumdisk of that
 /// face in its plane. The tetrahedron must be positively oriented.
+/// `pts` is indexed by the vertex numbers of `v` and `pi`; `ids` maps them
+/// to the input indices that rank the symbolic perturbation (`None`: the
+/// identity).
 #[inline]
-pub(crate) fn in_conflict(pts: &[Point3], v: [u32; 4], pi: u32) -> bool {
+pub(crate) fn in_conflict(pts: &[Point3], ids: Option<&[u32]>, v: [u32; 4], pi: u32) -> bool {
+    let id = |x: u32| ids.map_or(x, |m| m[x as usize]);
     let p = pts[pi as usize];
     match infinite_position(&v) {
         None => {
@@ -26,7 +30,7 @@ pub(crate) fn in_conflict(pts: &[Point3], v: [u32; 4], pi: u32) -> bool {
                 pts[v[2] as usize],
                 pts[v[3] as usize],
             ];
-            insphere_sos(q, v, p, pi) == Sign::Positive
+            insphere_sos(q, v.map(id), p, id(pi)) == Sign::Positive
         }
         Some(k) => {
             let mut q = [p; 4];
@@ -40,16 +44,16 @@ pub(crate) fn in_conflict(pts: &[Point3], v: [u32; 4], pi: u32) -> bool {
                 Sign::Negative => false,
                 Sign::Zero => {
                     let mut tri = [p; 3];
-                    let mut ids = [0u32; 3];
+                    let mut tri_ids = [0u32; 3];
                     let mut m = 0;
                     for j in 0..4 {
                         if j != k {
                             tri[m] = pts[v[j] as usize];
-                            ids[m] = v[j];
+                            tri_ids[m] = id(v[j]);
                             m += 1;
                         }
                     }
-                    incircle_coplanar_sos(tri, ids, p, pi) == Sign::Positive
+                    incircle_coplanar_sos(tri, tri_ids, p, id(pi)) == Sign::Positive
                 }
             }
         }
@@ -90,19 +94,15 @@ impl EdgeTable {
         (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize
     }
 
-    /// Looks up `want`; when absent, inserts `key -> val` instead.
+    /// Looks up `key`; when absent, inserts `key -> val`.
     #[inline]
-    fn find_or_insert(&mut self, want: u64, key: u64, val: u32) -> Option<u32> {
+    fn find_or_insert(&mut self, key: u64, val: u32) -> Option<u32> {
         let mask = self.keys.len() - 1;
-        let mut s = self.slot(want);
-        while self.stamps[s] == self.stamp {
-            if self.keys[s] == want {
-                return Some(self.vals[s]);
-            }
-            s = (s + 1) & mask;
-        }
         let mut s = self.slot(key);
         while self.stamps[s] == self.stamp {
+            if self.keys[s] == key {
+                return Some(self.vals[s]);
+            }
             s = (s + 1) & mask;
         }
         self.stamps[s] = self.stamp;
@@ -114,40 +114,37 @@ impl EdgeTable {
 
 /// Incremental construction state.
 pub(crate) struct Builder<'a> {
+    /// Points in insertion order (vertex `k` is the `k`-th inserted).
     pub pts: &'a [Point3],
+    /// Input index of each vertex.
+    pub orig: &'a [u32],
     pub tds: Tds,
-    /// Per-tetrahedron search marks (compared with `stamp`).
-    mark: Vec<u32>,
-    stamp: u32,
     walker: Walker,
     stack: Vec<u32>,
     cavity: Vec<u32>,
     boundary: Vec<(u32, u8)>,
     outer: Vec<(u32, u8)>,
     slots: Vec<u32>,
-    new_v: Vec<[u32; 4]>,
-    new_n: Vec<[u32; 4]>,
+    new_t: Vec<Tet>,
     edges: EdgeTable,
 }
 
 impl<'a> Builder<'a> {
-    fn new(pts: &'a [Point3]) -> Self {
+    fn new(pts: &'a [Point3], orig: &'a [u32]) -> Self {
         // About 6.7 tetrahedra per point for random points; grows by a
         // quarter when needed.
         let cap = pts.len() * 27 / 4 + 64;
         Builder {
             pts,
+            orig,
             tds: Tds::with_capacity(cap),
-            mark: Vec::with_capacity(cap),
-            stamp: 0,
             walker: Walker::default(),
             stack: Vec::new(),
             cavity: Vec::new(),
             boundary: Vec::new(),
             outer: Vec::new(),
             slots: Vec::new(),
-            new_v: Vec::new(),
-            new_n: Vec::new(),
+            new_t: Vec::new(),
             edges: EdgeTable::default(),
         }
     }
@@ -159,8 +156,8 @@ impl<'a> Builder<'a> {
         if orientation(p(s[0]), p(s[1]), p(s[2]), p(s[3])) == Sign::Negative {
             s.swap(2, 3);
         }
-        let mut ts = vec![self.alloc()];
-        self.tds.verts[ts[0] as usize] = s;
+        let mut ts = vec![self.tds.alloc()];
+        self.tds.tets[ts[0] as usize].v = s;
         for i in 0..4 {
             let mut v = s;
             v[i] = INFINITE;
@@ -168,60 +165,46 @@ impl<'a> Builder<'a> {
             // swap two finite vertices to make it positive.
             let (a, b) = EDGE[i][(i + 1) % 4];
             v.swap(a, b);
-            let t = self.alloc();
-            self.tds.verts[t as usize] = v;
+            let t = self.tds.alloc();
+            self.tds.tets[t as usize].v = v;
             ts.push(t);
         }
         self.tds.link_brute(&ts);
         self.walker.last = ts[0];
     }
 
-    #[inline]
-    fn alloc(&mut self) -> u32 {
-        let t = self.tds.alloc();
-        if t as usize == self.mark.len() {
-            if self.mark.len() == self.mark.capacity() {
-                self.mark.reserve_exact(self.tds.verts.capacity() - self.mark.len());
-            }
-            self.mark.push(0);
-        }
-        t
-    }
-
     /// Inserts point `pi`.
     fn insert(&mut self, pi: u32) -> Result<(), DelaunayError> {
-        let t0 = self.walker.locate(self.pts, &self.tds, pi)?;
-        self.stamp = self.stamp.wrapping_add(2);
-        if self.stamp < 2 {
-            self.mark.iter_mut().for_each(|m| *m = 0);
-            self.stamp = 2;
-        }
-        let s_in = self.stamp;
-        let s_out = self.stamp + 1;
+        let t0 = self.walker.locate(self.pts, self.orig, &self.tds, pi)?;
         let pts = self.pts;
+        let tets = &mut self.tds.tets;
 
-        // 1. The cavity: tetrahedra in conflict, connected to t0.
+        // 1. The cavity: tetrahedra in conflict, connected to t0, flagged
+        //    in the top bit of n[0] (the flag disappears when they are
+        //    overwritten); tetrahedra found not in conflict are flagged in
+        //    n[1] until step 5.
         self.cavity.clear();
         self.boundary.clear();
         self.stack.clear();
-        self.mark[t0 as usize] = s_in;
+        tets[t0 as usize].n[0] |= FLAG;
         self.cavity.push(t0);
         self.stack.push(t0);
         while let Some(c) = self.stack.pop() {
-            let nb = self.tds.nbrs[c as usize];
+            let nb = tets[c as usize].n;
             for (i, &n) in nb.iter().enumerate() {
-                let m = self.mark[n as usize];
-                if m == s_in {
+                let n = n & IDX;
+                let tn = &mut tets[n as usize];
+                if tn.n[0] & FLAG != 0 {
                     continue;
                 }
-                if m != s_out {
-                    if in_conflict(pts, self.tds.verts[n as usize], pi) {
-                        self.mark[n as usize] = s_in;
+                if tn.n[1] & FLAG == 0 {
+                    if in_conflict(pts, Some(self.orig), tn.v, pi) {
+                        tn.n[0] |= FLAG;
                         self.cavity.push(n);
                         self.stack.push(n);
                         continue;
                     }
-                    self.mark[n as usize] = s_out;
+                    tn.n[1] |= FLAG;
                 }
                 self.boundary.push((c, i as u8));
             }
@@ -230,34 +213,36 @@ impl<'a> Builder<'a> {
         // 2. Slots for the new tetrahedra: the cavity's first, then fresh.
         let nb = self.boundary.len();
         self.slots.clear();
-        for j in 0..nb {
-            let t = if j < self.cavity.len() {
-                self.cavity[j]
-            } else {
-                self.alloc()
-            };
+        self.slots
+            .extend_from_slice(&self.cavity[..nb.min(self.cavity.len())]);
+        for _ in self.cavity.len()..nb {
+            let t = self.tds.alloc();
             self.slots.push(t);
         }
+        if self.tds.tets.len() > MAX_TETS {
+            return Err(DelaunayError::TooManyPoints(pts.len()));
+        }
+        let tets = &mut self.tds.tets;
 
         // 3. New tetrahedra (cone from pi over each boundary face), their
         //    outer neighbours and where those point back.
-        self.new_v.clear();
-        self.new_n.clear();
+        self.new_t.clear();
         self.outer.clear();
         for &(c, i) in &self.boundary {
-            let (c, i) = (c as usize, i as usize);
-            let mut v = self.tds.verts[c];
+            let i = i as usize;
+            let ct = &tets[c as usize];
+            let mut v = ct.v;
             v[i] = pi;
-            let out = self.tds.nbrs[c][i];
+            let out = ct.n[i] & IDX;
             let mut n = [NONE; 4];
             n[i] = out;
-            let back = self.tds.nbrs[out as usize]
+            let back = tets[out as usize]
+                .n
                 .iter()
-                .position(|&x| x == c as u32)
+                .position(|&x| x & IDX == c)
                 .expect("adjacency is symmetric");
             self.outer.push((out, back as u8));
-            self.new_v.push(v);
-            self.new_n.push(n);
+            self.new_t.push(Tet { v, n });
         }
 
         // 4. Link the new tetrahedra to each other through the edges of the
@@ -265,20 +250,21 @@ impl<'a> Builder<'a> {
         self.edges.reset(nb * 3 / 2);
         for j in 0..nb {
             let i = self.boundary[j].1 as usize;
-            let v = self.new_v[j];
+            let v = self.new_t[j].v;
             for f in 0..4 {
                 if f == i {
                     continue;
                 }
+                // Each boundary edge is on exactly two boundary faces: the
+                // first one to come registers, the second one links.
                 let (ka, kb) = EDGE[i][f];
                 let (a, b) = (u64::from(v[ka]), u64::from(v[kb]));
-                let key = (a << 32) | b;
-                let want = (b << 32) | a;
+                let key = (a.min(b) << 32) | a.max(b);
                 let val = ((j as u32) << 2) | f as u32;
-                if let Some(other) = self.edges.find_or_insert(want, key, val) {
+                if let Some(other) = self.edges.find_or_insert(key, val) {
                     let (j2, f2) = ((other >> 2) as usize, (other & 3) as usize);
-                    self.new_n[j][f] = self.slots[j2];
-                    self.new_n[j2][f2] = self.slots[j];
+                    self.new_t[j].n[f] = self.slots[j2];
+                    self.new_t[j2].n[f2] = self.slots[j];
                 }
             }
         }
@@ -286,12 +272,12 @@ impl<'a> Builder<'a> {
         // 5. Write.
         for j in 0..nb {
             let (out, back) = self.outer[j];
-            self.tds.nbrs[out as usize][back as usize] = self.slots[j];
+            let on = &mut tets[out as usize].n;
+            on[back as usize] = self.slots[j];
+            on[1] &= IDX;
         }
         for j in 0..nb {
-            let t = self.slots[j] as usize;
-            self.tds.verts[t] = self.new_v[j];
-            self.tds.nbrs[t] = self.new_n[j];
+            tets[self.slots[j] as usize] = self.new_t[j];
         }
         for j in nb..self.cavity.len() {
             let t = self.cavity[j];
@@ -300,7 +286,7 @@ impl<'a> Builder<'a> {
         // Continue walking from a finite new tetrahedron.
         self.walker.last = self.slots[nb - 1];
         for j in (0..nb).rev() {
-            if infinite_position(&self.new_v[j]).is_none() {
+            if infinite_position(&self.new_t[j].v).is_none() {
                 self.walker.last = self.slots[j];
                 break;
             }
@@ -310,21 +296,34 @@ impl<'a> Builder<'a> {
 }
 
 /// Checks the input, then builds the triangulation. Returns the compacted
-/// storage (vertex and neighbour arrays, number of finite tetrahedra).
-pub(crate) fn build(pts: &[Point3]) -> Result<(Tds, usize), DelaunayError> {
-    validate(pts)?;
-    let order = brio_hilbert_order(pts);
-    let simplex = initial_simplex(pts, &order)?;
-    let mut b = Builder::new(pts);
+/// storage (with input vertex numbers) and the number of finite
+/// tetrahedra.
+pub(crate) fn build(input: &[Point3]) -> Result<(Tds, usize), DelaunayError> {
+    validate(input)?;
+    // Work on a copy of the points in insertion order: neighbours in space
+    // are then mostly neighbours in memory.
+    let order = brio_hilbert_order(input);
+    let pts: Vec<Point3> = order.iter().map(|&i| input[i as usize]).collect();
+    let simplex = initial_simplex(&pts)?;
+    let mut b = Builder::new(&pts, &order);
     b.init(simplex);
-    for &pi in &order {
+    for pi in 0..pts.len() as u32 {
         if simplex.contains(&pi) {
             continue;
         }
         b.insert(pi)?;
     }
-    let Builder { mut tds, mark, .. } = b;
-    drop(mark);
+    let Builder { mut tds, .. } = b;
+    drop(pts);
+    for t in &mut tds.tets {
+        if t.v[0] != DEAD {
+            for x in &mut t.v {
+                if *x != INFINITE {
+                    *x = order[*x as usize];
+                }
+            }
+        }
+    }
     drop(order);
     let n_finite = tds.compact();
     Ok((tds, n_finite))
@@ -364,23 +363,21 @@ fn validate(pts: &[Point3]) -> Result<(), DelaunayError> {
     Ok(())
 }
 
-/// Four affinely independent points, the first ones found in `order`.
-fn initial_simplex(pts: &[Point3], order: &[u32]) -> Result<[u32; 4], DelaunayError> {
+/// Four affinely independent points, the first ones found.
+fn initial_simplex(pts: &[Point3]) -> Result<[u32; 4], DelaunayError> {
     let p = |i: u32| pts[i as usize];
-    let a = order[0];
-    let b = order
-        .iter()
-        .copied()
+    let all = 0..pts.len() as u32;
+    let a = 0;
+    let b = all
+        .clone()
         .find(|&i| !same_point(p(i), p(a)))
         .ok_or(DelaunayError::AllCoincident)?;
-    let c = order
-        .iter()
-        .copied()
+    let c = all
+        .clone()
         .find(|&i| projection_axis(p(a), p(b), p(i)).is_some())
         .ok_or(DelaunayError::Collinear)?;
-    let d = order
-        .iter()
-        .copied()
+    let d = all
+        .clone()
         .find(|&i| orientation(p(a), p(b), p(c), p(i)) != Sign::Zero)
         .ok_or(DelaunayError::Coplanar)?;
     Ok([a, b, c, d])

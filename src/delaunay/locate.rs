@@ -3,7 +3,7 @@
 //! fixed-seed pseudo-random generator, which makes the walk terminate even
 //! on degenerate input; a linear scan backs it up should it ever run long.
 
-use super::tds::{infinite_position, Tds, DEAD};
+use super::tds::{infinite_position, Tds, Tet, DEAD};
 use super::DelaunayError;
 use crate::geom::predicates::{orientation, same_point, Sign};
 use crate::geom::Point3;
@@ -53,27 +53,34 @@ impl Walker {
     /// A tetrahedron in conflict with point `pi` (its circumsphere contains
     /// the point): a finite one containing the point in its closure, or an
     /// infinite one whose finite face the point sees strictly from outside.
-    /// Fails when the point coincides with a vertex.
-    pub fn locate(&mut self, pts: &[Point3], tds: &Tds, pi: u32) -> Result<u32, DelaunayError> {
+    /// Fails when the point coincides with a vertex (reported with the
+    /// input indices `orig`).
+    pub fn locate(
+        &mut self,
+        pts: &[Point3],
+        orig: &[u32],
+        tds: &Tds,
+        pi: u32,
+    ) -> Result<u32, DelaunayError> {
         let p = pts[pi as usize];
         let mut t = self.last;
-        if let Some(k) = infinite_position(&tds.verts[t as usize]) {
-            if orient_replaced(pts, tds.verts[t as usize], k, p) == Sign::Positive {
+        let tv = tds.tets[t as usize].v;
+        if let Some(k) = infinite_position(&tv) {
+            if orient_replaced(pts, tv, k, p) == Sign::Positive {
                 return Ok(t);
             }
-            t = tds.nbrs[t as usize][k];
+            t = tds.tets[t as usize].n[k];
         }
         let mut prev = u32::MAX;
         let mut steps = 0usize;
-        let limit = 64 + 4 * tds.verts.len();
+        let limit = 64 + 4 * tds.tets.len();
         'walk: loop {
             steps += 1;
             if steps > limit {
                 t = scan(pts, tds, p)?;
                 break;
             }
-            let v = tds.verts[t as usize];
-            let nb = tds.nbrs[t as usize];
+            let Tet { v, n: nb } = tds.tets[t as usize];
             let r = (self.next() >> 32) as usize;
             for kk in 0..4 {
                 let i = (r + kk) & 3;
@@ -84,7 +91,7 @@ impl Walker {
                 if orient_replaced(pts, v, i, p) == Sign::Negative {
                     prev = t;
                     t = n;
-                    if infinite_position(&tds.verts[n as usize]).is_some() {
+                    if infinite_position(&tds.tets[n as usize].v).is_some() {
                         return Ok(n);
                     }
                     continue 'walk;
@@ -92,13 +99,14 @@ impl Walker {
             }
             break;
         }
-        let v = tds.verts[t as usize];
+        let v = tds.tets[t as usize].v;
         if infinite_position(&v).is_none() {
             for &w in &v {
                 if same_point(pts[w as usize], p) {
+                    let (a, b) = (orig[w as usize], orig[pi as usize]);
                     return Err(DelaunayError::Coincident {
-                        first: w.min(pi) as usize,
-                        second: w.max(pi) as usize,
+                        first: a.min(b) as usize,
+                        second: a.max(b) as usize,
                         point: p,
                     });
                 }
@@ -113,7 +121,8 @@ impl Walker {
 /// never need).
 #[cold]
 fn scan(pts: &[Point3], tds: &Tds, p: Point3) -> Result<u32, DelaunayError> {
-    for (t, &v) in tds.verts.iter().enumerate() {
+    for (t, tet) in tds.tets.iter().enumerate() {
+        let v = tet.v;
         if v[0] == DEAD {
             continue;
         }

@@ -113,8 +113,7 @@ pub enum DelaunayError {
 #[derive(Debug)]
 pub struct Delaunay {
     points: Vec<Point3>,
-    verts: Vec<[u32; 4]>,
-    nbrs: Vec<[u32; 4]>,
+    tets: Vec<tds::Tet>,
     n_finite: usize,
     star: OnceLock<query::Star>,
 }
@@ -143,8 +142,7 @@ impl Delaunay {
         let (tds, n_finite) = insert::build(points)?;
         Ok(Delaunay {
             points: points.to_vec(),
-            verts: tds.verts,
-            nbrs: tds.nbrs,
+            tets: tds.tets,
             n_finite,
             star: OnceLock::new(),
         })
@@ -183,7 +181,7 @@ impl Delaunay {
     /// assert_eq!(Delaunay::new(&pts).unwrap().num_tets(), 5);
     /// ```
     pub fn num_tets(&self) -> usize {
-        self.verts.len()
+        self.tets.len()
     }
 
     /// Number of finite tetrahedra; they are numbered `0..num_finite_tets()`.
@@ -213,7 +211,7 @@ impl Delaunay {
     /// ```
     #[inline]
     pub fn tet_vertices(&self, t: usize) -> [u32; 4] {
-        self.verts[t]
+        self.tets[t].v
     }
 
     /// The four neighbours of tetrahedron `t`: neighbour `i` shares the
@@ -233,7 +231,7 @@ impl Delaunay {
     /// ```
     #[inline]
     pub fn tet_neighbors(&self, t: usize) -> [u32; 4] {
-        self.nbrs[t]
+        self.tets[t].n
     }
 
     /// Whether tetrahedron `t` is finite (has no [`INFINITE`] vertex).

@@ -17,8 +17,8 @@ impl Star {
     fn build(dt: &Delaunay) -> Star {
         let n = dt.points.len();
         let mut offsets = vec![0u32; n + 1];
-        for v in &dt.verts[..dt.n_finite] {
-            for &w in v {
+        for tet in &dt.tets[..dt.n_finite] {
+            for &w in &tet.v {
                 offsets[w as usize + 1] += 1;
             }
         }
@@ -27,8 +27,8 @@ impl Star {
         }
         let mut fill: Vec<u32> = offsets[..n].to_vec();
         let mut tets = vec![0u32; 4 * dt.n_finite];
-        for (t, v) in dt.verts[..dt.n_finite].iter().enumerate() {
-            for &w in v {
+        for (t, tet) in dt.tets[..dt.n_finite].iter().enumerate() {
+            for &w in &tet.v {
                 let f = &mut fill[w as usize];
                 tets[*f as usize] = t as u32;
                 *f += 1;
@@ -109,7 +109,7 @@ impl Delaunay {
             self.is_finite(t),
             "circumcenter of tetrahedron {t}, which is not finite"
         );
-        let v = self.verts[t];
+        let v = self.tets[t].v;
         let p = |k: usize| self.points[v[k] as usize];
         let (a, b, c, d) = (p(0), p(1), p(2), p(3));
         let u = crate::geom::sub(b, a);

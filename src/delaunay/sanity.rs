@@ -93,9 +93,10 @@ impl Delaunay {
     /// ```
     pub fn sanity_check(&self) -> Result<(), SanityError> {
         let n = self.points.len();
-        let nt = self.verts.len();
+        let nt = self.tets.len();
         let mut used = vec![false; n];
-        for (t, v) in self.verts.iter().enumerate() {
+        for (t, tet) in self.tets.iter().enumerate() {
+            let v = &tet.v;
             let bad = || SanityError::BadVertices { tet: t, verts: *v };
             let infs = v.iter().filter(|&&x| x == INFINITE).count();
             if infs > 1 || v.iter().any(|&x| x != INFINITE && x as usize >= n) {
@@ -121,21 +122,21 @@ impl Delaunay {
             return Err(SanityError::UnusedVertex(v));
         }
         for t in 0..nt {
-            let v = self.verts[t];
+            let v = self.tets[t].v;
             for i in 0..4 {
                 let adj = || SanityError::Adjacency { tet: t, face: i };
-                let nb = self.nbrs[t][i] as usize;
+                let nb = self.tets[t].n[i] as usize;
                 if nb >= nt || nb == t {
                     return Err(adj());
                 }
                 let back: Vec<usize> = (0..4)
-                    .filter(|&j| self.nbrs[nb][j] as usize == t)
+                    .filter(|&j| self.tets[nb].n[j] as usize == t)
                     .collect();
                 if back.len() != 1 {
                     return Err(adj());
                 }
                 let j = back[0];
-                let w = self.verts[nb];
+                let w = self.tets[nb].v;
                 let shares = (0..4).filter(|&k| k != i).all(|k| {
                     (0..4)
                         .filter(|&m| m != j)
@@ -157,9 +158,9 @@ impl Delaunay {
                     }
                 }
                 Some(k) => {
-                    let inner = self.nbrs[t][k] as usize;
+                    let inner = self.tets[t].n[k] as usize;
                     let apex = (0..4)
-                        .map(|m| self.verts[inner][m])
+                        .map(|m| self.tets[inner].v[m])
                         .find(|x| !v.contains(x))
                         .expect("checked above");
                     if apex == INFINITE {
@@ -177,10 +178,10 @@ impl Delaunay {
                 }
             }
             for i in 0..4 {
-                let nb = self.nbrs[t][i] as usize;
-                let w = self.verts[nb];
+                let nb = self.tets[t].n[i] as usize;
+                let w = self.tets[nb].v;
                 let opp = w.iter().copied().find(|x| !v.contains(x)).expect("checked");
-                if opp != INFINITE && in_conflict(&self.points, v, opp) {
+                if opp != INFINITE && in_conflict(&self.points, None, v, opp) {
                     return Err(SanityError::NotDelaunay { tet: t, face: i });
                 }
             }
@@ -188,7 +189,8 @@ impl Delaunay {
         // Euler characteristic of the 3-sphere: V - E + F - T = 0 with
         // F = 2T; and of the hull surface: V - E + F = 2 with E = 3F/2.
         let mut edges: Vec<u64> = Vec::with_capacity(6 * nt);
-        for v in &self.verts {
+        for tet in &self.tets {
+            let v = tet.v;
             for i in 0..4 {
                 for j in i + 1..4 {
                     let (a, b) = (v[i].min(v[j]), v[i].max(v[j]));

@@ -6,8 +6,32 @@ use super::INFINITE;
 
 /// Marks a dead tetrahedron (in its vertex slot 0) while building.
 pub(crate) const DEAD: u32 = u32::MAX - 1;
+/// Mask of the neighbour index bits; the top bit of `n[0]` flags a
+/// tetrahedron of the current cavity while inserting.
+pub(crate) const IDX: u32 = 0x7fff_ffff;
+/// The cavity flag (top bit of `n[0]`).
+pub(crate) const FLAG: u32 = !IDX;
 /// A neighbour that is not linked yet.
-pub(crate) const NONE: u32 = u32::MAX;
+pub(crate) const NONE: u32 = IDX;
+/// Most tetrahedra the storage can index.
+pub(crate) const MAX_TETS: usize = IDX as usize - 1;
+
+/// One tetrahedron: four vertices and four neighbours (neighbour `i` is
+/// across the face opposite vertex `i`), in half a cache line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(C, align(32))]
+pub(crate) struct Tet {
+    /// Vertex indices (`INFINITE` for the point at infinity).
+    pub v: [u32; 4],
+    /// Neighbour indices.
+    pub n: [u32; 4],
+}
+
+/// A dead tetrahedron.
+pub(crate) const DEAD_TET: Tet = Tet {
+    v: [DEAD; 4],
+    n: [NONE; 4],
+};
 
 /// For a tetrahedron whose new vertex sits at position `i`, and a face `j`
 /// (`j != i`), the two other positions `(k, l)` such that `(i, j, k, l)` is
@@ -61,10 +85,8 @@ pub(crate) fn infinite_position(v: &[u32; 4]) -> Option<usize> {
 /// The tetrahedra under construction.
 #[derive(Debug, Default)]
 pub(crate) struct Tds {
-    /// Vertices of each tetrahedron (`[DEAD; 4]` when dead).
-    pub verts: Vec<[u32; 4]>,
-    /// Neighbour `i` of a tetrahedron is across the face opposite vertex `i`.
-    pub nbrs: Vec<[u32; 4]>,
+    /// All slots, live and dead.
+    pub tets: Vec<Tet>,
     /// Dead slots to reuse.
     pub free: Vec<u32>,
 }
@@ -73,8 +95,7 @@ impl Tds {
     /// Storage for about `tets` tetrahedra.
     pub fn with_capacity(tets: usize) -> Tds {
         Tds {
-            verts: Vec::with_capacity(tets),
-            nbrs: Vec::with_capacity(tets),
+            tets: Vec::with_capacity(tets),
             free: Vec::new(),
         }
     }
@@ -86,24 +107,20 @@ impl Tds {
         if let Some(t) = self.free.pop() {
             return t;
         }
-        let t = self.verts.len();
-        if t == self.verts.capacity() {
+        let t = self.tets.len();
+        if t == self.tets.capacity() {
             // Grow by a quarter rather than doubling: keeps the peak memory
             // low on large inputs.
-            let extra = (t / 4).max(64);
-            self.verts.reserve_exact(extra);
-            self.nbrs.reserve_exact(extra);
+            self.tets.reserve_exact((t / 4).max(64));
         }
-        self.verts.push([DEAD; 4]);
-        self.nbrs.push([NONE; 4]);
+        self.tets.push(DEAD_TET);
         t as u32
     }
 
     /// Marks `t` dead and queues its slot for reuse.
     #[inline]
     pub fn kill(&mut self, t: u32) {
-        self.verts[t as usize] = [DEAD; 4];
-        self.nbrs[t as usize] = [NONE; 4];
+        self.tets[t as usize] = DEAD_TET;
         self.free.push(t);
     }
 
@@ -115,70 +132,77 @@ impl Tds {
                 if t == u {
                     continue;
                 }
-                let vt = self.verts[t as usize];
-                let vu = self.verts[u as usize];
+                let vt = self.tets[t as usize].v;
+                let vu = self.tets[u as usize].v;
                 for i in 0..4 {
-                    let face: Vec<u32> = (0..4).filter(|&k| k != i).map(|k| vt[k]).collect();
-                    let shared = face.iter().all(|x| vu.contains(x));
+                    let shared = (0..4).filter(|&k| k != i).all(|k| vu.contains(&vt[k]));
                     if shared {
-                        self.nbrs[t as usize][i] = u;
+                        self.tets[t as usize].n[i] = u;
                     }
                 }
             }
         }
     }
 
+    /// Moves the live tetrahedron `from` to the dead slot `to`, relinking
+    /// its neighbours; `from` becomes dead.
+    fn move_tet(&mut self, from: u32, to: u32) {
+        let t = self.tets[from as usize];
+        self.tets[to as usize] = t;
+        for &nb in &t.n {
+            let nn = &mut self.tets[nb as usize].n;
+            if let Some(x) = nn.iter_mut().find(|x| **x == from) {
+                *x = to;
+            }
+        }
+        self.tets[from as usize] = DEAD_TET;
+    }
+
     /// Removes dead tetrahedra and renumbers the rest: finite tetrahedra
-    /// first, then infinite ones, each in their current order. In place
-    /// (one `u32` per tetrahedron of scratch). Returns the number of finite
-    /// tetrahedra.
+    /// first, then infinite ones. Only the infinite tetrahedra and the
+    /// finite ones that fill holes move (few), each with its neighbours'
+    /// links. Returns the number of finite tetrahedra.
     pub fn compact(&mut self) -> usize {
-        let len = self.verts.len();
-        let mut perm: Vec<u32> = Vec::with_capacity(len);
-        let mut n_finite = 0u32;
-        let mut n_live = 0u32;
-        for v in &self.verts {
-            if v[0] != DEAD {
-                n_live += 1;
-                if infinite_position(v).is_none() {
-                    n_finite += 1;
+        let len = self.tets.len();
+        let infinite: Vec<u32> = (0..len as u32)
+            .filter(|&t| {
+                let v = &self.tets[t as usize].v;
+                v[0] != DEAD && infinite_position(v).is_some()
+            })
+            .collect();
+        let n_finite = self
+            .tets
+            .iter()
+            .filter(|t| t.v[0] != DEAD && infinite_position(&t.v).is_none())
+            .count();
+        // 1. Infinite tetrahedra to fresh slots at the end.
+        self.tets.reserve_exact(infinite.len());
+        for &t in &infinite {
+            let to = self.tets.len() as u32;
+            self.tets.push(DEAD_TET);
+            self.move_tet(t, to);
+        }
+        // 2. Holes below n_finite filled from the top of [n_finite, len).
+        let mut src = len;
+        for h in 0..n_finite {
+            if self.tets[h].v[0] == DEAD {
+                loop {
+                    src -= 1;
+                    if self.tets[src].v[0] != DEAD {
+                        break;
+                    }
                 }
+                self.move_tet(src as u32, h as u32);
             }
         }
-        let (mut next_f, mut next_i, mut next_d) = (0u32, n_finite, n_live);
-        for v in &self.verts {
-            let slot = if v[0] == DEAD {
-                &mut next_d
-            } else if infinite_position(v).is_none() {
-                &mut next_f
-            } else {
-                &mut next_i
-            };
-            perm.push(*slot);
-            *slot += 1;
+        // 3. Infinite tetrahedra down to [n_finite, n_finite + h).
+        for k in 0..infinite.len() {
+            self.move_tet((len + k) as u32, (n_finite + k) as u32);
         }
-        for n in &mut self.nbrs {
-            for x in n.iter_mut() {
-                if *x != NONE {
-                    *x = perm[*x as usize];
-                }
-            }
-        }
-        // Apply the permutation in place by following its cycles.
-        for i in 0..len {
-            while perm[i] as usize != i {
-                let j = perm[i] as usize;
-                self.verts.swap(i, j);
-                self.nbrs.swap(i, j);
-                perm.swap(i, j);
-            }
-        }
-        self.verts.truncate(n_live as usize);
-        self.nbrs.truncate(n_live as usize);
-        self.verts.shrink_to_fit();
-        self.nbrs.shrink_to_fit();
+        self.tets.truncate(n_finite + infinite.len());
+        self.tets.shrink_to_fit();
         self.free = Vec::new();
-        n_finite as usize
+        n_finite
     }
 }
 

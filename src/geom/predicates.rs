@@ -105,6 +105,38 @@ impl Sign {
 /// ```
 #[inline]
 pub fn orientation(a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
+    // Semi-static filter: Shewchuk's stage-A bound (7 + 56u) u times the
+    // permanent, with the permanent bounded by 6 mx my mz (the largest
+    // absolute coordinate differences per axis). Input coordinates are
+    // range-checked by the callers that need the filter to be sound
+    // (no overflow or underflow); otherwise the exact path decides.
+    let (bx, by, bz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+    let (cx, cy, cz) = (c[0] - a[0], c[1] - a[1], c[2] - a[2]);
+    let (dx, dy, dz) = (d[0] - a[0], d[1] - a[1], d[2] - a[2]);
+    let det = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
+    let mx = bx.abs().max(cx.abs()).max(dx.abs());
+    let my = by.abs().max(cy.abs()).max(dy.abs());
+    let mz = bz.abs().max(cz.abs()).max(dz.abs());
+    let eps = ORIENT_FILTER * (mx * my * mz);
+    if det > eps {
+        Sign::Positive
+    } else if det < -eps {
+        Sign::Negative
+    } else {
+        orientation_exact(a, b, c, d)
+    }
+}
+
+/// Error-bound constant of the [`orientation`] filter: 42u (u = 2^-53)
+/// rounded up with a margin.
+const ORIENT_FILTER: f64 = 1.0e-14;
+/// Error-bound constant of the [`insphere`] filter: 384u rounded up with
+/// a margin.
+const INSPHERE_FILTER: f64 = 9.0e-14;
+
+#[cold]
+#[inline(never)]
+fn orientation_exact(a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
     Sign::of(orient3d(a, b, c, d)).flip()
 }
 
@@ -141,8 +173,46 @@ pub fn signed_volume6(a: Point3, b: Point3, c: Point3, d: Point3) -> f64 {
 /// ```
 #[inline]
 pub fn insphere(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
-    // Shewchuk's insphere is positive inside for his positive orientation,
+    // Shewchuk's stage-A determinant (relative to e), with a semi-static
+    // error bound: (16 + 224u) u times the permanent, which is at most
+    // 24 mx my mz (mx^2 + my^2 + mz^2).
+    let (aex, aey, aez) = (a[0] - e[0], a[1] - e[1], a[2] - e[2]);
+    let (bex, bey, bez) = (b[0] - e[0], b[1] - e[1], b[2] - e[2]);
+    let (cex, cey, cez) = (c[0] - e[0], c[1] - e[1], c[2] - e[2]);
+    let (dex, dey, dez) = (d[0] - e[0], d[1] - e[1], d[2] - e[2]);
+    let ab = aex * bey - bex * aey;
+    let bc = bex * cey - cex * bey;
+    let cd = cex * dey - dex * cey;
+    let da = dex * aey - aex * dey;
+    let ac = aex * cey - cex * aey;
+    let bd = bex * dey - dex * bey;
+    let abc = aez * bc - bez * ac + cez * ab;
+    let bcd = bez * cd - cez * bd + dez * bc;
+    let cda = cez * da + dez * ac + aez * cd;
+    let dab = dez * ab + aez * bd + bez * da;
+    let alift = aex * aex + aey * aey + aez * aez;
+    let blift = bex * bex + bey * bey + bez * bez;
+    let clift = cex * cex + cey * cey + cez * cez;
+    let dlift = dex * dex + dey * dey + dez * dez;
+    let det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd);
+    let mx = aex.abs().max(bex.abs()).max(cex.abs()).max(dex.abs());
+    let my = aey.abs().max(bey.abs()).max(cey.abs()).max(dey.abs());
+    let mz = aez.abs().max(bez.abs()).max(cez.abs()).max(dez.abs());
+    let eps = INSPHERE_FILTER * (mx * my * mz) * (mx * mx + my * my + mz * mz);
+    // Shewchuk's sign is positive inside for his positive orientation,
     // which is our negative one.
+    if det > eps {
+        Sign::Negative
+    } else if det < -eps {
+        Sign::Positive
+    } else {
+        insphere_exact(a, b, c, d, e)
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn insphere_exact(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
     Sign::of(robust::insphere(coord(a), coord(b), coord(c), coord(d), coord(e))).flip()
 }
 
