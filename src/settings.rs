@@ -12,6 +12,12 @@ pub enum SettingsError {
         /// The value given.
         value: u64,
     },
+    /// An offset that is not a positive finite number (or percentage).
+    #[error("offset `{given}` must be a positive number, like `1%` (of the longest bounding-box edge) or `0.002` (mesh units)")]
+    BadOffset {
+        /// The text or value given.
+        given: String,
+    },
     /// A tolerance is negative, NaN or infinite.
     #[error("tolerance `{name}` must be a finite number >= 0, got {value}")]
     BadTolerance {
@@ -58,6 +64,11 @@ pub struct Tolerances {
     /// far below the resolution of an f32 file (about `6e-8`); `0` merges
     /// only bit-identical positions. The number merged is reported.
     pub merge_relative: f64,
+    /// Relative growth of Lemma 1's critical sphere (and shrinking of
+    /// Lemma 2's sphere), so that round-off in the constructed Voronoi
+    /// vertex never drops a crossing triangle or stretches a label too far.
+    /// Default `1e-6`: more candidate triangles, never fewer.
+    pub critical_slack: f64,
 }
 
 impl Default for Tolerances {
@@ -65,13 +76,108 @@ impl Default for Tolerances {
         Tolerances {
             zero_volume_relative: 1e-12,
             merge_relative: 1e-10,
+            critical_slack: 1e-6,
+        }
+    }
+}
+
+/// The offset epsilon by which every candidate ball grows: a percentage of
+/// the longest bounding-box edge (as in the paper's tables) or a length in
+/// mesh units.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Offset {
+    /// Percent of the longest bounding-box edge (`1%`).
+    Percent(f64),
+    /// A length in mesh units (`0.002`).
+    Absolute(f64),
+}
+
+impl Offset {
+    /// The offset as a length, for a mesh whose longest bounding-box edge is
+    /// `bbox_longest_edge`.
+    ///
+    /// ```
+    /// use ballcover::settings::Offset;
+    /// assert_eq!("2%".parse::<Offset>().unwrap().length(50.0), 1.0);
+    /// assert_eq!("0.25".parse::<Offset>().unwrap().length(50.0), 0.25);
+    /// ```
+    pub fn length(self, bbox_longest_edge: f64) -> f64 {
+        match self {
+            Offset::Percent(p) => p / 100.0 * bbox_longest_edge,
+            Offset::Absolute(a) => a,
+        }
+    }
+
+    /// The offset as a percentage of `bbox_longest_edge`.
+    pub fn percent(self, bbox_longest_edge: f64) -> f64 {
+        match self {
+            Offset::Percent(p) => p,
+            Offset::Absolute(a) => 100.0 * a / bbox_longest_edge,
+        }
+    }
+
+    fn value(self) -> f64 {
+        match self {
+            Offset::Percent(v) | Offset::Absolute(v) => v,
+        }
+    }
+}
+
+impl std::fmt::Display for Offset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Offset::Percent(p) => write!(f, "{p}%"),
+            Offset::Absolute(a) => write!(f, "{a}"),
+        }
+    }
+}
+
+impl std::str::FromStr for Offset {
+    type Err = SettingsError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let t = s.trim();
+        let (num, percent) = match t.strip_suffix('%') {
+            Some(n) => (n.trim(), true),
+            None => (t, false),
+        };
+        let bad = || SettingsError::BadOffset {
+            given: s.to_string(),
+        };
+        let v: f64 = num.parse().map_err(|_| bad())?;
+        let o = if percent {
+            Offset::Percent(v)
+        } else {
+            Offset::Absolute(v)
+        };
+        o.check().map(|_| o)
+    }
+}
+
+impl Offset {
+    fn check(self) -> Result<(), SettingsError> {
+        let v = self.value();
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(SettingsError::BadOffset {
+                given: self.to_string(),
+            })
         }
     }
 }
 
 /// Every setting of the pipeline.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Settings {
+    /// The offset epsilon added to every candidate ball's radius. Default
+    /// `1%` of the longest bounding-box edge.
+    pub offset: Offset,
+    /// Label every Voronoi vertex (not only those the pole search needs)
+    /// and compare each label with the independent oracle of
+    /// `certify::inside`. Default `false`: slower, for checking.
+    pub check_labels: bool,
     /// Input size limits.
     pub limits: Limits,
     /// Numerical tolerances.
@@ -80,6 +186,18 @@ pub struct Settings {
     /// volume) by flipping every triangle. Default `false`: such a mesh is
     /// rejected unless the user asks for the fix.
     pub fix_orientation: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            offset: Offset::Percent(1.0),
+            check_labels: false,
+            limits: Limits::default(),
+            tolerances: Tolerances::default(),
+            fix_orientation: false,
+        }
+    }
 }
 
 impl Settings {
@@ -100,10 +218,12 @@ impl Settings {
                 return Err(SettingsError::ZeroLimit { name, value });
             }
         }
+        self.offset.check()?;
         let t = &self.tolerances;
         for (name, value) in [
             ("tolerances.zero_volume_relative", t.zero_volume_relative),
             ("tolerances.merge_relative", t.merge_relative),
+            ("tolerances.critical_slack", t.critical_slack),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(SettingsError::BadTolerance { name, value });

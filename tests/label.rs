@@ -116,9 +116,7 @@ fn lattice_queries_through_vertices_and_edges_agree() {
 /// these lattice meshes) or along an edge.
 #[test]
 fn segments_exactly_through_other_vertices_agree() {
-    let block = shapes::voxels([3, 3, 3], |i, j, k| {
-        !(i == 1 && k == 2 || j == 2 && k == 0)
-    });
+    let block = shapes::voxels([3, 3, 3], |i, j, k| !(i == 1 && k == 2 || j == 2 && k == 0));
     assert!(mesh::validate(&block).valid);
     let mut q = Vec::new();
     let n = block.positions.len();

@@ -39,6 +39,11 @@ enum Command {
     /// without degenerate or duplicate faces. Tunnels (genus > 0) are fine.
     #[command(after_help = EXIT_CODES)]
     Check(CheckArgs),
+    /// Compute the candidate balls: one per inner Voronoi pole of the mesh
+    /// vertices (plus radius-zero balls for points without a pole), grown by
+    /// the offset, and print statistics of the stage.
+    #[command(after_help = EXIT_CODES)]
+    Candidates(CandidatesArgs),
     /// Run ballcover on a built-in shape (a trefoil-knot tube, 4,320
     /// vertices) that needs no input file.
     #[command(after_help = EXIT_CODES)]
@@ -64,6 +69,23 @@ struct CheckArgs {
     #[command(flatten)]
     input: InputArgs,
     /// Print the report as JSON on standard output instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args, Debug)]
+struct CandidatesArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    /// Offset epsilon added to every ball's radius: a percentage of the
+    /// longest bounding-box edge (`1%`) or a length in mesh units (`0.002`).
+    #[arg(long, default_value = "1%", value_name = "EPS")]
+    offset: ballcover::settings::Offset,
+    /// Also label every Voronoi vertex and compare each label with an
+    /// independent inside test (ray parity over a BVH); slower.
+    #[arg(long)]
+    check_labels: bool,
+    /// Print the statistics as JSON on standard output instead of text.
     #[arg(long)]
     json: bool,
 }
@@ -97,6 +119,7 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Check(args) => check(args),
+        Command::Candidates(args) => candidates(args),
         Command::Demo(args) => demo(args),
     }
 }
@@ -155,6 +178,84 @@ fn check(args: CheckArgs) -> anyhow::Result<ExitCode> {
     let report = checked_report(mesh, &settings);
     print_report(&report, args.json)?;
     Ok(verdict_code(&report))
+}
+
+/// Reads and validates the input; an invalid mesh ends the command with
+/// its report on stderr and exit code 1.
+fn valid_input(
+    input: &InputArgs,
+    settings: &Settings,
+) -> anyhow::Result<Result<mesh::ValidMesh, ExitCode>> {
+    let m = read_input(input, settings)?;
+    match mesh::ValidMesh::new(m, settings) {
+        Ok(v) => Ok(Ok(v)),
+        Err(invalid) => {
+            eprintln!("error: {invalid}");
+            Ok(Err(ExitCode::from(1)))
+        }
+    }
+}
+
+fn candidates(args: CandidatesArgs) -> anyhow::Result<ExitCode> {
+    let mut settings = settings_for(&args.input)?;
+    settings.offset = args.offset;
+    settings.check_labels = args.check_labels;
+    settings.validate()?;
+    let mesh = match valid_input(&args.input, &settings)? {
+        Ok(m) => m,
+        Err(code) => return Ok(code),
+    };
+    let c = ballcover::candidates::candidates(&mesh, &settings)?;
+    let s = &c.stats;
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        serde_json::to_writer_pretty(&mut out, s)?;
+        writeln!(out)?;
+    } else {
+        writeln!(out, "mesh               {}", mesh.report().source)?;
+        writeln!(out, "points             {}", s.points)?;
+        writeln!(
+            out,
+            "voronoi vertices   {} finite ({:.2} per point)",
+            s.voronoi_vertices,
+            s.voronoi_vertices as f64 / s.points as f64
+        )?;
+        writeln!(
+            out,
+            "labelled           {} ({} inside), in {} rounds",
+            s.labelled_vertices, s.inside_vertices, s.rounds
+        )?;
+        writeln!(
+            out,
+            "  decided by       bounding box {}, at the point {}, a hit triangle {}, Lemma 2 {}",
+            s.labels.bounding_box, s.labels.at_point, s.labels.hit_triangle, s.labels.lemma2
+        )?;
+        writeln!(out, "points w/o pole    {}", s.poleless_points)?;
+        writeln!(
+            out,
+            "offset             {} ({:.6}% of the longest box edge)",
+            s.eps, s.offset_percent
+        )?;
+        writeln!(out, "candidates |B_eps| {}", s.candidates)?;
+        if let Some(ch) = &s.label_check {
+            writeln!(
+                out,
+                "label check        {} compared, {} disagree, {} near the surface, {} undecided, {} search mismatches",
+                ch.compared, ch.disagreements, ch.near_surface, ch.undecided, ch.search_mismatches
+            )?;
+        }
+        let t = &s.timings_ms;
+        writeln!(
+            out,
+            "time (ms)          delaunay {:.1}, labels and poles {:.1}, balls {:.1}, check {:.1}",
+            t.delaunay, t.label, t.candidates, t.check
+        )?;
+    }
+    let disagree = s
+        .label_check
+        .as_ref()
+        .is_some_and(|c| c.disagreements > 0 || c.search_mismatches > 0);
+    Ok(ExitCode::from(if disagree { 1 } else { 0 }))
 }
 
 fn demo(args: DemoArgs) -> anyhow::Result<ExitCode> {

@@ -347,8 +347,7 @@ fn validate(pts: &[Point3]) -> Result<(), DelaunayError> {
                 point: *p,
             });
         }
-        if p
-            .iter()
+        if p.iter()
             .any(|x| x.abs() > MAX_COORD || (*x != 0.0 && x.abs() < MIN_COORD))
         {
             return Err(DelaunayError::OutOfRange {

@@ -25,7 +25,9 @@ pub enum SanityError {
         tet: usize,
     },
     /// Neighbour links are not symmetric or do not share the face.
-    #[error("tetrahedron {tet}: neighbour across face {face} is not linked back across the shared face")]
+    #[error(
+        "tetrahedron {tet}: neighbour across face {face} is not linked back across the shared face"
+    )]
     Adjacency {
         /// The tetrahedron.
         tet: usize,
@@ -137,11 +139,9 @@ impl Delaunay {
                 }
                 let j = back[0];
                 let w = self.tets[nb].v;
-                let shares = (0..4).filter(|&k| k != i).all(|k| {
-                    (0..4)
-                        .filter(|&m| m != j)
-                        .any(|m| w[m] == v[k])
-                });
+                let shares = (0..4)
+                    .filter(|&k| k != i)
+                    .all(|k| (0..4).filter(|&m| m != j).any(|m| w[m] == v[k]));
                 if !shares || w.contains(&v[i]) {
                     return Err(adj());
                 }

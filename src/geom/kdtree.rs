@@ -1,7 +1,8 @@
-//! A small static kd-tree over points for ball range queries: nodes keep
-//! their bounding boxes, so a node entirely inside the query ball is
-//! reported without testing its points one by one (large offsets give balls
-//! with thousands of points).
+//! A static kd-tree over points for ball range queries. Points are stored
+//! in tree order (a leaf's points are contiguous), and nodes keep their
+//! bounding boxes, so a node entirely inside the query ball is reported
+//! without testing its points one by one (large offsets give balls with
+//! thousands of points).
 
 use crate::geom::Point3;
 
@@ -18,20 +19,21 @@ struct Node {
     right: u32,
 }
 
-/// A static kd-tree over a point slice: a permutation of point indices and
-/// nodes, each covering a range of it with its bounding box.
-#[derive(Clone, Debug)]
-pub struct KdTree<'a> {
-    points: &'a [Point3],
-    perm: Vec<u32>,
+/// A static kd-tree over a copy of a point set. Queries report the points'
+/// original indices.
+#[derive(Clone, Debug, Default)]
+pub struct KdTree {
+    /// The points, permuted into tree order.
+    points: Vec<Point3>,
+    /// `ids[i]` is the original index of `points[i]`.
+    ids: Vec<u32>,
     nodes: Vec<Node>,
 }
 
-fn bbox(points: &[Point3], ids: &[u32]) -> (Point3, Point3) {
+fn bbox_of(entries: &[(Point3, u32)]) -> (Point3, Point3) {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
-    for &i in ids {
-        let p = points[i as usize];
+    for (p, _) in entries {
         for k in 0..3 {
             lo[k] = lo[k].min(p[k]);
             hi[k] = hi[k].max(p[k]);
@@ -40,54 +42,37 @@ fn bbox(points: &[Point3], ids: &[u32]) -> (Point3, Point3) {
     (lo, hi)
 }
 
-impl<'a> KdTree<'a> {
-    /// Builds the tree (`points.len()` must fit in `u32`).
-    pub fn new(points: &'a [Point3]) -> Self {
-        let mut t = KdTree {
-            points,
-            perm: (0..points.len() as u32).collect(),
-            nodes: Vec::new(),
-        };
-        if !points.is_empty() {
-            t.build(0, points.len());
+impl KdTree {
+    /// Builds the tree over a copy of `points` (at most `u32::MAX` of them).
+    pub fn new(points: &[Point3]) -> Self {
+        let mut order: Vec<(Point3, u32)> = points
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| (p, i as u32))
+            .collect();
+        let mut nodes = Vec::new();
+        if !order.is_empty() {
+            build(&mut order, 0, &mut nodes);
         }
-        t
+        KdTree {
+            points: order.iter().map(|e| e.0).collect(),
+            ids: order.iter().map(|e| e.1).collect(),
+            nodes,
+        }
     }
 
-    fn build(&mut self, start: usize, end: usize) -> u32 {
-        let (lo, hi) = bbox(self.points, &self.perm[start..end]);
-        let id = self.nodes.len() as u32;
-        self.nodes.push(Node {
-            lo,
-            hi,
-            start: start as u32,
-            end: end as u32,
-            left: NONE,
-            right: NONE,
-        });
-        if end - start > LEAF {
-            let ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
-            let k = if ext[0] >= ext[1] && ext[0] >= ext[2] {
-                0
-            } else if ext[1] >= ext[2] {
-                1
-            } else {
-                2
-            };
-            let mid = (start + end) / 2;
-            let pts = self.points;
-            self.perm[start..end].select_nth_unstable_by(mid - start, |&a, &b| {
-                pts[a as usize][k].total_cmp(&pts[b as usize][k])
-            });
-            let l = self.build(start, mid);
-            let r = self.build(mid, end);
-            self.nodes[id as usize].left = l;
-            self.nodes[id as usize].right = r;
-        }
-        id
+    /// Number of points in the tree.
+    pub fn len(&self) -> usize {
+        self.points.len()
     }
 
-    /// Appends to `out` every point `p` with `|p - c|^2 <= r2` (unsorted).
+    /// Whether the tree holds no point.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// Appends to `out` the original index of every point `p` with
+    /// `|p - c|^2 <= r2`, in tree order (deterministic).
     ///
     /// ```
     /// use ballcover::geom::kdtree::KdTree;
@@ -112,8 +97,7 @@ impl<'a> KdTree<'a> {
         let mut top = 1usize;
         while top > 0 {
             top -= 1;
-            let n = stack[top];
-            let node = &self.nodes[n as usize];
+            let node = &self.nodes[stack[top] as usize];
             let (mut dmin, mut dmax) = (0.0, 0.0);
             for ((&lo, &hi), &ck) in node.lo.iter().zip(&node.hi).zip(&c) {
                 let d = (lo - ck).max(ck - hi).max(0.0);
@@ -124,13 +108,13 @@ impl<'a> KdTree<'a> {
             if dmin > r2 {
                 continue;
             }
-            let range = &self.perm[node.start as usize..node.end as usize];
+            let (s, e) = (node.start as usize, node.end as usize);
             if dmax <= inner {
-                out.extend_from_slice(range);
+                out.extend_from_slice(&self.ids[s..e]);
             } else if node.left == NONE {
-                for &i in range {
-                    if crate::geom::dist2(self.points[i as usize], c) <= r2 {
-                        out.push(i);
+                for i in s..e {
+                    if crate::geom::dist2(self.points[i], c) <= r2 {
+                        out.push(self.ids[i]);
                     }
                 }
             } else {
@@ -138,6 +122,71 @@ impl<'a> KdTree<'a> {
                 stack[top + 1] = node.left;
                 top += 2;
             }
+        }
+    }
+}
+
+/// Builds the subtree over `order[..]`, whose first element is at `offset`
+/// in the whole array; returns the node's index.
+fn build(order: &mut [(Point3, u32)], offset: usize, nodes: &mut Vec<Node>) -> u32 {
+    let (lo, hi) = bbox_of(order);
+    let id = nodes.len() as u32;
+    let n = order.len();
+    nodes.push(Node {
+        lo,
+        hi,
+        start: offset as u32,
+        end: (offset + n) as u32,
+        left: NONE,
+        right: NONE,
+    });
+    if n > LEAF {
+        let ext = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+        let k = if ext[0] >= ext[1] && ext[0] >= ext[2] {
+            0
+        } else if ext[1] >= ext[2] {
+            1
+        } else {
+            2
+        };
+        let mid = n / 2;
+        // Ties broken by index, so the tree is a function of the input.
+        order.select_nth_unstable_by(mid, |a, b| a.0[k].total_cmp(&b.0[k]).then(a.1.cmp(&b.1)));
+        let (left, right) = order.split_at_mut(mid);
+        let l = build(left, offset, nodes);
+        let r = build(right, offset + mid, nodes);
+        nodes[id as usize].left = l;
+        nodes[id as usize].right = r;
+    }
+    id
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn within_matches_brute_force() {
+        let mut x = 12345u64;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pts: Vec<Point3> = (0..2000).map(|_| [next(), next(), next()]).collect();
+        let tree = KdTree::new(&pts);
+        assert_eq!(tree.len(), 2000);
+        for q in 0..200 {
+            let c = [next(), next(), next()];
+            let r2 = (q as f64 / 200.0).powi(2) * 0.3;
+            let mut got = Vec::new();
+            tree.within(c, r2, &mut got);
+            got.sort_unstable();
+            let want: Vec<u32> = (0..pts.len() as u32)
+                .filter(|&i| crate::geom::dist2(pts[i as usize], c) <= r2)
+                .collect();
+            assert_eq!(got, want);
         }
     }
 }

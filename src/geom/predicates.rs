@@ -213,7 +213,14 @@ pub fn insphere(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
 #[cold]
 #[inline(never)]
 fn insphere_exact(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
-    Sign::of(robust::insphere(coord(a), coord(b), coord(c), coord(d), coord(e))).flip()
+    Sign::of(robust::insphere(
+        coord(a),
+        coord(b),
+        coord(c),
+        coord(d),
+        coord(e),
+    ))
+    .flip()
 }
 
 /// [`insphere`] made total by symbolic perturbation (Devillers and

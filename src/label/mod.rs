@@ -65,6 +65,77 @@ pub struct Scratch {
     epoch: u32,
 }
 
+/// The triangles whose longest edge is at most `2 * sqrt(3) * r_crit` and
+/// more than half that (the smallest class takes everything below), with a
+/// kd-tree over their corners. Lemma 1 holds class by class: its proof only
+/// uses that a crossing triangle's smallest disk has radius at most `R`, so
+/// each class is queried with its own `R`. A mesh with a few large
+/// triangles (filled holes) then does not make every query large.
+#[derive(Debug)]
+struct SizeClass {
+    /// `R` for this class: its longest edge over `sqrt(3)`.
+    r_crit: f64,
+    /// kd-tree over the class's corners (indices into `corner_tris_start`).
+    tree: KdTree,
+    /// Triangles of the class at each corner:
+    /// `corner_tris[corner_tris_start[i]..corner_tris_start[i + 1]]`.
+    corner_tris_start: Vec<u32>,
+    corner_tris: Vec<u32>,
+}
+
+/// Number of size classes: longest edges spanning a factor `2^(CLASSES-1)`
+/// get classes of their own; smaller triangles share the last one.
+const CLASSES: usize = 10;
+
+fn size_classes(positions: &[Point3], triangles: &[[u32; 3]], longest: f64) -> Vec<SizeClass> {
+    let mut members: Vec<Vec<u32>> = vec![Vec::new(); CLASSES];
+    let mut class_max = [0.0f64; CLASSES];
+    for (t, tri) in triangles.iter().enumerate() {
+        let [a, b, c] = tri.map(|i| positions[i as usize]);
+        let l = geom::dist2(a, b)
+            .max(geom::dist2(b, c))
+            .max(geom::dist2(c, a))
+            .sqrt();
+        // Class k holds (longest / 2^(k+1), longest / 2^k].
+        let mut k = 0;
+        while k + 1 < CLASSES && l <= longest / f64::powi(2.0, k as i32 + 1) {
+            k += 1;
+        }
+        members[k].push(t as u32);
+        class_max[k] = class_max[k].max(l);
+    }
+    let mut classes = Vec::new();
+    for (k, tris) in members.into_iter().enumerate() {
+        if tris.is_empty() {
+            continue;
+        }
+        // Corners of the class, each with the class triangles at it.
+        let mut pairs: Vec<(u32, u32)> = tris
+            .iter()
+            .flat_map(|&t| triangles[t as usize].map(|v| (v, t)))
+            .collect();
+        pairs.sort_unstable();
+        let mut corners = Vec::new();
+        let mut start = Vec::new();
+        let mut list = Vec::with_capacity(pairs.len());
+        for (i, &(v, t)) in pairs.iter().enumerate() {
+            if i == 0 || pairs[i - 1].0 != v {
+                corners.push(positions[v as usize]);
+                start.push(list.len() as u32);
+            }
+            list.push(t);
+        }
+        start.push(list.len() as u32);
+        classes.push(SizeClass {
+            r_crit: class_max[k] / 3f64.sqrt(),
+            tree: KdTree::new(&corners),
+            corner_tris_start: start,
+            corner_tris: list,
+        });
+    }
+    classes
+}
+
 /// Labels points of space against a closed, outward-oriented triangle
 /// surface whose vertices are the sample points.
 #[derive(Debug)]
@@ -74,7 +145,8 @@ pub struct Labeller<'a> {
     /// Triangles incident to each vertex: `vt_tris[vt_start[v]..vt_start[v + 1]]`.
     vt_start: Vec<u32>,
     vt_tris: Vec<u32>,
-    tree: KdTree<'a>,
+    /// Triangles grouped by the length of their longest edge.
+    classes: Vec<SizeClass>,
     /// `R = L / sqrt(3)`, `L` the longest mesh edge.
     r_crit: f64,
     /// Relative growth of the critical sphere's radius.
@@ -138,7 +210,7 @@ impl<'a> Labeller<'a> {
             triangles,
             vt_start,
             vt_tris,
-            tree: KdTree::new(positions),
+            classes: size_classes(positions, triangles, longest2.sqrt()),
             r_crit: longest2.sqrt() / 3f64.sqrt(),
             slack,
             lo,
@@ -158,7 +230,11 @@ impl<'a> Labeller<'a> {
     /// `rho^2 = 2 d (d - sqrt(d^2 - R^2))`, written without cancellation;
     /// otherwise `rho^2 = d^2 + R^2`.
     pub fn critical_radius2(&self, d2: f64) -> f64 {
-        let r2 = self.r_crit * self.r_crit;
+        self.critical_radius2_for(d2, self.r_crit)
+    }
+
+    fn critical_radius2_for(&self, d2: f64, r_crit: f64) -> f64 {
+        let r2 = r_crit * r_crit;
         let rho2 = if d2 >= r2 {
             let d = d2.sqrt();
             2.0 * d * r2 / (d + (d2 - r2).sqrt())
@@ -189,7 +265,7 @@ impl<'a> Labeller<'a> {
         }
         let pp = self.positions[p as usize];
         let d2 = geom::dist2(u, pp);
-        self.collect_candidates(pp, self.critical_radius2(d2), s);
+        self.collect_candidates(pp, d2, s);
         self.side_among(u, p, &s.candidates)
     }
 
@@ -201,11 +277,11 @@ impl<'a> Labeller<'a> {
         self.side_among(u, p, &all)
     }
 
-    /// Every triangle incident to a vertex within `sqrt(rho2)` of `c`, once.
-    fn collect_candidates(&self, c: Point3, rho2: f64, s: &mut Scratch) {
-        s.near.clear();
+    /// Every triangle with a corner in its class's critical sphere around
+    /// `c`, for a Voronoi vertex at squared distance `d2`; each once, in a
+    /// deterministic order.
+    fn collect_candidates(&self, c: Point3, d2: f64, s: &mut Scratch) {
         s.candidates.clear();
-        self.tree.within(c, rho2, &mut s.near);
         if s.stamp.len() != self.triangles.len() {
             s.stamp = vec![0; self.triangles.len()];
             s.epoch = 0;
@@ -215,11 +291,21 @@ impl<'a> Labeller<'a> {
             s.stamp.iter_mut().for_each(|x| *x = 0);
             s.epoch = 1;
         }
-        for &v in &s.near {
-            for &t in self.incident(v) {
-                if s.stamp[t as usize] != s.epoch {
-                    s.stamp[t as usize] = s.epoch;
-                    s.candidates.push(t);
+        for class in &self.classes {
+            s.near.clear();
+            class
+                .tree
+                .within(c, self.critical_radius2_for(d2, class.r_crit), &mut s.near);
+            for &corner in &s.near {
+                let (a, b) = (
+                    class.corner_tris_start[corner as usize] as usize,
+                    class.corner_tris_start[corner as usize + 1] as usize,
+                );
+                for &t in &class.corner_tris[a..b] {
+                    if s.stamp[t as usize] != s.epoch {
+                        s.stamp[t as usize] = s.epoch;
+                        s.candidates.push(t);
+                    }
                 }
             }
         }

@@ -1,0 +1,438 @@
+//! Stage 4: the candidate balls `B_eps` (Section 2 of the paper).
+//!
+//! The inner pole of a sample point `p` is the vertex of `p`'s Voronoi
+//! cell that lies inside the object and is farthest from `p`; its ball is
+//! centred there with radius `|p - pole|`. A point whose cell has no vertex
+//! inside gets a radius-zero ball at `p`. Every radius then grows by the
+//! offset `eps`.
+//!
+//! Only the labels the pole search needs are computed: each point looks at
+//! its cell's vertices from the farthest down, and stops at the first one
+//! inside. The search runs in rounds; in each, every unresolved point asks
+//! for the label of its farthest vertex not yet known to be outside, the
+//! requested vertices are labelled in parallel (each once, however many
+//! cells share it), by Lemma 2 from a neighbour labelled in an earlier round
+//! when it applies, else by ray shooting. The result does not depend on the
+//! number of threads.
+
+use crate::certify::inside::{InsideOracle, Verdict};
+use crate::delaunay::{Delaunay, DelaunayError};
+use crate::geom::{self, Ball, Point3};
+use crate::label::{DecidedBy, Label, Labeller, Scratch};
+use crate::mesh::ValidMesh;
+use crate::settings::Settings;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Why the candidates could not be computed.
+#[derive(Debug, thiserror::Error)]
+pub enum CandidatesError {
+    /// The Delaunay tetrahedralization of the vertices failed.
+    #[error("Delaunay tetrahedralization of the mesh vertices: {0}")]
+    Delaunay(#[from] DelaunayError),
+    /// Invalid settings.
+    #[error(transparent)]
+    Settings(#[from] crate::settings::SettingsError),
+}
+
+/// How many labels each rule decided.
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct LabelCounts {
+    /// Outside the bounding box.
+    pub bounding_box: usize,
+    /// By the triangles at the sample point (no crossing).
+    pub at_point: usize,
+    /// By a crossing triangle.
+    pub hit_triangle: usize,
+    /// By Lemma 2.
+    pub lemma2: usize,
+}
+
+/// The comparison of every Voronoi vertex's label with the independent
+/// oracle (`--check-labels`).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct LabelCheck {
+    /// Vertices compared (farther than the margin from the surface).
+    pub compared: usize,
+    /// Vertices within `1e-9` of the box diagonal from the surface, skipped.
+    pub near_surface: usize,
+    /// Vertices the oracle could not decide (every ray nearly degenerate).
+    pub undecided: usize,
+    /// Vertices where the two disagree.
+    pub disagreements: usize,
+    /// The first disagreement: tet index, centre, our label.
+    pub first_disagreement: Option<(usize, Point3, bool)>,
+    /// Vertices where the pole search's label differs from the full one.
+    pub search_mismatches: usize,
+}
+
+/// Time spent per stage, in milliseconds.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Timings {
+    /// Delaunay tetrahedralization.
+    pub delaunay: f64,
+    /// Circumcentres, labels and the pole search.
+    pub label: f64,
+    /// Building the balls.
+    pub candidates: f64,
+    /// The independent label check, when asked for.
+    pub check: f64,
+}
+
+/// Statistics of the candidate stage, as `ballcover candidates` prints them.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct CandidateStats {
+    /// Sample points |P| (mesh vertices).
+    pub points: usize,
+    /// Finite Voronoi vertices (finite Delaunay tetrahedra).
+    pub voronoi_vertices: usize,
+    /// Voronoi vertices labelled (all of them with `--check-labels`).
+    pub labelled_vertices: usize,
+    /// Labelled Voronoi vertices that lie inside.
+    pub inside_vertices: usize,
+    /// How the labels were decided.
+    pub labels: LabelCounts,
+    /// Rounds of the pole search.
+    pub rounds: usize,
+    /// Points without a pole (radius-zero balls).
+    pub poleless_points: usize,
+    /// Candidate balls |B_eps|.
+    pub candidates: usize,
+    /// The offset, in mesh units.
+    pub eps: f64,
+    /// The offset, in percent of the longest bounding-box edge.
+    pub offset_percent: f64,
+    /// The label check, with `--check-labels`.
+    pub label_check: Option<LabelCheck>,
+    /// Time per stage.
+    pub timings_ms: Timings,
+}
+
+/// The candidate balls and where they came from.
+#[derive(Clone, Debug)]
+pub struct Candidates {
+    /// The balls, radius grown by `eps`, in order of their first point.
+    pub balls: Vec<Ball>,
+    /// For each ball, its radius before the offset.
+    pub pole_radius: Vec<f64>,
+    /// The sample points on each ball's sphere before the offset: the four
+    /// vertices of its Delaunay tetrahedron (or the point itself for a
+    /// radius-zero ball), sorted: `generators[generators_start[b]..generators_start[b + 1]]`.
+    pub generators_start: Vec<u32>,
+    /// See `generators_start`.
+    pub generators: Vec<u32>,
+    /// For each sample point, the ball of its pole (or its radius-zero ball).
+    pub ball_of_point: Vec<u32>,
+    /// Whether each ball is a radius-zero ball of a point without a pole.
+    pub zero_radius: Vec<bool>,
+    /// Statistics.
+    pub stats: CandidateStats,
+}
+
+impl Candidates {
+    /// The sample points on ball `b`'s sphere before the offset.
+    pub fn generators_of(&self, b: usize) -> &[u32] {
+        &self.generators[self.generators_start[b] as usize..self.generators_start[b + 1] as usize]
+    }
+}
+
+const UNKNOWN: u8 = 0;
+const OUTSIDE: u8 = 1;
+const INSIDE: u8 = 2;
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// Computes the candidate balls of a valid mesh.
+///
+/// ```
+/// use ballcover::{candidates::candidates, mesh::ValidMesh, shapes, Settings};
+/// let s = Settings::default();
+/// let mesh = ValidMesh::new(shapes::torus(2.0, 0.5, 24, 12), &s).unwrap();
+/// let c = candidates(&mesh, &s).unwrap();
+/// assert_eq!(c.stats.points, 288);
+/// assert_eq!(c.ball_of_point.len(), 288);
+/// // Every pole of a torus lies near its core circle, at radius about 2.
+/// for b in &c.balls {
+///     let rho = (b.center[0].powi(2) + b.center[1].powi(2)).sqrt();
+///     assert!((rho - 2.0).abs() < 0.5, "{b:?}");
+/// }
+/// ```
+pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, CandidatesError> {
+    settings.validate()?;
+    let m = mesh.mesh();
+    let report = mesh.report();
+    let eps = settings.offset.length(report.bbox_longest_edge);
+    let mut stats = CandidateStats {
+        points: m.positions.len(),
+        eps,
+        offset_percent: settings.offset.percent(report.bbox_longest_edge),
+        ..CandidateStats::default()
+    };
+
+    let t0 = Instant::now();
+    let dt = Delaunay::new(&m.positions)?;
+    stats.timings_ms.delaunay = ms(t0);
+    stats.voronoi_vertices = dt.num_finite_tets();
+
+    let t1 = Instant::now();
+    let labeller = Labeller::new(
+        &m.positions,
+        &m.triangles,
+        settings.tolerances.critical_slack,
+    );
+    let centres: Vec<Point3> = (0..dt.num_finite_tets())
+        .into_par_iter()
+        .map(|t| dt.circumcenter(t))
+        .collect();
+    let search = pole_search(&dt, &labeller, &centres);
+    stats.timings_ms.label = ms(t1);
+    stats.rounds = search.rounds;
+    for (&l, &by) in search.labels.iter().zip(&search.by) {
+        if l == UNKNOWN {
+            continue;
+        }
+        stats.labelled_vertices += 1;
+        stats.inside_vertices += usize::from(l == INSIDE);
+        match by {
+            DecidedBy::BoundingBox => stats.labels.bounding_box += 1,
+            DecidedBy::AtPoint => stats.labels.at_point += 1,
+            DecidedBy::HitTriangle => stats.labels.hit_triangle += 1,
+            DecidedBy::Lemma2 => stats.labels.lemma2 += 1,
+        }
+    }
+
+    if settings.check_labels {
+        let t3 = Instant::now();
+        stats.label_check = Some(check_labels(m, &dt, &labeller, &centres, &search.labels));
+        stats.timings_ms.check = ms(t3);
+    }
+
+    let t2 = Instant::now();
+    let mut c = build_balls(&dt, &m.positions, &centres, &search.pole, eps);
+    stats.poleless_points = search.pole.iter().filter(|p| p.is_none()).count();
+    stats.candidates = c.balls.len();
+    stats.timings_ms.candidates = ms(t2);
+    c.stats = stats;
+    Ok(c)
+}
+
+/// Labels and poles found by the search.
+struct Search {
+    labels: Vec<u8>,
+    by: Vec<DecidedBy>,
+    /// For each point, its pole tetrahedron.
+    pole: Vec<Option<u32>>,
+    rounds: usize,
+}
+
+/// The farthest vertex of `p`'s cell not known to be outside, with ties
+/// broken by tetrahedron index.
+fn farthest_open(
+    dt: &Delaunay,
+    centres: &[Point3],
+    labels: &[u8],
+    p: usize,
+    pp: Point3,
+) -> Option<u32> {
+    let mut best: Option<(f64, u32)> = None;
+    for &t in dt.incident_finite_tets(p) {
+        if labels[t as usize] == OUTSIDE {
+            continue;
+        }
+        let d2 = geom::dist2(centres[t as usize], pp);
+        if best.is_none_or(|(bd, bt)| d2 > bd || (d2 == bd && t < bt)) {
+            best = Some((d2, t));
+        }
+    }
+    best.map(|(_, t)| t)
+}
+
+fn pole_search(dt: &Delaunay, labeller: &Labeller<'_>, centres: &[Point3]) -> Search {
+    let n = dt.num_vertices();
+    let points = dt.points();
+    let mut labels = vec![UNKNOWN; dt.num_finite_tets()];
+    let mut by = vec![DecidedBy::AtPoint; dt.num_finite_tets()];
+    let mut pole: Vec<Option<u32>> = vec![None; n];
+    let mut open: Vec<u32> = (0..n as u32).collect();
+    let mut rounds = 0;
+    while !open.is_empty() {
+        rounds += 1;
+        // Each open point's farthest vertex not known to be outside.
+        let wanted: Vec<Option<u32>> = open
+            .par_iter()
+            .map(|&p| farthest_open(dt, centres, &labels, p as usize, points[p as usize]))
+            .collect();
+        let mut requests: Vec<u32> = wanted
+            .iter()
+            .flatten()
+            .copied()
+            .filter(|&t| labels[t as usize] == UNKNOWN)
+            .collect();
+        requests.sort_unstable();
+        requests.dedup();
+        let decided: Vec<Label> = requests
+            .par_iter()
+            .map_init(Scratch::default, |s, &t| {
+                label_tet(dt, labeller, centres, &labels, t as usize, s)
+            })
+            .collect();
+        for (&t, l) in requests.iter().zip(&decided) {
+            labels[t as usize] = if l.inside { INSIDE } else { OUTSIDE };
+            by[t as usize] = l.by;
+        }
+        let mut still_open = Vec::with_capacity(open.len());
+        for (&p, w) in open.iter().zip(&wanted) {
+            match w {
+                None => {} // no vertex inside: a point without a pole
+                Some(t) if labels[*t as usize] == INSIDE => pole[p as usize] = Some(*t),
+                Some(_) => still_open.push(p),
+            }
+        }
+        open = still_open;
+    }
+    Search {
+        labels,
+        by,
+        pole,
+        rounds,
+    }
+}
+
+/// The label of tetrahedron `t`'s circumcentre: by Lemma 2 from a neighbour
+/// labelled in an earlier round when it applies, else by ray shooting
+/// towards the tetrahedron's smallest vertex.
+fn label_tet(
+    dt: &Delaunay,
+    labeller: &Labeller<'_>,
+    centres: &[Point3],
+    labels: &[u8],
+    t: usize,
+    s: &mut Scratch,
+) -> Label {
+    let u = centres[t];
+    for &nb in &dt.tet_neighbors(t) {
+        let nb = nb as usize;
+        if !dt.is_finite(nb) || labels[nb] == UNKNOWN {
+            continue;
+        }
+        let v = centres[nb];
+        let r2 = geom::dist2(v, dt.points()[dt.tet_vertices(nb)[0] as usize]);
+        if let Some(l2) = labeller.lemma2_radius2(r2) {
+            if geom::dist2(u, v) < l2 {
+                return Label {
+                    inside: labels[nb] == INSIDE,
+                    by: DecidedBy::Lemma2,
+                };
+            }
+        }
+    }
+    let p = *dt.tet_vertices(t).iter().min().expect("four vertices");
+    labeller.side(u, p, s)
+}
+
+/// Labels every Voronoi vertex by ray shooting and compares with the
+/// oracle and with the pole search's labels.
+fn check_labels(
+    m: &crate::mesh::TriMesh,
+    dt: &Delaunay,
+    labeller: &Labeller<'_>,
+    centres: &[Point3],
+    search_labels: &[u8],
+) -> LabelCheck {
+    let oracle = InsideOracle::new(&m.positions, &m.triangles);
+    let margin = 1e-9 * oracle.diagonal();
+    let rows: Vec<(bool, Option<Verdict>)> = (0..dt.num_finite_tets())
+        .into_par_iter()
+        .map_init(Scratch::default, |s, t| {
+            let p = *dt.tet_vertices(t).iter().min().expect("four vertices");
+            let ours = labeller.side(centres[t], p, s).inside;
+            let theirs =
+                (oracle.distance(centres[t]) > margin).then(|| oracle.classify(centres[t]));
+            (ours, theirs)
+        })
+        .collect();
+    let mut check = LabelCheck::default();
+    for (t, (ours, theirs)) in rows.into_iter().enumerate() {
+        let known = search_labels[t];
+        if known != UNKNOWN && (known == INSIDE) != ours {
+            check.search_mismatches += 1;
+        }
+        match theirs {
+            None => check.near_surface += 1,
+            Some(Verdict::Undecided) => check.undecided += 1,
+            Some(v) => {
+                check.compared += 1;
+                if (v == Verdict::Inside) != ours {
+                    check.disagreements += 1;
+                    check
+                        .first_disagreement
+                        .get_or_insert((t, centres[t], ours));
+                }
+            }
+        }
+    }
+    check
+}
+
+fn build_balls(
+    dt: &Delaunay,
+    positions: &[Point3],
+    centres: &[Point3],
+    pole: &[Option<u32>],
+    eps: f64,
+) -> Candidates {
+    let mut ball_of_tet: std::collections::HashMap<u32, u32> = std::collections::HashMap::new();
+    let mut balls = Vec::new();
+    let mut pole_radius = Vec::new();
+    let mut generators_start = vec![0u32];
+    let mut generators = Vec::new();
+    let mut zero_radius = Vec::new();
+    let mut ball_of_point = Vec::with_capacity(positions.len());
+    for (p, pt) in pole.iter().enumerate() {
+        let b = match pt {
+            Some(t) => *ball_of_tet.entry(*t).or_insert_with(|| {
+                let mut gens = dt.tet_vertices(*t as usize);
+                gens.sort_unstable();
+                let c = centres[*t as usize];
+                // The largest computed distance, so that every generator is
+                // within the radius as computed.
+                let r = gens
+                    .iter()
+                    .map(|&g| geom::dist2(c, positions[g as usize]).sqrt())
+                    .fold(0.0, f64::max);
+                balls.push(Ball {
+                    center: c,
+                    radius: r + eps,
+                });
+                pole_radius.push(r);
+                generators.extend_from_slice(&gens);
+                generators_start.push(generators.len() as u32);
+                zero_radius.push(false);
+                (balls.len() - 1) as u32
+            }),
+            None => {
+                balls.push(Ball {
+                    center: positions[p],
+                    radius: eps,
+                });
+                pole_radius.push(0.0);
+                generators.push(p as u32);
+                generators_start.push(generators.len() as u32);
+                zero_radius.push(true);
+                (balls.len() - 1) as u32
+            }
+        };
+        ball_of_point.push(b);
+    }
+    Candidates {
+        balls,
+        pole_radius,
+        generators_start,
+        generators,
+        ball_of_point,
+        zero_radius,
+        stats: CandidateStats::default(),
+    }
+}
