@@ -60,6 +60,12 @@ pub struct LabelCheck {
     pub undecided: usize,
     /// Vertices where the two disagree.
     pub disagreements: usize,
+    /// Of those, vertices we call inside and the oracle outside (the
+    /// dangerous kind: a ball could be centred there).
+    pub inside_but_oracle_outside: usize,
+    /// Of the disagreements, those next to a self-intersecting triangle,
+    /// where inside and outside are not well defined.
+    pub near_self_intersection: usize,
     /// The first disagreement: tet index, centre, our label.
     pub first_disagreement: Option<(usize, Point3, bool)>,
     /// Vertices where the pole search's label differs from the full one.
@@ -181,7 +187,8 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
         &m.positions,
         &m.triangles,
         settings.tolerances.critical_slack,
-    );
+    )
+    .with_self_intersections(mesh.self_intersections());
     let centres: Vec<Point3> = (0..dt.num_finite_tets())
         .into_par_iter()
         .map(|t| dt.circumcenter(t))
@@ -324,12 +331,20 @@ fn label_tet(
                 return Label {
                     inside: labels[nb] == INSIDE,
                     by: DecidedBy::Lemma2,
+                    near_self_intersection: false,
                 };
             }
         }
     }
-    let p = *dt.tet_vertices(t).iter().min().expect("four vertices");
-    labeller.side(u, p, s)
+    let vs = dt.tet_vertices(t);
+    let p = *vs.iter().min().expect("four vertices");
+    let mut label = labeller.side(u, p, s);
+    if label.inside && label.near_self_intersection {
+        // Near a self-intersection the rays to different sample points may
+        // disagree: a ball is only ever centred where all four agree.
+        label.inside = vs.iter().all(|&q| q == p || labeller.side(u, q, s).inside);
+    }
+    label
 }
 
 /// Labels every Voronoi vertex by ray shooting and compares with the
@@ -343,18 +358,20 @@ fn check_labels(
 ) -> LabelCheck {
     let oracle = InsideOracle::new(&m.positions, &m.triangles);
     let margin = 1e-9 * oracle.diagonal();
-    let rows: Vec<(bool, Option<Verdict>)> = (0..dt.num_finite_tets())
+    // Every vertex by ray shooting: no labels to take Lemma 2 from.
+    let unknown = vec![UNKNOWN; dt.num_finite_tets()];
+    let rows: Vec<(Label, Option<Verdict>)> = (0..dt.num_finite_tets())
         .into_par_iter()
         .map_init(Scratch::default, |s, t| {
-            let p = *dt.tet_vertices(t).iter().min().expect("four vertices");
-            let ours = labeller.side(centres[t], p, s).inside;
+            let ours = label_tet(dt, labeller, centres, &unknown, t, s);
             let theirs =
                 (oracle.distance(centres[t]) > margin).then(|| oracle.classify(centres[t]));
             (ours, theirs)
         })
         .collect();
     let mut check = LabelCheck::default();
-    for (t, (ours, theirs)) in rows.into_iter().enumerate() {
+    for (t, (label, theirs)) in rows.into_iter().enumerate() {
+        let ours = label.inside;
         let known = search_labels[t];
         if known != UNKNOWN && (known == INSIDE) != ours {
             check.search_mismatches += 1;
@@ -366,6 +383,8 @@ fn check_labels(
                 check.compared += 1;
                 if (v == Verdict::Inside) != ours {
                     check.disagreements += 1;
+                    check.inside_but_oracle_outside += usize::from(ours);
+                    check.near_self_intersection += usize::from(label.near_self_intersection);
                     check
                         .first_disagreement
                         .get_or_insert((t, centres[t], ours));

@@ -240,8 +240,8 @@ fn candidates(args: CandidatesArgs) -> anyhow::Result<ExitCode> {
         if let Some(ch) = &s.label_check {
             writeln!(
                 out,
-                "label check        {} compared, {} disagree, {} near the surface, {} undecided, {} search mismatches",
-                ch.compared, ch.disagreements, ch.near_surface, ch.undecided, ch.search_mismatches
+                "label check        {} compared, {} disagree ({} we call inside; {} next to a self-intersection), {} near the surface, {} undecided, {} search mismatches",
+                ch.compared, ch.disagreements, ch.inside_but_oracle_outside, ch.near_self_intersection, ch.near_surface, ch.undecided, ch.search_mismatches
             )?;
         }
         let t = &s.timings_ms;

@@ -54,6 +54,10 @@ pub struct Label {
     pub inside: bool,
     /// How that was decided.
     pub by: DecidedBy,
+    /// A triangle that crosses another one was among those consulted: near
+    /// a self-intersection, inside and outside are not well defined, and the
+    /// caller should confirm the label with other rays.
+    pub near_self_intersection: bool,
 }
 
 /// Reusable buffers for [`Labeller::side`]; one per thread.
@@ -153,6 +157,8 @@ pub struct Labeller<'a> {
     slack: f64,
     lo: Point3,
     hi: Point3,
+    /// Triangles that cross another triangle.
+    suspect: Vec<bool>,
 }
 
 impl<'a> Labeller<'a> {
@@ -215,7 +221,18 @@ impl<'a> Labeller<'a> {
             slack,
             lo,
             hi,
+            suspect: vec![false; triangles.len()],
         }
+    }
+
+    /// Marks the triangles that cross other triangles (see
+    /// `mesh::self_intersecting_triangles`): labels that consult them say
+    /// so in [`Label::near_self_intersection`].
+    pub fn with_self_intersections(mut self, triangles: &[u32]) -> Self {
+        for &t in triangles {
+            self.suspect[t as usize] = true;
+        }
+        self
     }
 
     /// `R = L / sqrt(3)`, the paper's bound on the radius of the smallest
@@ -261,6 +278,7 @@ impl<'a> Labeller<'a> {
             return Label {
                 inside: false,
                 by: DecidedBy::BoundingBox,
+                near_self_intersection: false,
             };
         }
         let pp = self.positions[p as usize];
@@ -323,10 +341,13 @@ impl<'a> Labeller<'a> {
             return Label {
                 inside: false,
                 by: DecidedBy::AtPoint,
+                near_self_intersection: false,
             };
         }
         let mut crossings = 0usize;
+        let mut suspect = self.incident(p).iter().any(|&t| self.suspect[t as usize]);
         for &t in candidates {
+            suspect |= self.suspect[t as usize];
             let tri = self.triangles[t as usize];
             if tri.contains(&p) {
                 continue;
@@ -342,7 +363,11 @@ impl<'a> Labeller<'a> {
         } else {
             DecidedBy::HitTriangle
         };
-        Label { inside, by }
+        Label {
+            inside,
+            by,
+            near_self_intersection: suspect,
+        }
     }
 
     /// Is the object on the `u` side of vertex `p`, just next to `p` along

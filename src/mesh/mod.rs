@@ -2,6 +2,7 @@
 //! welded [`TriMesh`] ([`read`]), and checking the paper's preconditions
 //! with every defect located ([`validate()`]).
 
+mod intersect;
 mod merge;
 pub mod read;
 pub mod validate;
@@ -9,6 +10,7 @@ pub mod validate;
 use crate::geom::Point3;
 use std::fmt;
 
+pub use intersect::self_intersecting_triangles;
 pub use merge::merge_close_vertices;
 pub use read::{read_bytes, read_path, At, MeshFormat, ReadError};
 pub use validate::{validate, validate_with, CheckReport, Defect, DefectKind};
@@ -239,6 +241,7 @@ pub fn load_bytes(
 pub struct ValidMesh {
     mesh: TriMesh,
     report: CheckReport,
+    self_intersections: Vec<u32>,
 }
 
 /// A mesh that does not meet the preconditions, with the full report.
@@ -285,7 +288,13 @@ impl ValidMesh {
             report.orientation_fixed = true;
         }
         if report.valid {
-            Ok(ValidMesh { mesh, report })
+            let self_intersections = self_intersecting_triangles(&mesh);
+            report.self_intersecting_triangles = self_intersections.len();
+            Ok(ValidMesh {
+                mesh,
+                report,
+                self_intersections,
+            })
         } else {
             Err(InvalidMesh {
                 report: Box::new(report),
@@ -301,5 +310,10 @@ impl ValidMesh {
     /// The check report (valid, with no defects).
     pub fn report(&self) -> &CheckReport {
         &self.report
+    }
+
+    /// The triangles that cross another triangle, sorted (usually none).
+    pub fn self_intersections(&self) -> &[u32] {
+        &self.self_intersections
     }
 }

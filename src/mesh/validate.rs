@@ -131,6 +131,9 @@ pub struct CheckReport {
     pub orientation_fixed: bool,
     /// The mesh meets every precondition (no defects).
     pub valid: bool,
+    /// Triangles that cross another triangle (counted for valid meshes: a
+    /// warning, since inside and outside are ill-defined near them).
+    pub self_intersecting_triangles: usize,
     /// Every defect found, in a fixed order of kinds.
     pub defects: Vec<Defect>,
 }
@@ -608,6 +611,7 @@ pub fn validate_with(mesh: &TriMesh, tol: &Tolerances) -> CheckReport {
         oriented,
         orientation_fixed: false,
         valid: defects.is_empty(),
+        self_intersecting_triangles: 0,
         defects,
     }
 }
