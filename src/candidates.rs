@@ -98,6 +98,8 @@ pub struct CandidateStats {
     pub inside_vertices: usize,
     /// How the labels were decided.
     pub labels: LabelCounts,
+    /// Labels given by Lemma 2 (also in `labels`).
+    pub lemma2_labels: usize,
     /// Rounds of the pole search.
     pub rounds: usize,
     /// Points without a pole (radius-zero balls).
@@ -210,6 +212,7 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
         }
     }
 
+    stats.lemma2_labels = stats.labels.lemma2;
     if settings.check_labels {
         let t3 = Instant::now();
         stats.label_check = Some(check_labels(m, &dt, &labeller, &centres, &search.labels));

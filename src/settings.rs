@@ -64,6 +64,11 @@ pub struct Tolerances {
     /// far below the resolution of an f32 file (about `6e-8`); `0` merges
     /// only bit-identical positions. The number merged is reported.
     pub merge_relative: f64,
+    /// Coordinates smaller in magnitude than this fraction of the longest
+    /// bounding-box edge are set to zero after reading (noise such as
+    /// `-3.8e-33`, which would leave the exact predicates' safe exponent
+    /// range). Default `1e-20`; `0` turns it off. The number is reported.
+    pub snap_relative: f64,
     /// Relative growth of Lemma 1's critical sphere (and shrinking of
     /// Lemma 2's sphere), so that round-off in the constructed Voronoi
     /// vertex never drops a crossing triangle or stretches a label too far.
@@ -76,6 +81,7 @@ impl Default for Tolerances {
         Tolerances {
             zero_volume_relative: 1e-12,
             merge_relative: 1e-10,
+            snap_relative: 1e-20,
             critical_slack: 1e-6,
         }
     }
@@ -223,6 +229,7 @@ impl Settings {
         for (name, value) in [
             ("tolerances.zero_volume_relative", t.zero_volume_relative),
             ("tolerances.merge_relative", t.merge_relative),
+            ("tolerances.snap_relative", t.snap_relative),
             ("tolerances.critical_slack", t.critical_slack),
         ] {
             if !(value.is_finite() && value >= 0.0) {

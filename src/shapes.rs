@@ -217,3 +217,81 @@ pub fn voxels(dims: [usize; 3], filled: impl Fn(usize, usize, usize) -> bool) ->
     }
     TriMesh::from_parts(pos, tris, "voxels")
 }
+
+/// A sphere of radius `radius` around the origin: an icosahedron whose
+/// faces are split `subdivisions` times into four, with the new vertices
+/// pushed onto the sphere (`10 * 4^s + 2` vertices).
+///
+/// ```
+/// let s = ballcover::shapes::icosphere(1.0, 2);
+/// assert_eq!(s.positions.len(), 162);
+/// assert!(ballcover::mesh::validate(&s).valid);
+/// ```
+pub fn icosphere(radius: f64, subdivisions: u32) -> TriMesh {
+    let t = (1.0 + 5f64.sqrt()) / 2.0;
+    let mut pos: Vec<Point3> = vec![
+        [-1.0, t, 0.0],
+        [1.0, t, 0.0],
+        [-1.0, -t, 0.0],
+        [1.0, -t, 0.0],
+        [0.0, -1.0, t],
+        [0.0, 1.0, t],
+        [0.0, -1.0, -t],
+        [0.0, 1.0, -t],
+        [t, 0.0, -1.0],
+        [t, 0.0, 1.0],
+        [-t, 0.0, -1.0],
+        [-t, 0.0, 1.0],
+    ];
+    let mut tris: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..subdivisions {
+        let mut mid = std::collections::HashMap::new();
+        let mut midpoint = |a: u32, b: u32, pos: &mut Vec<Point3>| -> u32 {
+            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                let (p, q) = (pos[a as usize], pos[b as usize]);
+                pos.push([
+                    (p[0] + q[0]) / 2.0,
+                    (p[1] + q[1]) / 2.0,
+                    (p[2] + q[2]) / 2.0,
+                ]);
+                (pos.len() - 1) as u32
+            })
+        };
+        let mut next = Vec::with_capacity(tris.len() * 4);
+        for &[a, b, c] in &tris {
+            let (ab, bc, ca) = (
+                midpoint(a, b, &mut pos),
+                midpoint(b, c, &mut pos),
+                midpoint(c, a, &mut pos),
+            );
+            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        tris = next;
+    }
+    for p in &mut pos {
+        let n = geom::norm(*p);
+        *p = p.map(|c| c * radius / n);
+    }
+    TriMesh::from_parts(pos, tris, "icosphere")
+}

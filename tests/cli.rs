@@ -147,3 +147,40 @@ fn demo_runs_without_files() {
     assert_eq!(v["valid"], true);
     assert_eq!(v["genus"], 1);
 }
+
+#[test]
+fn candidates_json_has_the_statistics() {
+    let o = ballcover(&[
+        "candidates",
+        &data("organic/bunny_closed_453v.obj"),
+        "--offset",
+        "1%",
+        "--json",
+    ]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("only JSON on stdout");
+    for key in [
+        "points",
+        "voronoi_vertices",
+        "inside_vertices",
+        "poleless_points",
+        "candidates",
+        "lemma2_labels",
+        "timings_ms",
+    ] {
+        assert!(v.get(key).is_some(), "missing key {key}");
+    }
+    assert_eq!(v["points"], 453);
+    assert!(v["candidates"].as_u64().unwrap() > 100);
+    let o = ballcover(&[
+        "candidates",
+        &data("organic/bunny_closed_453v.obj"),
+        "--offset",
+        "-1%",
+    ]);
+    assert_eq!(code(&o), 2, "a negative offset is a usage error");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("positive"));
+    let o = ballcover(&["candidates", &data("broken/halftunnel_open.off")]);
+    assert_eq!(code(&o), 1, "an invalid mesh");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("boundary_edge"));
+}

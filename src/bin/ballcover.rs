@@ -79,7 +79,7 @@ struct CandidatesArgs {
     input: InputArgs,
     /// Offset epsilon added to every ball's radius: a percentage of the
     /// longest bounding-box edge (`1%`) or a length in mesh units (`0.002`).
-    #[arg(long, default_value = "1%", value_name = "EPS")]
+    #[arg(long, default_value = "1%", value_name = "EPS", allow_hyphen_values = true)]
     offset: ballcover::settings::Offset,
     /// Also label every Voronoi vertex and compare each label with an
     /// independent inside test (ray parity over a BVH); slower.
@@ -295,6 +295,9 @@ fn report_text(r: &CheckReport) -> String {
             r.merged_vertices
         );
     }
+    if r.snapped_coordinates > 0 {
+        s += &format!("; {} tiny coordinates set to zero", r.snapped_coordinates);
+    }
     s += ")\n";
     s += &format!(
         "triangles          {} (from {} face records)\n",
@@ -322,6 +325,12 @@ fn report_text(r: &CheckReport) -> String {
         yes_no(r.manifold),
         yes_no(r.oriented)
     );
+    if r.self_intersecting_triangles > 0 {
+        s += &format!(
+            "warning            {} triangles cross other triangles (inside is ill-defined there)\n",
+            r.self_intersecting_triangles
+        );
+    }
     if r.orientation_fixed {
         s += "orientation        was inward; every triangle flipped (--fix-orientation)\n";
     }

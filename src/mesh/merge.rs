@@ -115,3 +115,46 @@ pub fn merge_close_vertices(mesh: &mut TriMesh, relative: f64) -> usize {
     mesh.provenance.merged_vertices += merged;
     merged
 }
+
+/// Sets to zero every coordinate whose magnitude is below `relative` times
+/// the longest bounding-box edge: round-off noise such as `-3.8e-33` on a
+/// part one unit long, which would put the exact predicates outside their
+/// safe exponent range. Returns the number of coordinates changed (also
+/// added to `mesh.provenance.snapped_coordinates`).
+///
+/// ```
+/// use ballcover::mesh::{snap_tiny_coordinates, TriMesh};
+/// let mut m = TriMesh::from_parts(
+///     vec![[0.0, 0.0, -3.8e-33], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+///     vec![[0, 1, 2]],
+///     "noisy",
+/// );
+/// assert_eq!(snap_tiny_coordinates(&mut m, 1e-20), 1);
+/// assert_eq!(m.positions[0], [0.0, 0.0, 0.0]);
+/// ```
+pub fn snap_tiny_coordinates(mesh: &mut TriMesh, relative: f64) -> usize {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in &mesh.positions {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    let below = relative * extent;
+    if !(below > 0.0 && below.is_finite()) {
+        return 0;
+    }
+    let mut snapped = 0;
+    for p in &mut mesh.positions {
+        for c in p.iter_mut() {
+            if *c != 0.0 && c.abs() < below {
+                *c = 0.0;
+                snapped += 1;
+            }
+        }
+    }
+    mesh.provenance.snapped_coordinates += snapped;
+    snapped
+}

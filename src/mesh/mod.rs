@@ -11,7 +11,7 @@ use crate::geom::Point3;
 use std::fmt;
 
 pub use intersect::self_intersecting_triangles;
-pub use merge::merge_close_vertices;
+pub use merge::{merge_close_vertices, snap_tiny_coordinates};
 pub use read::{read_bytes, read_path, At, MeshFormat, ReadError};
 pub use validate::{validate, validate_with, CheckReport, Defect, DefectKind};
 
@@ -51,6 +51,8 @@ pub struct Provenance {
     pub face_line: Vec<u32>,
     /// Vertices merged into an earlier one by [`merge_close_vertices`].
     pub merged_vertices: usize,
+    /// Coordinates set to zero by [`snap_tiny_coordinates`].
+    pub snapped_coordinates: usize,
 }
 
 impl TriMesh {
@@ -77,6 +79,7 @@ impl TriMesh {
             triangle_face: (0..triangles.len() as u32).collect(),
             face_line: Vec::new(),
             merged_vertices: 0,
+            snapped_coordinates: 0,
         };
         TriMesh {
             positions,
@@ -219,7 +222,7 @@ pub fn load(
     settings: &Settings,
 ) -> Result<TriMesh, ReadError> {
     let mut mesh = read_path(path, format, &settings.limits)?;
-    merge_close_vertices(&mut mesh, settings.tolerances.merge_relative);
+    clean(&mut mesh, settings);
     Ok(mesh)
 }
 
@@ -231,8 +234,14 @@ pub fn load_bytes(
     settings: &Settings,
 ) -> Result<TriMesh, ReadError> {
     let mut mesh = read_bytes(bytes, format, source_name, &settings.limits)?;
-    merge_close_vertices(&mut mesh, settings.tolerances.merge_relative);
+    clean(&mut mesh, settings);
     Ok(mesh)
+}
+
+/// The repairs every loaded mesh gets, each counted in its provenance.
+fn clean(mesh: &mut TriMesh, settings: &Settings) {
+    snap_tiny_coordinates(mesh, settings.tolerances.snap_relative);
+    merge_close_vertices(mesh, settings.tolerances.merge_relative);
 }
 
 /// A mesh that meets the paper's preconditions: the input of every later

@@ -99,6 +99,9 @@ pub struct CheckReport {
     /// Vertices merged into a close earlier one after reading (see
     /// `Tolerances::merge_relative`).
     pub merged_vertices: usize,
+    /// Coordinates set to zero after reading (see
+    /// `Tolerances::snap_relative`).
+    pub snapped_coordinates: usize,
     /// Distinct referenced vertices.
     pub vertices: usize,
     /// Triangles.
@@ -595,6 +598,7 @@ pub fn validate_with(mesh: &TriMesh, tol: &Tolerances) -> CheckReport {
         stored_vertices: mesh.provenance.stored_vertices,
         stored_faces: mesh.provenance.stored_faces,
         merged_vertices: mesh.provenance.merged_vertices,
+        snapped_coordinates: mesh.provenance.snapped_coordinates,
         vertices: pos.len(),
         triangles: tris.len(),
         edges,

@@ -218,6 +218,7 @@ pub(crate) fn finish(raw: Raw, format: MeshFormat, ctx: &Ctx) -> Result<TriMesh,
             triangle_face,
             face_line,
             merged_vertices: 0,
+            snapped_coordinates: 0,
         },
     })
 }
