@@ -40,6 +40,8 @@ pub enum CandidatesError {
 pub struct LabelCounts {
     /// Outside the bounding box.
     pub bounding_box: usize,
+    /// Beyond a face of the convex hull.
+    pub convex_hull: usize,
     /// By the triangles at the sample point (no crossing).
     pub at_point: usize,
     /// By a crossing triangle.
@@ -206,6 +208,7 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
         stats.inside_vertices += usize::from(l == INSIDE);
         match by {
             DecidedBy::BoundingBox => stats.labels.bounding_box += 1,
+            DecidedBy::ConvexHull => stats.labels.convex_hull += 1,
             DecidedBy::AtPoint => stats.labels.at_point += 1,
             DecidedBy::HitTriangle => stats.labels.hit_triangle += 1,
             DecidedBy::Lemma2 => stats.labels.lemma2 += 1,
@@ -237,77 +240,81 @@ struct Search {
     rounds: usize,
 }
 
-/// The farthest vertex of `p`'s cell not known to be outside, with ties
-/// broken by tetrahedron index.
-fn farthest_open(
-    dt: &Delaunay,
-    centres: &[Point3],
-    labels: &[u8],
-    p: usize,
-    pp: Point3,
-) -> Option<u32> {
-    let mut best: Option<(f64, u32)> = None;
-    for &t in dt.incident_finite_tets(p) {
-        if labels[t as usize] == OUTSIDE {
-            continue;
-        }
-        let d2 = geom::dist2(centres[t as usize], pp);
-        if best.is_none_or(|(bd, bt)| d2 > bd || (d2 == bd && t < bt)) {
-            best = Some((d2, t));
-        }
+/// For each point, the finite tetrahedra around it (the vertices of its
+/// Voronoi cell) from the farthest circumcentre to the nearest, ties broken
+/// by tetrahedron index, in compressed rows.
+fn cells_by_distance(dt: &Delaunay, centres: &[Point3]) -> (Vec<u32>, Vec<u32>) {
+    let n = dt.num_vertices();
+    let rows: Vec<Vec<u32>> = (0..n)
+        .into_par_iter()
+        .map(|p| {
+            let pp = dt.points()[p];
+            let mut row: Vec<(f64, u32)> = dt
+                .incident_finite_tets(p)
+                .iter()
+                .map(|&t| (geom::dist2(centres[t as usize], pp), t))
+                .collect();
+            row.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+            row.into_iter().map(|(_, t)| t).collect()
+        })
+        .collect();
+    let mut start = Vec::with_capacity(n + 1);
+    let mut tets = Vec::with_capacity(rows.iter().map(Vec::len).sum());
+    start.push(0);
+    for r in rows {
+        tets.extend(r);
+        start.push(tets.len() as u32);
     }
-    best.map(|(_, t)| t)
+    (start, tets)
 }
 
 fn pole_search(dt: &Delaunay, labeller: &Labeller<'_>, centres: &[Point3]) -> Search {
     let n = dt.num_vertices();
-    let points = dt.points();
+    let (start, order) = cells_by_distance(dt, centres);
     let mut labels = vec![UNKNOWN; dt.num_finite_tets()];
     let mut by = vec![DecidedBy::AtPoint; dt.num_finite_tets()];
     let mut pole: Vec<Option<u32>> = vec![None; n];
+    // Each open point's place in its row: the farthest vertex not yet known
+    // to be outside.
+    let mut cursor: Vec<u32> = start[..n].to_vec();
     let mut open: Vec<u32> = (0..n as u32).collect();
     let mut rounds = 0;
     while !open.is_empty() {
+        let mut requests: Vec<u32> = Vec::new();
+        let mut still_open = Vec::with_capacity(open.len());
+        for &p in &open {
+            let p = p as usize;
+            while cursor[p] < start[p + 1] && labels[order[cursor[p] as usize] as usize] == OUTSIDE {
+                cursor[p] += 1;
+            }
+            if cursor[p] == start[p + 1] {
+                continue; // no vertex inside: a point without a pole
+            }
+            let t = order[cursor[p] as usize];
+            if labels[t as usize] == INSIDE {
+                pole[p] = Some(t);
+            } else {
+                requests.push(t);
+                still_open.push(p as u32);
+            }
+        }
+        open = still_open;
+        if requests.is_empty() {
+            continue;
+        }
         rounds += 1;
-        // Each open point's farthest vertex not known to be outside.
-        let wanted: Vec<Option<u32>> = open
-            .par_iter()
-            .map(|&p| farthest_open(dt, centres, &labels, p as usize, points[p as usize]))
-            .collect();
-        let mut requests: Vec<u32> = wanted
-            .iter()
-            .flatten()
-            .copied()
-            .filter(|&t| labels[t as usize] == UNKNOWN)
-            .collect();
         requests.sort_unstable();
         requests.dedup();
         let decided: Vec<Label> = requests
             .par_iter()
-            .map_init(Scratch::default, |s, &t| {
-                label_tet(dt, labeller, centres, &labels, t as usize, s)
-            })
+            .map_init(Scratch::default, |s, &t| label_tet(dt, labeller, centres, &labels, t as usize, s))
             .collect();
         for (&t, l) in requests.iter().zip(&decided) {
             labels[t as usize] = if l.inside { INSIDE } else { OUTSIDE };
             by[t as usize] = l.by;
         }
-        let mut still_open = Vec::with_capacity(open.len());
-        for (&p, w) in open.iter().zip(&wanted) {
-            match w {
-                None => {} // no vertex inside: a point without a pole
-                Some(t) if labels[*t as usize] == INSIDE => pole[p as usize] = Some(*t),
-                Some(_) => still_open.push(p),
-            }
-        }
-        open = still_open;
     }
-    Search {
-        labels,
-        by,
-        pole,
-        rounds,
-    }
+    Search { labels, by, pole, rounds }
 }
 
 /// The label of tetrahedron `t`'s circumcentre: by Lemma 2 from a neighbour
@@ -322,7 +329,23 @@ fn label_tet(
     s: &mut Scratch,
 ) -> Label {
     let u = centres[t];
-    for &nb in &dt.tet_neighbors(t) {
+    let vs = dt.tet_vertices(t);
+    let nbs = dt.tet_neighbors(t);
+    for (i, &nb) in nbs.iter().enumerate() {
+        if dt.is_finite(nb as usize) {
+            continue;
+        }
+        // Face i is a hull face: beyond its plane is outside the hull, and
+        // so outside the object.
+        let pts = dt.points();
+        let f = [0, 1, 2, 3].map(|k| pts[vs[k] as usize]);
+        let face: Vec<Point3> = (0..4).filter(|&k| k != i).map(|k| f[k]).collect();
+        let side = |x: Point3| crate::label::orient_sign(face[0], face[1], face[2], x);
+        if side(u) != 0 && side(u) == -side(f[i]) {
+            return Label { inside: false, by: DecidedBy::ConvexHull, near_self_intersection: false };
+        }
+    }
+    for &nb in &nbs {
         let nb = nb as usize;
         if !dt.is_finite(nb) || labels[nb] == UNKNOWN {
             continue;
@@ -339,7 +362,6 @@ fn label_tet(
             }
         }
     }
-    let vs = dt.tet_vertices(t);
     let p = *vs.iter().min().expect("four vertices");
     let mut label = labeller.side(u, p, s);
     if label.inside && label.near_self_intersection {

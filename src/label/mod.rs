@@ -29,6 +29,11 @@
 
 mod sos;
 
+/// The exact sign (-1, 0, +1) of `orient3d(a, b, c, d)`.
+pub fn orient_sign(a: Point3, b: Point3, c: Point3, d: Point3) -> i8 {
+    sign(crate::geom::predicates::orient3d(a, b, c, d))
+}
+
 use crate::geom::kdtree::KdTree;
 use crate::geom::{self, Point3};
 use sos::{orient_u, sign};
@@ -39,6 +44,9 @@ use sos::{orient_u, sign};
 pub enum DecidedBy {
     /// The vertex lies outside the mesh's bounding box.
     BoundingBox,
+    /// The vertex lies beyond a face of the convex hull of the sample
+    /// points (which contains the object).
+    ConvexHull,
     /// No triangle crosses the segment to `p`: the triangles at `p` decide.
     AtPoint,
     /// At least one triangle crosses the segment: the first one decides.
@@ -346,6 +354,11 @@ impl<'a> Labeller<'a> {
         }
         let mut crossings = 0usize;
         let mut suspect = self.incident(p).iter().any(|&t| self.suspect[t as usize]);
+        // The segment's box: a triangle strictly beside it cannot cross it
+        // (strict comparisons, so the infinitesimal perturbation of `u`
+        // cannot matter).
+        let lo = [0, 1, 2].map(|k| u[k].min(pp[k]));
+        let hi = [0, 1, 2].map(|k| u[k].max(pp[k]));
         for &t in candidates {
             suspect |= self.suspect[t as usize];
             let tri = self.triangles[t as usize];
@@ -353,6 +366,12 @@ impl<'a> Labeller<'a> {
                 continue;
             }
             let [a, b, c] = tri.map(|i| self.positions[i as usize]);
+            let beside = (0..3).any(|k| {
+                a[k].max(b[k]).max(c[k]) < lo[k] || a[k].min(b[k]).min(c[k]) > hi[k]
+            });
+            if beside {
+                continue;
+            }
             if segment_crosses_triangle(u, pp, a, b, c) {
                 crossings += 1;
             }

@@ -1,0 +1,48 @@
+//! The candidate stage (Delaunay, labelling, poles, balls) on the bunny and
+//! the dragon: prints a table. Goals (Poles issue): at most 0.3 s for the
+//! bunny and 0.5 s for the dragon on 2 cores, labelling at most 30% of it.
+//! `BALLCOVER_BENCH_RUNS` sets the runs per mesh (the table shows the
+//! median run by total time).
+
+use ballcover::candidates::{candidates, CandidateStats};
+use ballcover::mesh::{self, ValidMesh};
+use ballcover::{testdata, Settings};
+
+fn main() {
+    let runs: usize = std::env::var("BALLCOVER_BENCH_RUNS").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
+    let s = Settings::default();
+    println!(
+        "{:<34} {:>7} {:>8} {:>6} {:>9} {:>9} {:>8} {:>9} {:>7} {:>9} {:>7} {:>6}",
+        "mesh", "points", "voronoi", "v/pt", "delaunay", "labels", "balls", "total ms", "label%", "labelled", "lemma2", "rounds"
+    );
+    for rel in [
+        "organic/bunny_closed_34834v.obj",
+        "organic/dragon_closed_50000v.obj",
+        "robots/panda_visual/link1.obj",
+        "cad/adis16480_g24.stl",
+    ] {
+        let m = mesh::load(&testdata::mesh_path(rel), None, &s).expect("readable");
+        let v = ValidMesh::new(m, &s).expect("valid");
+        let mut all: Vec<CandidateStats> = (0..runs).map(|_| candidates(&v, &s).expect("candidates").stats).collect();
+        let total = |st: &CandidateStats| st.timings_ms.delaunay + st.timings_ms.label + st.timings_ms.candidates;
+        all.sort_by(|a, b| total(a).total_cmp(&total(b)));
+        let st = &all[all.len() / 2];
+        let t = &st.timings_ms;
+        println!(
+            "{:<34} {:>7} {:>8} {:>6.2} {:>9.1} {:>9.1} {:>8.1} {:>9.1} {:>6.0}% {:>9} {:>7} {:>6}",
+            rel,
+            st.points,
+            st.voronoi_vertices,
+            st.voronoi_vertices as f64 / st.points as f64,
+            t.delaunay,
+            t.label,
+            t.candidates,
+            total(st),
+            100.0 * t.label / total(st),
+            st.labelled_vertices,
+            st.lemma2_labels,
+            st.rounds
+        );
+    }
+    println!("threads: {}", rayon::current_num_threads());
+}
