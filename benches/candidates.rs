@@ -9,11 +9,25 @@ use ballcover::mesh::{self, ValidMesh};
 use ballcover::{testdata, Settings};
 
 fn main() {
-    let runs: usize = std::env::var("BALLCOVER_BENCH_RUNS").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
+    let runs: usize = std::env::var("BALLCOVER_BENCH_RUNS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5);
     let s = Settings::default();
     println!(
         "{:<34} {:>7} {:>8} {:>6} {:>9} {:>9} {:>8} {:>9} {:>7} {:>9} {:>7} {:>6}",
-        "mesh", "points", "voronoi", "v/pt", "delaunay", "labels", "balls", "total ms", "label%", "labelled", "lemma2", "rounds"
+        "mesh",
+        "points",
+        "voronoi",
+        "v/pt",
+        "delaunay",
+        "labels",
+        "balls",
+        "total ms",
+        "label%",
+        "labelled",
+        "lemma2",
+        "rounds"
     );
     for rel in [
         "organic/bunny_closed_34834v.obj",
@@ -23,8 +37,12 @@ fn main() {
     ] {
         let m = mesh::load(&testdata::mesh_path(rel), None, &s).expect("readable");
         let v = ValidMesh::new(m, &s).expect("valid");
-        let mut all: Vec<CandidateStats> = (0..runs).map(|_| candidates(&v, &s).expect("candidates").stats).collect();
-        let total = |st: &CandidateStats| st.timings_ms.delaunay + st.timings_ms.label + st.timings_ms.candidates;
+        let mut all: Vec<CandidateStats> = (0..runs)
+            .map(|_| candidates(&v, &s).expect("candidates").stats)
+            .collect();
+        let total = |st: &CandidateStats| {
+            st.timings_ms.delaunay + st.timings_ms.label + st.timings_ms.candidates
+        };
         all.sort_by(|a, b| total(a).total_cmp(&total(b)));
         let st = &all[all.len() / 2];
         let t = &st.timings_ms;

@@ -284,7 +284,8 @@ fn pole_search(dt: &Delaunay, labeller: &Labeller<'_>, centres: &[Point3]) -> Se
         let mut still_open = Vec::with_capacity(open.len());
         for &p in &open {
             let p = p as usize;
-            while cursor[p] < start[p + 1] && labels[order[cursor[p] as usize] as usize] == OUTSIDE {
+            while cursor[p] < start[p + 1] && labels[order[cursor[p] as usize] as usize] == OUTSIDE
+            {
                 cursor[p] += 1;
             }
             if cursor[p] == start[p + 1] {
@@ -307,14 +308,21 @@ fn pole_search(dt: &Delaunay, labeller: &Labeller<'_>, centres: &[Point3]) -> Se
         requests.dedup();
         let decided: Vec<Label> = requests
             .par_iter()
-            .map_init(Scratch::default, |s, &t| label_tet(dt, labeller, centres, &labels, t as usize, s))
+            .map_init(Scratch::default, |s, &t| {
+                label_tet(dt, labeller, centres, &labels, t as usize, s)
+            })
             .collect();
         for (&t, l) in requests.iter().zip(&decided) {
             labels[t as usize] = if l.inside { INSIDE } else { OUTSIDE };
             by[t as usize] = l.by;
         }
     }
-    Search { labels, by, pole, rounds }
+    Search {
+        labels,
+        by,
+        pole,
+        rounds,
+    }
 }
 
 /// The label of tetrahedron `t`'s circumcentre: by Lemma 2 from a neighbour
@@ -342,7 +350,11 @@ fn label_tet(
         let face: Vec<Point3> = (0..4).filter(|&k| k != i).map(|k| f[k]).collect();
         let side = |x: Point3| crate::label::orient_sign(face[0], face[1], face[2], x);
         if side(u) != 0 && side(u) == -side(f[i]) {
-            return Label { inside: false, by: DecidedBy::ConvexHull, near_self_intersection: false };
+            return Label {
+                inside: false,
+                by: DecidedBy::ConvexHull,
+                near_self_intersection: false,
+            };
         }
     }
     for &nb in &nbs {

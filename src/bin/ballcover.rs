@@ -79,7 +79,12 @@ struct CandidatesArgs {
     input: InputArgs,
     /// Offset epsilon added to every ball's radius: a percentage of the
     /// longest bounding-box edge (`1%`) or a length in mesh units (`0.002`).
-    #[arg(long, default_value = "1%", value_name = "EPS", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value = "1%",
+        value_name = "EPS",
+        allow_hyphen_values = true
+    )]
     offset: ballcover::settings::Offset,
     /// Also label every Voronoi vertex and compare each label with an
     /// independent inside test (ray parity over a BVH); slower.

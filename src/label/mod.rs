@@ -27,14 +27,16 @@
 //! A Voronoi vertex outside the mesh's bounding box is outside without a
 //! ray (an exact coordinate comparison).
 
+mod corners;
 mod sos;
+
+use corners::{Corner, CornerTree};
 
 /// The exact sign (-1, 0, +1) of `orient3d(a, b, c, d)`.
 pub fn orient_sign(a: Point3, b: Point3, c: Point3, d: Point3) -> i8 {
     sign(crate::geom::predicates::orient3d(a, b, c, d))
 }
 
-use crate::geom::kdtree::KdTree;
 use crate::geom::{self, Point3};
 use sos::{orient_u, sign};
 
@@ -71,38 +73,29 @@ pub struct Label {
 /// Reusable buffers for [`Labeller::side`]; one per thread.
 #[derive(Clone, Debug, Default)]
 pub struct Scratch {
-    near: Vec<u32>,
     candidates: Vec<u32>,
     stamp: Vec<u32>,
     epoch: u32,
 }
 
-/// The triangles whose longest edge is at most `2 * sqrt(3) * r_crit` and
-/// more than half that (the smallest class takes everything below), with a
-/// kd-tree over their corners. Lemma 1 holds class by class: its proof only
-/// uses that a crossing triangle's smallest disk has radius at most `R`, so
-/// each class is queried with its own `R`. A mesh with a few large
-/// triangles (filled holes) then does not make every query large.
-#[derive(Debug)]
-struct SizeClass {
-    /// `R` for this class: its longest edge over `sqrt(3)`.
-    r_crit: f64,
-    /// kd-tree over the class's corners (indices into `corner_tris_start`).
-    tree: KdTree,
-    /// Triangles of the class at each corner:
-    /// `corner_tris[corner_tris_start[i]..corner_tris_start[i + 1]]`.
-    corner_tris_start: Vec<u32>,
-    corner_tris: Vec<u32>,
-}
-
-/// Number of size classes: longest edges spanning a factor `2^(CLASSES-1)`
-/// get classes of their own; smaller triangles share the last one.
+/// Number of size classes: triangles are grouped by their longest edge, in
+/// classes a factor 2 apart from the longest; those more than
+/// `2^(CLASSES-1)` times shorter share the last class. Lemma 1 holds class
+/// by class (its proof only uses that a crossing triangle's smallest disk
+/// has radius at most `R`), so each class is searched with its own `R`, and
+/// a mesh with a few large triangles (filled holes) does not make every
+/// query large.
 const CLASSES: usize = 10;
 
-fn size_classes(positions: &[Point3], triangles: &[[u32; 3]], longest: f64) -> Vec<SizeClass> {
-    let mut members: Vec<Vec<u32>> = vec![Vec::new(); CLASSES];
+/// The corner tree over every triangle's corners, with each class's `R`.
+fn size_classes(
+    positions: &[Point3],
+    triangles: &[[u32; 3]],
+    longest: f64,
+) -> (CornerTree, Vec<f64>) {
+    let mut class_of = Vec::with_capacity(triangles.len());
     let mut class_max = [0.0f64; CLASSES];
-    for (t, tri) in triangles.iter().enumerate() {
+    for tri in triangles {
         let [a, b, c] = tri.map(|i| positions[i as usize]);
         let l = geom::dist2(a, b)
             .max(geom::dist2(b, c))
@@ -113,39 +106,38 @@ fn size_classes(positions: &[Point3], triangles: &[[u32; 3]], longest: f64) -> V
         while k + 1 < CLASSES && l <= longest / f64::powi(2.0, k as i32 + 1) {
             k += 1;
         }
-        members[k].push(t as u32);
+        class_of.push(k as u8);
         class_max[k] = class_max[k].max(l);
     }
-    let mut classes = Vec::new();
-    for (k, tris) in members.into_iter().enumerate() {
-        if tris.is_empty() {
-            continue;
+    // An empty class takes the radius of the next larger one, so radii never
+    // grow with the class index.
+    let mut r_crit = vec![0.0; CLASSES];
+    for k in 0..CLASSES {
+        r_crit[k] = class_max[k] / 3f64.sqrt();
+        if k > 0 && class_max[k] == 0.0 {
+            r_crit[k] = r_crit[k - 1];
         }
-        // Corners of the class, each with the class triangles at it.
-        let mut pairs: Vec<(u32, u32)> = tris
-            .iter()
-            .flat_map(|&t| triangles[t as usize].map(|v| (v, t)))
-            .collect();
-        pairs.sort_unstable();
-        let mut corners = Vec::new();
-        let mut start = Vec::new();
-        let mut list = Vec::with_capacity(pairs.len());
-        for (i, &(v, t)) in pairs.iter().enumerate() {
-            if i == 0 || pairs[i - 1].0 != v {
-                corners.push(positions[v as usize]);
-                start.push(list.len() as u32);
-            }
-            list.push(t);
+    }
+    // One corner per (vertex, class), with the class's triangles at it.
+    let mut pairs: Vec<(u32, u8, u32)> = Vec::with_capacity(triangles.len() * 3);
+    for (t, tri) in triangles.iter().enumerate() {
+        for &v in tri {
+            pairs.push((v, class_of[t], t as u32));
         }
-        start.push(list.len() as u32);
-        classes.push(SizeClass {
-            r_crit: class_max[k] / 3f64.sqrt(),
-            tree: KdTree::new(&corners),
-            corner_tris_start: start,
-            corner_tris: list,
+    }
+    pairs.sort_unstable();
+    let mut corners = Vec::new();
+    let mut list = Vec::with_capacity(pairs.len());
+    for group in pairs.chunk_by(|a, b| a.0 == b.0 && a.1 == b.1) {
+        let start = list.len() as u32;
+        list.extend(group.iter().map(|g| g.2));
+        corners.push(Corner {
+            pos: positions[group[0].0 as usize],
+            class: group[0].1,
+            tris: (start, list.len() as u32),
         });
     }
-    classes
+    (CornerTree::new(corners, list), r_crit)
 }
 
 /// Labels points of space against a closed, outward-oriented triangle
@@ -157,8 +149,10 @@ pub struct Labeller<'a> {
     /// Triangles incident to each vertex: `vt_tris[vt_start[v]..vt_start[v + 1]]`.
     vt_start: Vec<u32>,
     vt_tris: Vec<u32>,
-    /// Triangles grouped by the length of their longest edge.
-    classes: Vec<SizeClass>,
+    /// The corners of every triangle, with their size classes.
+    corners: CornerTree,
+    /// `R` of each size class.
+    class_r: Vec<f64>,
     /// `R = L / sqrt(3)`, `L` the longest mesh edge.
     r_crit: f64,
     /// Relative growth of the critical sphere's radius.
@@ -219,12 +213,14 @@ impl<'a> Labeller<'a> {
                 hi[k] = hi[k].max(p[k]);
             }
         }
+        let (corners, class_r) = size_classes(positions, triangles, longest2.sqrt());
         Labeller {
             positions,
             triangles,
             vt_start,
             vt_tris,
-            classes: size_classes(positions, triangles, longest2.sqrt()),
+            corners,
+            class_r,
             r_crit: longest2.sqrt() / 3f64.sqrt(),
             slack,
             lo,
@@ -317,24 +313,19 @@ impl<'a> Labeller<'a> {
             s.stamp.iter_mut().for_each(|x| *x = 0);
             s.epoch = 1;
         }
-        for class in &self.classes {
-            s.near.clear();
-            class
-                .tree
-                .within(c, self.critical_radius2_for(d2, class.r_crit), &mut s.near);
-            for &corner in &s.near {
-                let (a, b) = (
-                    class.corner_tris_start[corner as usize] as usize,
-                    class.corner_tris_start[corner as usize + 1] as usize,
-                );
-                for &t in &class.corner_tris[a..b] {
-                    if s.stamp[t as usize] != s.epoch {
-                        s.stamp[t as usize] = s.epoch;
-                        s.candidates.push(t);
-                    }
+        let mut rho2 = [0.0; CLASSES];
+        for (r, &rk) in rho2.iter_mut().zip(&self.class_r) {
+            *r = self.critical_radius2_for(d2, rk);
+        }
+        let (stamp, epoch, out) = (&mut s.stamp, s.epoch, &mut s.candidates);
+        self.corners.for_each_within(c, &rho2, |tris| {
+            for &t in tris {
+                if stamp[t as usize] != epoch {
+                    stamp[t as usize] = epoch;
+                    out.push(t);
                 }
             }
-        }
+        });
     }
 
     fn incident(&self, v: u32) -> &[u32] {
@@ -366,9 +357,8 @@ impl<'a> Labeller<'a> {
                 continue;
             }
             let [a, b, c] = tri.map(|i| self.positions[i as usize]);
-            let beside = (0..3).any(|k| {
-                a[k].max(b[k]).max(c[k]) < lo[k] || a[k].min(b[k]).min(c[k]) > hi[k]
-            });
+            let beside = (0..3)
+                .any(|k| a[k].max(b[k]).max(c[k]) < lo[k] || a[k].min(b[k]).min(c[k]) > hi[k]);
             if beside {
                 continue;
             }
