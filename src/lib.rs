@@ -6,6 +6,7 @@
 
 #![warn(missing_docs)]
 
+pub mod cover;
 pub mod delaunay;
 pub mod error;
 pub mod geom;

@@ -1,0 +1,121 @@
+//! Lower bounds on the optimum of a subproblem (Section 3).
+//!
+//! Both bounds are evaluated from multipliers `u >= 0` (one per point) as an
+//! exact expression; nothing depends on a solver having converged:
+//!
+//! * **Lagrangian (LP) bound.** For any `u >= 0`,
+//!   `L(u) = sum_p u_p + sum_b min(0, 1 - sum_{p in b} u_p)` is at most the
+//!   LP optimum, hence at most the integer optimum: for a cover `x`,
+//!   `sum_b x_b >= sum_b x_b + sum_p u_p (1 - sum_{b ∋ p} x_b)` and the right
+//!   side is at least `L(u)` for every `x` in `[0,1]`. Subgradient ascent
+//!   (Polyak steps towards the known upper bound) drives `L(u)` towards the
+//!   LP optimum; the best value seen is kept.
+//! * **Share bound (Theorem 4).** `u_p = share(p) = 1 / max_{b ∋ p} |b|`
+//!   satisfies `sum_{p in b} u_p <= 1` for every ball, so `L(u) = sum_p
+//!   share(p)`: the share bound is the Lagrangian bound at this particular
+//!   dual-feasible point, which is also where the ascent starts (so the LP
+//!   bound is never below it).
+//!
+//! Callers round up with a tolerance: `ceil(L - tol * (1 + |L|))`.
+
+use super::hybrid::Deadline;
+use super::sub::Sub;
+
+/// `share(p)` for every local point, w.r.t. the balls of `s`.
+pub(crate) fn shares(s: &Sub) -> Vec<f64> {
+    (0..s.np())
+        .map(|p| {
+            let m = s
+                .point(p)
+                .iter()
+                .map(|&b| s.ball_len(b as usize))
+                .max()
+                .unwrap_or(1);
+            1.0 / m as f64
+        })
+        .collect()
+}
+
+/// `sum_p share(p)` over the points of `s`.
+pub(crate) fn share_sum(s: &Sub) -> f64 {
+    shares(s).iter().sum()
+}
+
+/// `L(u)` and, through `x`, the balls with negative reduced cost.
+fn lagrangian_value(s: &Sub, u: &[f64], x: &mut [bool]) -> f64 {
+    let mut l: f64 = u.iter().sum();
+    for b in 0..s.nb() {
+        let r = 1.0 - s.ball(b).iter().map(|&p| u[p as usize]).sum::<f64>();
+        x[b] = r < 0.0;
+        if r < 0.0 {
+            l += r;
+        }
+    }
+    l
+}
+
+/// Rounds a fractional lower bound up, after subtracting a relative
+/// tolerance that absorbs floating-point error.
+pub(crate) fn ceil_bound(l: f64, tol: f64) -> usize {
+    let v = (l - tol * (1.0 + l.abs())).ceil();
+    if v.is_finite() && v > 0.0 {
+        v as usize
+    } else {
+        0
+    }
+}
+
+/// The best Lagrangian bound found (a valid lower bound on the optimum of
+/// `s`, before rounding), starting from the shares, with at most `iters`
+/// subgradient steps. `ub` is a known cover size (the Polyak target).
+pub(crate) fn lagrangian_bound(s: &Sub, ub: f64, iters: usize, deadline: Deadline) -> f64 {
+    let mut u = shares(s);
+    let mut x = vec![false; s.nb()];
+    let mut cur = lagrangian_value(s, &u, &mut x);
+    let mut best = cur;
+    let mut lambda = 2.0;
+    let mut stall = 0;
+    let mut g = vec![0.0; s.np()];
+    for it in 0..iters {
+        if best > ub - 1.0 + 1e-9 {
+            // ceil(best) already equals the upper bound: nothing to gain.
+            break;
+        }
+        if it % 8 == 0 && deadline.passed() {
+            break;
+        }
+        // Subgradient g_p = 1 - sum_{b ∋ p} x_b (for the x computed above).
+        let mut norm = 0.0;
+        for p in 0..s.np() {
+            let covered = s.point(p).iter().filter(|&&b| x[b as usize]).count();
+            let mut gp = 1.0 - covered as f64;
+            if u[p] <= 0.0 && gp < 0.0 {
+                gp = 0.0;
+            }
+            g[p] = gp;
+            norm += gp * gp;
+        }
+        if norm == 0.0 {
+            break;
+        }
+        let step = lambda * (ub - cur).max(1e-3) / norm;
+        for p in 0..s.np() {
+            u[p] = (u[p] + step * g[p]).max(0.0);
+        }
+        cur = lagrangian_value(s, &u, &mut x);
+        if cur > best + 1e-9 {
+            best = cur;
+            stall = 0;
+        } else {
+            stall += 1;
+            if stall >= 10 {
+                lambda *= 0.5;
+                stall = 0;
+                if lambda < 1e-4 {
+                    break;
+                }
+            }
+        }
+    }
+    best
+}

@@ -1,0 +1,386 @@
+//! The paper's hybrid algorithm (Figure 2) and its overhead bounds.
+//!
+//! 1. Reduce ([`reduce`](super::reduce)) until no rule fires.
+//! 2. Split into connected components.
+//! 3. A component with at most [`CoverSettings::exact_max_balls`] balls and
+//!    [`CoverSettings::exact_max_points`] points is "small" and solved by
+//!    branch and bound. If the search hits
+//!    [`CoverSettings::exact_node_limit`], the component is treated as large
+//!    (and exact solving is retried on its descendants only once they have
+//!    at most 3/4 of its balls).
+//! 4. A large component gets one greedy pick (the ball covering the most of
+//!    its points, lowest index on ties), and goes back to step 1.
+//!
+//! # Bounds
+//! Let `B̂` be the balls chosen before the first greedy pick: those forced
+//! by the first reduction, plus the optimal covers of the components of the
+//! first decomposition that branch and bound solved. Let `R` be the other
+//! components of the first decomposition. The reductions keep the optimum
+//! and components are independent, so `OPT = |B̂| + sum_{c in R} OPT(c)`.
+//! With `|B_f|` the final count:
+//! * **Theorem 3**: `|B_f| - OPT <= k`, the number of greedy picks (each
+//!   pick raises the overhead by at most one; exact parts add none).
+//! * **Theorem 4**: `OPT >= |B̂| + ceil(sum_{p} share(p))`, the sum over the
+//!   points of the components in `R` (the points not yet covered by `B̂` that
+//!   survived the first reduction), and `share(p) = 1 / max |b ∩ R-points|`
+//!   over the balls `b` of `R` containing `p`, i.e. shares w.r.t. `B_eps \
+//!   B̂` restricted to the reduced matrix. Summing over *all* of `P` while
+//!   subtracting `|B̂|` would count the points covered by `B̂` twice and is
+//!   not a valid bound; restricting the balls to the reduced ones only makes
+//!   the shares larger, which is valid because the reduced matrix has the
+//!   same optimum.
+//! * **LP**: `OPT >= |B̂| + sum_{c in R} ceil(L_c)`, `L_c` a Lagrangian bound
+//!   of the LP relaxation of component `c` (see the bounds module docs).
+//!
+//! Each overhead bound is `|B_f|` minus the corresponding lower bound.
+//! [`CoverResult::lower_bound`] is the best valid bound: per component of
+//! `R` the larger of `count_c - k_c` (Theorem 3 on that component) and
+//! `ceil(L_c)`, summed, plus `|B̂|`; or the Theorem 4 bound if larger.
+
+use std::time::{Duration, Instant};
+
+use super::bounds::{ceil_bound, lagrangian_bound, share_sum};
+use super::exact::bnb;
+use super::greedy::{best_ball, greedy};
+use super::instance::Instance;
+use super::reduce::{reduce_sub, ReductionStats};
+use super::settings::CoverSettings;
+use super::sub::Sub;
+
+/// An optional wall-clock deadline.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Deadline(Option<Instant>);
+
+impl Deadline {
+    pub(crate) fn after(start: Instant, seconds: f64) -> Deadline {
+        Deadline(
+            Duration::try_from_secs_f64(seconds)
+                .ok()
+                .and_then(|d| start.checked_add(d)),
+        )
+    }
+
+    pub(crate) fn passed(&self) -> bool {
+        self.0.is_some_and(|d| Instant::now() >= d)
+    }
+}
+
+/// How a solve ended. Solving never fails; a limit is a status.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum Status {
+    /// The cover is proven optimal.
+    Optimal,
+    /// A cover, not proven optimal; no limit was hit.
+    Feasible,
+    /// A branch-and-bound node limit was hit somewhere (that component got
+    /// greedy picks instead); the cover is valid, not proven optimal.
+    NodeLimit,
+    /// The time limit passed; the rest was finished greedily. Valid cover.
+    TimeLimit,
+}
+
+/// Overheads `|B_f| - OPT` proven by each method of Section 3 (`None` where
+/// not computed).
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct OverheadBounds {
+    /// From the LP relaxation of the reduced components.
+    pub lp: Option<usize>,
+    /// Theorem 3: the number of greedy picks.
+    pub thm3: Option<usize>,
+    /// Theorem 4: the share bound.
+    pub thm4: Option<usize>,
+}
+
+/// Wall-clock times, in milliseconds.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct CoverTimings {
+    /// Reductions (all passes, including those after greedy picks).
+    pub reduce_ms: f64,
+    /// Connected components.
+    pub components_ms: f64,
+    /// Branch and bound.
+    pub exact_ms: f64,
+    /// The pure greedy baseline.
+    pub greedy_ms: f64,
+    /// Lower bounds (shares, LP).
+    pub bounds_ms: f64,
+    /// Everything in [`solve`].
+    pub total_ms: f64,
+}
+
+/// Counters of what the hybrid did.
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct CoverStats {
+    /// Reduction rule counts, over all reductions.
+    pub reductions: ReductionStats,
+    /// Balls / points / nonzeros left after the first reduction.
+    pub reduced_balls: usize,
+    /// See `reduced_balls`.
+    pub reduced_points: usize,
+    /// See `reduced_balls`.
+    pub reduced_nonzeros: usize,
+    /// Components of the first decomposition.
+    pub components: usize,
+    /// Balls of the largest of them.
+    pub largest_component_balls: usize,
+    /// Components solved exactly (over the whole run).
+    pub exact_solved: usize,
+    /// Branch-and-bound searches that hit the node limit.
+    pub node_limit_hits: usize,
+    /// Branch-and-bound nodes, total.
+    pub nodes: u64,
+}
+
+/// The result of [`solve`]. Serializable; the report keys `balls`,
+/// `greedy_balls`, ... are derived from it by the pipeline.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct CoverResult {
+    /// Chosen balls (indices into the instance), sorted.
+    pub chosen: Vec<u32>,
+    /// `|B_f| = chosen.len()`.
+    pub count: usize,
+    /// Size of the pure greedy cover, if
+    /// [`CoverSettings::greedy_baseline`].
+    pub greedy_count: Option<usize>,
+    /// Greedy picks `k` of the hybrid.
+    pub greedy_picks: usize,
+    /// `|B̂|`: balls chosen before the first greedy pick.
+    pub forced_before_greedy: usize,
+    /// Best proven lower bound on the optimum.
+    pub lower_bound: usize,
+    /// Overhead bounds of Section 3.
+    pub overhead_bounds: OverheadBounds,
+    /// `true` when `count` is proven optimal.
+    pub optimal: bool,
+    /// How the solve ended.
+    pub status: Status,
+    /// Nonzeros of the incidence matrix.
+    pub nonzeros: usize,
+    /// Counters.
+    pub stats: CoverStats,
+    /// Timings.
+    pub timings: CoverTimings,
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+struct Run<'a> {
+    settings: &'a CoverSettings,
+    deadline: Deadline,
+    chosen: Vec<u32>,
+    picks: usize,
+    stats: CoverStats,
+    time_hit: bool,
+    t_reduce: Duration,
+    t_split: Duration,
+    t_exact: Duration,
+}
+
+impl Run<'_> {
+    fn small(&self, s: &Sub, retry_below: usize) -> bool {
+        s.nb() <= self.settings.exact_max_balls.min(retry_below)
+            && s.np() <= self.settings.exact_max_points
+    }
+
+    /// Tries branch and bound; on success records the cover and returns
+    /// `true`.
+    fn try_exact(&mut self, s: &Sub) -> bool {
+        if self.deadline.passed() {
+            self.time_hit = true;
+            return false;
+        }
+        let t = Instant::now();
+        let r = bnb(
+            s,
+            self.settings.exact_node_limit,
+            self.deadline,
+            self.settings.bound_tolerance,
+        );
+        self.t_exact += t.elapsed();
+        self.stats.nodes += r.nodes;
+        if r.proven {
+            self.stats.exact_solved += 1;
+            self.chosen
+                .extend(r.chosen.iter().map(|&b| s.balls[b as usize]));
+            true
+        } else {
+            if self.deadline.passed() {
+                self.time_hit = true;
+            } else {
+                self.stats.node_limit_hits += 1;
+            }
+            false
+        }
+    }
+
+    fn reduce(&mut self, s: Sub) -> Sub {
+        let t = Instant::now();
+        let mut st = ReductionStats::default();
+        let r = reduce_sub(s, &mut self.chosen, &mut st);
+        self.stats.reductions.add(&st);
+        self.t_reduce += t.elapsed();
+        r
+    }
+
+    fn split(&mut self, s: Sub) -> Vec<Sub> {
+        let t = Instant::now();
+        let r = s.split();
+        self.t_split += t.elapsed();
+        r
+    }
+
+    /// Steps 3-4 and back to 1, on a component that is not yet solved:
+    /// returns the number of greedy picks spent on it.
+    fn solve_large(&mut self, s: Sub, first_tried: bool) -> usize {
+        let picks0 = self.picks;
+        let nb = s.nb();
+        let mut stack: Vec<(Sub, usize)> =
+            vec![(s, if first_tried { nb * 3 / 4 } else { usize::MAX })];
+        while let Some((c, retry_below)) = stack.pop() {
+            let mut retry = retry_below;
+            if self.small(&c, retry) {
+                if self.try_exact(&c) {
+                    continue;
+                }
+                retry = c.nb() * 3 / 4;
+            }
+            let b = best_ball(&c);
+            self.chosen.push(c.balls[b]);
+            self.picks += 1;
+            let rest = c.without_ball_and_its_points(b);
+            drop(c);
+            let rest = self.reduce(rest);
+            let mut parts = self.split(rest);
+            parts.reverse();
+            stack.extend(parts.into_iter().map(|p| (p, retry)));
+        }
+        self.picks - picks0
+    }
+}
+
+/// Runs the hybrid algorithm of Figure 2 and computes the bounds of
+/// Section 3. Never fails; see [`Status`].
+///
+/// # Example
+/// ```
+/// use ballcover::cover::{solve, CoverSettings, Instance};
+/// // A 6-cycle of points covered by pairs: optimum 3.
+/// let lists: Vec<Vec<u32>> = (0..6).map(|i| vec![i, (i + 1) % 6]).collect();
+/// let inst = Instance::from_ball_lists(6, &lists).unwrap();
+/// let r = solve(&inst, &CoverSettings::default());
+/// assert_eq!(r.count, 3);
+/// assert!(r.optimal);
+/// assert!(r.lower_bound <= r.count);
+/// ```
+pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
+    let start = Instant::now();
+    let mut timings = CoverTimings::default();
+    let greedy_count = settings.greedy_baseline.then(|| {
+        let t = Instant::now();
+        let n = greedy(inst).len();
+        timings.greedy_ms = ms(t.elapsed());
+        n
+    });
+    let mut run = Run {
+        settings,
+        deadline: Deadline::after(Instant::now(), settings.time_limit_s),
+        chosen: Vec::new(),
+        picks: 0,
+        stats: CoverStats::default(),
+        time_hit: false,
+        t_reduce: Duration::ZERO,
+        t_split: Duration::ZERO,
+        t_exact: Duration::ZERO,
+    };
+    // First reduction and decomposition.
+    let s0 = run.reduce(Sub::from_instance(inst));
+    run.stats.reduced_balls = s0.nb();
+    run.stats.reduced_points = s0.np();
+    run.stats.reduced_nonzeros = s0.nnz();
+    let comps = run.split(s0);
+    run.stats.components = comps.len();
+    run.stats.largest_component_balls = comps.iter().map(Sub::nb).max().unwrap_or(0);
+    // Small components of the first decomposition, solved before any pick.
+    let mut rest: Vec<(Sub, bool)> = Vec::new();
+    for c in comps {
+        let tried = run.small(&c, usize::MAX);
+        if tried && run.try_exact(&c) {
+            continue;
+        }
+        rest.push((c, tried));
+    }
+    let forced_before_greedy = run.chosen.len();
+    // Lower bounds that need R's matrices, before they are consumed.
+    let t_bounds = Instant::now();
+    let share_total: f64 = rest.iter().map(|(c, _)| share_sum(c)).sum();
+    let mut bounds_time = t_bounds.elapsed();
+    // The large components: steps 3-4 and back to 1, per component of R.
+    let mut per_comp: Vec<(usize, usize)> = Vec::with_capacity(rest.len());
+    for (c, tried) in &rest {
+        let before = run.chosen.len();
+        let k_c = run.solve_large(c.clone(), *tried);
+        per_comp.push((run.chosen.len() - before, k_c));
+    }
+    // LP bounds per component of R, after solving, so that the Polyak
+    // target is the hybrid's count on that component.
+    let t = Instant::now();
+    let lp_deadline = Deadline::after(t, settings.lp_time_limit_s);
+    let mut lp_total = forced_before_greedy;
+    let mut combined = forced_before_greedy;
+    for ((c, _), &(count_c, k_c)) in rest.iter().zip(&per_comp) {
+        let lp_c = if settings.lp_bound {
+            let l = lagrangian_bound(c, count_c as f64, settings.lp_max_iterations, lp_deadline);
+            ceil_bound(l, settings.bound_tolerance)
+        } else {
+            0
+        };
+        lp_total += lp_c;
+        combined += lp_c.max(count_c - k_c);
+    }
+    bounds_time += t.elapsed();
+
+    run.chosen.sort_unstable();
+    let count = run.chosen.len();
+    let picks = run.picks;
+    let lb3 = count - picks;
+    let lb4 = forced_before_greedy + ceil_bound(share_total, settings.bound_tolerance);
+    let lb_lp = settings.lp_bound.then_some(lp_total);
+    let lower_bound = lb3.max(lb4).max(combined);
+    debug_assert!(lower_bound <= count, "lower bound {lower_bound} > count {count}");
+    let lower_bound = lower_bound.min(count);
+    let optimal = picks == 0 || count == lower_bound;
+    let status = if optimal {
+        Status::Optimal
+    } else if run.time_hit {
+        Status::TimeLimit
+    } else if run.stats.node_limit_hits > 0 {
+        Status::NodeLimit
+    } else {
+        Status::Feasible
+    };
+    timings.reduce_ms = ms(run.t_reduce);
+    timings.components_ms = ms(run.t_split);
+    timings.exact_ms = ms(run.t_exact);
+    timings.bounds_ms = ms(bounds_time);
+    timings.total_ms = ms(start.elapsed());
+    CoverResult {
+        count,
+        chosen: run.chosen,
+        greedy_count,
+        greedy_picks: picks,
+        forced_before_greedy,
+        lower_bound,
+        overhead_bounds: OverheadBounds {
+            lp: lb_lp.map(|l| count.saturating_sub(l)),
+            thm3: Some(picks),
+            thm4: Some(count.saturating_sub(lb4)),
+        },
+        optimal,
+        status,
+        nonzeros: inst.nonzeros(),
+        stats: run.stats,
+        timings,
+    }
+}

@@ -1,0 +1,218 @@
+//! The incidence matrix, stored both ways as CSR with `u32` indices.
+
+use super::CoverError;
+
+/// A set-cover instance: which points each ball covers, and which balls
+/// cover each point. Both directions are CSR with sorted, duplicate-free
+/// `u32` lists. Every point is covered by at least one ball (checked at
+/// construction), so every instance has a solution.
+///
+/// # Example
+/// ```
+/// use ballcover::cover::Instance;
+/// let inst = Instance::from_ball_lists(3, &[vec![2, 0], vec![1, 2]]).unwrap();
+/// assert_eq!(inst.ball_points(0), &[0, 2]);
+/// assert_eq!(inst.point_balls(2), &[0, 1]);
+/// assert_eq!(inst.nonzeros(), 4);
+/// ```
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Instance {
+    num_points: usize,
+    ball_off: Vec<u32>,
+    ball_idx: Vec<u32>,
+    point_off: Vec<u32>,
+    point_idx: Vec<u32>,
+}
+
+pub(crate) fn check_u32(what: &'static str, value: usize) -> Result<(), CoverError> {
+    if value > u32::MAX as usize {
+        return Err(CoverError::TooLarge {
+            what,
+            value: value as u64,
+        });
+    }
+    Ok(())
+}
+
+/// Transposes a CSR matrix with `rows` rows over `cols` columns. The result's
+/// lists are sorted because rows are visited in order.
+pub(crate) fn transpose(cols: usize, off: &[u32], idx: &[u32]) -> (Vec<u32>, Vec<u32>) {
+    let mut toff = vec![0u32; cols + 1];
+    for &c in idx {
+        toff[c as usize + 1] += 1;
+    }
+    for i in 0..cols {
+        toff[i + 1] += toff[i];
+    }
+    let mut pos: Vec<u32> = toff[..cols].to_vec();
+    let mut tidx = vec![0u32; idx.len()];
+    for r in 0..off.len() - 1 {
+        for &c in &idx[off[r] as usize..off[r + 1] as usize] {
+            tidx[pos[c as usize] as usize] = r as u32;
+            pos[c as usize] += 1;
+        }
+    }
+    (toff, tidx)
+}
+
+impl Instance {
+    /// Builds an instance from one point list per ball. Lists need not be
+    /// sorted; duplicates are removed.
+    ///
+    /// # Errors
+    /// [`CoverError::PointOutOfRange`], [`CoverError::Uncovered`] or
+    /// [`CoverError::TooLarge`].
+    ///
+    /// ```
+    /// use ballcover::cover::{CoverError, Instance};
+    /// let e = Instance::from_ball_lists(3, &[vec![0, 1]]).unwrap_err();
+    /// assert_eq!(e, CoverError::Uncovered { point: 2 });
+    /// ```
+    pub fn from_ball_lists(num_points: usize, lists: &[Vec<u32>]) -> Result<Self, CoverError> {
+        let mut off = Vec::with_capacity(lists.len() + 1);
+        off.push(0u32);
+        let total: usize = lists.iter().map(Vec::len).sum();
+        check_u32("nonzeros", total)?;
+        let mut idx = Vec::with_capacity(total);
+        for l in lists {
+            let start = idx.len();
+            idx.extend_from_slice(l);
+            let s = &mut idx[start..];
+            s.sort_unstable();
+            let mut w = start;
+            for r in start..idx.len() {
+                if r == start || idx[r] != idx[w - 1] {
+                    idx[w] = idx[r];
+                    w += 1;
+                }
+            }
+            idx.truncate(w);
+            off.push(idx.len() as u32);
+        }
+        Self::from_sorted_csr(num_points, off, idx)
+    }
+
+    /// Builds an instance from CSR arrays (ball `b` covers
+    /// `idx[off[b]..off[b + 1]]`). Each list is sorted and deduplicated here.
+    ///
+    /// # Errors
+    /// As [`from_ball_lists`](Self::from_ball_lists), plus
+    /// [`CoverError::BadOffsets`].
+    ///
+    /// ```
+    /// use ballcover::cover::Instance;
+    /// let inst = Instance::from_csr(2, vec![0, 1, 3], vec![0, 1, 0]).unwrap();
+    /// assert_eq!(inst.ball_points(1), &[0, 1]);
+    /// ```
+    pub fn from_csr(num_points: usize, off: Vec<u32>, idx: Vec<u32>) -> Result<Self, CoverError> {
+        if off.first() != Some(&0) || *off.last().unwrap() as usize != idx.len() {
+            return Err(CoverError::BadOffsets(
+                "must start at 0 and end at the number of entries".into(),
+            ));
+        }
+        if off.windows(2).any(|w| w[0] > w[1]) {
+            return Err(CoverError::BadOffsets("must be non-decreasing".into()));
+        }
+        let lists: Vec<Vec<u32>> = off
+            .windows(2)
+            .map(|w| idx[w[0] as usize..w[1] as usize].to_vec())
+            .collect();
+        Self::from_ball_lists(num_points, &lists)
+    }
+
+    /// `off`/`idx` with sorted, duplicate-free rows.
+    pub(crate) fn from_sorted_csr(
+        num_points: usize,
+        off: Vec<u32>,
+        idx: Vec<u32>,
+    ) -> Result<Self, CoverError> {
+        check_u32("points", num_points)?;
+        check_u32("balls", off.len() - 1)?;
+        check_u32("nonzeros", idx.len())?;
+        for b in 0..off.len() - 1 {
+            if let Some(&p) = idx[off[b] as usize..off[b + 1] as usize].last() {
+                if p as usize >= num_points {
+                    return Err(CoverError::PointOutOfRange {
+                        ball: b,
+                        point: p as u64,
+                        num_points,
+                    });
+                }
+            }
+        }
+        let (point_off, point_idx) = transpose(num_points, &off, &idx);
+        if let Some(p) = (0..num_points).find(|&p| point_off[p] == point_off[p + 1]) {
+            return Err(CoverError::Uncovered { point: p });
+        }
+        Ok(Instance {
+            num_points,
+            ball_off: off,
+            ball_idx: idx,
+            point_off,
+            point_idx,
+        })
+    }
+
+    /// Number of points.
+    ///
+    /// ```
+    /// # use ballcover::cover::Instance;
+    /// assert_eq!(Instance::from_ball_lists(1, &[vec![0]]).unwrap().num_points(), 1);
+    /// ```
+    pub fn num_points(&self) -> usize {
+        self.num_points
+    }
+
+    /// Number of balls (candidate sets).
+    ///
+    /// ```
+    /// # use ballcover::cover::Instance;
+    /// assert_eq!(Instance::from_ball_lists(1, &[vec![0], vec![]]).unwrap().num_balls(), 2);
+    /// ```
+    pub fn num_balls(&self) -> usize {
+        self.ball_off.len() - 1
+    }
+
+    /// Number of nonzeros of the incidence matrix (ball-point pairs).
+    ///
+    /// ```
+    /// # use ballcover::cover::Instance;
+    /// assert_eq!(Instance::from_ball_lists(2, &[vec![0, 1], vec![1]]).unwrap().nonzeros(), 3);
+    /// ```
+    pub fn nonzeros(&self) -> usize {
+        self.ball_idx.len()
+    }
+
+    /// The sorted points covered by ball `b`.
+    ///
+    /// ```
+    /// # use ballcover::cover::Instance;
+    /// let inst = Instance::from_ball_lists(2, &[vec![1, 0]]).unwrap();
+    /// assert_eq!(inst.ball_points(0), &[0, 1]);
+    /// ```
+    pub fn ball_points(&self, b: usize) -> &[u32] {
+        &self.ball_idx[self.ball_off[b] as usize..self.ball_off[b + 1] as usize]
+    }
+
+    /// The sorted balls that cover point `p`.
+    ///
+    /// ```
+    /// # use ballcover::cover::Instance;
+    /// let inst = Instance::from_ball_lists(2, &[vec![1, 0], vec![1]]).unwrap();
+    /// assert_eq!(inst.point_balls(1), &[0, 1]);
+    /// ```
+    pub fn point_balls(&self, p: usize) -> &[u32] {
+        &self.point_idx[self.point_off[p] as usize..self.point_off[p + 1] as usize]
+    }
+
+    /// The ball-to-point CSR arrays `(offsets, indices)`.
+    ///
+    /// ```
+    /// # use ballcover::cover::Instance;
+    /// let inst = Instance::from_ball_lists(2, &[vec![1, 0]]).unwrap();
+    /// assert_eq!(inst.ball_csr(), (&[0u32, 2][..], &[0u32, 1][..]));
+    /// ```
+    pub fn ball_csr(&self) -> (&[u32], &[u32]) {
+        (&self.ball_off, &self.ball_idx)
+    }
+}

@@ -1,0 +1,86 @@
+//! The set-cover stage (Section 3 of the paper): choose few balls of the
+//! candidate set `B_eps` that still cover every sample point, and prove how
+//! far from optimal the choice can be.
+//!
+//! Data flow:
+//! 1. [`incidence`] (kd-tree range queries) or [`Instance::from_ball_lists`]
+//!    builds the sparse incidence matrix, stored both ways (CSR, `u32`).
+//!    Building can fail with a [`CoverError`]; nothing after it fails.
+//! 2. [`solve`] runs the paper's hybrid (Figure 2): reductions
+//!    ([`reduce`]), connected components, exact branch and bound on small
+//!    components, otherwise one greedy pick, and again. It returns a
+//!    [`CoverResult`] with a [`Status`], the three overhead bounds of Section
+//!    3 and the best lower bound on the optimum.
+//! 3. [`greedy`] is the pure greedy baseline (the paper's Greedy column);
+//!    [`solve_exact`] runs branch and bound on a whole (small) instance.
+//! 4. [`verify`] / [`verify_geometric`] check a choice independently.
+//!
+//! # Example
+//! ```
+//! use ballcover::cover::{solve, verify, CoverSettings, Instance, Status};
+//! // 4 points, 4 balls: ball 0 = {0,1}, 1 = {1,2}, 2 = {2,3}, 3 = {0,1,2}.
+//! let inst = Instance::from_ball_lists(4, &[vec![0, 1], vec![1, 2], vec![2, 3], vec![0, 1, 2]])
+//!     .unwrap();
+//! let res = solve(&inst, &CoverSettings::default());
+//! assert_eq!(res.count, 2);
+//! assert!(res.optimal);
+//! assert_eq!(res.status, Status::Optimal);
+//! assert!(verify(&inst, &res.chosen).is_ok());
+//! ```
+
+mod bounds;
+mod exact;
+mod greedy;
+mod hybrid;
+mod incidence;
+mod instance;
+mod kdtree;
+mod reduce;
+mod settings;
+mod sub;
+mod verify;
+
+pub use exact::{solve_exact, ExactResult};
+pub use greedy::greedy;
+pub use hybrid::{solve, CoverResult, CoverStats, CoverTimings, OverheadBounds, Status};
+pub use incidence::incidence;
+pub use instance::Instance;
+pub use reduce::{reduce, Reduction, ReductionStats};
+pub use settings::CoverSettings;
+pub use verify::{verify, verify_geometric, GeometricCheck, VerifyError};
+
+/// Why an instance could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CoverError {
+    /// A ball lists a point index `>= num_points`.
+    #[error("ball {ball} lists point {point}, but there are only {num_points} points")]
+    PointOutOfRange {
+        /// The ball.
+        ball: usize,
+        /// The offending point index.
+        point: u64,
+        /// Number of points of the instance.
+        num_points: usize,
+    },
+    /// A point is covered by no ball, so no cover exists.
+    #[error("point {point} is covered by no ball")]
+    Uncovered {
+        /// The first uncovered point.
+        point: usize,
+    },
+    /// More points, balls or nonzeros than `u32` indices can address.
+    #[error("instance too large for u32 indices: {what} = {value}")]
+    TooLarge {
+        /// What overflowed.
+        what: &'static str,
+        /// Its value.
+        value: u64,
+    },
+    /// The CSR offsets are not a valid non-decreasing offset array.
+    #[error("invalid CSR offsets: {0}")]
+    BadOffsets(String),
+    /// `balls` and `generators` in [`incidence`] differ in length, or the
+    /// offset is not a finite non-negative number.
+    #[error("invalid incidence input: {0}")]
+    BadInput(String),
+}

@@ -1,0 +1,110 @@
+//! Settings of the set-cover stage: every limit and tolerance is a named,
+//! documented field with a default.
+
+/// Why a [`CoverSettings`] is invalid.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("invalid cover setting `{name}`: {reason}")]
+pub struct CoverSettingsError {
+    /// Name of the field.
+    pub name: &'static str,
+    /// What is wrong with it.
+    pub reason: String,
+}
+
+/// Limits and tolerances of [`solve`](super::solve).
+///
+/// # Example
+/// ```
+/// use ballcover::cover::CoverSettings;
+/// let s = CoverSettings { exact_max_balls: 32, ..CoverSettings::default() };
+/// assert!(s.validate().is_ok());
+/// ```
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CoverSettings {
+    /// A component counts as "small" (solved exactly by branch and bound,
+    /// step 3 of Figure 2) when it has at most this many balls after the
+    /// reductions. Default 96.
+    pub exact_max_balls: usize,
+    /// ... and at most this many points. Default 4096.
+    pub exact_max_points: usize,
+    /// Branch-and-bound node limit per component. A component whose search
+    /// hits it is treated as large: it gets a greedy pick (counted in
+    /// Theorem 3), and the result's status says a limit was hit. Default
+    /// 20000.
+    pub exact_node_limit: u64,
+    /// Branch-and-bound node limit for [`solve_exact`](super::solve_exact)
+    /// on a whole instance. Default 10 million.
+    pub solve_exact_node_limit: u64,
+    /// Wall-clock limit of the hybrid, in seconds. Once passed, no more
+    /// exact solving is attempted: what remains is finished by greedy picks
+    /// (status [`TimeLimit`](super::Status::TimeLimit)). Default 60.
+    pub time_limit_s: f64,
+    /// Compute the LP-relaxation bound (by Lagrangian subgradient ascent,
+    /// each iterate a valid bound). Default `true`.
+    pub lp_bound: bool,
+    /// Subgradient iterations per component for the LP bound. Default 400.
+    pub lp_max_iterations: usize,
+    /// Total wall-clock budget for the LP bound, in seconds. Default 2.
+    pub lp_time_limit_s: f64,
+    /// Subtracted from every fractional lower bound before rounding it up,
+    /// to absorb floating-point rounding (the bounds themselves are exact
+    /// expressions of the multipliers, never trusted solver output).
+    /// Default 1e-6.
+    pub bound_tolerance: f64,
+    /// Also run the pure greedy algorithm and report its count. Default
+    /// `true`.
+    pub greedy_baseline: bool,
+}
+
+impl Default for CoverSettings {
+    fn default() -> Self {
+        CoverSettings {
+            exact_max_balls: 96,
+            exact_max_points: 4096,
+            exact_node_limit: 20_000,
+            solve_exact_node_limit: 10_000_000,
+            time_limit_s: 60.0,
+            lp_bound: true,
+            lp_max_iterations: 400,
+            lp_time_limit_s: 2.0,
+            bound_tolerance: 1e-6,
+            greedy_baseline: true,
+        }
+    }
+}
+
+impl CoverSettings {
+    /// Checks every field.
+    ///
+    /// ```
+    /// use ballcover::cover::CoverSettings;
+    /// let bad = CoverSettings { bound_tolerance: -1.0, ..CoverSettings::default() };
+    /// assert!(bad.validate().is_err());
+    /// ```
+    pub fn validate(&self) -> Result<(), CoverSettingsError> {
+        let err = |name, reason: &str| {
+            Err(CoverSettingsError {
+                name,
+                reason: reason.to_string(),
+            })
+        };
+        if self.exact_node_limit == 0 {
+            return err("exact_node_limit", "must be at least 1");
+        }
+        if self.solve_exact_node_limit == 0 {
+            return err("solve_exact_node_limit", "must be at least 1");
+        }
+        for (name, v) in [
+            ("time_limit_s", self.time_limit_s),
+            ("lp_time_limit_s", self.lp_time_limit_s),
+        ] {
+            if v.is_nan() || v < 0.0 {
+                return err(name, "must be a non-negative number of seconds");
+            }
+        }
+        if !(self.bound_tolerance.is_finite() && (0.0..0.5).contains(&self.bound_tolerance)) {
+            return err("bound_tolerance", "must be in [0, 0.5)");
+        }
+        Ok(())
+    }
+}

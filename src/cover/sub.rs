@@ -1,0 +1,190 @@
+//! A subproblem: a compact incidence matrix over a subset of the balls and
+//! points, with local indices mapped to the instance's global ones. Local
+//! order follows global order, so "lowest local index" is "lowest global
+//! index" and every tie-break is deterministic.
+
+use super::instance::{transpose, Instance};
+
+const NONE: u32 = u32::MAX;
+
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Sub {
+    /// Global ball index of each local ball, ascending.
+    pub balls: Vec<u32>,
+    /// Global point index of each local point, ascending.
+    pub points: Vec<u32>,
+    b_off: Vec<u32>,
+    b_idx: Vec<u32>,
+    p_off: Vec<u32>,
+    p_idx: Vec<u32>,
+}
+
+impl Sub {
+    pub(crate) fn from_instance(inst: &Instance) -> Sub {
+        let (off, idx) = inst.ball_csr();
+        let s = Sub::from_parts(
+            (0..inst.num_balls() as u32).collect(),
+            (0..inst.num_points() as u32).collect(),
+            off.to_vec(),
+            idx.to_vec(),
+        );
+        if (0..s.nb()).any(|b| s.ball_len(b) == 0) {
+            // Drop empty balls, so that every ball has a point.
+            s.restrict(&vec![true; s.nb()], &vec![true; s.np()])
+        } else {
+            s
+        }
+    }
+
+    fn from_parts(balls: Vec<u32>, points: Vec<u32>, b_off: Vec<u32>, b_idx: Vec<u32>) -> Sub {
+        let (p_off, p_idx) = transpose(points.len(), &b_off, &b_idx);
+        Sub {
+            balls,
+            points,
+            b_off,
+            b_idx,
+            p_off,
+            p_idx,
+        }
+    }
+
+    pub(crate) fn nb(&self) -> usize {
+        self.balls.len()
+    }
+
+    pub(crate) fn np(&self) -> usize {
+        self.points.len()
+    }
+
+    pub(crate) fn nnz(&self) -> usize {
+        self.b_idx.len()
+    }
+
+    pub(crate) fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// Local points of local ball `b`, sorted.
+    #[inline]
+    pub(crate) fn ball(&self, b: usize) -> &[u32] {
+        &self.b_idx[self.b_off[b] as usize..self.b_off[b + 1] as usize]
+    }
+
+    /// Local balls of local point `p`, sorted.
+    #[inline]
+    pub(crate) fn point(&self, p: usize) -> &[u32] {
+        &self.p_idx[self.p_off[p] as usize..self.p_off[p + 1] as usize]
+    }
+
+    #[inline]
+    pub(crate) fn ball_len(&self, b: usize) -> usize {
+        (self.b_off[b + 1] - self.b_off[b]) as usize
+    }
+
+    #[inline]
+    pub(crate) fn point_len(&self, p: usize) -> usize {
+        (self.p_off[p + 1] - self.p_off[p]) as usize
+    }
+
+    /// The submatrix of kept balls and kept points; balls left without
+    /// points are dropped (an empty ball is dominated by any other).
+    pub(crate) fn restrict(&self, keep_ball: &[bool], keep_point: &[bool]) -> Sub {
+        let mut map = vec![NONE; self.np()];
+        let mut points = Vec::new();
+        for p in 0..self.np() {
+            if keep_point[p] {
+                map[p] = points.len() as u32;
+                points.push(self.points[p]);
+            }
+        }
+        let mut balls = Vec::new();
+        let mut b_off = vec![0u32];
+        let mut b_idx = Vec::new();
+        for b in 0..self.nb() {
+            if !keep_ball[b] {
+                continue;
+            }
+            let start = b_idx.len();
+            b_idx.extend(
+                self.ball(b)
+                    .iter()
+                    .map(|&p| map[p as usize])
+                    .filter(|&q| q != NONE),
+            );
+            if b_idx.len() > start {
+                balls.push(self.balls[b]);
+                b_off.push(b_idx.len() as u32);
+            }
+        }
+        let s = Sub::from_parts(balls, points, b_off, b_idx);
+        debug_assert!((0..s.np()).all(|p| s.point_len(p) > 0));
+        s
+    }
+
+    /// Removes local ball `b` together with every point it covers (a pick).
+    pub(crate) fn without_ball_and_its_points(&self, b: usize) -> Sub {
+        let mut keep_ball = vec![true; self.nb()];
+        keep_ball[b] = false;
+        let mut keep_point = vec![true; self.np()];
+        for &p in self.ball(b) {
+            keep_point[p as usize] = false;
+        }
+        self.restrict(&keep_ball, &keep_point)
+    }
+
+    /// Connected components of the bipartite ball-point graph, each as its
+    /// own subproblem, ordered by their lowest global ball index.
+    pub(crate) fn split(self) -> Vec<Sub> {
+        let nb = self.nb();
+        let mut comp_b = vec![NONE; nb];
+        let mut comp_p = vec![NONE; self.np()];
+        let mut ncomp = 0u32;
+        let mut stack = Vec::new();
+        for s in 0..nb {
+            if comp_b[s] != NONE {
+                continue;
+            }
+            comp_b[s] = ncomp;
+            stack.push(s as u32);
+            while let Some(b) = stack.pop() {
+                for &p in self.ball(b as usize) {
+                    if comp_p[p as usize] != NONE {
+                        continue;
+                    }
+                    comp_p[p as usize] = ncomp;
+                    for &c in self.point(p as usize) {
+                        if comp_b[c as usize] == NONE {
+                            comp_b[c as usize] = ncomp;
+                            stack.push(c);
+                        }
+                    }
+                }
+            }
+            ncomp += 1;
+        }
+        if ncomp <= 1 {
+            return if self.is_empty() { Vec::new() } else { vec![self] };
+        }
+        let nc = ncomp as usize;
+        let mut local = vec![0u32; self.np()];
+        let mut parts: Vec<(Vec<u32>, Vec<u32>, Vec<u32>, Vec<u32>)> =
+            (0..nc).map(|_| (Vec::new(), Vec::new(), vec![0u32], Vec::new())).collect();
+        for p in 0..self.np() {
+            let c = comp_p[p] as usize;
+            local[p] = parts[c].1.len() as u32;
+            parts[c].1.push(self.points[p]);
+        }
+        for b in 0..nb {
+            let c = comp_b[b] as usize;
+            let part = &mut parts[c];
+            part.0.push(self.balls[b]);
+            part.3
+                .extend(self.ball(b).iter().map(|&p| local[p as usize]));
+            part.2.push(part.3.len() as u32);
+        }
+        parts
+            .into_iter()
+            .map(|(balls, points, off, idx)| Sub::from_parts(balls, points, off, idx))
+            .collect()
+    }
+}

@@ -1,0 +1,471 @@
+//! Tests of the set-cover stage: exact solver against exhaustive search,
+//! bounds against the optimum, reductions, incidence against brute force,
+//! determinism. Case counts: `BALLCOVER_CASES` (default 200).
+
+use ballcover::cover::{
+    greedy, incidence, reduce, solve, solve_exact, verify, verify_geometric, CoverError,
+    CoverResult, CoverSettings, Instance, Status,
+};
+use ballcover::geom::{dist2, Ball, Point3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn cases() -> usize {
+    std::env::var("BALLCOVER_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(200)
+}
+
+/// Minimum cover size by trying every subset (m <= 20).
+fn exhaustive(inst: &Instance) -> usize {
+    let m = inst.num_balls();
+    assert!(m <= 20 && inst.num_points() <= 64);
+    let masks: Vec<u64> = (0..m)
+        .map(|b| inst.ball_points(b).iter().fold(0u64, |a, &p| a | 1 << p))
+        .collect();
+    let all = if inst.num_points() == 64 {
+        u64::MAX
+    } else {
+        (1u64 << inst.num_points()) - 1
+    };
+    let mut best = m;
+    for s in 0u32..(1 << m) {
+        let k = s.count_ones() as usize;
+        if k >= best {
+            continue;
+        }
+        let mut u = 0;
+        for (b, mask) in masks.iter().enumerate() {
+            if s >> b & 1 == 1 {
+                u |= mask;
+            }
+        }
+        if u == all {
+            best = k;
+        }
+    }
+    best
+}
+
+fn random_instance(rng: &mut ChaCha8Rng) -> Instance {
+    let n = rng.gen_range(1..=24);
+    let m = rng.gen_range(1..=14);
+    let density = rng.gen_range(0.05..0.5);
+    let mut lists: Vec<Vec<u32>> = (0..m)
+        .map(|_| (0..n).filter(|_| rng.gen_bool(density)).collect())
+        .collect();
+    for p in 0..n {
+        if !lists.iter().any(|l| l.contains(&p)) {
+            let b = rng.gen_range(0..m);
+            lists[b as usize].push(p);
+        }
+    }
+    Instance::from_ball_lists(n as usize, &lists).unwrap()
+}
+
+fn random_unit(rng: &mut ChaCha8Rng) -> Point3 {
+    loop {
+        let v: Point3 = [
+            rng.gen_range(-1.0..1.0),
+            rng.gen_range(-1.0..1.0),
+            rng.gen_range(-1.0..1.0),
+        ];
+        let n2 = dist2(v, [0.0; 3]);
+        if n2 > 1e-6 && n2 <= 1.0 {
+            let n = n2.sqrt();
+            return [v[0] / n, v[1] / n, v[2] / n];
+        }
+    }
+}
+
+/// Points on a unit sphere (or a patch of it), balls tangent inside at some
+/// of them, generators = the tangent point; points covered by none dropped.
+struct Geo {
+    points: Vec<Point3>,
+    balls: Vec<Ball>,
+    generators: Vec<Vec<u32>>,
+    eps: f64,
+}
+
+fn random_geometric(rng: &mut ChaCha8Rng, m: usize, n: usize, patch: bool) -> Geo {
+    let mut pts: Vec<Point3> = Vec::new();
+    while pts.len() < n {
+        let p = random_unit(rng);
+        if !patch || p[2] > 0.3 {
+            pts.push(p);
+        }
+    }
+    let m = m.min(n);
+    let balls: Vec<Ball> = (0..m)
+        .map(|i| {
+            let r = rng.gen_range(0.2..0.8);
+            let p = pts[i];
+            Ball {
+                center: [p[0] * (1.0 - r), p[1] * (1.0 - r), p[2] * (1.0 - r)],
+                radius: r,
+            }
+        })
+        .collect();
+    let eps = rng.gen_range(0.0..0.1);
+    // Keep points covered by some ball, with generator indices remapped.
+    let keep: Vec<bool> = (0..n)
+        .map(|j| {
+            j < m
+                || balls
+                    .iter()
+                    .any(|b| dist2(b.center, pts[j]) <= (b.radius + eps) * (b.radius + eps))
+        })
+        .collect();
+    let points: Vec<Point3> = (0..n).filter(|&j| keep[j]).map(|j| pts[j]).collect();
+    // The first m points are kept, so their new index is their old one.
+    let generators = (0..m as u32).map(|i| vec![i]).collect();
+    Geo {
+        points,
+        balls,
+        generators,
+        eps,
+    }
+}
+
+fn check_result(inst: &Instance, r: &CoverResult, opt: usize, what: &str) {
+    verify(inst, &r.chosen).unwrap_or_else(|e| panic!("{what}: not a cover: {e}"));
+    assert_eq!(r.count, r.chosen.len());
+    assert!(r.chosen.windows(2).all(|w| w[0] < w[1]), "{what}: not sorted");
+    assert!(r.count >= opt, "{what}: count {} < optimum {opt}", r.count);
+    assert!(
+        r.lower_bound <= opt,
+        "{what}: lower bound {} > optimum {opt}",
+        r.lower_bound
+    );
+    let ob = &r.overhead_bounds;
+    for (name, b) in [("lp", ob.lp), ("thm3", ob.thm3), ("thm4", ob.thm4)] {
+        if let Some(b) = b {
+            assert!(
+                r.count - b <= opt,
+                "{what}: {name} overhead {b} claims optimum >= {} > {opt}",
+                r.count - b
+            );
+        }
+    }
+    if r.optimal {
+        assert_eq!(r.count, opt, "{what}: claimed optimal");
+        assert_eq!(r.status, Status::Optimal);
+    }
+    if let Some(g) = r.greedy_count {
+        assert!(g >= opt);
+    }
+}
+
+/// Settings that force greedy picks on tiny instances, so that the bounds
+/// of Theorems 3 and 4 and the LP bound are exercised.
+fn picky() -> CoverSettings {
+    CoverSettings {
+        exact_max_balls: 2,
+        ..CoverSettings::default()
+    }
+}
+
+#[test]
+fn exact_matches_exhaustive_random() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut worse = 0;
+    for case in 0..cases() {
+        let inst = random_instance(&mut rng);
+        let opt = exhaustive(&inst);
+        let ex = solve_exact(&inst, &CoverSettings::default());
+        assert!(ex.proven);
+        assert_eq!(ex.count, opt, "case {case}");
+        verify(&inst, &ex.chosen).unwrap();
+        let r = solve(&inst, &CoverSettings::default());
+        check_result(&inst, &r, opt, &format!("random case {case}"));
+        assert!(r.optimal, "case {case}: small instance solved exactly");
+        let p = solve(&inst, &picky());
+        check_result(&inst, &p, opt, &format!("random case {case} (picky)"));
+        if p.count > p.greedy_count.unwrap() {
+            worse += 1;
+        }
+    }
+    println!("picky hybrid worse than greedy in {worse} of {} cases", cases());
+}
+
+#[test]
+fn exact_matches_exhaustive_geometric() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    for case in 0..cases() {
+        let m = rng.gen_range(1..=16);
+        let n = rng.gen_range(m..=40);
+        let g = random_geometric(&mut rng, m, n, case % 2 == 1);
+        let inst = incidence(&g.points, &g.balls, g.eps, &g.generators).unwrap();
+        if inst.num_points() > 64 {
+            continue;
+        }
+        let opt = exhaustive(&inst);
+        let ex = solve_exact(&inst, &CoverSettings::default());
+        assert_eq!(ex.count, opt, "geometric case {case}");
+        for settings in [CoverSettings::default(), picky()] {
+            let r = solve(&inst, &settings);
+            check_result(&inst, &r, opt, &format!("geometric case {case}"));
+            let chk = verify_geometric(&g.points, &g.balls, g.eps, &g.generators, &r.chosen);
+            assert_eq!(chk.result, Ok(()), "geometric case {case}");
+        }
+    }
+}
+
+#[test]
+fn hybrid_versus_greedy_report() {
+    // Larger random instances: report (do not assert) where hybrid loses.
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut worse = Vec::new();
+    let n_cases = cases() / 4 + 1;
+    for case in 0..n_cases {
+        let n = rng.gen_range(50..300);
+        let m = rng.gen_range(20..200);
+        let mut lists: Vec<Vec<u32>> = (0..m)
+            .map(|_| {
+                let c = rng.gen_range(0..n);
+                let w = rng.gen_range(1..15);
+                (c..(c + w).min(n)).chain((0..3).map(|_| rng.gen_range(0..n))).collect()
+            })
+            .collect();
+        for p in 0..n {
+            lists.push(vec![p, (p + 1) % n]);
+        }
+        let inst = Instance::from_ball_lists(n as usize, &lists).unwrap();
+        let r = solve(&inst, &picky());
+        verify(&inst, &r.chosen).unwrap();
+        assert!(r.lower_bound <= r.count);
+        let g = r.greedy_count.unwrap();
+        if r.count > g {
+            worse.push((case, r.count, g));
+        }
+    }
+    println!("hybrid worse than greedy (case, hybrid, greedy): {worse:?} of {n_cases}");
+}
+
+#[test]
+fn output_is_deterministic() {
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for _ in 0..cases() / 10 + 1 {
+        let g = random_geometric(&mut rng, 200, 600, false);
+        let a = incidence(&g.points, &g.balls, g.eps, &g.generators).unwrap();
+        let b = incidence(&g.points, &g.balls, g.eps, &g.generators).unwrap();
+        assert_eq!(a, b);
+        for s in [CoverSettings::default(), picky()] {
+            let (x, y) = (solve(&a, &s), solve(&b, &s));
+            assert_eq!(x.chosen, y.chosen);
+            assert_eq!(x.lower_bound, y.lower_bound);
+            assert_eq!(x.overhead_bounds, y.overhead_bounds);
+            assert_eq!(greedy(&a), greedy(&b));
+        }
+    }
+}
+
+#[test]
+fn incidence_matches_brute_force() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for _ in 0..cases() / 10 + 1 {
+        let n = rng.gen_range(1..2000);
+        let pts: Vec<Point3> = (0..n)
+            .map(|_| {
+                [
+                    rng.gen_range(0.0..1.0),
+                    rng.gen_range(0.0..1.0),
+                    rng.gen_range(0.0..1.0),
+                ]
+            })
+            .collect();
+        let m = rng.gen_range(1..100);
+        let mut balls: Vec<Ball> = (0..m)
+            .map(|_| Ball {
+                center: [
+                    rng.gen_range(0.0..1.0),
+                    rng.gen_range(0.0..1.0),
+                    rng.gen_range(0.0..1.0),
+                ],
+                radius: rng.gen_range(0.0..0.5),
+            })
+            .collect();
+        // Make sure every point is covered: a zero-radius ball on it.
+        balls.extend(pts.iter().map(|&p| Ball {
+            center: p,
+            radius: 0.0,
+        }));
+        let gens: Vec<Vec<u32>> = (0..balls.len())
+            .map(|_| (0..2).map(|_| rng.gen_range(0..n as u32)).collect())
+            .collect();
+        let eps = rng.gen_range(0.0..0.05);
+        let inst = incidence(&pts, &balls, eps, &gens).unwrap();
+        let mut nnz = 0;
+        for (i, b) in balls.iter().enumerate() {
+            let r = b.radius + eps;
+            let mut want: Vec<u32> = (0..n as u32)
+                .filter(|&j| dist2(b.center, pts[j as usize]) <= r * r || gens[i].contains(&j))
+                .collect();
+            want.sort_unstable();
+            assert_eq!(inst.ball_points(i), &want[..], "ball {i}");
+            nnz += want.len();
+        }
+        assert_eq!(inst.nonzeros(), nnz);
+    }
+}
+
+#[test]
+fn generators_count_whatever_rounding_says() {
+    let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]];
+    // Ball at the origin that by radius misses point 1, but point 1
+    // generates it.
+    let balls = [Ball {
+        center: [0.0, 0.0, 0.0],
+        radius: 1.0 - 1e-12,
+    }];
+    let inst = incidence(&pts, &balls, 0.0, &[vec![1]]).unwrap();
+    assert_eq!(inst.ball_points(0), &[0, 1]);
+}
+
+#[test]
+fn instance_errors() {
+    assert_eq!(
+        Instance::from_ball_lists(2, &[vec![0, 5]]),
+        Err(CoverError::PointOutOfRange {
+            ball: 0,
+            point: 5,
+            num_points: 2
+        })
+    );
+    assert_eq!(
+        Instance::from_ball_lists(3, &[vec![0], vec![2]]),
+        Err(CoverError::Uncovered { point: 1 })
+    );
+    assert!(matches!(
+        Instance::from_csr(2, vec![0, 3], vec![0, 1]),
+        Err(CoverError::BadOffsets(_))
+    ));
+    let pts = [[0.0; 3]];
+    let balls = [Ball {
+        center: [5.0, 0.0, 0.0],
+        radius: 1.0,
+    }];
+    assert_eq!(
+        incidence(&pts, &balls, 0.0, &[]).unwrap_err(),
+        CoverError::Uncovered { point: 0 }
+    );
+    assert!(matches!(
+        incidence(&pts, &balls, -1.0, &[]),
+        Err(CoverError::BadInput(_))
+    ));
+    assert!(matches!(
+        incidence(&pts, &balls, 0.0, &[vec![], vec![]]),
+        Err(CoverError::BadInput(_))
+    ));
+}
+
+#[test]
+fn rule1_point_in_one_ball_forces_it() {
+    // Point 3 is only in ball 2.
+    let inst = Instance::from_ball_lists(4, &[vec![0, 1], vec![1, 2], vec![2, 3]]).unwrap();
+    let r = reduce(&inst);
+    assert!(r.forced.contains(&2));
+    assert!(r.stats.forced >= 1);
+    assert!(!r.points.contains(&3) && !r.points.contains(&2));
+}
+
+#[test]
+fn rule2_contained_ball_is_removed() {
+    // Ball 0 = {0,1} inside ball 1 = {0,1,2}; ball 2 = {2,3}, ball 3 = {3, 0}
+    // keep the rest from being forced right away... ball 0 must go.
+    let inst =
+        Instance::from_ball_lists(4, &[vec![0, 1], vec![0, 1, 2], vec![2, 3], vec![3, 0]]).unwrap();
+    let r = reduce(&inst);
+    assert!(r.stats.dominated_balls >= 1);
+    assert!(!r.balls.contains(&0) && !r.forced.contains(&0));
+}
+
+#[test]
+fn rule2_identical_balls_keep_lowest() {
+    // Balls 1 and 3 have the same set; balls 0 and 2 as well.
+    let inst =
+        Instance::from_ball_lists(3, &[vec![0, 1], vec![1, 2], vec![0, 1], vec![2, 1]]).unwrap();
+    let r = reduce(&inst);
+    assert_eq!(r.stats.identical_balls, 2);
+    // After merging, points 0 and 2 are each in one ball: both forced.
+    assert_eq!(r.forced, vec![0, 1]);
+}
+
+#[test]
+fn rule3_dominating_point_is_removed() {
+    // A 4-cycle of pair balls plus point 4 in balls 0 and 1, whose ball set
+    // {0,1} contains that of point 1 ({0,1})... make it strict: point 4 in
+    // balls 0, 1, 2 contains point 1's {0, 1}.
+    let inst = Instance::from_ball_lists(
+        5,
+        &[vec![0, 1, 4], vec![1, 2, 4], vec![2, 3, 4], vec![3, 0]],
+    )
+    .unwrap();
+    let r = reduce(&inst);
+    assert!(r.stats.dominated_points >= 1);
+    assert!(!r.points.contains(&4));
+    assert_eq!(r.forced, Vec::<u32>::new());
+    assert_eq!(r.points, vec![0, 1, 2, 3]);
+}
+
+#[test]
+fn rule3_identical_points_keep_lowest() {
+    // Points 0 and 1 are in the same balls {0, 1}: point 1 goes.
+    let inst =
+        Instance::from_ball_lists(4, &[vec![0, 1, 2], vec![0, 1, 3], vec![2, 3]]).unwrap();
+    let r = reduce(&inst);
+    assert_eq!(r.stats.identical_points, 1);
+    assert_eq!(r.points, vec![0, 2, 3]);
+    assert_eq!(r.balls, vec![0, 1, 2]);
+}
+
+#[test]
+fn settings_validate() {
+    assert!(CoverSettings::default().validate().is_ok());
+    let bad = CoverSettings {
+        exact_node_limit: 0,
+        ..CoverSettings::default()
+    };
+    assert!(bad.validate().is_err());
+    let bad = CoverSettings {
+        time_limit_s: f64::NAN,
+        ..CoverSettings::default()
+    };
+    assert!(bad.validate().is_err());
+}
+
+#[test]
+fn limits_are_a_status_not_an_error() {
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    let g = random_geometric(&mut rng, 300, 900, false);
+    let inst = incidence(&g.points, &g.balls, 0.05, &g.generators).unwrap();
+    let tight = CoverSettings {
+        exact_node_limit: 1,
+        ..CoverSettings::default()
+    };
+    let r = solve(&inst, &tight);
+    verify(&inst, &r.chosen).unwrap();
+    assert!(r.lower_bound <= r.count);
+    let zero = CoverSettings {
+        time_limit_s: 0.0,
+        ..CoverSettings::default()
+    };
+    let r = solve(&inst, &zero);
+    verify(&inst, &r.chosen).unwrap();
+    assert!(matches!(r.status, Status::TimeLimit | Status::Optimal));
+}
+
+#[test]
+fn six_cycle_lp_bound() {
+    // Pairs around a 6-cycle: LP = 3 = optimum; with greedy picks forced,
+    // the LP bound still proves the count.
+    let lists: Vec<Vec<u32>> = (0..6).map(|i| vec![i, (i + 1) % 6]).collect();
+    let inst = Instance::from_ball_lists(6, &lists).unwrap();
+    let r = solve(&inst, &picky());
+    assert!(r.greedy_picks >= 1);
+    assert_eq!(r.count, 3);
+    assert_eq!(r.lower_bound, 3);
+    assert!(r.optimal);
+    assert_eq!(r.overhead_bounds.lp, Some(0));
+}
