@@ -131,7 +131,10 @@ fn random_geometric(rng: &mut ChaCha8Rng, m: usize, n: usize, patch: bool) -> Ge
 fn check_result(inst: &Instance, r: &CoverResult, opt: usize, what: &str) {
     verify(inst, &r.chosen).unwrap_or_else(|e| panic!("{what}: not a cover: {e}"));
     assert_eq!(r.count, r.chosen.len());
-    assert!(r.chosen.windows(2).all(|w| w[0] < w[1]), "{what}: not sorted");
+    assert!(
+        r.chosen.windows(2).all(|w| w[0] < w[1]),
+        "{what}: not sorted"
+    );
     assert!(r.count >= opt, "{what}: count {} < optimum {opt}", r.count);
     assert!(
         r.lower_bound <= opt,
@@ -186,7 +189,10 @@ fn exact_matches_exhaustive_random() {
             worse += 1;
         }
     }
-    println!("picky hybrid worse than greedy in {worse} of {} cases", cases());
+    println!(
+        "picky hybrid worse than greedy in {worse} of {} cases",
+        cases()
+    );
 }
 
 #[test]
@@ -225,7 +231,9 @@ fn hybrid_versus_greedy_report() {
             .map(|_| {
                 let c = rng.gen_range(0..n);
                 let w = rng.gen_range(1..15);
-                (c..(c + w).min(n)).chain((0..3).map(|_| rng.gen_range(0..n))).collect()
+                (c..(c + w).min(n))
+                    .chain((0..3).map(|_| rng.gen_range(0..n)))
+                    .collect()
             })
             .collect();
         for p in 0..n {
@@ -412,8 +420,7 @@ fn rule3_dominating_point_is_removed() {
 #[test]
 fn rule3_identical_points_keep_lowest() {
     // Points 0 and 1 are in the same balls {0, 1}: point 1 goes.
-    let inst =
-        Instance::from_ball_lists(4, &[vec![0, 1, 2], vec![0, 1, 3], vec![2, 3]]).unwrap();
+    let inst = Instance::from_ball_lists(4, &[vec![0, 1, 2], vec![0, 1, 3], vec![2, 3]]).unwrap();
     let r = reduce(&inst);
     assert_eq!(r.stats.identical_points, 1);
     assert_eq!(r.points, vec![0, 2, 3]);

@@ -18,6 +18,8 @@
 //!
 //! Callers round up with a tolerance: `ceil(L - tol * (1 + |L|))`.
 
+#![allow(clippy::needless_range_loop)] // index loops over parallel arrays
+
 use super::hybrid::Deadline;
 use super::sub::Sub;
 
@@ -108,7 +110,7 @@ pub(crate) fn lagrangian_bound(s: &Sub, ub: f64, iters: usize, deadline: Deadlin
             stall = 0;
         } else {
             stall += 1;
-            if stall >= 10 {
+            if stall >= 30 {
                 lambda *= 0.5;
                 stall = 0;
                 if lambda < 1e-4 {

@@ -65,7 +65,11 @@ impl Search<'_> {
             while x != 0 {
                 let p = wi * 64 + x.trailing_zeros() as usize;
                 x &= x - 1;
-                let d = s.point(p).iter().filter(|&&b| self.allowed[b as usize]).count();
+                let d = s
+                    .point(p)
+                    .iter()
+                    .filter(|&&b| self.allowed[b as usize])
+                    .count();
                 if d == 0 {
                     return None;
                 }
@@ -199,7 +203,11 @@ pub(crate) fn bnb(s: &Sub, node_limit: u64, deadline: Deadline, tol: f64) -> Bnb
     best.sort_unstable();
     let proven = !search.aborted;
     Bnb {
-        lower: if proven { best.len() } else { root_lb.min(best.len()) },
+        lower: if proven {
+            best.len()
+        } else {
+            root_lb.min(best.len())
+        },
         chosen: best,
         proven,
         nodes: search.nodes,
@@ -239,7 +247,7 @@ pub fn solve_exact(inst: &Instance, settings: &CoverSettings) -> ExactResult {
     let deadline = Deadline::after(Instant::now(), settings.time_limit_s);
     let mut chosen = Vec::new();
     let mut stats = ReductionStats::default();
-    let s = reduce_sub(Sub::from_instance(inst), &mut chosen, &mut stats);
+    let s = reduce_sub(Sub::from_instance(inst), &mut chosen, &mut stats, None);
     let mut proven = true;
     let mut lower = chosen.len();
     let mut nodes = 0;

@@ -19,7 +19,8 @@
 //! and components are independent, so `OPT = |B̂| + sum_{c in R} OPT(c)`.
 //! With `|B_f|` the final count:
 //! * **Theorem 3**: `|B_f| - OPT <= k`, the number of greedy picks (each
-//!   pick raises the overhead by at most one; exact parts add none).
+//!   pick raises the overhead by at most one; exact parts add none). When
+//!   `r` redundant balls are dropped at the end, the bound is `k - r`.
 //! * **Theorem 4**: `OPT >= |B̂| + ceil(sum_{p} share(p))`, the sum over the
 //!   points of the components in `R` (the points not yet covered by `B̂` that
 //!   survived the first reduction), and `share(p) = 1 / max |b ∩ R-points|`
@@ -43,7 +44,7 @@ use super::bounds::{ceil_bound, lagrangian_bound, share_sum};
 use super::exact::bnb;
 use super::greedy::{best_ball, greedy};
 use super::instance::Instance;
-use super::reduce::{reduce_sub, ReductionStats};
+use super::reduce::{reduce_sub, Dirty, ReductionStats};
 use super::settings::CoverSettings;
 use super::sub::Sub;
 
@@ -85,7 +86,8 @@ pub enum Status {
 pub struct OverheadBounds {
     /// From the LP relaxation of the reduced components.
     pub lp: Option<usize>,
-    /// Theorem 3: the number of greedy picks.
+    /// Theorem 3: the number of greedy picks, less the balls removed as
+    /// redundant at the end.
     pub thm3: Option<usize>,
     /// Theorem 4: the share bound.
     pub thm4: Option<usize>,
@@ -129,6 +131,9 @@ pub struct CoverStats {
     pub node_limit_hits: usize,
     /// Branch-and-bound nodes, total.
     pub nodes: u64,
+    /// Balls dropped at the end because the other chosen balls cover all
+    /// their points (see [`CoverSettings::remove_redundant`]).
+    pub redundant_removed: usize,
 }
 
 /// The result of [`solve`]. Serializable; the report keys `balls`,
@@ -215,10 +220,10 @@ impl Run<'_> {
         }
     }
 
-    fn reduce(&mut self, s: Sub) -> Sub {
+    fn reduce(&mut self, s: Sub, dirty: Option<Dirty>) -> Sub {
         let t = Instant::now();
         let mut st = ReductionStats::default();
-        let r = reduce_sub(s, &mut self.chosen, &mut st);
+        let r = reduce_sub(s, &mut self.chosen, &mut st, dirty);
         self.stats.reductions.add(&st);
         self.t_reduce += t.elapsed();
         r
@@ -249,9 +254,9 @@ impl Run<'_> {
             let b = best_ball(&c);
             self.chosen.push(c.balls[b]);
             self.picks += 1;
-            let rest = c.without_ball_and_its_points(b);
+            let (rest, db, dp) = c.without_ball_and_its_points(b);
             drop(c);
-            let rest = self.reduce(rest);
+            let rest = self.reduce(rest, Some((db, dp)));
             let mut parts = self.split(rest);
             parts.reverse();
             stack.extend(parts.into_iter().map(|p| (p, retry)));
@@ -295,7 +300,7 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
         t_exact: Duration::ZERO,
     };
     // First reduction and decomposition.
-    let s0 = run.reduce(Sub::from_instance(inst));
+    let s0 = run.reduce(Sub::from_instance(inst), None);
     run.stats.reduced_balls = s0.nb();
     run.stats.reduced_points = s0.np();
     run.stats.reduced_nonzeros = s0.nnz();
@@ -342,13 +347,22 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
     bounds_time += t.elapsed();
 
     run.chosen.sort_unstable();
-    let count = run.chosen.len();
     let picks = run.picks;
-    let lb3 = count - picks;
+    // Theorem 3 on the cover as the hybrid built it.
+    let lb3 = run.chosen.len() - picks;
+    if settings.remove_redundant && picks > 0 {
+        let before = run.chosen.len();
+        run.chosen = remove_redundant(inst, &run.chosen);
+        run.stats.redundant_removed = before - run.chosen.len();
+    }
+    let count = run.chosen.len();
     let lb4 = forced_before_greedy + ceil_bound(share_total, settings.bound_tolerance);
     let lb_lp = settings.lp_bound.then_some(lp_total);
     let lower_bound = lb3.max(lb4).max(combined);
-    debug_assert!(lower_bound <= count, "lower bound {lower_bound} > count {count}");
+    debug_assert!(
+        lower_bound <= count,
+        "lower bound {lower_bound} > count {count}"
+    );
     let lower_bound = lower_bound.min(count);
     let optimal = picks == 0 || count == lower_bound;
     let status = if optimal {
@@ -374,7 +388,7 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
         lower_bound,
         overhead_bounds: OverheadBounds {
             lp: lb_lp.map(|l| count.saturating_sub(l)),
-            thm3: Some(picks),
+            thm3: Some(count.saturating_sub(lb3)),
             thm4: Some(count.saturating_sub(lb4)),
         },
         optimal,
@@ -383,4 +397,31 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
         stats: run.stats,
         timings,
     }
+}
+
+/// Drops chosen balls whose points are all covered by other chosen balls,
+/// smallest balls first (ties: highest index first), and returns the rest,
+/// sorted. Only greedy picks can make an earlier choice redundant.
+fn remove_redundant(inst: &Instance, chosen: &[u32]) -> Vec<u32> {
+    let mut cover = vec![0u32; inst.num_points()];
+    for &b in chosen {
+        for &p in inst.ball_points(b as usize) {
+            cover[p as usize] += 1;
+        }
+    }
+    let mut order = chosen.to_vec();
+    order.sort_unstable_by_key(|&b| (inst.ball_points(b as usize).len(), std::cmp::Reverse(b)));
+    let mut keep = Vec::with_capacity(chosen.len());
+    for b in order {
+        let pts = inst.ball_points(b as usize);
+        if pts.iter().all(|&p| cover[p as usize] >= 2) {
+            for &p in pts {
+                cover[p as usize] -= 1;
+            }
+        } else {
+            keep.push(b);
+        }
+    }
+    keep.sort_unstable();
+    keep
 }

@@ -51,7 +51,9 @@ pub fn incidence(
         )));
     }
     if !(eps.is_finite() && eps >= 0.0) {
-        return Err(CoverError::BadInput(format!("offset {eps} is not a finite number >= 0")));
+        return Err(CoverError::BadInput(format!(
+            "offset {eps} is not a finite number >= 0"
+        )));
     }
     check_u32("points", points.len())?;
     check_u32("balls", balls.len())?;

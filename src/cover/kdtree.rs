@@ -3,6 +3,8 @@
 //! reported without testing its points one by one (large offsets give balls
 //! with thousands of points).
 
+#![allow(clippy::needless_range_loop)] // index loops over parallel arrays
+
 use crate::geom::Point3;
 
 const LEAF: usize = 12;

@@ -81,7 +81,7 @@ pub struct Reduction {
 pub fn reduce(inst: &Instance) -> Reduction {
     let mut forced = Vec::new();
     let mut stats = ReductionStats::default();
-    let s = reduce_sub(Sub::from_instance(inst), &mut forced, &mut stats);
+    let s = reduce_sub(Sub::from_instance(inst), &mut forced, &mut stats, None);
     forced.sort_unstable();
     Reduction {
         forced,
@@ -91,8 +91,34 @@ pub fn reduce(inst: &Instance) -> Reduction {
     }
 }
 
+/// Which balls lost points and which points lost balls since the matrix
+/// was last at a fixpoint of rules 2 and 3 (local indices). Only these can
+/// newly be dominated (see [`reduce_sub`]).
+pub(crate) type Dirty = (Vec<bool>, Vec<bool>);
+
 /// Reduces `s` to a fixpoint, appending forced global ball indices.
-pub(crate) fn reduce_sub(mut s: Sub, forced: &mut Vec<u32>, stats: &mut ReductionStats) -> Sub {
+///
+/// `dirty = None` means everything is new. Otherwise the caller promises
+/// that `s` was at a fixpoint except for the flagged elements. This is what
+/// makes reducing again after a greedy pick cheap: with the tie-breaking
+/// orders `key(ball) = (|ball|, -index)` (a ball is removed if some other
+/// ball contains it and has a larger key) and `key(point) = (|point|,
+/// index)` (a point is removed if its ball set contains that of a point
+/// with a smaller key), sets only shrink, so a pair that is newly in
+/// relation always has its smaller side flagged: a clean ball contained in
+/// a shrunken ball was already contained in it before. Hence only flagged
+/// balls are tested as the contained ball (rule 2) and only flagged points
+/// as the contained point (rule 3).
+pub(crate) fn reduce_sub(
+    s: Sub,
+    forced: &mut Vec<u32>,
+    stats: &mut ReductionStats,
+    dirty: Option<Dirty>,
+) -> Sub {
+    let full = dirty.is_none();
+    let (mut db, mut dp) = dirty.unwrap_or_else(|| (vec![true; s.nb()], vec![true; s.np()]));
+    let mut s = s;
+    let mut first = true;
     loop {
         stats.passes += 1;
         let mut changed = false;
@@ -121,26 +147,51 @@ pub(crate) fn reduce_sub(mut s: Sub, forced: &mut Vec<u32>, stats: &mut Reductio
                     }
                 }
             }
-            s = s.restrict(&keep_ball, &keep_point);
+            (s, db, dp) = s.restrict_tracked(&keep_ball, &keep_point, &db, &dp);
             changed = true;
         }
         if s.is_empty() {
             return s;
         }
-        // Rule 2.
-        let (ident, dom) = removable(s.nb(), |b| s.ball(b), |p| s.point(p), |p| s.point_len(p), |b| s.ball_len(b), Direction::Superset);
-        if ident + dom.1 > 0 {
+        // Rule 2. Hashing finds identical sets on the first full pass; later
+        // ones are caught by the tie-breaking order.
+        let hash = full && first;
+        first = false;
+        let (ident, dom, removed) = removable(
+            s.nb(),
+            |b| s.ball(b),
+            |p| s.point(p),
+            |p| s.point_len(p),
+            |b| s.ball_len(b),
+            &db,
+            hash,
+            Direction::RemoveContained,
+        );
+        db.iter_mut().for_each(|d| *d = false);
+        if ident + dom > 0 {
             stats.identical_balls += ident;
-            stats.dominated_balls += dom.1;
-            s = s.restrict(&dom.0.iter().map(|r| !r).collect::<Vec<_>>(), &vec![true; s.np()]);
+            stats.dominated_balls += dom;
+            let keep: Vec<bool> = removed.iter().map(|r| !r).collect();
+            (s, db, dp) = s.restrict_tracked(&keep, &vec![true; s.np()], &db, &dp);
             changed = true;
         }
         // Rule 3.
-        let (ident, dom) = removable(s.np(), |p| s.point(p), |b| s.ball(b), |b| s.ball_len(b), |p| s.point_len(p), Direction::Subset);
-        if ident + dom.1 > 0 {
+        let (ident, dom, removed) = removable(
+            s.np(),
+            |p| s.point(p),
+            |b| s.ball(b),
+            |b| s.ball_len(b),
+            |p| s.point_len(p),
+            &dp,
+            hash,
+            Direction::RemoveContaining,
+        );
+        dp.iter_mut().for_each(|d| *d = false);
+        if ident + dom > 0 {
             stats.identical_points += ident;
-            stats.dominated_points += dom.1;
-            s = s.restrict(&vec![true; s.nb()], &dom.0.iter().map(|r| !r).collect::<Vec<_>>());
+            stats.dominated_points += dom;
+            let keep: Vec<bool> = removed.iter().map(|r| !r).collect();
+            (s, db, dp) = s.restrict_tracked(&vec![true; s.nb()], &keep, &db, &dp);
             changed = true;
         }
         if !changed || s.is_empty() {
@@ -151,12 +202,12 @@ pub(crate) fn reduce_sub(mut s: Sub, forced: &mut Vec<u32>, stats: &mut Reductio
 
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Direction {
-    /// Remove an element whose set is strictly contained in another's
-    /// (balls, rule 2).
-    Superset,
-    /// Remove an element whose set strictly contains another's (points,
-    /// rule 3).
-    Subset,
+    /// Rule 2: remove `e` if another element contains it and has a larger
+    /// key `(len, -index)`.
+    RemoveContained,
+    /// Rule 3: remove `e` if it contains another element with a smaller key
+    /// `(len, index)`.
+    RemoveContaining,
 }
 
 fn hash_list(l: &[u32]) -> u64 {
@@ -168,110 +219,170 @@ fn hash_list(l: &[u32]) -> u64 {
     h
 }
 
-/// `small ⊆ big` for sorted lists.
+/// `small ⊆ big` for sorted lists: a linear merge when the sizes are
+/// alike, binary searches when `big` is much longer.
 #[inline]
 pub(crate) fn is_subset(small: &[u32], big: &[u32]) -> bool {
-    if small.len() > big.len() {
+    let (Some(&s0), Some(&s1)) = (small.first(), small.last()) else {
+        return true;
+    };
+    if small.len() > big.len() || s0 < big[0] || s1 > big[big.len() - 1] {
         return false;
     }
-    let mut rest = big;
-    for &x in small {
-        let i = rest.partition_point(|&y| y < x);
-        if i == rest.len() || rest[i] != x {
-            return false;
+    if big.len() <= 8 * small.len() {
+        let mut j = 0;
+        for &x in small {
+            while j < big.len() && big[j] < x {
+                j += 1;
+            }
+            if j == big.len() || big[j] != x {
+                return false;
+            }
+            j += 1;
         }
-        rest = &rest[i + 1..];
+        true
+    } else {
+        let mut rest = big;
+        for &x in small {
+            let i = rest.partition_point(|&y| y < x);
+            if i == rest.len() || rest[i] != x {
+                return false;
+            }
+            rest = &rest[i + 1..];
+        }
+        true
     }
-    true
 }
 
-/// Elements (rows of one side of the matrix) to remove under rule 2
-/// (`Superset`: remove `e` if its set is inside another's) or rule 3
-/// (`Subset`: remove `e` if its set contains another's). Returns the number
-/// of identical duplicates, and the removal flags with the number of strict
-/// removals.
+/// The elements of one side of the matrix (balls for rule 2, points for
+/// rule 3) to remove. `list(e)` is the sorted set of `e`, `other(x)` the
+/// sorted set of an element `x` of the other side, `dirty` the elements to
+/// test as the contained one. Returns the identical duplicates found by
+/// hashing, the other removals, and the removal flags.
+#[allow(clippy::too_many_arguments)]
 fn removable<'a, F, G, H, L>(
     n: usize,
     list: F,
     other: G,
     other_len: H,
     len: L,
+    dirty: &[bool],
+    hash: bool,
     dir: Direction,
-) -> (usize, (Vec<bool>, usize))
+) -> (usize, usize, Vec<bool>)
 where
     F: Fn(usize) -> &'a [u32] + Sync,
     G: Fn(usize) -> &'a [u32] + Sync,
     H: Fn(usize) -> usize + Sync,
     L: Fn(usize) -> usize + Sync,
 {
-    // Identical sets: keep the lowest index of each class.
-    let hashes: Vec<u64> = (0..n).into_par_iter().map(|e| hash_list(list(e))).collect();
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    order.par_sort_unstable_by(|&a, &b| {
-        hashes[a as usize]
-            .cmp(&hashes[b as usize])
-            .then_with(|| list(a as usize).cmp(list(b as usize)))
-            .then(a.cmp(&b))
-    });
     let mut removed = vec![false; n];
     let mut ident = 0;
-    for w in order.windows(2) {
-        let (a, b) = (w[0] as usize, w[1] as usize);
-        if hashes[a] == hashes[b] && list(a) == list(b) {
-            removed[b] = true;
-            ident += 1;
+    if hash {
+        // Identical sets: keep the lowest index of each class.
+        let hashes: Vec<u64> = (0..n).into_par_iter().map(|e| hash_list(list(e))).collect();
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        order.par_sort_unstable_by(|&a, &b| {
+            hashes[a as usize]
+                .cmp(&hashes[b as usize])
+                .then_with(|| list(a as usize).cmp(list(b as usize)))
+                .then(a.cmp(&b))
+        });
+        for w in order.windows(2) {
+            let (a, b) = (w[0] as usize, w[1] as usize);
+            if hashes[a] == hashes[b] && list(a) == list(b) {
+                removed[b] = true;
+                ident += 1;
+            }
         }
     }
-    // Strict containment, among the class representatives.
-    let strict: Vec<u32> = match dir {
-        Direction::Superset => (0..n)
-            .into_par_iter()
-            .filter(|&e| {
-                if removed[e] {
-                    return false;
-                }
-                let l = list(e);
-                let Some(&pivot) = l.iter().min_by_key(|&&x| (other_len(x as usize), x)) else {
-                    return false;
-                };
-                other(pivot as usize).iter().any(|&c| {
-                    let c = c as usize;
-                    c != e && len(c) > l.len() && is_subset(l, list(c))
-                })
-            })
-            .map(|e| e as u32)
-            .collect(),
-        Direction::Subset => {
-            let hits: Vec<Vec<u32>> = (0..n)
+    // The element of `e`'s set with the shortest list: every superset of
+    // `e` is in that list.
+    let pivot = |e: usize| {
+        list(e)
+            .iter()
+            .copied()
+            .min_by_key(|&x| (other_len(x as usize), x))
+    };
+    match dir {
+        Direction::RemoveContained => {
+            // Whether `e` is removed does not depend on other removals
+            // (removal of all non-maximal elements of a strict order), so
+            // all tests run in parallel.
+            let strict: Vec<u32> = (0..n)
                 .into_par_iter()
-                .map(|e| {
-                    if removed[e] {
-                        return Vec::new();
+                .filter(|&e| {
+                    if removed[e] || !dirty[e] {
+                        return false;
                     }
                     let l = list(e);
-                    let Some(&pivot) = l.iter().min_by_key(|&&x| (other_len(x as usize), x))
-                    else {
-                        return Vec::new();
+                    let Some(pv) = pivot(e) else {
+                        return false;
                     };
-                    other(pivot as usize)
-                        .iter()
-                        .copied()
-                        .filter(|&c| {
-                            let c = c as usize;
-                            c != e && !removed[c] && len(c) > l.len() && is_subset(l, list(c))
-                        })
-                        .collect()
+                    other(pv as usize).iter().any(|&c| {
+                        let c = c as usize;
+                        c != e
+                            && !removed[c]
+                            && (len(c) > l.len() || (len(c) == l.len() && c < e))
+                            && is_subset(l, list(c))
+                    })
                 })
+                .map(|e| e as u32)
                 .collect();
-            hits.into_iter().flatten().collect()
+            let dom = strict.len();
+            for e in strict {
+                removed[e as usize] = true;
+            }
+            (ident, dom, removed)
         }
-    };
-    let mut dom = 0;
-    for e in strict {
-        if !removed[e as usize] {
-            removed[e as usize] = true;
-            dom += 1;
+        Direction::RemoveContaining => {
+            // Smallest keys first: an element not yet removed when its turn
+            // comes is minimal, so only minimal elements search for their
+            // supersets and removed candidates are skipped. Elements of one
+            // size form a batch searched in parallel; removals apply after
+            // the batch, so the result does not depend on thread timing.
+            let mut by_len: Vec<u32> = (0..n as u32)
+                .filter(|&e| dirty[e as usize] && !removed[e as usize])
+                .collect();
+            by_len.sort_unstable_by_key(|&e| (len(e as usize), e));
+            let mut dom = 0;
+            let mut i = 0;
+            while i < by_len.len() {
+                let d = len(by_len[i] as usize);
+                let j = i + by_len[i..].partition_point(|&e| len(e as usize) == d);
+                let hits: Vec<Vec<u32>> = by_len[i..j]
+                    .par_iter()
+                    .map(|&e| {
+                        let e = e as usize;
+                        if removed[e] {
+                            return Vec::new();
+                        }
+                        let l = list(e);
+                        let Some(pv) = pivot(e) else {
+                            return Vec::new();
+                        };
+                        other(pv as usize)
+                            .iter()
+                            .copied()
+                            .filter(|&c| {
+                                let c = c as usize;
+                                c != e
+                                    && !removed[c]
+                                    && (len(c) > l.len() || (len(c) == l.len() && c > e))
+                                    && is_subset(l, list(c))
+                            })
+                            .collect()
+                    })
+                    .collect();
+                for h in hits.into_iter().flatten() {
+                    if !removed[h as usize] {
+                        removed[h as usize] = true;
+                        dom += 1;
+                    }
+                }
+                i = j;
+            }
+            (ident, dom, removed)
         }
     }
-    (ident, (removed, dom))
 }

@@ -44,7 +44,7 @@ pub struct CoverSettings {
     pub lp_bound: bool,
     /// Subgradient iterations per component for the LP bound. Default 400.
     pub lp_max_iterations: usize,
-    /// Total wall-clock budget for the LP bound, in seconds. Default 2.
+    /// Total wall-clock budget for the LP bound, in seconds. Default 1.
     pub lp_time_limit_s: f64,
     /// Subtracted from every fractional lower bound before rounding it up,
     /// to absorb floating-point rounding (the bounds themselves are exact
@@ -54,6 +54,10 @@ pub struct CoverSettings {
     /// Also run the pure greedy algorithm and report its count. Default
     /// `true`.
     pub greedy_baseline: bool,
+    /// After the hybrid, drop chosen balls that the other chosen balls make
+    /// redundant (only possible after greedy picks; the Theorem 3 bound
+    /// shrinks by the same number). Default `true`.
+    pub remove_redundant: bool,
 }
 
 impl Default for CoverSettings {
@@ -66,9 +70,10 @@ impl Default for CoverSettings {
             time_limit_s: 60.0,
             lp_bound: true,
             lp_max_iterations: 400,
-            lp_time_limit_s: 2.0,
+            lp_time_limit_s: 1.0,
             bound_tolerance: 1e-6,
             greedy_baseline: true,
+            remove_redundant: true,
         }
     }
 }

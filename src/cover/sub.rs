@@ -3,6 +3,8 @@
 //! order follows global order, so "lowest local index" is "lowest global
 //! index" and every tie-break is deterministic.
 
+#![allow(clippy::needless_range_loop)] // index loops over parallel arrays
+
 use super::instance::{transpose, Instance};
 
 const NONE: u32 = u32::MAX;
@@ -89,17 +91,45 @@ impl Sub {
     /// The submatrix of kept balls and kept points; balls left without
     /// points are dropped (an empty ball is dominated by any other).
     pub(crate) fn restrict(&self, keep_ball: &[bool], keep_point: &[bool]) -> Sub {
+        self.restrict_impl(keep_ball, keep_point, None).0
+    }
+
+    /// As [`restrict`](Self::restrict), also mapping the dirty flags of the
+    /// survivors and flagging every ball that lost points and every point
+    /// that lost balls.
+    pub(crate) fn restrict_tracked(
+        &self,
+        keep_ball: &[bool],
+        keep_point: &[bool],
+        db: &[bool],
+        dp: &[bool],
+    ) -> (Sub, Vec<bool>, Vec<bool>) {
+        let (s, d) = self.restrict_impl(keep_ball, keep_point, Some((db, dp)));
+        let (db, dp) = d.expect("tracked");
+        (s, db, dp)
+    }
+
+    #[allow(clippy::type_complexity)]
+    fn restrict_impl(
+        &self,
+        keep_ball: &[bool],
+        keep_point: &[bool],
+        flags: Option<(&[bool], &[bool])>,
+    ) -> (Sub, Option<(Vec<bool>, Vec<bool>)>) {
         let mut map = vec![NONE; self.np()];
         let mut points = Vec::new();
+        let mut old_point = Vec::new();
         for p in 0..self.np() {
             if keep_point[p] {
                 map[p] = points.len() as u32;
                 points.push(self.points[p]);
+                old_point.push(p as u32);
             }
         }
         let mut balls = Vec::new();
         let mut b_off = vec![0u32];
         let mut b_idx = Vec::new();
+        let mut new_db = Vec::new();
         for b in 0..self.nb() {
             if !keep_ball[b] {
                 continue;
@@ -114,22 +144,40 @@ impl Sub {
             if b_idx.len() > start {
                 balls.push(self.balls[b]);
                 b_off.push(b_idx.len() as u32);
+                if let Some((db, _)) = flags {
+                    new_db.push(db[b] || b_idx.len() - start < self.ball_len(b));
+                }
             }
         }
         let s = Sub::from_parts(balls, points, b_off, b_idx);
         debug_assert!((0..s.np()).all(|p| s.point_len(p) > 0));
-        s
+        let flags = flags.map(|(_, dp)| {
+            let new_dp = (0..s.np())
+                .map(|q| {
+                    let p = old_point[q] as usize;
+                    dp[p] || s.point_len(q) < self.point_len(p)
+                })
+                .collect();
+            (new_db, new_dp)
+        });
+        (s, flags)
     }
 
-    /// Removes local ball `b` together with every point it covers (a pick).
-    pub(crate) fn without_ball_and_its_points(&self, b: usize) -> Sub {
+    /// Removes local ball `b` together with every point it covers (a
+    /// greedy pick), flagging what changed for the next reduction.
+    pub(crate) fn without_ball_and_its_points(&self, b: usize) -> (Sub, Vec<bool>, Vec<bool>) {
         let mut keep_ball = vec![true; self.nb()];
         keep_ball[b] = false;
         let mut keep_point = vec![true; self.np()];
         for &p in self.ball(b) {
             keep_point[p as usize] = false;
         }
-        self.restrict(&keep_ball, &keep_point)
+        self.restrict_tracked(
+            &keep_ball,
+            &keep_point,
+            &vec![false; self.nb()],
+            &vec![false; self.np()],
+        )
     }
 
     /// Connected components of the bipartite ball-point graph, each as its
@@ -163,12 +211,18 @@ impl Sub {
             ncomp += 1;
         }
         if ncomp <= 1 {
-            return if self.is_empty() { Vec::new() } else { vec![self] };
+            return if self.is_empty() {
+                Vec::new()
+            } else {
+                vec![self]
+            };
         }
         let nc = ncomp as usize;
         let mut local = vec![0u32; self.np()];
-        let mut parts: Vec<(Vec<u32>, Vec<u32>, Vec<u32>, Vec<u32>)> =
-            (0..nc).map(|_| (Vec::new(), Vec::new(), vec![0u32], Vec::new())).collect();
+        type Part = (Vec<u32>, Vec<u32>, Vec<u32>, Vec<u32>);
+        let mut parts: Vec<Part> = (0..nc)
+            .map(|_| (Vec::new(), Vec::new(), vec![0u32], Vec::new()))
+            .collect();
         for p in 0..self.np() {
             let c = comp_p[p] as usize;
             local[p] = parts[c].1.len() as u32;
