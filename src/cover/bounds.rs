@@ -72,14 +72,41 @@ pub(crate) fn ceil_bound(l: f64, tol: f64) -> usize {
 /// subgradient steps. `ub` is a known cover size (the Polyak target).
 pub(crate) fn lagrangian_bound(s: &Sub, ub: f64, iters: usize, deadline: Deadline) -> f64 {
     let mut u = shares(s);
+    subgradient(s, &mut u, ub, iters, deadline, None)
+}
+
+/// Subgradient ascent from `u` (left at the best multipliers found);
+/// returns the best `L(u)`. With `xbar`, also the average over the
+/// iterations of the Lagrangian solutions `x` (a rough LP primal).
+pub(crate) fn subgradient(
+    s: &Sub,
+    u: &mut [f64],
+    ub: f64,
+    iters: usize,
+    deadline: Deadline,
+    mut xbar: Option<&mut [f64]>,
+) -> f64 {
     let mut x = vec![false; s.nb()];
-    let mut cur = lagrangian_value(s, &u, &mut x);
+    let mut cur = lagrangian_value(s, u, &mut x);
     let mut best = cur;
+    let mut u_best = u.to_vec();
     let mut lambda = 2.0;
     let mut stall = 0;
     let mut g = vec![0.0; s.np()];
+    let mut n_avg = 0usize;
+    if let Some(xb) = xbar.as_deref_mut() {
+        xb.iter_mut().for_each(|v| *v = 0.0);
+    }
     for it in 0..iters {
-        if best > ub - 1.0 + 1e-9 {
+        if let Some(xb) = xbar.as_deref_mut() {
+            for b in 0..s.nb() {
+                if x[b] {
+                    xb[b] += 1.0;
+                }
+            }
+            n_avg += 1;
+        }
+        if best > ub - 1.0 + 1e-9 && xbar.is_none() {
             // ceil(best) already equals the upper bound: nothing to gain.
             break;
         }
@@ -104,9 +131,10 @@ pub(crate) fn lagrangian_bound(s: &Sub, ub: f64, iters: usize, deadline: Deadlin
         for p in 0..s.np() {
             u[p] = (u[p] + step * g[p]).max(0.0);
         }
-        cur = lagrangian_value(s, &u, &mut x);
+        cur = lagrangian_value(s, u, &mut x);
         if cur > best + 1e-9 {
             best = cur;
+            u_best.copy_from_slice(u);
             stall = 0;
         } else {
             stall += 1;
@@ -117,6 +145,12 @@ pub(crate) fn lagrangian_bound(s: &Sub, ub: f64, iters: usize, deadline: Deadlin
                     break;
                 }
             }
+        }
+    }
+    u.copy_from_slice(&u_best);
+    if let Some(xb) = xbar {
+        if n_avg > 0 {
+            xb.iter_mut().for_each(|v| *v /= n_avg as f64);
         }
     }
     best

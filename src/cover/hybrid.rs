@@ -40,12 +40,12 @@
 
 use std::time::{Duration, Instant};
 
-use super::bounds::{ceil_bound, lagrangian_bound, share_sum};
+use super::bounds::{ceil_bound, lagrangian_bound, share_sum, shares, subgradient};
 use super::exact::bnb;
-use super::greedy::{best_ball, greedy};
+use super::greedy::{best_ball, greedy, greedy_sub};
 use super::instance::Instance;
 use super::reduce::{reduce_sub, Dirty, ReductionStats};
-use super::settings::CoverSettings;
+use super::settings::{CoverSettings, PickRule};
 use super::sub::Sub;
 
 /// An optional wall-clock deadline.
@@ -106,6 +106,9 @@ pub struct CoverTimings {
     pub greedy_ms: f64,
     /// Lower bounds (shares, LP).
     pub bounds_ms: f64,
+    /// Choosing the ball of each pick (only [`PickRule::Lagrangian`]
+    /// takes noticeable time).
+    pub pick_ms: f64,
     /// Everything in [`solve`].
     pub total_ms: f64,
 }
@@ -172,7 +175,17 @@ fn ms(d: Duration) -> f64 {
 }
 
 struct Run<'a> {
+    inst: &'a Instance,
     settings: &'a CoverSettings,
+    /// Points of the instance covered by `chosen[..synced]`.
+    covered: Vec<bool>,
+    synced: usize,
+    /// Lagrangian multipliers per instance point (NaN: none yet).
+    u: Vec<f64>,
+    /// Averaged Lagrangian solutions of the last solve, per instance ball.
+    xbar: Vec<f64>,
+    since_solve: usize,
+    t_pick: Duration,
     deadline: Deadline,
     chosen: Vec<u32>,
     picks: usize,
@@ -187,6 +200,91 @@ impl Run<'_> {
     fn small(&self, s: &Sub, retry_below: usize) -> bool {
         s.nb() <= self.settings.exact_max_balls.min(retry_below)
             && s.np() <= self.settings.exact_max_points
+    }
+
+    /// The ball of `c` that covers the most points of the instance not yet
+    /// covered (ties: lowest index).
+    fn best_ball_all_uncovered(&mut self, c: &Sub) -> usize {
+        for &b in &self.chosen[self.synced..] {
+            for &p in self.inst.ball_points(b as usize) {
+                self.covered[p as usize] = true;
+            }
+        }
+        self.synced = self.chosen.len();
+        let mut best = (0, 0);
+        for (i, &b) in c.balls.iter().enumerate() {
+            let n = self
+                .inst
+                .ball_points(b as usize)
+                .iter()
+                .filter(|&&p| !self.covered[p as usize])
+                .count();
+            if n > best.0 {
+                best = (n, i);
+            }
+        }
+        best.1
+    }
+
+    /// The ball of `c` most often chosen by the Lagrangian solutions of a
+    /// few subgradient steps, warm-started from the multipliers of earlier
+    /// picks (ties: more points, then lowest index).
+    fn best_ball_lagrangian(&mut self, c: &Sub) -> usize {
+        let t = Instant::now();
+        if self.since_solve + 1 < self.settings.pick_lp_reuse.max(1)
+            && c.balls.iter().any(|&b| self.xbar[b as usize] > 0.0)
+        {
+            // Reuse the last solve's averages (by global ball index).
+            self.since_solve += 1;
+            let mut best = 0;
+            for b in 1..c.nb() {
+                let (xb, xbest) = (
+                    self.xbar[c.balls[b] as usize],
+                    self.xbar[c.balls[best] as usize],
+                );
+                if xb > xbest || (xb == xbest && c.ball_len(b) > c.ball_len(best)) {
+                    best = b;
+                }
+            }
+            self.t_pick += t.elapsed();
+            return best;
+        }
+        self.since_solve = 0;
+        let sh = shares(c);
+        let mut u: Vec<f64> = (0..c.np())
+            .map(|p| {
+                let g = self.u[c.points[p] as usize];
+                if g.is_nan() {
+                    sh[p]
+                } else {
+                    g
+                }
+            })
+            .collect();
+        let ub = greedy_sub(c).len() as f64;
+        let mut xbar = vec![0.0; c.nb()];
+        subgradient(
+            c,
+            &mut u,
+            ub,
+            self.settings.pick_lp_iterations,
+            Deadline(None),
+            Some(&mut xbar),
+        );
+        for (&g, &v) in c.points.iter().zip(&u) {
+            self.u[g as usize] = v;
+        }
+        for (&g, &v) in c.balls.iter().zip(&xbar) {
+            self.xbar[g as usize] = v;
+        }
+        let mut best = 0;
+        for b in 1..c.nb() {
+            if xbar[b] > xbar[best] || (xbar[b] == xbar[best] && c.ball_len(b) > c.ball_len(best)) {
+                best = b;
+            }
+        }
+        self.t_pick += t.elapsed();
+        best
     }
 
     /// Tries branch and bound; on success records the cover and returns
@@ -251,7 +349,11 @@ impl Run<'_> {
                 }
                 retry = c.nb() * 3 / 4;
             }
-            let b = best_ball(&c);
+            let b = match self.settings.pick_rule {
+                PickRule::Greedy => best_ball(&c),
+                PickRule::GreedyAllUncovered => self.best_ball_all_uncovered(&c),
+                PickRule::Lagrangian => self.best_ball_lagrangian(&c),
+            };
             self.chosen.push(c.balls[b]);
             self.picks += 1;
             let (rest, db, dp) = c.without_ball_and_its_points(b);
@@ -289,6 +391,21 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
         n
     });
     let mut run = Run {
+        inst,
+        covered: vec![false; inst.num_points()],
+        synced: 0,
+        u: if settings.pick_rule == PickRule::Lagrangian {
+            vec![f64::NAN; inst.num_points()]
+        } else {
+            Vec::new()
+        },
+        xbar: if settings.pick_rule == PickRule::Lagrangian {
+            vec![0.0; inst.num_balls()]
+        } else {
+            Vec::new()
+        },
+        since_solve: 0,
+        t_pick: Duration::ZERO,
         settings,
         deadline: Deadline::after(Instant::now(), settings.time_limit_s),
         chosen: Vec::new(),
@@ -378,6 +495,7 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
     timings.components_ms = ms(run.t_split);
     timings.exact_ms = ms(run.t_exact);
     timings.bounds_ms = ms(bounds_time);
+    timings.pick_ms = ms(run.t_pick);
     timings.total_ms = ms(start.elapsed());
     CoverResult {
         count,

@@ -46,7 +46,7 @@ pub use hybrid::{solve, CoverResult, CoverStats, CoverTimings, OverheadBounds, S
 pub use incidence::incidence;
 pub use instance::Instance;
 pub use reduce::{reduce, Reduction, ReductionStats};
-pub use settings::CoverSettings;
+pub use settings::{CoverSettings, PickRule};
 pub use verify::{verify, verify_geometric, GeometricCheck, VerifyError};
 
 /// Why an instance could not be built.

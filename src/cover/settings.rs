@@ -58,6 +58,31 @@ pub struct CoverSettings {
     /// redundant (only possible after greedy picks; the Theorem 3 bound
     /// shrinks by the same number). Default `true`.
     pub remove_redundant: bool,
+    /// Which ball a pick in step 4 takes. Theorem 3 holds for any rule.
+    /// Default [`PickRule::Greedy`], the paper's.
+    pub pick_rule: PickRule,
+    /// Subgradient iterations per pick for [`PickRule::Lagrangian`]
+    /// (warm-started from the previous pick's multipliers). Default 30.
+    pub pick_lp_iterations: usize,
+    /// With [`PickRule::Lagrangian`], one subgradient solve serves this
+    /// many consecutive picks (the later ones use its averages). Default 1.
+    pub pick_lp_reuse: usize,
+}
+
+/// How step 4 of the hybrid chooses its ball.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum PickRule {
+    /// The ball covering the most points of the reduced component (the
+    /// points rule 3 kept), ties to the lowest index: the paper's greedy
+    /// pick.
+    Greedy,
+    /// The ball covering the most points of the whole instance not yet
+    /// covered, ties to the lowest index.
+    GreedyAllUncovered,
+    /// The ball most often in the Lagrangian solutions of a few
+    /// subgradient steps on the component (a rough LP value), ties to more
+    /// points, then the lowest index.
+    Lagrangian,
 }
 
 impl Default for CoverSettings {
@@ -74,6 +99,9 @@ impl Default for CoverSettings {
             bound_tolerance: 1e-6,
             greedy_baseline: true,
             remove_redundant: true,
+            pick_rule: PickRule::Greedy,
+            pick_lp_iterations: 30,
+            pick_lp_reuse: 1,
         }
     }
 }
