@@ -4,7 +4,7 @@
 
 use ballcover::cover::{
     greedy, incidence, reduce, solve, solve_exact, verify, verify_geometric, CoverError,
-    CoverResult, CoverSettings, Instance, Status,
+    CoverResult, CoverSettings, Instance, PickRule, Status,
 };
 use ballcover::geom::{dist2, Ball, Point3};
 use rand::{Rng, SeedableRng};
@@ -169,6 +169,15 @@ fn picky() -> CoverSettings {
     }
 }
 
+/// As [`picky`], with Lagrangian picks reusing each solve for two picks.
+fn picky_lagrangian() -> CoverSettings {
+    CoverSettings {
+        pick_rule: PickRule::Lagrangian,
+        pick_lp_reuse: 2,
+        ..picky()
+    }
+}
+
 #[test]
 fn exact_matches_exhaustive_random() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
@@ -185,6 +194,26 @@ fn exact_matches_exhaustive_random() {
         assert!(r.optimal, "case {case}: small instance solved exactly");
         let p = solve(&inst, &picky());
         check_result(&inst, &p, opt, &format!("random case {case} (picky)"));
+        let l = solve(&inst, &picky_lagrangian());
+        check_result(
+            &inst,
+            &l,
+            opt,
+            &format!("random case {case} (Lagrangian picks)"),
+        );
+        let a = solve(
+            &inst,
+            &CoverSettings {
+                pick_rule: PickRule::GreedyAllUncovered,
+                ..picky()
+            },
+        );
+        check_result(
+            &inst,
+            &a,
+            opt,
+            &format!("random case {case} (all-uncovered picks)"),
+        );
         if p.count > p.greedy_count.unwrap() {
             worse += 1;
         }
@@ -209,7 +238,7 @@ fn exact_matches_exhaustive_geometric() {
         let opt = exhaustive(&inst);
         let ex = solve_exact(&inst, &CoverSettings::default());
         assert_eq!(ex.count, opt, "geometric case {case}");
-        for settings in [CoverSettings::default(), picky()] {
+        for settings in [CoverSettings::default(), picky(), picky_lagrangian()] {
             let r = solve(&inst, &settings);
             check_result(&inst, &r, opt, &format!("geometric case {case}"));
             let chk = verify_geometric(&g.points, &g.balls, g.eps, &g.generators, &r.chosen);
@@ -259,7 +288,7 @@ fn output_is_deterministic() {
         let a = incidence(&g.points, &g.balls, g.eps, &g.generators).unwrap();
         let b = incidence(&g.points, &g.balls, g.eps, &g.generators).unwrap();
         assert_eq!(a, b);
-        for s in [CoverSettings::default(), picky()] {
+        for s in [CoverSettings::default(), picky(), picky_lagrangian()] {
             let (x, y) = (solve(&a, &s), solve(&b, &s));
             assert_eq!(x.chosen, y.chosen);
             assert_eq!(x.lower_bound, y.lower_bound);

@@ -114,15 +114,21 @@ pub(crate) fn subgradient(
             break;
         }
         // Subgradient g_p = 1 - sum_{b ∋ p} x_b (for the x computed above).
+        // Only the balls with x_b = 1 (usually few) are visited.
+        g.iter_mut().for_each(|v| *v = 1.0);
+        for b in 0..s.nb() {
+            if x[b] {
+                for &p in s.ball(b) {
+                    g[p as usize] -= 1.0;
+                }
+            }
+        }
         let mut norm = 0.0;
         for p in 0..s.np() {
-            let covered = s.point(p).iter().filter(|&&b| x[b as usize]).count();
-            let mut gp = 1.0 - covered as f64;
-            if u[p] <= 0.0 && gp < 0.0 {
-                gp = 0.0;
+            if u[p] <= 0.0 && g[p] < 0.0 {
+                g[p] = 0.0;
             }
-            g[p] = gp;
-            norm += gp * gp;
+            norm += g[p] * g[p];
         }
         if norm == 0.0 {
             break;

@@ -128,8 +128,9 @@ impl Sub {
         }
         let mut balls = Vec::new();
         let mut b_off = vec![0u32];
-        let mut b_idx = Vec::new();
+        let mut b_idx = Vec::with_capacity(self.nnz());
         let mut new_db = Vec::new();
+        let mut bmap = vec![NONE; self.nb()];
         for b in 0..self.nb() {
             if !keep_ball[b] {
                 continue;
@@ -142,6 +143,7 @@ impl Sub {
                     .filter(|&q| q != NONE),
             );
             if b_idx.len() > start {
+                bmap[b] = balls.len() as u32;
                 balls.push(self.balls[b]);
                 b_off.push(b_idx.len() as u32);
                 if let Some((db, _)) = flags {
@@ -149,7 +151,29 @@ impl Sub {
                 }
             }
         }
-        let s = Sub::from_parts(balls, points, b_off, b_idx);
+        // The other direction by filtering (sequential, order-preserving),
+        // not by transposing.
+        let mut p_off = Vec::with_capacity(points.len() + 1);
+        p_off.push(0u32);
+        let mut p_idx = Vec::with_capacity(b_idx.len());
+        for &p in &old_point {
+            p_idx.extend(
+                self.point(p as usize)
+                    .iter()
+                    .map(|&b| bmap[b as usize])
+                    .filter(|&c| c != NONE),
+            );
+            p_off.push(p_idx.len() as u32);
+        }
+        let s = Sub {
+            balls,
+            points,
+            b_off,
+            b_idx,
+            p_off,
+            p_idx,
+        };
+        debug_assert_eq!(s.p_idx.len(), s.b_idx.len());
         debug_assert!((0..s.np()).all(|p| s.point_len(p) > 0));
         let flags = flags.map(|(_, dp)| {
             let new_dp = (0..s.np())
