@@ -382,6 +382,12 @@ fn main() {
     {
         settings.pick_lp_iterations = v;
     }
+    if let Some(v) = std::env::var("BALLCOVER_BENCH_EXACT_MAX")
+        .ok()
+        .and_then(|s| s.parse().ok())
+    {
+        settings.exact_max_balls = v;
+    }
     if let Some(v) = std::env::var("BALLCOVER_BENCH_PICK_REUSE")
         .ok()
         .and_then(|s| s.parse().ok())

@@ -8,13 +8,17 @@
 //! * a packing bound: uncovered points no two of which share an allowed
 //!   ball each need their own ball;
 //! * the share bound of Theorem 4 on the node: `ceil(sum over uncovered p of
-//!   1 / max |b ∩ uncovered|)` over allowed balls `b` containing `p`.
+//!   1 / max |b ∩ uncovered|)` over allowed balls `b` containing `p`;
+//! * the Lagrangian bound of the node, `L(u)` restricted to the uncovered
+//!   points and allowed balls, with the multipliers `u` of a subgradient
+//!   ascent at the root ([`CoverSettings::exact_lp_iterations`] steps).
 //!
 //! The incumbent starts as the greedy cover. Node and time limits end the
 //! search early with the incumbent and `proven == false`.
 
 use std::time::Instant;
 
+use super::bounds::{ceil_bound, shares, subgradient};
 use super::greedy::greedy_sub;
 use super::hybrid::Deadline;
 use super::instance::Instance;
@@ -44,6 +48,8 @@ struct Search<'a> {
     deadline: Deadline,
     aborted: bool,
     tol: f64,
+    /// Root Lagrangian multipliers per local point (empty: not used).
+    u: Vec<f64>,
     // scratch
     cnt: Vec<u32>,
     used: Vec<u32>,
@@ -110,7 +116,26 @@ impl Search<'_> {
                 }
             }
         }
-        let lb = packing.max((share - self.tol).ceil().max(0.0) as usize);
+        let mut lb = packing.max((share - self.tol).ceil().max(0.0) as usize);
+        if !self.u.is_empty() {
+            // Lagrangian bound of the node with the root's multipliers:
+            // valid for any u >= 0 (see the bounds module).
+            let mut l: f64 = pts.iter().map(|&(_, p)| self.u[p as usize]).sum();
+            for b in 0..s.nb() {
+                if self.allowed[b] && self.cnt[b] > 0 {
+                    let r = 1.0
+                        - s.ball(b)
+                            .iter()
+                            .filter(|&&p| unc[p as usize / 64] >> (p % 64) & 1 == 1)
+                            .map(|&p| self.u[p as usize])
+                            .sum::<f64>();
+                    if r < 0.0 {
+                        l += r;
+                    }
+                }
+            }
+            lb = lb.max(ceil_bound(l, self.tol));
+        }
         Some((lb, pts[0].1 as usize))
     }
 
@@ -165,7 +190,13 @@ impl Search<'_> {
 
 /// Branch and bound on `s`. Never fails: on a limit, returns the incumbent
 /// (at least as good as greedy) with `proven == false`.
-pub(crate) fn bnb(s: &Sub, node_limit: u64, deadline: Deadline, tol: f64) -> Bnb {
+pub(crate) fn bnb(
+    s: &Sub,
+    node_limit: u64,
+    deadline: Deadline,
+    tol: f64,
+    lp_iterations: usize,
+) -> Bnb {
     let w = s.np().div_ceil(64);
     let mut bits = vec![0u64; s.nb() * w];
     for b in 0..s.nb() {
@@ -189,15 +220,29 @@ pub(crate) fn bnb(s: &Sub, node_limit: u64, deadline: Deadline, tol: f64) -> Bnb
         deadline,
         aborted: false,
         tol,
+        u: Vec::new(),
         cnt: vec![0; s.nb()],
         used: vec![0; s.nb()],
         stamp: 0,
     };
-    let root_lb = if s.np() == 0 {
+    let mut root_lb = if s.np() == 0 {
         0
     } else {
         search.bound(&unc).map_or(0, |(lb, _)| lb)
     };
+    if root_lb < search.best.len() && lp_iterations > 0 {
+        let mut u = shares(s);
+        let l = subgradient(
+            s,
+            &mut u,
+            search.best.len() as f64,
+            lp_iterations,
+            deadline,
+            None,
+        );
+        root_lb = root_lb.max(ceil_bound(l, tol));
+        search.u = u;
+    }
     search.node(&unc);
     let mut best = search.best;
     best.sort_unstable();
@@ -257,6 +302,7 @@ pub fn solve_exact(inst: &Instance, settings: &CoverSettings) -> ExactResult {
             settings.solve_exact_node_limit,
             deadline,
             settings.bound_tolerance,
+            settings.exact_lp_iterations,
         );
         proven &= r.proven;
         lower += r.lower;

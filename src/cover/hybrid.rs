@@ -139,8 +139,11 @@ pub struct CoverStats {
     pub redundant_removed: usize,
 }
 
-/// The result of [`solve`]. Serializable; the report keys `balls`,
-/// `greedy_balls`, ... are derived from it by the pipeline.
+/// The result of [`solve`]. Serializable. The pipeline's JSON report keys
+/// map to it as: `balls` = [`count`](Self::count), `greedy_balls` =
+/// [`greedy_count`](Self::greedy_count), `greedy_picks`,
+/// `forced_before_greedy`, `lower_bound`, `overhead_bounds` (`lp`, `thm3`,
+/// `thm4`) and `optimal` = the fields of the same names.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct CoverResult {
     /// Chosen balls (indices into the instance), sorted.
@@ -300,6 +303,7 @@ impl Run<'_> {
             self.settings.exact_node_limit,
             self.deadline,
             self.settings.bound_tolerance,
+            self.settings.exact_lp_iterations,
         );
         self.t_exact += t.elapsed();
         self.stats.nodes += r.nodes;
@@ -383,6 +387,14 @@ impl Run<'_> {
 /// ```
 pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
     let start = Instant::now();
+    let mut fixed;
+    let settings = if settings.bound_tolerance.is_finite() && settings.bound_tolerance >= 0.0 {
+        settings
+    } else {
+        fixed = settings.clone();
+        fixed.bound_tolerance = CoverSettings::default().bound_tolerance;
+        &fixed
+    };
     let mut timings = CoverTimings::default();
     let greedy_count = settings.greedy_baseline.then(|| {
         let t = Instant::now();

@@ -15,6 +15,25 @@
 //!    [`solve_exact`] runs branch and bound on a whole (small) instance.
 //! 4. [`verify`] / [`verify_geometric`] check a choice independently.
 //!
+//! "Small" (step 3 of Figure 2) means at most
+//! [`CoverSettings::exact_max_balls`] balls (default 96) and
+//! [`CoverSettings::exact_max_points`] points (default 4096) after the
+//! reductions; such a component is solved by branch and bound with a node
+//! limit ([`CoverSettings::exact_node_limit`], default 20000). A component
+//! whose search hits the limit is treated as large (it gets a greedy pick),
+//! so every reported bound stays valid. The pick rule of step 4 is the
+//! paper's greedy pick by default; [`PickRule::Lagrangian`] is a stronger,
+//! slower option (Theorem 3 holds for any pick).
+//!
+//! Determinism: every list is sorted, every tie is broken by the lowest
+//! index, parallel loops only compute order-independent results, so the
+//! same input gives the same output on any number of threads. (Time limits
+//! are the exception: a run that hits one depends on the machine.)
+//!
+//! Settings: [`solve`] uses the settings as given; call
+//! [`CoverSettings::validate`] first (a negative tolerance is replaced by
+//! the default, so an invalid setting can never produce an invalid bound).
+//!
 //! # Example
 //! ```
 //! use ballcover::cover::{solve, verify, CoverSettings, Instance, Status};

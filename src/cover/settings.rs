@@ -32,6 +32,10 @@ pub struct CoverSettings {
     /// Theorem 3), and the result's status says a limit was hit. Default
     /// 20000.
     pub exact_node_limit: u64,
+    /// Subgradient steps at the root of each branch and bound, whose
+    /// multipliers give a Lagrangian bound at every node (0: off). Default
+    /// 100.
+    pub exact_lp_iterations: usize,
     /// Branch-and-bound node limit for [`solve_exact`](super::solve_exact)
     /// on a whole instance. Default 10 million.
     pub solve_exact_node_limit: u64,
@@ -91,6 +95,7 @@ impl Default for CoverSettings {
             exact_max_balls: 96,
             exact_max_points: 4096,
             exact_node_limit: 20_000,
+            exact_lp_iterations: 100,
             solve_exact_node_limit: 10_000_000,
             time_limit_s: 60.0,
             lp_bound: true,
