@@ -505,3 +505,60 @@ fn six_cycle_lp_bound() {
     assert!(r.optimal);
     assert_eq!(r.overhead_bounds.lp, Some(0));
 }
+
+#[test]
+fn empty_instances() {
+    for inst in [
+        Instance::from_ball_lists(0, &[]).unwrap(),
+        Instance::from_ball_lists(0, &[vec![], vec![]]).unwrap(),
+    ] {
+        let r = solve(&inst, &CoverSettings::default());
+        assert_eq!(r.count, 0);
+        assert!(r.optimal);
+        assert_eq!(solve_exact(&inst, &CoverSettings::default()).count, 0);
+        assert!(greedy(&inst).is_empty());
+    }
+    let inst = incidence(&[], &[], 0.0, &[]).unwrap();
+    assert_eq!(inst.nonzeros(), 0);
+}
+
+#[test]
+fn result_serializes_with_report_keys() {
+    let inst = Instance::from_ball_lists(3, &[vec![0, 1], vec![1, 2], vec![2]]).unwrap();
+    let r = solve(&inst, &CoverSettings::default());
+    let v = serde_json::to_value(&r).unwrap();
+    for key in [
+        "chosen",
+        "count",
+        "greedy_count",
+        "greedy_picks",
+        "forced_before_greedy",
+        "lower_bound",
+        "optimal",
+        "status",
+        "nonzeros",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    for key in ["lp", "thm3", "thm4"] {
+        assert!(v["overhead_bounds"].get(key).is_some(), "missing {key}");
+    }
+}
+
+#[test]
+fn verify_geometric_margin() {
+    let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]];
+    let balls = [Ball {
+        center: [0.5, 0.0, 0.0],
+        radius: 0.4,
+    }];
+    let chk = verify_geometric(&pts, &balls, 0.2, &[], &[0]);
+    assert_eq!(chk.result, Ok(()));
+    assert!((chk.worst_margin + 0.1).abs() < 1e-12);
+    assert!(verify_geometric(&pts, &balls, 0.05, &[], &[0])
+        .result
+        .is_err());
+    assert!(verify_geometric(&pts, &balls, 0.05, &[], &[3])
+        .result
+        .is_err());
+}

@@ -386,3 +386,77 @@ where
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tiny deterministic generator (no dev-dependency in unit tests).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self, n: u64) -> u64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 33) % n
+        }
+    }
+
+    fn random_instance(rng: &mut Lcg) -> Instance {
+        let n = 5 + rng.next(60) as u32;
+        let m = 3 + rng.next(60) as usize;
+        let mut lists: Vec<Vec<u32>> = (0..m)
+            .map(|_| {
+                let c = rng.next(n as u64) as u32;
+                let w = 1 + rng.next(8) as u32;
+                (c..(c + w).min(n))
+                    .chain((0..rng.next(3)).map(|_| rng.next(n as u64) as u32))
+                    .collect()
+            })
+            .collect();
+        for p in 0..n {
+            lists.push(vec![p, (p + 1) % n]);
+        }
+        Instance::from_ball_lists(n as usize, &lists).unwrap()
+    }
+
+    fn nothing_fires(s: Sub) {
+        let mut forced = Vec::new();
+        let mut stats = ReductionStats::default();
+        let (nb, np) = (s.nb(), s.np());
+        let r = reduce_sub(s, &mut forced, &mut stats, None);
+        assert!(forced.is_empty(), "rule 1 fired on a fixpoint");
+        assert_eq!((r.nb(), r.np()), (nb, np), "rules 2/3 fired: {stats:?}");
+    }
+
+    /// The dirty-flag argument: reducing incrementally after a pick reaches
+    /// a true fixpoint (a full reduction changes nothing).
+    #[test]
+    fn incremental_reduction_reaches_a_fixpoint() {
+        let mut rng = Lcg(12345);
+        for _ in 0..300 {
+            let inst = random_instance(&mut rng);
+            let mut forced = Vec::new();
+            let mut stats = ReductionStats::default();
+            let mut s = reduce_sub(Sub::from_instance(&inst), &mut forced, &mut stats, None);
+            nothing_fires(s.clone());
+            while !s.is_empty() {
+                let b = rng.next(s.nb() as u64) as usize;
+                let (rest, db, dp) = s.without_ball_and_its_points(b);
+                s = reduce_sub(rest, &mut forced, &mut stats, Some((db, dp)));
+                nothing_fires(s.clone());
+            }
+        }
+    }
+
+    #[test]
+    fn subset_test() {
+        assert!(is_subset(&[], &[1]));
+        assert!(is_subset(&[1, 3], &[0, 1, 2, 3]));
+        assert!(!is_subset(&[1, 4], &[0, 1, 2, 3]));
+        let big: Vec<u32> = (0..100).collect();
+        assert!(is_subset(&[5, 50, 99], &big));
+        assert!(!is_subset(&[5, 50, 100], &big));
+    }
+}
