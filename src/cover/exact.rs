@@ -50,6 +50,10 @@ struct Search<'a> {
     tol: f64,
     /// Root Lagrangian multipliers per local point (empty: not used).
     u: Vec<f64>,
+    /// Reduced costs at the last bound computation, per local ball.
+    rc: Vec<f64>,
+    /// `L(u)` at the last bound computation.
+    lagr: f64,
     // scratch
     cnt: Vec<u32>,
     used: Vec<u32>,
@@ -129,11 +133,13 @@ impl Search<'_> {
                             .filter(|&&p| unc[p as usize / 64] >> (p % 64) & 1 == 1)
                             .map(|&p| self.u[p as usize])
                             .sum::<f64>();
+                    self.rc[b] = r;
                     if r < 0.0 {
                         l += r;
                     }
                 }
             }
+            self.lagr = l;
             lb = lb.max(ceil_bound(l, self.tol));
         }
         Some((lb, pts[0].1 as usize))
@@ -160,16 +166,34 @@ impl Search<'_> {
         if self.chosen.len() + lb >= self.best.len() {
             return;
         }
-        let mut kids: Vec<(u32, u32)> = self
+        // Children: the allowed balls of `p`, each with the bound of the
+        // covers that contain it (`L + max(0, reduced cost)`, see below),
+        // most promising first.
+        let lagr = self.lagr;
+        let use_u = !self.u.is_empty();
+        let mut kids: Vec<(f64, u32, u32)> = self
             .s
             .point(p)
             .iter()
             .filter(|&&b| self.allowed[b as usize])
-            .map(|&b| (u32::MAX - self.cnt[b as usize], b))
+            .map(|&b| {
+                let rc = if use_u { self.rc[b as usize] } else { 0.0 };
+                (rc, u32::MAX - self.cnt[b as usize], b)
+            })
             .collect();
-        kids.sort_unstable();
+        kids.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
         let mut next = vec![0u64; self.w];
-        for &(_, b) in &kids {
+        for &(rc, _, b) in &kids {
+            // Reduced-cost test: a cover of the node containing `b` has at
+            // least `L(u) + max(0, rc_b)` balls (the Lagrangian with `x_b`
+            // fixed to 1), so `b` cannot lead to a better cover here, nor in
+            // a later sibling (whose covers are covers of this node).
+            if use_u
+                && self.chosen.len() + ceil_bound(lagr + rc.max(0.0), self.tol) >= self.best.len()
+            {
+                self.allowed[b as usize] = false;
+                continue;
+            }
             let bits = self.ball_bits(b as usize);
             for i in 0..self.w {
                 next[i] = unc[i] & !bits[i];
@@ -182,7 +206,7 @@ impl Search<'_> {
                 break;
             }
         }
-        for &(_, b) in &kids {
+        for &(_, _, b) in &kids {
             self.allowed[b as usize] = true;
         }
     }
@@ -221,6 +245,8 @@ pub(crate) fn bnb(
         aborted: false,
         tol,
         u: Vec::new(),
+        rc: vec![0.0; s.nb()],
+        lagr: 0.0,
         cnt: vec![0; s.nb()],
         used: vec![0; s.nb()],
         stamp: 0,
