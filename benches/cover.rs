@@ -1,12 +1,25 @@
-//! Synthetic set-cover benchmark that resembles the real use: points on a
-//! closed surface (a torus whose tube radius varies around the ring), one
-//! candidate ball per point, tangent inside the surface at that point, at
-//! offsets of 0.1%, 1%, 2%, 3% of the bounding box's longest edge. Prints a
-//! table in the form of the paper's Tables 1 and 2.
+//! Set-cover benchmark that prints tables in the form of the paper's
+//! Tables 1 and 2 (offset %, Greedy, Hybrid, best lower bound, LP / Thm 3 /
+//! Thm 4 overhead bounds, nonzeros, seconds for incidence and solve).
 //!
-//! `cargo bench --bench cover`; `BALLCOVER_BENCH_POINTS` sets the number
-//! of points (default 35000), `BALLCOVER_BENCH_OFFSETS` the offsets in
-//! percent (comma separated).
+//! 1. Synthetic: points on a closed surface (a torus whose tube radius
+//!    varies around the ring), one candidate ball per point, tangent inside
+//!    the surface at that point.
+//! 2. The shared meshes (when found; `BALLCOVER_DATA` or
+//!    `../shared/data/meshes`), scaled to a longest bounding-box edge of 1,
+//!    with shrinking-ball candidates (one maximal empty ball tangent at each
+//!    vertex: a stand-in for the inner poles until the Delaunay stage
+//!    exists).
+//!
+//! `cargo bench --bench cover`. Environment:
+//! `BALLCOVER_BENCH_POINTS` (torus points, default 35000),
+//! `BALLCOVER_BENCH_OFFSETS` (percent, comma separated, default
+//! `0.1,1,2,3`), `BALLCOVER_BENCH_MESHES` (comma separated paths under the
+//! data folder, default the 34834-vertex bunny), `BALLCOVER_BENCH_SKIP_TORUS`,
+//! `BALLCOVER_BENCH_PICK` (`greedy` | `all` | `lagrangian`),
+//! `BALLCOVER_BENCH_PICK_ITERS`, `BALLCOVER_BENCH_PICK_REUSE`,
+//! `BALLCOVER_BENCH_EXACT_MAX`, `BALLCOVER_BENCH_LP_ITERS`,
+//! `BALLCOVER_BENCH_VERBOSE` (stats and timings per row).
 
 use std::f64::consts::TAU;
 use std::time::Instant;

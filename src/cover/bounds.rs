@@ -20,6 +20,8 @@
 
 #![allow(clippy::needless_range_loop)] // index loops over parallel arrays
 
+use rayon::prelude::*;
+
 use super::hybrid::Deadline;
 use super::sub::Sub;
 
@@ -44,16 +46,40 @@ pub(crate) fn share_sum(s: &Sub) -> f64 {
 }
 
 /// `L(u)` and, through `x`, the balls with negative reduced cost.
+///
+/// Large matrices are evaluated in parallel chunks of balls; each ball's
+/// sum and the final sum run in a fixed order, so the value does not depend
+/// on the number of threads.
 fn lagrangian_value(s: &Sub, u: &[f64], x: &mut [bool]) -> f64 {
+    const CHUNK: usize = 256;
+    let reduced = |b: usize| 1.0 - s.ball(b).iter().map(|&p| u[p as usize]).sum::<f64>();
     let mut l: f64 = u.iter().sum();
-    for b in 0..s.nb() {
-        let r = 1.0 - s.ball(b).iter().map(|&p| u[p as usize]).sum::<f64>();
-        x[b] = r < 0.0;
-        if r < 0.0 {
-            l += r;
+    if s.nnz() < 100_000 {
+        for b in 0..s.nb() {
+            let r = reduced(b);
+            x[b] = r < 0.0;
+            if r < 0.0 {
+                l += r;
+            }
         }
+        return l;
     }
-    l
+    let parts: Vec<f64> = x
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .map(|(i, xs)| {
+            let mut part = 0.0;
+            for (k, xb) in xs.iter_mut().enumerate() {
+                let r = reduced(i * CHUNK + k);
+                *xb = r < 0.0;
+                if r < 0.0 {
+                    part += r;
+                }
+            }
+            part
+        })
+        .collect();
+    l + parts.iter().sum::<f64>()
 }
 
 /// Rounds a fractional lower bound up, after subtracting a relative
