@@ -119,39 +119,35 @@ pub(crate) fn reduce_sub(
     let (mut db, mut dp) = dirty.unwrap_or_else(|| (vec![true; s.nb()], vec![true; s.np()]));
     let mut s = s;
     let mut first = true;
+    // One pass evaluates all three rules on the same matrix and then
+    // compacts once. This is valid: a relation found by rule 2 or 3 on the
+    // matrix of the pass still holds after the other rules removed rows or
+    // columns (sets only shrink, a removed ball's set is inside a kept or
+    // forced one, a removed point's ball set contains a kept or covered
+    // point's), and the elements whose sets changed are flagged dirty for
+    // the next pass.
     loop {
         stats.passes += 1;
-        let mut changed = false;
+        if s.is_empty() {
+            return s;
+        }
         // Rule 1.
-        let mut force = vec![false; s.nb()];
-        let mut any = false;
+        let mut keep_ball = vec![true; s.nb()];
+        let mut keep_point = vec![true; s.np()];
+        let mut changed = false;
         for p in 0..s.np() {
             if s.point_len(p) == 1 {
                 let b = s.point(p)[0] as usize;
-                if !force[b] {
-                    force[b] = true;
-                    any = true;
-                }
-            }
-        }
-        if any {
-            let mut keep_point = vec![true; s.np()];
-            let mut keep_ball = vec![true; s.nb()];
-            for b in 0..s.nb() {
-                if force[b] {
+                if keep_ball[b] {
                     keep_ball[b] = false;
                     forced.push(s.balls[b]);
                     stats.forced += 1;
-                    for &p in s.ball(b) {
-                        keep_point[p as usize] = false;
+                    for &q in s.ball(b) {
+                        keep_point[q as usize] = false;
                     }
+                    changed = true;
                 }
             }
-            (s, db, dp) = s.restrict_tracked(&keep_ball, &keep_point, &db, &dp);
-            changed = true;
-        }
-        if s.is_empty() {
-            return s;
         }
         // Rule 2. Hashing finds identical sets on the first full pass; later
         // ones are caught by the tie-breaking order.
@@ -167,12 +163,12 @@ pub(crate) fn reduce_sub(
             hash,
             Direction::RemoveContained,
         );
-        db.iter_mut().for_each(|d| *d = false);
         if ident + dom > 0 {
             stats.identical_balls += ident;
             stats.dominated_balls += dom;
-            let keep: Vec<bool> = removed.iter().map(|r| !r).collect();
-            (s, db, dp) = s.restrict_tracked(&keep, &vec![true; s.np()], &db, &dp);
+            for (k, r) in keep_ball.iter_mut().zip(&removed) {
+                *k &= !r;
+            }
             changed = true;
         }
         // Rule 3.
@@ -186,17 +182,20 @@ pub(crate) fn reduce_sub(
             hash,
             Direction::RemoveContaining,
         );
-        dp.iter_mut().for_each(|d| *d = false);
         if ident + dom > 0 {
             stats.identical_points += ident;
             stats.dominated_points += dom;
-            let keep: Vec<bool> = removed.iter().map(|r| !r).collect();
-            (s, db, dp) = s.restrict_tracked(&vec![true; s.nb()], &keep, &db, &dp);
+            for (k, r) in keep_point.iter_mut().zip(&removed) {
+                *k &= !r;
+            }
             changed = true;
         }
-        if !changed || s.is_empty() {
+        if !changed {
             return s;
         }
+        db.iter_mut().for_each(|d| *d = false);
+        dp.iter_mut().for_each(|d| *d = false);
+        (s, db, dp) = s.restrict_tracked(&keep_ball, &keep_point, &db, &dp);
     }
 }
 
