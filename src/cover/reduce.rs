@@ -170,6 +170,13 @@ pub(crate) fn reduce_sub(
                 *k &= !r;
             }
             changed = true;
+            if 4 * (ident + dom) > s.nb() {
+                // Many balls went (typical of the first pass): compact
+                // before rule 3, which then works on a much smaller matrix.
+                db.iter_mut().for_each(|d| *d = false);
+                (s, db, dp) = s.restrict_tracked(&keep_ball, &keep_point, &db, &dp);
+                continue;
+            }
         }
         // Rule 3.
         let (ident, dom, removed) = removable(
