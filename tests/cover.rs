@@ -562,3 +562,29 @@ fn verify_geometric_margin() {
         .result
         .is_err());
 }
+
+#[test]
+fn deterministic_on_a_larger_instance() {
+    // Large enough for the parallel paths (incidence, reductions, the
+    // Lagrangian evaluation above 100k nonzeros).
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let g = random_geometric(&mut rng, 3000, 3000, false);
+    let inst = incidence(&g.points, &g.balls, 0.02, &g.generators).unwrap();
+    assert!(inst.nonzeros() > 100_000, "{}", inst.nonzeros());
+    for s in [
+        CoverSettings::default(),
+        CoverSettings {
+            pick_rule: PickRule::Lagrangian,
+            ..CoverSettings::default()
+        },
+    ] {
+        let a = solve(&inst, &s);
+        let b = solve(&inst, &s);
+        verify(&inst, &a.chosen).unwrap();
+        assert_eq!(a.chosen, b.chosen);
+        assert_eq!(a.lower_bound, b.lower_bound);
+        assert!(a.lower_bound <= a.count);
+        let chk = verify_geometric(&g.points, &g.balls, 0.02, &g.generators, &a.chosen);
+        assert_eq!(chk.result, Ok(()));
+    }
+}
