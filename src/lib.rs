@@ -8,6 +8,7 @@
 
 pub mod candidates;
 pub mod certify;
+pub mod cover;
 pub mod delaunay;
 pub mod error;
 pub mod geom;

@@ -1,0 +1,468 @@
+//! The reduction rules of Section 3, applied until none fires:
+//! 1. a point covered by exactly one ball forces that ball (the ball and
+//!    every point it covers leave the matrix);
+//! 2. a ball whose point set is contained in another ball's is removed
+//!    (identical sets: the lowest index stays);
+//! 3. a point whose ball set contains another point's ball set is removed
+//!    (identical sets: the lowest index stays).
+//!
+//! Identical rows and columns are found by hashing the sorted lists and
+//! sorting by (hash, list). Strict containment is tested only between
+//! candidates that share an element: a superset of ball `b` must contain
+//! the point of `b` with the fewest balls, so only that point's balls are
+//! tested (symmetrically for points: only the points of the smallest ball).
+//! Each test is a sorted-list inclusion with early exit. After identical
+//! sets are merged, "strictly contained in some other set" is a strict
+//! partial order, so the set removed by one pass (every non-maximal ball,
+//! every non-minimal point) does not depend on the order of the tests: the
+//! tests run in parallel and the result is deterministic.
+
+use rayon::prelude::*;
+
+use super::instance::Instance;
+use super::sub::Sub;
+
+/// How often each rule fired.
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct ReductionStats {
+    /// Balls forced by rule 1.
+    pub forced: usize,
+    /// Balls removed by rule 2 because another ball had the same set.
+    pub identical_balls: usize,
+    /// Balls removed by rule 2 because strictly contained in another.
+    pub dominated_balls: usize,
+    /// Points removed by rule 3 because another point had the same set.
+    pub identical_points: usize,
+    /// Points removed by rule 3 because their ball set strictly contains
+    /// another point's.
+    pub dominated_points: usize,
+    /// Passes over all three rules.
+    pub passes: usize,
+}
+
+impl ReductionStats {
+    pub(crate) fn add(&mut self, o: &ReductionStats) {
+        self.forced += o.forced;
+        self.identical_balls += o.identical_balls;
+        self.dominated_balls += o.dominated_balls;
+        self.identical_points += o.identical_points;
+        self.dominated_points += o.dominated_points;
+        self.passes += o.passes;
+    }
+}
+
+/// The outcome of [`reduce`]: forced balls and what is left of the matrix.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Reduction {
+    /// Balls forced by rule 1, sorted.
+    pub forced: Vec<u32>,
+    /// Balls still in the reduced matrix, sorted.
+    pub balls: Vec<u32>,
+    /// Points still in the reduced matrix, sorted.
+    pub points: Vec<u32>,
+    /// How often each rule fired.
+    pub stats: ReductionStats,
+}
+
+/// Applies the three reduction rules to `inst` until none fires.
+///
+/// An optimal cover of the reduced matrix plus `forced` is an optimal cover
+/// of `inst`.
+///
+/// # Example
+/// ```
+/// use ballcover::cover::{reduce, Instance};
+/// // Point 2 is only in ball 1: ball 1 is forced, it covers everything.
+/// let inst = Instance::from_ball_lists(3, &[vec![0, 1], vec![0, 1, 2]]).unwrap();
+/// let r = reduce(&inst);
+/// assert_eq!(r.forced, vec![1]);
+/// assert!(r.balls.is_empty() && r.points.is_empty());
+/// ```
+pub fn reduce(inst: &Instance) -> Reduction {
+    let mut forced = Vec::new();
+    let mut stats = ReductionStats::default();
+    let s = reduce_sub(Sub::from_instance(inst), &mut forced, &mut stats, None);
+    forced.sort_unstable();
+    Reduction {
+        forced,
+        balls: s.balls,
+        points: s.points,
+        stats,
+    }
+}
+
+/// Which balls lost points and which points lost balls since the matrix
+/// was last at a fixpoint of rules 2 and 3 (local indices). Only these can
+/// newly be dominated (see [`reduce_sub`]).
+pub(crate) type Dirty = (Vec<bool>, Vec<bool>);
+
+/// Reduces `s` to a fixpoint, appending forced global ball indices.
+///
+/// `dirty = None` means everything is new. Otherwise the caller promises
+/// that `s` was at a fixpoint except for the flagged elements. This is what
+/// makes reducing again after a greedy pick cheap: with the tie-breaking
+/// orders `key(ball) = (|ball|, -index)` (a ball is removed if some other
+/// ball contains it and has a larger key) and `key(point) = (|point|,
+/// index)` (a point is removed if its ball set contains that of a point
+/// with a smaller key), sets only shrink, so a pair that is newly in
+/// relation always has its smaller side flagged: a clean ball contained in
+/// a shrunken ball was already contained in it before. Hence only flagged
+/// balls are tested as the contained ball (rule 2) and only flagged points
+/// as the contained point (rule 3).
+pub(crate) fn reduce_sub(
+    s: Sub,
+    forced: &mut Vec<u32>,
+    stats: &mut ReductionStats,
+    dirty: Option<Dirty>,
+) -> Sub {
+    let full = dirty.is_none();
+    let (mut db, mut dp) = dirty.unwrap_or_else(|| (vec![true; s.nb()], vec![true; s.np()]));
+    let mut s = s;
+    let mut first = true;
+    // One pass evaluates all three rules on the same matrix and then
+    // compacts once. This is valid: a relation found by rule 2 or 3 on the
+    // matrix of the pass still holds after the other rules removed rows or
+    // columns (sets only shrink, a removed ball's set is inside a kept or
+    // forced one, a removed point's ball set contains a kept or covered
+    // point's), and the elements whose sets changed are flagged dirty for
+    // the next pass.
+    loop {
+        stats.passes += 1;
+        if s.is_empty() {
+            return s;
+        }
+        // Rule 1.
+        let mut keep_ball = vec![true; s.nb()];
+        let mut keep_point = vec![true; s.np()];
+        let mut changed = false;
+        for p in 0..s.np() {
+            if s.point_len(p) == 1 {
+                let b = s.point(p)[0] as usize;
+                if keep_ball[b] {
+                    keep_ball[b] = false;
+                    forced.push(s.balls[b]);
+                    stats.forced += 1;
+                    for &q in s.ball(b) {
+                        keep_point[q as usize] = false;
+                    }
+                    changed = true;
+                }
+            }
+        }
+        // Rule 2. Hashing finds identical sets on the first full pass; later
+        // ones are caught by the tie-breaking order.
+        let hash = full && first;
+        first = false;
+        let (ident, dom, removed) = removable(
+            s.nb(),
+            |b| s.ball(b),
+            |p| s.point(p),
+            |p| s.point_len(p),
+            |b| s.ball_len(b),
+            &db,
+            hash,
+            Direction::RemoveContained,
+        );
+        if ident + dom > 0 {
+            stats.identical_balls += ident;
+            stats.dominated_balls += dom;
+            for (k, r) in keep_ball.iter_mut().zip(&removed) {
+                *k &= !r;
+            }
+            changed = true;
+            if 4 * (ident + dom) > s.nb() {
+                // Many balls went (typical of the first pass): compact
+                // before rule 3, which then works on a much smaller matrix.
+                db.iter_mut().for_each(|d| *d = false);
+                (s, db, dp) = s.restrict_tracked(&keep_ball, &keep_point, &db, &dp);
+                continue;
+            }
+        }
+        // Rule 3.
+        let (ident, dom, removed) = removable(
+            s.np(),
+            |p| s.point(p),
+            |b| s.ball(b),
+            |b| s.ball_len(b),
+            |p| s.point_len(p),
+            &dp,
+            hash,
+            Direction::RemoveContaining,
+        );
+        if ident + dom > 0 {
+            stats.identical_points += ident;
+            stats.dominated_points += dom;
+            for (k, r) in keep_point.iter_mut().zip(&removed) {
+                *k &= !r;
+            }
+            changed = true;
+        }
+        if !changed {
+            return s;
+        }
+        db.iter_mut().for_each(|d| *d = false);
+        dp.iter_mut().for_each(|d| *d = false);
+        (s, db, dp) = s.restrict_tracked(&keep_ball, &keep_point, &db, &dp);
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Direction {
+    /// Rule 2: remove `e` if another element contains it and has a larger
+    /// key `(len, -index)`.
+    RemoveContained,
+    /// Rule 3: remove `e` if it contains another element with a smaller key
+    /// `(len, index)`.
+    RemoveContaining,
+}
+
+fn hash_list(l: &[u32]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325 ^ l.len() as u64;
+    for &x in l {
+        h = (h ^ x as u64).wrapping_mul(0x1000_0000_01b3);
+        h ^= h >> 29;
+    }
+    h
+}
+
+/// `small ⊆ big` for sorted lists: a linear merge when the sizes are
+/// alike, binary searches when `big` is much longer.
+#[inline]
+pub(crate) fn is_subset(small: &[u32], big: &[u32]) -> bool {
+    let (Some(&s0), Some(&s1)) = (small.first(), small.last()) else {
+        return true;
+    };
+    if small.len() > big.len() || s0 < big[0] || s1 > big[big.len() - 1] {
+        return false;
+    }
+    if big.len() <= 8 * small.len() {
+        let mut j = 0;
+        for &x in small {
+            while j < big.len() && big[j] < x {
+                j += 1;
+            }
+            if j == big.len() || big[j] != x {
+                return false;
+            }
+            j += 1;
+        }
+        true
+    } else {
+        let mut rest = big;
+        for &x in small {
+            let i = rest.partition_point(|&y| y < x);
+            if i == rest.len() || rest[i] != x {
+                return false;
+            }
+            rest = &rest[i + 1..];
+        }
+        true
+    }
+}
+
+/// The elements of one side of the matrix (balls for rule 2, points for
+/// rule 3) to remove. `list(e)` is the sorted set of `e`, `other(x)` the
+/// sorted set of an element `x` of the other side, `dirty` the elements to
+/// test as the contained one. Returns the identical duplicates found by
+/// hashing, the other removals, and the removal flags.
+#[allow(clippy::too_many_arguments)]
+fn removable<'a, F, G, H, L>(
+    n: usize,
+    list: F,
+    other: G,
+    other_len: H,
+    len: L,
+    dirty: &[bool],
+    hash: bool,
+    dir: Direction,
+) -> (usize, usize, Vec<bool>)
+where
+    F: Fn(usize) -> &'a [u32] + Sync,
+    G: Fn(usize) -> &'a [u32] + Sync,
+    H: Fn(usize) -> usize + Sync,
+    L: Fn(usize) -> usize + Sync,
+{
+    let mut removed = vec![false; n];
+    let mut ident = 0;
+    if hash {
+        // Identical sets: keep the lowest index of each class.
+        let hashes: Vec<u64> = (0..n).into_par_iter().map(|e| hash_list(list(e))).collect();
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        order.par_sort_unstable_by(|&a, &b| {
+            hashes[a as usize]
+                .cmp(&hashes[b as usize])
+                .then_with(|| list(a as usize).cmp(list(b as usize)))
+                .then(a.cmp(&b))
+        });
+        for w in order.windows(2) {
+            let (a, b) = (w[0] as usize, w[1] as usize);
+            if hashes[a] == hashes[b] && list(a) == list(b) {
+                removed[b] = true;
+                ident += 1;
+            }
+        }
+    }
+    // The element of `e`'s set with the shortest list: every superset of
+    // `e` is in that list.
+    let pivot = |e: usize| {
+        list(e)
+            .iter()
+            .copied()
+            .min_by_key(|&x| (other_len(x as usize), x))
+    };
+    match dir {
+        Direction::RemoveContained => {
+            // Whether `e` is removed does not depend on other removals
+            // (removal of all non-maximal elements of a strict order), so
+            // all tests run in parallel.
+            let strict: Vec<u32> = (0..n)
+                .into_par_iter()
+                .filter(|&e| {
+                    if removed[e] || !dirty[e] {
+                        return false;
+                    }
+                    let l = list(e);
+                    let Some(pv) = pivot(e) else {
+                        return false;
+                    };
+                    other(pv as usize).iter().any(|&c| {
+                        let c = c as usize;
+                        c != e
+                            && !removed[c]
+                            && (len(c) > l.len() || (len(c) == l.len() && c < e))
+                            && is_subset(l, list(c))
+                    })
+                })
+                .map(|e| e as u32)
+                .collect();
+            let dom = strict.len();
+            for e in strict {
+                removed[e as usize] = true;
+            }
+            (ident, dom, removed)
+        }
+        Direction::RemoveContaining => {
+            // Smallest keys first: an element not yet removed when its turn
+            // comes is minimal, so only minimal elements search for their
+            // supersets and removed candidates are skipped. Elements of one
+            // size form a batch searched in parallel; removals apply after
+            // the batch, so the result does not depend on thread timing.
+            let mut by_len: Vec<u32> = (0..n as u32)
+                .filter(|&e| dirty[e as usize] && !removed[e as usize])
+                .collect();
+            by_len.sort_unstable_by_key(|&e| (len(e as usize), e));
+            let mut dom = 0;
+            let mut i = 0;
+            while i < by_len.len() {
+                let d = len(by_len[i] as usize);
+                let j = i + by_len[i..].partition_point(|&e| len(e as usize) == d);
+                let hits: Vec<Vec<u32>> = by_len[i..j]
+                    .par_iter()
+                    .map(|&e| {
+                        let e = e as usize;
+                        if removed[e] {
+                            return Vec::new();
+                        }
+                        let l = list(e);
+                        let Some(pv) = pivot(e) else {
+                            return Vec::new();
+                        };
+                        other(pv as usize)
+                            .iter()
+                            .copied()
+                            .filter(|&c| {
+                                let c = c as usize;
+                                c != e
+                                    && !removed[c]
+                                    && (len(c) > l.len() || (len(c) == l.len() && c > e))
+                                    && is_subset(l, list(c))
+                            })
+                            .collect()
+                    })
+                    .collect();
+                for h in hits.into_iter().flatten() {
+                    if !removed[h as usize] {
+                        removed[h as usize] = true;
+                        dom += 1;
+                    }
+                }
+                i = j;
+            }
+            (ident, dom, removed)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tiny deterministic generator (no dev-dependency in unit tests).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self, n: u64) -> u64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 33) % n
+        }
+    }
+
+    fn random_instance(rng: &mut Lcg) -> Instance {
+        let n = 5 + rng.next(60) as u32;
+        let m = 3 + rng.next(60) as usize;
+        let mut lists: Vec<Vec<u32>> = (0..m)
+            .map(|_| {
+                let c = rng.next(n as u64) as u32;
+                let w = 1 + rng.next(8) as u32;
+                (c..(c + w).min(n))
+                    .chain((0..rng.next(3)).map(|_| rng.next(n as u64) as u32))
+                    .collect()
+            })
+            .collect();
+        for p in 0..n {
+            lists.push(vec![p, (p + 1) % n]);
+        }
+        Instance::from_ball_lists(n as usize, &lists).unwrap()
+    }
+
+    fn nothing_fires(s: Sub) {
+        let mut forced = Vec::new();
+        let mut stats = ReductionStats::default();
+        let (nb, np) = (s.nb(), s.np());
+        let r = reduce_sub(s, &mut forced, &mut stats, None);
+        assert!(forced.is_empty(), "rule 1 fired on a fixpoint");
+        assert_eq!((r.nb(), r.np()), (nb, np), "rules 2/3 fired: {stats:?}");
+    }
+
+    /// The dirty-flag argument: reducing incrementally after a pick reaches
+    /// a true fixpoint (a full reduction changes nothing).
+    #[test]
+    fn incremental_reduction_reaches_a_fixpoint() {
+        let mut rng = Lcg(12345);
+        for _ in 0..300 {
+            let inst = random_instance(&mut rng);
+            let mut forced = Vec::new();
+            let mut stats = ReductionStats::default();
+            let mut s = reduce_sub(Sub::from_instance(&inst), &mut forced, &mut stats, None);
+            nothing_fires(s.clone());
+            while !s.is_empty() {
+                let b = rng.next(s.nb() as u64) as usize;
+                let (rest, db, dp) = s.without_ball_and_its_points(b);
+                s = reduce_sub(rest, &mut forced, &mut stats, Some((db, dp)));
+                nothing_fires(s.clone());
+            }
+        }
+    }
+
+    #[test]
+    fn subset_test() {
+        assert!(is_subset(&[], &[1]));
+        assert!(is_subset(&[1, 3], &[0, 1, 2, 3]));
+        assert!(!is_subset(&[1, 4], &[0, 1, 2, 3]));
+        let big: Vec<u32> = (0..100).collect();
+        assert!(is_subset(&[5, 50, 99], &big));
+        assert!(!is_subset(&[5, 50, 100], &big));
+    }
+}
