@@ -140,6 +140,19 @@ pub struct Candidates {
 }
 
 impl Candidates {
+    /// The same poles with another offset: every radius is the pole radius
+    /// plus `eps` (the poles do not depend on the offset, so a table of
+    /// offsets computes them once).
+    pub fn with_offset(&self, eps: f64, offset_percent: f64) -> Candidates {
+        let mut c = self.clone();
+        for (b, &r) in c.balls.iter_mut().zip(&c.pole_radius) {
+            b.radius = r + eps;
+        }
+        c.stats.eps = eps;
+        c.stats.offset_percent = offset_percent;
+        c
+    }
+
     /// The sample points on ball `b`'s sphere before the offset.
     pub fn generators_of(&self, b: usize) -> &[u32] {
         &self.generators[self.generators_start[b] as usize..self.generators_start[b + 1] as usize]

@@ -14,6 +14,7 @@ pub mod error;
 pub mod geom;
 pub mod label;
 pub mod mesh;
+pub mod pipeline;
 pub mod settings;
 pub mod shapes;
 #[doc(hidden)]

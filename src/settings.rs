@@ -18,6 +18,9 @@ pub enum SettingsError {
         /// The text or value given.
         given: String,
     },
+    /// A set-cover setting is invalid.
+    #[error(transparent)]
+    Cover(#[from] crate::cover::CoverSettingsError),
     /// A tolerance is negative, NaN or infinite.
     #[error("tolerance `{name}` must be a finite number >= 0, got {value}")]
     BadTolerance {
@@ -184,6 +187,9 @@ pub struct Settings {
     /// and compare each label with the independent oracle of
     /// `certify::inside`. Default `false`: slower, for checking.
     pub check_labels: bool,
+    /// The set-cover solver's settings (exactness threshold, limits,
+    /// bounds).
+    pub cover: crate::cover::CoverSettings,
     /// Input size limits.
     pub limits: Limits,
     /// Numerical tolerances.
@@ -199,6 +205,7 @@ impl Default for Settings {
         Settings {
             offset: Offset::Percent(1.0),
             check_labels: false,
+            cover: crate::cover::CoverSettings::default(),
             limits: Limits::default(),
             tolerances: Tolerances::default(),
             fix_orientation: false,
@@ -225,6 +232,7 @@ impl Settings {
             }
         }
         self.offset.check()?;
+        self.cover.validate()?;
         let t = &self.tolerances;
         for (name, value) in [
             ("tolerances.zero_volume_relative", t.zero_volume_relative),

@@ -44,6 +44,21 @@ enum Command {
     /// the offset, and print statistics of the stage.
     #[command(after_help = EXIT_CODES)]
     Candidates(CandidatesArgs),
+    /// Run the whole pipeline: candidate balls, then a near-minimal subset
+    /// that covers every vertex (the paper's hybrid set cover), with proven
+    /// bounds on how far from optimal it is.
+    #[command(after_help = EXIT_CODES)]
+    Approx(ApproxArgs),
+    /// Print the paper's table (Tables 1 and 2): for each offset, the
+    /// pure greedy count, the hybrid count, the three overhead bounds (LP,
+    /// Theorem 3, Theorem 4) and |B_eps|. The poles are computed once.
+    #[command(after_help = EXIT_CODES)]
+    Table(TableArgs),
+    /// Check a ball file against a mesh independently of the pipeline:
+    /// every vertex covered (brute force) and every centre inside the mesh
+    /// (an independent ray-parity test). Exit 0 only if both hold.
+    #[command(after_help = VERIFY_EXIT_CODES)]
+    Verify(VerifyArgs),
     /// Run ballcover on a built-in shape (a trefoil-knot tube, 4,320
     /// vertices) that needs no input file.
     #[command(after_help = EXIT_CODES)]
@@ -96,11 +111,68 @@ struct CandidatesArgs {
 }
 
 #[derive(Args, Debug)]
+struct ApproxArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    /// Offset epsilon: a percentage of the longest bounding-box edge (`1%`)
+    /// or a length in mesh units (`0.002`). Every vertex ends up within
+    /// this distance of... inside a ball grown by it.
+    #[arg(
+        long,
+        default_value = "1%",
+        value_name = "EPS",
+        allow_hyphen_values = true
+    )]
+    offset: ballcover::settings::Offset,
+    /// Write the chosen balls to this file (JSON: `balls` as a list of
+    /// `{"center": [x, y, z], "radius": r}`, plus the settings and the
+    /// report). Written whole or not at all.
+    #[arg(short = 'o', long, value_name = "FILE")]
+    output: Option<PathBuf>,
+    /// Print the report as JSON on standard output instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args, Debug)]
+struct TableArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    /// Offsets, in percent of the longest bounding-box edge, comma separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "0.00001,0.0001,0.001,0.01,0.1,1,2,3"
+    )]
+    offsets: Vec<f64>,
+    /// Print the rows as JSON on standard output instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args, Debug)]
+struct VerifyArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    /// The ball file (JSON with a `balls` list, as `approx -o` writes).
+    balls: PathBuf,
+    /// Print the result as JSON on standard output instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args, Debug)]
 struct DemoArgs {
     /// Print the report as JSON on standard output instead of text.
     #[arg(long)]
     json: bool,
 }
+
+const VERIFY_EXIT_CODES: &str = "\
+Exit codes:
+  0  every vertex is covered and every centre is inside the mesh
+  1  a vertex is uncovered, a centre is outside, or the mesh is invalid
+  2  a file could not be read, or the command line is wrong";
 
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
@@ -125,6 +197,9 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Check(args) => check(args),
         Command::Candidates(args) => candidates(args),
+        Command::Approx(args) => approx(args),
+        Command::Table(args) => table(args),
+        Command::Verify(args) => verify(args),
         Command::Demo(args) => demo(args),
     }
 }
@@ -265,9 +340,308 @@ fn candidates(args: CandidatesArgs) -> anyhow::Result<ExitCode> {
 
 fn demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
     let settings = Settings::default();
-    let report = checked_report(shapes::demo_shape(), &settings);
-    print_report(&report, args.json)?;
-    Ok(verdict_code(&report))
+    let mesh = match mesh::ValidMesh::new(shapes::demo_shape(), &settings) {
+        Ok(m) => m,
+        Err(invalid) => {
+            print_report(&invalid.report, args.json)?;
+            return Ok(ExitCode::from(1));
+        }
+    };
+    let a = ballcover::pipeline::approx(&mesh, &settings)?;
+    let check = ballcover::certify::coverage::coverage(&mesh.mesh().positions, &a.balls);
+    if args.json {
+        let mut out = std::io::stdout().lock();
+        serde_json::to_writer_pretty(
+            &mut out,
+            &serde_json::json!({ "check": mesh.report(), "approx": &a.report, "coverage": check }),
+        )?;
+        writeln!(out)?;
+    } else {
+        print!("{}", report_text(mesh.report()));
+        println!();
+        print!("{}", approx_text(&a.report));
+        println!(
+            "verified           {} of {} vertices covered (worst margin {:.3e})",
+            check.points - check.uncovered,
+            check.points,
+            check.worst_margin
+        );
+    }
+    Ok(ExitCode::from(if check.uncovered == 0 { 0 } else { 1 }))
+}
+
+fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
+    let mut settings = settings_for(&args.input)?;
+    settings.offset = args.offset;
+    settings.validate()?;
+    let mesh = match valid_input(&args.input, &settings)? {
+        Ok(m) => m,
+        Err(code) => return Ok(code),
+    };
+    let a = ballcover::pipeline::approx(&mesh, &settings)?;
+    if let Some(path) = &args.output {
+        if path.exists()
+            && std::fs::canonicalize(path).ok() == std::fs::canonicalize(&args.input.mesh).ok()
+        {
+            bail!("{}: refusing to overwrite the input mesh", path.display());
+        }
+        let doc = serde_json::json!({
+            "balls": &a.balls,
+            "settings": &settings,
+            "report": &a.report,
+        });
+        write_atomically(path, serde_json::to_string_pretty(&doc)?.as_bytes())?;
+    }
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        serde_json::to_writer_pretty(&mut out, &a.report)?;
+        writeln!(out)?;
+    } else {
+        writeln!(out, "mesh               {}", mesh.report().source)?;
+        out.write_all(approx_text(&a.report).as_bytes())?;
+        if let Some(path) = &args.output {
+            writeln!(out, "balls written to   {}", path.display())?;
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Writes `bytes` to a temporary file beside `path`, then renames it over
+/// `path`: the file is complete or absent, never partial.
+fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    let name = path
+        .file_name()
+        .context("the output path has no file name")?;
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e).with_context(|| format!("cannot write {}", path.display()));
+    }
+    Ok(())
+}
+
+fn approx_text(r: &ballcover::pipeline::ApproxReport) -> String {
+    let o = &r.overhead_bounds;
+    let b = |x: Option<usize>| x.map_or("-".to_string(), |v| v.to_string());
+    let t = &r.timings_ms;
+    let mut s = String::new();
+    s += &format!("points             {}\n", r.points);
+    s += &format!(
+        "offset             {} ({:.6}% of the longest box edge)\n",
+        r.eps, r.offset_percent
+    );
+    s += &format!("candidates |B_eps| {}\n", r.candidates);
+    s += &format!(
+        "balls |B_f|        {} (pure greedy: {})\n",
+        r.balls,
+        b(r.greedy_balls)
+    );
+    s += &format!(
+        "lower bound        {} ({}); overhead at most: LP {}, Thm 3 {}, Thm 4 {}\n",
+        r.lower_bound,
+        if r.optimal {
+            "proven optimal"
+        } else {
+            "not proven optimal"
+        },
+        b(o.lp),
+        b(o.thm3),
+        b(o.thm4)
+    );
+    s += &format!(
+        "greedy picks       {} ({} balls forced before the first)\n",
+        r.greedy_picks, r.forced_before_greedy
+    );
+    s += &format!(
+        "time (ms)          delaunay {:.0}, labels {:.0}, candidates {:.0}, incidence {:.0}, cover {:.0}, total {:.0}\n",
+        t.delaunay, t.label, t.candidates, t.incidence, t.cover, t.total
+    );
+    s
+}
+
+#[derive(serde::Serialize)]
+struct TableRow {
+    offset_percent: f64,
+    greedy: Option<usize>,
+    hybrid: usize,
+    lp: Option<usize>,
+    thm3: Option<usize>,
+    thm4: Option<usize>,
+    lower_bound: usize,
+    candidates: usize,
+    optimal: bool,
+    seconds: f64,
+}
+
+fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
+    let settings = settings_for(&args.input)?;
+    for &o in &args.offsets {
+        ballcover::settings::Offset::Percent(o)
+            .to_string()
+            .parse::<ballcover::settings::Offset>()?;
+    }
+    let mesh = match valid_input(&args.input, &settings)? {
+        Ok(m) => m,
+        Err(code) => return Ok(code),
+    };
+    let longest = mesh.report().bbox_longest_edge;
+    let t0 = std::time::Instant::now();
+    let poles = ballcover::candidates::candidates(&mesh, &settings)?;
+    let pole_seconds = t0.elapsed().as_secs_f64();
+    let mut rows = Vec::new();
+    for &pct in &args.offsets {
+        let t = std::time::Instant::now();
+        let eps = ballcover::settings::Offset::Percent(pct).length(longest);
+        let c = poles.with_offset(eps, pct);
+        let row_settings = Settings {
+            offset: ballcover::settings::Offset::Percent(pct),
+            ..settings.clone()
+        };
+        let a = ballcover::pipeline::cover_candidates(&mesh, &c, &row_settings)?;
+        let r = &a.report;
+        rows.push(TableRow {
+            offset_percent: pct,
+            greedy: r.greedy_balls,
+            hybrid: r.balls,
+            lp: r.overhead_bounds.lp,
+            thm3: r.overhead_bounds.thm3,
+            thm4: r.overhead_bounds.thm4,
+            lower_bound: r.lower_bound,
+            candidates: r.candidates,
+            optimal: r.optimal,
+            // Each row pays for the poles as if computed alone.
+            seconds: t.elapsed().as_secs_f64() + pole_seconds,
+        });
+    }
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        serde_json::to_writer_pretty(&mut out, &rows)?;
+        writeln!(out)?;
+    } else {
+        let b = |x: Option<usize>| x.map_or("•".to_string(), |v| v.to_string());
+        writeln!(
+            out,
+            "{}: |B_eps| = {}",
+            mesh.report().source,
+            poles.balls.len()
+        )?;
+        writeln!(
+            out,
+            "{:>9} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>8} {:>8}",
+            "Offset %", "Greedy", "Hybrid", "LP", "Thm 3", "Thm 4", "LB", "optimal", "seconds"
+        )?;
+        for r in &rows {
+            writeln!(
+                out,
+                "{:>9} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>8} {:>8.2}",
+                r.offset_percent,
+                b(r.greedy),
+                r.hybrid,
+                b(r.lp),
+                b(r.thm3),
+                b(r.thm4),
+                r.lower_bound,
+                if r.optimal { "yes" } else { "no" },
+                r.seconds
+            )?;
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+#[derive(serde::Deserialize)]
+struct BallFile {
+    balls: Vec<ballcover::geom::Ball>,
+}
+
+fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
+    let settings = settings_for(&args.input)?;
+    let mesh = match valid_input(&args.input, &settings)? {
+        Ok(m) => m,
+        Err(code) => return Ok(code),
+    };
+    let text = std::fs::read_to_string(&args.balls)
+        .with_context(|| format!("cannot read {}", args.balls.display()))?;
+    let file: BallFile = serde_json::from_str(&text).with_context(|| {
+        format!(
+            "{}: not a ball file (JSON with a `balls` list)",
+            args.balls.display()
+        )
+    })?;
+    if let Some((i, b)) = file.balls.iter().enumerate().find(|(_, b)| {
+        !(b.radius >= 0.0 && b.radius.is_finite() && b.center.iter().all(|c| c.is_finite()))
+    }) {
+        bail!(
+            "{}: ball {i} is not a finite ball with a radius >= 0: {b:?}",
+            args.balls.display()
+        );
+    }
+    let m = mesh.mesh();
+    let cov = ballcover::certify::coverage::coverage(&m.positions, &file.balls);
+    let oracle = ballcover::certify::inside::InsideOracle::new(&m.positions, &m.triangles);
+    // A radius-zero ball of a point without a pole is centred on its vertex.
+    let outside: Vec<usize> = (0..file.balls.len())
+        .filter(|&i| {
+            let c = file.balls[i].center;
+            !m.positions.contains(&c)
+                && oracle.classify(c) != ballcover::certify::inside::Verdict::Inside
+        })
+        .collect();
+    let ok = cov.uncovered == 0 && outside.is_empty();
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        serde_json::to_writer_pretty(
+            &mut out,
+            &serde_json::json!({
+                "balls": file.balls.len(),
+                "coverage": cov,
+                "centres_outside": outside.len(),
+                "first_centre_outside": outside.first(),
+                "valid": ok,
+            }),
+        )?;
+        writeln!(out)?;
+    } else {
+        writeln!(out, "balls              {}", file.balls.len())?;
+        writeln!(
+            out,
+            "vertices covered   {} of {}",
+            cov.points - cov.uncovered,
+            cov.points
+        )?;
+        writeln!(out, "worst margin       {:.6e} (distance beyond the nearest ball's surface; <= 0 is covered)", cov.worst_margin)?;
+        if let Some(p) = cov.first_uncovered {
+            writeln!(out, "first uncovered    vertex {p} at {:?}", m.positions[p])?;
+        }
+        writeln!(out, "centres outside    {}", outside.len())?;
+        if let Some(&i) = outside.first() {
+            writeln!(
+                out,
+                "first outside      ball {i} centred at {:?}",
+                file.balls[i].center
+            )?;
+        }
+        writeln!(
+            out,
+            "verdict            {}",
+            if ok { "valid cover" } else { "INVALID" }
+        )?;
+    }
+    Ok(ExitCode::from(if ok { 0 } else { 1 }))
 }
 
 fn verdict_code(report: &CheckReport) -> ExitCode {

@@ -3,6 +3,8 @@
 //! itself. [`inside::InsideOracle`] decides inside/outside by ray parity
 //! over its own bounding-volume hierarchy, in plain floating point with
 //! retries on near-degenerate rays, and measures the distance to the
-//! surface.
+//! surface; [`coverage::coverage`] checks every point against every ball by
+//! brute force.
 
+pub mod coverage;
 pub mod inside;

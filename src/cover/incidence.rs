@@ -3,8 +3,8 @@
 use rayon::prelude::*;
 
 use super::instance::{check_u32, Instance};
-use crate::geom::kdtree::KdTree;
 use super::CoverError;
+use crate::geom::kdtree::KdTree;
 use crate::geom::{Ball, Point3};
 
 /// Builds the incidence matrix of `balls` grown by `eps` over `points`.
