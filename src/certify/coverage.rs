@@ -42,7 +42,7 @@ pub fn coverage(points: &[Point3], balls: &[Ball]) -> Coverage {
         })
         .collect();
     let uncovered: Vec<usize> = (0..points.len())
-        .filter(|&i| !(margins[i] <= 0.0))
+        .filter(|&i| margins[i] > 0.0 || margins[i].is_nan())
         .collect();
     let worst =
         (0..points.len()).max_by(|&a, &b| margins[a].total_cmp(&margins[b]).then(b.cmp(&a)));
