@@ -146,12 +146,30 @@ fn main() {
         .unwrap_or(1_000_000);
     println!(
         "| {:<16} | {:>9} | {:>7} | {:>10} | {:>9} | {:>9} | {:>6} | {:>9} | {:>7} | {:>9} |",
-        "case", "points", "build s", "points/s", "tets", "finite", "fin/pt", "B/pt peak", "stars s", "B/pt +st"
+        "case",
+        "points",
+        "build s",
+        "points/s",
+        "tets",
+        "finite",
+        "fin/pt",
+        "B/pt peak",
+        "stars s",
+        "B/pt +st"
     );
-    println!("|{:-<18}|{:-<11}|{:-<9}|{:-<12}|{:-<11}|{:-<11}|{:-<8}|{:-<11}|{:-<9}|{:-<11}|", "", "", "", "", "", "", "", "", "", "");
+    println!(
+        "|{:-<18}|{:-<11}|{:-<9}|{:-<12}|{:-<11}|{:-<11}|{:-<8}|{:-<11}|{:-<9}|{:-<11}|",
+        "", "", "", "", "", "", "", "", "", ""
+    );
     run("cube uniform", &cube(n));
     run("torus surface", &torus(n));
-    run("bunny vertices", &obj_vertices("organic/bunny_closed_34834v.obj"));
-    run("dragon vertices", &obj_vertices("organic/dragon_closed_50000v.obj"));
+    run(
+        "bunny vertices",
+        &obj_vertices("organic/bunny_closed_34834v.obj"),
+    );
+    run(
+        "dragon vertices",
+        &obj_vertices("organic/dragon_closed_50000v.obj"),
+    );
     run("grid 40^3", &grid(40));
 }

@@ -163,7 +163,11 @@ fn small_degenerate_matches_brute_force() {
         let mut set = BTreeSet::new();
         let want = rng.gen_range(8..=30);
         while set.len() < want {
-            set.insert([rng.gen_range(0..4i64), rng.gen_range(0..4), rng.gen_range(0..3)]);
+            set.insert([
+                rng.gen_range(0..4i64),
+                rng.gen_range(0..4),
+                rng.gen_range(0..3),
+            ]);
         }
         let pts: Vec<Point3> = set.into_iter().map(|p| p.map(|x| x as f64)).collect();
         if Delaunay::new(&pts).is_ok() {
@@ -342,8 +346,9 @@ fn circumcenters_and_stars() {
         let star = dt.incident_finite_tets(v);
         assert_eq!(star.len(), c);
         assert!(star.windows(2).all(|w| w[0] < w[1]));
-        assert!(star.iter().all(|&t| dt.is_finite(t as usize)
-            && dt.tet_vertices(t as usize).contains(&(v as u32))));
+        assert!(star.iter().all(
+            |&t| dt.is_finite(t as usize) && dt.tet_vertices(t as usize).contains(&(v as u32))
+        ));
     }
     // Tetrahedra of a grid (many nearly flat slivers are avoided, but the
     // perturbation may pick flat-ish ones) have finite circumcentres.

@@ -251,13 +251,12 @@ impl<'a> Builder<'a> {
         for j in 0..nb {
             let i = self.boundary[j].1 as usize;
             let v = self.new_t[j].v;
-            for f in 0..4 {
+            for (f, &(ka, kb)) in EDGE[i].iter().enumerate() {
                 if f == i {
                     continue;
                 }
                 // Each boundary edge is on exactly two boundary faces: the
                 // first one to come registers, the second one links.
-                let (ka, kb) = EDGE[i][f];
                 let (a, b) = (u64::from(v[ka]), u64::from(v[kb]));
                 let key = (a.min(b) << 32) | a.max(b);
                 let val = ((j as u32) << 2) | f as u32;
@@ -347,8 +346,7 @@ fn validate(pts: &[Point3]) -> Result<(), DelaunayError> {
                 point: *p,
             });
         }
-        if p
-            .iter()
+        if p.iter()
             .any(|x| x.abs() > MAX_COORD || (*x != 0.0 && x.abs() < MIN_COORD))
         {
             return Err(DelaunayError::OutOfRange {

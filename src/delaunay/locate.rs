@@ -139,5 +139,7 @@ fn scan(pts: &[Point3], tds: &Tds, p: Point3) -> Result<u32, DelaunayError> {
             }
         }
     }
-    Err(DelaunayError::Internal("point location found no tetrahedron"))
+    Err(DelaunayError::Internal(
+        "point location found no tetrahedron",
+    ))
 }

@@ -102,7 +102,11 @@ pub(crate) fn brio_hilbert_order(points: &[Point3]) -> Vec<u32> {
             let h = hilbert_key([cell(0), cell(1), cell(2)]);
             // Odd rounds run the curve backwards so that a round starts
             // where the previous one ended.
-            let h = if round % 2 == 1 { (1u64 << (3 * BITS)) - 1 - h } else { h };
+            let h = if round % 2 == 1 {
+                (1u64 << (3 * BITS)) - 1 - h
+            } else {
+                h
+            };
             ((round << (3 * BITS)) | h, i as u32)
         })
         .collect();
@@ -140,7 +144,11 @@ mod tests {
         let pts: Vec<Point3> = (0..1000)
             .map(|i| {
                 let h = mix64(i);
-                [(h & 0xffff) as f64, ((h >> 16) & 0xffff) as f64, (h >> 48) as f64]
+                [
+                    (h & 0xffff) as f64,
+                    ((h >> 16) & 0xffff) as f64,
+                    (h >> 48) as f64,
+                ]
             })
             .collect();
         let mut o = brio_hilbert_order(&pts);

@@ -25,7 +25,9 @@ pub enum SanityError {
         tet: usize,
     },
     /// Neighbour links are not symmetric or do not share the face.
-    #[error("tetrahedron {tet}: neighbour across face {face} is not linked back across the shared face")]
+    #[error(
+        "tetrahedron {tet}: neighbour across face {face} is not linked back across the shared face"
+    )]
     Adjacency {
         /// The tetrahedron.
         tet: usize,
@@ -137,11 +139,9 @@ impl Delaunay {
                 }
                 let j = back[0];
                 let w = self.tets[nb].v;
-                let shares = (0..4).filter(|&k| k != i).all(|k| {
-                    (0..4)
-                        .filter(|&m| m != j)
-                        .any(|m| w[m] == v[k])
-                });
+                let shares = (0..4)
+                    .filter(|&k| k != i)
+                    .all(|k| (0..4).filter(|&m| m != j).any(|m| w[m] == v[k]));
                 if !shares || w.contains(&v[i]) {
                     return Err(adj());
                 }
@@ -167,9 +167,9 @@ impl Delaunay {
                         return Err(SanityError::Hull { tet: t });
                     }
                     let mut q = [self.points[apex as usize]; 4];
-                    for m in 0..4 {
+                    for (m, qm) in q.iter_mut().enumerate() {
                         if m != k {
-                            q[m] = p(m);
+                            *qm = p(m);
                         }
                     }
                     if orientation(q[0], q[1], q[2], q[3]) != Sign::Negative {
@@ -222,5 +222,56 @@ impl Delaunay {
             });
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bipyramid(below: f64) -> Delaunay {
+        let pts = [
+            [1.0, 0.0, 0.0],
+            [-0.5, 0.8, 0.0],
+            [-0.5, -0.8, 0.0],
+            [0.0, 0.0, 0.1],
+            [0.0, 0.0, below],
+        ];
+        Delaunay::new(&pts).unwrap()
+    }
+
+    #[test]
+    fn detects_non_delaunay_face() {
+        let mut dt = bipyramid(-20.0);
+        assert_eq!(dt.num_finite_tets(), 2);
+        dt.sanity_check().unwrap();
+        // Same topology, but now the apex below is inside the upper sphere.
+        dt.points[4] = [0.0, 0.0, -0.1];
+        assert!(matches!(
+            dt.sanity_check(),
+            Err(SanityError::NotDelaunay { .. })
+        ));
+        // The true Delaunay tetrahedralization of these points has three
+        // tetrahedra around the vertical edge.
+        let pts = dt.points.clone();
+        assert_eq!(Delaunay::new(&pts).unwrap().num_finite_tets(), 3);
+    }
+
+    #[test]
+    fn detects_bad_orientation_and_adjacency() {
+        let mut dt = bipyramid(-20.0);
+        let t = dt.tets[0];
+        dt.tets[0].v.swap(0, 1);
+        dt.tets[0].n.swap(0, 1);
+        assert!(matches!(
+            dt.sanity_check(),
+            Err(SanityError::Orientation { tet: 0, .. })
+        ));
+        dt.tets[0] = t;
+        dt.tets[0].n[0] = dt.tets[0].n[1];
+        assert!(matches!(
+            dt.sanity_check(),
+            Err(SanityError::Adjacency { tet: 0, .. })
+        ));
     }
 }

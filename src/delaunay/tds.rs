@@ -212,10 +212,9 @@ mod tests {
 
     #[test]
     fn edge_table_is_even() {
-        for i in 0..4 {
-            for j in 0..4 {
+        for (i, row) in EDGE.iter().enumerate() {
+            for (j, &(k, l)) in row.iter().enumerate() {
                 if i != j {
-                    let (k, l) = EDGE[i][j];
                     let mut s = [i, j, k, l];
                     s.sort_unstable();
                     assert_eq!(s, [0, 1, 2, 3]);

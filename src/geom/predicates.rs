@@ -118,6 +118,11 @@ pub fn orientation(a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
     let my = by.abs().max(cy.abs()).max(dy.abs());
     let mz = bz.abs().max(cz.abs()).max(dz.abs());
     let eps = ORIENT_FILTER * (mx * my * mz);
+    // Outside the range where the bound is sound (underflow, overflow,
+    // NaN), or too close to call: exact.
+    if !(eps > FILTER_MIN && eps < FILTER_MAX) {
+        return orientation_exact(a, b, c, d);
+    }
     if det > eps {
         Sign::Positive
     } else if det < -eps {
@@ -130,6 +135,11 @@ pub fn orientation(a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
 /// Error-bound constant of the [`orientation`] filter: 42u (u = 2^-53)
 /// rounded up with a margin.
 const ORIENT_FILTER: f64 = 1.0e-14;
+/// Smallest error bound for which the filters are trusted: below it the
+/// computation may have underflowed.
+const FILTER_MIN: f64 = 1e-250;
+/// Largest error bound for which the filters are trusted.
+const FILTER_MAX: f64 = 1e250;
 /// Error-bound constant of the [`insphere`] filter: 384u rounded up with
 /// a margin.
 const INSPHERE_FILTER: f64 = 9.0e-14;
@@ -199,6 +209,9 @@ pub fn insphere(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
     let my = aey.abs().max(bey.abs()).max(cey.abs()).max(dey.abs());
     let mz = aez.abs().max(bez.abs()).max(cez.abs()).max(dez.abs());
     let eps = INSPHERE_FILTER * (mx * my * mz) * (mx * mx + my * my + mz * mz);
+    if !(eps > FILTER_MIN && eps < FILTER_MAX) {
+        return insphere_exact(a, b, c, d, e);
+    }
     // Shewchuk's sign is positive inside for his positive orientation,
     // which is our negative one.
     if det > eps {
@@ -213,7 +226,14 @@ pub fn insphere(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
 #[cold]
 #[inline(never)]
 fn insphere_exact(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
-    Sign::of(robust::insphere(coord(a), coord(b), coord(c), coord(d), coord(e))).flip()
+    Sign::of(robust::insphere(
+        coord(a),
+        coord(b),
+        coord(c),
+        coord(d),
+        coord(e),
+    ))
+    .flip()
 }
 
 /// [`insphere`] made total by symbolic perturbation (Devillers and
@@ -356,6 +376,108 @@ mod tests {
             [3.0, 3.0, 3.0 + 1e-12]
         ));
         assert!(collinear([0.1, 0.2, 0.3], [0.1, 0.2, 0.3], [5.0, 1.0, 2.0]));
+    }
+
+    /// A small deterministic generator for the tests.
+    fn rng(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Nudges `x` by `k` ulps.
+    fn ulps(x: f64, k: i64) -> f64 {
+        if x == 0.0 {
+            return k as f64 * 1e-30;
+        }
+        f64::from_bits((x.to_bits() as i64 + k) as u64)
+    }
+
+    #[test]
+    fn filtered_predicates_agree_with_exact_ones_near_degeneracy() {
+        let mut st = 0x9e37_79b9_7f4a_7c15u64;
+        for round in 0..20_000 {
+            // Points nearly on a plane and nearly on a sphere, a few ulps off,
+            // at various scales and offsets.
+            let scale = [1e-20, 1e-3, 1.0, 1e3, 1e20][round % 5];
+            let off = [0.0, 1.0, -1e5, 3e7][(round / 5) % 4] * scale;
+            let mut p = [[0.0; 3]; 5];
+            for q in &mut p {
+                let (u, v) = (rng(&mut st) * 6.3, rng(&mut st) * 3.1);
+                *q = [
+                    off + scale * u.cos() * v.sin(),
+                    off + scale * u.sin() * v.sin(),
+                    off + scale * v.cos(),
+                ];
+            }
+            // Make p[3] nearly coplanar with p[0..3].
+            let t = rng(&mut st);
+            let mut flat = [0.0; 3];
+            for k in 0..3 {
+                flat[k] = p[0][k] + t * (p[1][k] - p[0][k]) + (1.0 - t) * (p[2][k] - p[0][k]);
+            }
+            for k in 0..3 {
+                let d = (rng(&mut st) * 7.0) as i64 - 3;
+                flat[k] = ulps(flat[k], d);
+                p[4][k] = ulps(p[4][k], (rng(&mut st) * 7.0) as i64 - 3);
+            }
+            let (a, b, c, d, e) = (p[0], p[1], p[2], p[3], p[4]);
+            assert_eq!(orientation(a, b, c, flat), orientation_exact(a, b, c, flat));
+            assert_eq!(orientation(a, b, c, d), orientation_exact(a, b, c, d));
+            assert_eq!(insphere(a, b, c, d, e), insphere_exact(a, b, c, d, e));
+            assert_eq!(insphere(a, b, c, flat, e), insphere_exact(a, b, c, flat, e));
+        }
+        // Exactly cospherical and coplanar integer points.
+        let (a, b, c, d) = (
+            [3.0, 0.0, 0.0],
+            [0.0, 3.0, 0.0],
+            [0.0, 0.0, 3.0],
+            [-3.0, 0.0, 0.0],
+        );
+        assert_eq!(insphere(a, b, c, d, [1.0, 2.0, 2.0]), Sign::Zero);
+        assert_eq!(
+            insphere(a, b, c, d, [1.0, 2.0, 2.0 + 1e-15]).flip(),
+            insphere(a, b, c, d, [1.0, 2.0, 2.0 - 1e-15])
+        );
+        assert_eq!(
+            orientation(a, b, [1.5, 1.5, 0.0], [7.0, -4.0, 0.0]),
+            Sign::Zero
+        );
+    }
+
+    #[test]
+    fn symbolic_perturbation_is_total_and_antisymmetric() {
+        // The 8 corners of a cube are cospherical: every test is degenerate.
+        let cube: Vec<Point3> = (0..8)
+            .map(|i| [(i & 1) as f64, ((i >> 1) & 1) as f64, (i >> 2) as f64])
+            .collect();
+        for a in 0..8u32 {
+            for b in 0..8u32 {
+                for c in 0..8u32 {
+                    for d in 0..8u32 {
+                        let ids = [a, b, c, d];
+                        let q = ids.map(|i| cube[i as usize]);
+                        if orientation(q[0], q[1], q[2], q[3]) != Sign::Positive {
+                            continue;
+                        }
+                        for e in (0..8u32).filter(|e| !ids.contains(e)) {
+                            let s = insphere_sos(q, ids, cube[e as usize], e);
+                            assert_ne!(s, Sign::Zero);
+                            // An even permutation gives the same answer.
+                            let ids2 = [b, c, a, d];
+                            let q2 = ids2.map(|i| cube[i as usize]);
+                            assert_eq!(s, insphere_sos(q2, ids2, cube[e as usize], e));
+                        }
+                    }
+                }
+            }
+        }
+        let tri = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        let s1 = incircle_coplanar_sos(tri, [0, 1, 2], [1.0, 1.0, 0.0], 3);
+        let s2 = incircle_coplanar_sos([tri[1], tri[0], tri[2]], [1, 0, 2], [1.0, 1.0, 0.0], 3);
+        assert_ne!(s1, Sign::Zero);
+        assert_eq!(s1, s2);
     }
 
     #[test]
