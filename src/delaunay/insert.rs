@@ -7,7 +7,7 @@ use super::order::brio_hilbert_order;
 use super::tds::{infinite_position, Tds, Tet, DEAD, EDGE, FLAG, IDX, MAX_TETS, NONE};
 use super::{DelaunayError, INFINITE};
 use crate::geom::predicates::{
-    incircle_coplanar_sos, insphere_sos, orientation, projection_axis, same_point, Sign,
+    incircle_coplanar_sos, insphere, insphere_sos, orientation, projection_axis, same_point, Sign,
 };
 use crate::geom::Point3;
 
@@ -30,7 +30,11 @@ pub(crate) fn in_conflict(pts: &[Point3], ids: Option<&[u32]>, v: [u32; 4], pi: 
                 pts[v[2] as usize],
                 pts[v[3] as usize],
             ];
-            insphere_sos(q, v.map(id), p, id(pi)) == Sign::Positive
+            match insphere(q[0], q[1], q[2], q[3], p) {
+                Sign::Positive => true,
+                Sign::Negative => false,
+                Sign::Zero => insphere_sos(q, v.map(id), p, id(pi)) == Sign::Positive,
+            }
         }
         Some(k) => {
             let mut q = [p; 4];
@@ -60,13 +64,12 @@ pub(crate) fn in_conflict(pts: &[Point3], ids: Option<&[u32]>, v: [u32; 4], pi: 
     }
 }
 
-/// Small open-addressing table from oriented edges to (new tet, face),
+/// Small open-addressing table from boundary edges to (new tet, face),
 /// cleared in O(1) by a generation stamp.
 #[derive(Debug, Default)]
 struct EdgeTable {
-    keys: Vec<u64>,
-    vals: Vec<u32>,
-    stamps: Vec<u32>,
+    /// (key, value, stamp) per slot.
+    slots: Vec<(u64, u32, u32)>,
     stamp: u32,
     shift: u32,
 }
@@ -74,42 +77,54 @@ struct EdgeTable {
 impl EdgeTable {
     /// Empties the table, sized for `n` insertions.
     fn reset(&mut self, n: usize) {
-        let want = (4 * n).next_power_of_two().max(256);
-        if want > self.keys.len() {
-            self.keys = vec![0; want];
-            self.vals = vec![0; want];
-            self.stamps = vec![0; want];
+        let want = (4 * n).next_power_of_two().max(128);
+        if want > self.slots.len() {
+            self.slots = vec![(0, 0, 0); want];
             self.stamp = 0;
             self.shift = 64 - want.trailing_zeros();
         }
         self.stamp = self.stamp.wrapping_add(1);
         if self.stamp == 0 {
-            self.stamps.iter_mut().for_each(|s| *s = 0);
+            self.slots.iter_mut().for_each(|s| s.2 = 0);
             self.stamp = 1;
         }
-    }
-
-    #[inline]
-    fn slot(&self, key: u64) -> usize {
-        (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize
     }
 
     /// Looks up `key`; when absent, inserts `key -> val`.
     #[inline]
     fn find_or_insert(&mut self, key: u64, val: u32) -> Option<u32> {
-        let mask = self.keys.len() - 1;
-        let mut s = self.slot(key);
-        while self.stamps[s] == self.stamp {
-            if self.keys[s] == key {
-                return Some(self.vals[s]);
+        let mask = self.slots.len() - 1;
+        let mut s = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize;
+        loop {
+            let e = &mut self.slots[s];
+            if e.2 != self.stamp {
+                *e = (key, val, self.stamp);
+                return None;
+            }
+            if e.0 == key {
+                return Some(e.1);
             }
             s = (s + 1) & mask;
         }
-        self.stamps[s] = self.stamp;
-        self.keys[s] = key;
-        self.vals[s] = val;
-        None
     }
+}
+
+/// Position of `x` in `n` (which must contain it), without branches.
+#[inline]
+fn index_of(n: &[u32; 4], x: u32) -> usize {
+    (usize::from(n[1] & IDX == x))
+        | (usize::from(n[2] & IDX == x) << 1)
+        | (usize::from(n[3] & IDX == x) * 3)
+}
+
+/// A face of the cavity boundary: cavity tet `c`, its face `i`, the tet
+/// `out` beyond it and the face `back` of `out` that is the same face.
+#[derive(Clone, Copy, Debug)]
+struct Facet {
+    c: u32,
+    out: u32,
+    i: u8,
+    back: u8,
 }
 
 /// Incremental construction state.
@@ -122,8 +137,7 @@ pub(crate) struct Builder<'a> {
     walker: Walker,
     stack: Vec<u32>,
     cavity: Vec<u32>,
-    boundary: Vec<(u32, u8)>,
-    outer: Vec<(u32, u8)>,
+    boundary: Vec<Facet>,
     slots: Vec<u32>,
     new_t: Vec<Tet>,
     edges: EdgeTable,
@@ -142,7 +156,6 @@ impl<'a> Builder<'a> {
             stack: Vec::new(),
             cavity: Vec::new(),
             boundary: Vec::new(),
-            outer: Vec::new(),
             slots: Vec::new(),
             new_t: Vec::new(),
             edges: EdgeTable::default(),
@@ -206,7 +219,12 @@ impl<'a> Builder<'a> {
                     }
                     tn.n[1] |= FLAG;
                 }
-                self.boundary.push((c, i as u8));
+                self.boundary.push(Facet {
+                    c,
+                    out: n,
+                    i: i as u8,
+                    back: index_of(&tn.n, c) as u8,
+                });
             }
         }
 
@@ -224,24 +242,14 @@ impl<'a> Builder<'a> {
         }
         let tets = &mut self.tds.tets;
 
-        // 3. New tetrahedra (cone from pi over each boundary face), their
-        //    outer neighbours and where those point back.
+        // 3. New tetrahedra (cone from pi over each boundary face).
         self.new_t.clear();
-        self.outer.clear();
-        for &(c, i) in &self.boundary {
-            let i = i as usize;
-            let ct = &tets[c as usize];
+        for f in &self.boundary {
+            let ct = &tets[f.c as usize];
             let mut v = ct.v;
-            v[i] = pi;
-            let out = ct.n[i] & IDX;
+            v[f.i as usize] = pi;
             let mut n = [NONE; 4];
-            n[i] = out;
-            let back = tets[out as usize]
-                .n
-                .iter()
-                .position(|&x| x & IDX == c)
-                .expect("adjacency is symmetric");
-            self.outer.push((out, back as u8));
+            n[f.i as usize] = f.out;
             self.new_t.push(Tet { v, n });
         }
 
@@ -249,7 +257,7 @@ impl<'a> Builder<'a> {
         //    cavity boundary (each shared by exactly two boundary faces).
         self.edges.reset(nb * 3 / 2);
         for j in 0..nb {
-            let i = self.boundary[j].1 as usize;
+            let i = self.boundary[j].i as usize;
             let v = self.new_t[j].v;
             for (f, &(ka, kb)) in EDGE[i].iter().enumerate() {
                 if f == i {
@@ -269,10 +277,9 @@ impl<'a> Builder<'a> {
         }
 
         // 5. Write.
-        for j in 0..nb {
-            let (out, back) = self.outer[j];
-            let on = &mut tets[out as usize].n;
-            on[back as usize] = self.slots[j];
+        for (f, &slot) in self.boundary.iter().zip(&self.slots) {
+            let on = &mut tets[f.out as usize].n;
+            on[f.back as usize] = slot;
             on[1] &= IDX;
         }
         for j in 0..nb {
