@@ -52,6 +52,15 @@ pub use sanity::SanityError;
 pub const INFINITE: u32 = u32::MAX;
 
 /// Why a Delaunay tetrahedralization could not be built.
+///
+/// # Example
+/// ```
+/// use ballcover::delaunay::{Delaunay, DelaunayError};
+/// let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]];
+/// let err = Delaunay::new(&pts).unwrap_err();
+/// assert!(matches!(err, DelaunayError::Coincident { first: 1, second: 4, .. }));
+/// assert_eq!(err.to_string(), "points 1 and 4 coincide at [1.0, 0.0, 0.0]");
+/// ```
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum DelaunayError {
     /// A coordinate is NaN or infinite.

@@ -7,6 +7,16 @@ use super::{Delaunay, INFINITE};
 use crate::geom::predicates::{orientation, Sign};
 
 /// A violated invariant of a [`Delaunay`] tetrahedralization.
+///
+/// # Example
+/// ```
+/// use ballcover::delaunay::{Delaunay, SanityError};
+/// let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+/// let check: Result<(), SanityError> = Delaunay::new(&pts).unwrap().sanity_check();
+/// assert!(check.is_ok());
+/// let e = SanityError::UnusedVertex(7);
+/// assert_eq!(e.to_string(), "vertex 7 is in no tetrahedron");
+/// ```
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum SanityError {
     /// A vertex index is out of range, repeated, or a tetrahedron has more

@@ -45,6 +45,15 @@ pub fn collinear(a: Point3, b: Point3, c: Point3) -> bool {
 }
 
 /// The sign of a determinant, as the predicates below report it.
+///
+/// # Example
+/// ```
+/// use ballcover::geom::predicates::Sign;
+/// assert_eq!(Sign::of(-2.5), Sign::Negative);
+/// assert_eq!(Sign::of(-0.0), Sign::Zero);
+/// assert_eq!(Sign::Negative.flip(), Sign::Positive);
+/// assert_eq!(Sign::Negative.times(Sign::Negative), Sign::Positive);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Sign {
     /// The determinant is negative.
@@ -286,6 +295,15 @@ fn insphere_sos_degenerate(pts: [Point3; 4], ids: [u32; 4], e: Point3, eid: u32)
 /// The coordinate axis to drop so that the projection of the triangle
 /// `a, b, c` onto the other two axes is non-degenerate, or `None` when the
 /// three points are collinear (exactly).
+///
+/// # Example
+/// ```
+/// use ballcover::geom::predicates::projection_axis;
+/// // A triangle in a plane x = const: only dropping x keeps it a triangle.
+/// let (a, b, c) = ([2.0, 0.0, 0.0], [2.0, 1.0, 0.0], [2.0, 0.0, 1.0]);
+/// assert_eq!(projection_axis(a, b, c), Some(0));
+/// assert_eq!(projection_axis(a, b, [2.0, 2.0, 0.0]), None);
+/// ```
 #[inline]
 pub fn projection_axis(a: Point3, b: Point3, c: Point3) -> Option<usize> {
     (0..3).find(|&drop| orient2d_projected(a, b, c, drop) != 0.0)
@@ -357,7 +375,15 @@ pub fn incircle_coplanar_sos(tri: [Point3; 3], ids: [u32; 3], e: Point3, eid: u3
     Sign::Negative
 }
 
-/// True when `a` and `b` are the same point (exact comparison).
+/// True when `a` and `b` are the same point (exact comparison; `-0.0`
+/// equals `0.0`).
+///
+/// # Example
+/// ```
+/// use ballcover::geom::predicates::same_point;
+/// assert!(same_point([0.0, 1.0, 2.0], [-0.0, 1.0, 2.0]));
+/// assert!(!same_point([0.0, 1.0, 2.0], [0.0, 1.0, 2.0 + 1e-15]));
+/// ```
 #[inline]
 pub fn same_point(a: Point3, b: Point3) -> bool {
     a == b
