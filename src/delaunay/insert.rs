@@ -7,7 +7,8 @@ use super::order::brio_hilbert_order;
 use super::tds::{infinite_position, Tds, Tet, DEAD, EDGE, FLAG, IDX, MAX_TETS, NONE};
 use super::{DelaunayError, INFINITE};
 use crate::geom::predicates::{
-    incircle_coplanar_sos, insphere, insphere_sos, orientation, projection_axis, same_point, Sign,
+    incircle_coplanar_sos, insphere, insphere_sos_degenerate, orientation, projection_axis,
+    same_point, Sign,
 };
 use crate::geom::Point3;
 
@@ -33,7 +34,7 @@ pub(crate) fn in_conflict(pts: &[Point3], ids: Option<&[u32]>, v: [u32; 4], pi: 
             match insphere(q[0], q[1], q[2], q[3], p) {
                 Sign::Positive => true,
                 Sign::Negative => false,
-                Sign::Zero => insphere_sos(q, v.map(id), p, id(pi)) == Sign::Positive,
+                Sign::Zero => insphere_sos_degenerate(q, v.map(id), p, id(pi)) == Sign::Positive,
             }
         }
         Some(k) => {

@@ -156,7 +156,72 @@ const INSPHERE_FILTER: f64 = 9.0e-14;
 #[cold]
 #[inline(never)]
 fn orientation_exact(a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
+    if let Some([a, b, c, d]) = to_ints(&[a, b, c, d]) {
+        let dif = |p: [i64; 3]| p.map(i128::from);
+        let (a, b, c, d) = (dif(a), dif(b), dif(c), dif(d));
+        let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+        let w = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
+        // With differences below 2^40 every term stays under 2^123.
+        if u.iter().chain(&v).chain(&w).all(|x| x.abs() < 1 << 40) {
+            let det = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
+                + u[2] * (v[0] * w[1] - v[1] * w[0]);
+            return Sign::of(det as f64);
+        }
+    }
     Sign::of(orient3d(a, b, c, d)).flip()
+}
+
+/// Splits a nonzero finite `x` into an odd integer mantissa `m >= 1` and an
+/// exponent `e` with `|x| = m * 2^e`.
+#[inline]
+fn odd_mantissa(x: f64) -> (u64, i32) {
+    let bits = x.to_bits();
+    let exp = ((bits >> 52) & 0x7ff) as i32;
+    let frac = bits & ((1u64 << 52) - 1);
+    let (m, e) = if exp == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1u64 << 52), exp - 1075)
+    };
+    let tz = m.trailing_zeros();
+    (m >> tz, e + tz as i32)
+}
+
+/// The coordinates as integers in a common power-of-two unit (the finest
+/// one among them), when they all fit in 62 bits: then coordinate
+/// differences, and polynomials of small enough ones, are exact in `i128`.
+/// This is the fast exact path for grids, lattices and other inputs with
+/// few significant bits, which are exactly the degenerate ones.
+fn to_ints<const N: usize>(pts: &[Point3; N]) -> Option<[[i64; 3]; N]> {
+    let mut unit = i32::MAX;
+    for p in pts {
+        for &x in p {
+            if x != 0.0 {
+                if !x.is_finite() {
+                    return None;
+                }
+                unit = unit.min(odd_mantissa(x).1);
+            }
+        }
+    }
+    let mut out = [[0i64; 3]; N];
+    for (o, p) in out.iter_mut().zip(pts) {
+        for (ok, &x) in o.iter_mut().zip(p) {
+            if x == 0.0 {
+                continue;
+            }
+            let (m, e) = odd_mantissa(x);
+            let shift = e - unit;
+            let bits = 64 - m.leading_zeros() as i32;
+            if bits + shift > 62 {
+                return None;
+            }
+            let v = (m << shift) as i64;
+            *ok = if x < 0.0 { -v } else { v };
+        }
+    }
+    Some(out)
 }
 
 /// A value whose sign is exactly that of `det[b - a, c - a, d - a]` (six
@@ -235,6 +300,33 @@ pub fn insphere(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
 #[cold]
 #[inline(never)]
 fn insphere_exact(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
+    if let Some([a, b, c, d, e]) = to_ints(&[a, b, c, d, e]) {
+        let rel = |p: [i64; 3]| {
+            [
+                i128::from(p[0]) - i128::from(e[0]),
+                i128::from(p[1]) - i128::from(e[1]),
+                i128::from(p[2]) - i128::from(e[2]),
+            ]
+        };
+        let (a, b, c, d) = (rel(a), rel(b), rel(c), rel(d));
+        // With differences below 2^22 every term below stays under 2^117.
+        if [a, b, c, d].iter().flatten().all(|x| x.abs() < 1 << 22) {
+            let ab = a[0] * b[1] - b[0] * a[1];
+            let bc = b[0] * c[1] - c[0] * b[1];
+            let cd = c[0] * d[1] - d[0] * c[1];
+            let da = d[0] * a[1] - a[0] * d[1];
+            let ac = a[0] * c[1] - c[0] * a[1];
+            let bd = b[0] * d[1] - d[0] * b[1];
+            let abc = a[2] * bc - b[2] * ac + c[2] * ab;
+            let bcd = b[2] * cd - c[2] * bd + d[2] * bc;
+            let cda = c[2] * da + d[2] * ac + a[2] * cd;
+            let dab = d[2] * ab + a[2] * bd + b[2] * da;
+            let lift = |p: [i128; 3]| p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+            let det = (lift(d) * abc - lift(c) * dab) + (lift(b) * cda - lift(a) * bcd);
+            // Shewchuk's sign convention, as in the robust path below.
+            return Sign::of(det as f64).flip();
+        }
+    }
     Sign::of(robust::insphere(
         coord(a),
         coord(b),
@@ -268,9 +360,16 @@ pub fn insphere_sos(pts: [Point3; 4], ids: [u32; 4], e: Point3, eid: u32) -> Sig
     insphere_sos_degenerate(pts, ids, e, eid)
 }
 
+/// The symbolic perturbation's answer for [`insphere_sos`] when
+/// [`insphere`] is exactly zero (for callers that already know it).
 #[cold]
 #[inline(never)]
-fn insphere_sos_degenerate(pts: [Point3; 4], ids: [u32; 4], e: Point3, eid: u32) -> Sign {
+pub(crate) fn insphere_sos_degenerate(
+    pts: [Point3; 4],
+    ids: [u32; 4],
+    e: Point3,
+    eid: u32,
+) -> Sign {
     // Sort the five points by perturbation order (index), then look at the
     // coefficients of the perturbation polynomial from the leading one:
     // each is an orientation with one point replaced by `e`.
@@ -470,6 +569,40 @@ mod tests {
             orientation(a, b, [1.5, 1.5, 0.0], [7.0, -4.0, 0.0]),
             Sign::Zero
         );
+    }
+
+    #[test]
+    fn integer_exact_path_agrees_with_expansions() {
+        let mut st = 0x1234_5678_9abc_def1u64;
+        for round in 0..20_000 {
+            // Small integer (and dyadic) coordinates: many exact zeros.
+            let unit = [1.0, 0.25, 1024.0, 1.0 / 65536.0][round % 4];
+            let span = [3.0, 40.0, 3000.0][round % 3];
+            let mut p = [[0.0; 3]; 5];
+            for q in &mut p {
+                for x in q.iter_mut() {
+                    *x = ((rng(&mut st) * span).floor() - span / 2.0) * unit;
+                }
+            }
+            let (a, b, c, d, e) = (p[0], p[1], p[2], p[3], p[4]);
+            assert_eq!(
+                orientation_exact(a, b, c, d),
+                Sign::of(orient3d(a, b, c, d)).flip()
+            );
+            let robust_sign = Sign::of(robust::insphere(
+                coord(a),
+                coord(b),
+                coord(c),
+                coord(d),
+                coord(e),
+            ))
+            .flip();
+            assert_eq!(insphere_exact(a, b, c, d, e), robust_sign);
+        }
+        assert_eq!(odd_mantissa(12.0), (3, 2));
+        assert_eq!(odd_mantissa(-0.375), (3, -3));
+        assert_eq!(to_ints(&[[0.5, -1.0, 0.0]]), Some([[1, -2, 0]]));
+        assert_eq!(to_ints(&[[1e300, 1e-300, 0.0]]), None);
     }
 
     #[test]
