@@ -1,5 +1,9 @@
 //! Throughput and memory of `Delaunay::new` on the five cases.
-//! Prints a table. `cargo bench --bench delaunay`; set
+//! Prints a table: wall-clock and CPU-time throughput (the machine may be
+//! shared), tetrahedra, finite tetrahedra per point, peak heap bytes per
+//! point during `new` ("B/pt peak", including the structure's own copy of
+//! the points), the time to build the vertex-star table on first use, and
+//! the peak including that table ("B/pt +st"). `cargo bench --bench delaunay`; set
 //! `BALLCOVER_BENCH_N` (default 1000000) for the size of the synthetic
 //! cube and torus cases, and `BALLCOVER_BENCH_CASES` (comma-separated name
 //! prefixes, e.g. `cube,grid`) to run only some cases.
@@ -59,6 +63,18 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// CPU time of this thread, in seconds (wall time is noisy on a shared
+/// machine).
+fn cpu_seconds() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes into the timespec we own.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
 fn cube(n: usize) -> Vec<Point3> {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     (0..n).map(|_| [rng.gen(), rng.gen(), rng.gen()]).collect()
@@ -116,7 +132,9 @@ fn run(name: &str, pts: &[Point3]) {
     let base = LIVE.load(Ordering::Relaxed);
     PEAK.store(base, Ordering::Relaxed);
     let start = Instant::now();
+    let cpu0 = cpu_seconds();
     let dt = Delaunay::new(pts).expect("valid input");
+    let cpu = cpu_seconds() - cpu0;
     let secs = start.elapsed().as_secs_f64();
     let peak_build = PEAK.load(Ordering::Relaxed) - base;
     let start = Instant::now();
@@ -124,11 +142,12 @@ fn run(name: &str, pts: &[Point3]) {
     let star_secs = start.elapsed().as_secs_f64();
     let peak_all = PEAK.load(Ordering::Relaxed) - base;
     println!(
-        "| {:<16} | {:>9} | {:>7.3} | {:>10.0} | {:>9} | {:>9} | {:>6.2} | {:>9.0} | {:>7.3} | {:>9.0} |",
+        "| {:<16} | {:>9} | {:>7.3} | {:>10.0} | {:>10.0} | {:>9} | {:>9} | {:>6.2} | {:>9.0} | {:>7.3} | {:>9.0} |",
         name,
         n,
         secs,
         n as f64 / secs,
+        n as f64 / cpu,
         dt.num_tets(),
         dt.num_finite_tets(),
         dt.num_finite_tets() as f64 / n as f64,
@@ -158,8 +177,8 @@ fn main() {
         "B/pt +st"
     );
     println!(
-        "|{:-<18}|{:-<11}|{:-<9}|{:-<12}|{:-<11}|{:-<11}|{:-<8}|{:-<11}|{:-<9}|{:-<11}|",
-        "", "", "", "", "", "", "", "", "", ""
+        "|{:-<18}|{:-<11}|{:-<9}|{:-<12}|{:-<12}|{:-<11}|{:-<11}|{:-<8}|{:-<11}|{:-<9}|{:-<11}|",
+        "", "", "", "", "", "", "", "", "", "", ""
     );
     run("cube uniform", &cube(n));
     run("torus surface", &torus(n));

@@ -10,6 +10,10 @@ use crate::geom::Point3;
 /// round number in a `u64`).
 const BITS: u32 = 19;
 
+/// Each BRIO round is about `2^RATIO_BITS` times larger than the previous
+/// one (CGAL's multiscale sort uses a ratio of 1/8 too).
+const RATIO_BITS: u32 = 3;
+
 /// SplitMix64 finaliser: a fixed, well-mixed hash of `x`.
 #[inline]
 pub(crate) fn mix64(mut x: u64) -> u64 {
@@ -82,12 +86,14 @@ pub(crate) fn brio_hilbert_order(points: &[Point3]) -> Vec<u32> {
     let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
     let cells = f64::from((1u32 << BITS) - 1);
     let scale = if extent > 0.0 { cells / extent } else { 0.0 };
-    // Rounds: a point goes to round `level = trailing zeros of its hash`
-    // (capped), inserted from the highest level down; the first round keeps
-    // at least ~64 points.
+    // Rounds: a point goes to level k with probability (1 - r) r^k, with
+    // r = 2^-RATIO_BITS (from the trailing zeros of a hash of its index),
+    // capped so that the first round keeps at least ~64 points; levels
+    // are inserted from the highest down, so each round is about 1/r times
+    // the previous one.
     let max_level = {
         let mut l = 0u32;
-        while (n >> (l + 1)) >= 64 && l < 40 {
+        while (n >> (RATIO_BITS * (l + 1))) >= 64 && l < 20 {
             l += 1;
         }
         l
@@ -96,7 +102,7 @@ pub(crate) fn brio_hilbert_order(points: &[Point3]) -> Vec<u32> {
         .iter()
         .enumerate()
         .map(|(i, p)| {
-            let level = mix64(i as u64 ^ 0x5eed).trailing_zeros().min(max_level);
+            let level = (mix64(i as u64 ^ 0x5eed).trailing_zeros() / RATIO_BITS).min(max_level);
             let round = u64::from(max_level - level);
             let cell = |k: usize| (((p[k] - lo[k]) * scale) as u32).min((1 << BITS) - 1);
             let h = hilbert_key([cell(0), cell(1), cell(2)]);
