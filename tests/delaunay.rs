@@ -233,6 +233,50 @@ fn grid_40_sanity() {
 }
 
 #[test]
+fn torus_surface_sanity() {
+    // Surface samples: the hard case for walks and cavities.
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    let pts: Vec<Point3> = (0..20_000)
+        .map(|_| {
+            let (u, v) = (
+                rng.gen_range(0.0..std::f64::consts::TAU),
+                rng.gen_range(0.0..std::f64::consts::TAU),
+            );
+            let r = 1.0 + 0.35 * v.cos();
+            [r * u.cos(), r * u.sin(), 0.35 * v.sin()]
+        })
+        .collect();
+    check(&pts);
+}
+
+#[test]
+fn far_from_origin_sanity() {
+    // Large offsets leave few significant bits for the differences: the
+    // filters must hand over to the exact predicates.
+    let mut pts = random_cube(3000, 17);
+    for p in &mut pts {
+        for x in p.iter_mut() {
+            *x = 1e7 + *x * 1e-3;
+        }
+    }
+    check(&pts);
+    let shifted: Vec<Point3> = grid(8)
+        .into_iter()
+        .map(|p| p.map(|x| 4096.0 + x / 1024.0))
+        .collect();
+    compare_small_or_sanity(&shifted);
+}
+
+/// Brute force on small inputs, sanity check on larger ones.
+fn compare_small_or_sanity(pts: &[Point3]) {
+    if pts.len() <= 30 {
+        compare_with_brute_force(pts, "small input");
+    } else {
+        check(pts);
+    }
+}
+
+#[test]
 fn planes_sanity() {
     check(&planes(3000, 5));
 }

@@ -119,12 +119,21 @@ pub enum DelaunayError {
 /// vertices `[a, b, c, d]` (see [`crate::geom::predicates::orientation`]).
 /// Neighbour `i` of a tetrahedron is across the face opposite its vertex
 /// `i`. Vertex `i` is the input point `i`.
-#[derive(Debug)]
 pub struct Delaunay {
     points: Vec<Point3>,
     tets: Vec<tds::Tet>,
     n_finite: usize,
     star: OnceLock<query::Star>,
+}
+
+impl std::fmt::Debug for Delaunay {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Delaunay")
+            .field("vertices", &self.points.len())
+            .field("tets", &self.tets.len())
+            .field("finite_tets", &self.n_finite)
+            .finish()
+    }
 }
 
 impl Delaunay {
