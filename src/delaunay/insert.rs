@@ -7,8 +7,8 @@ use super::order::brio_hilbert_order;
 use super::tds::{infinite_position, Tds, Tet, DEAD, EDGE, FLAG, IDX, MAX_TETS, NONE};
 use super::{DelaunayError, INFINITE};
 use crate::geom::predicates::{
-    incircle_coplanar_sos, insphere, insphere_sos_degenerate, orientation, projection_axis,
-    same_point, Sign,
+    incircle_coplanar_sos, insphere_sos_degenerate, orientation, projection_axis, same_point, Sign,
+    StaticFilter,
 };
 use crate::geom::Point3;
 
@@ -20,7 +20,13 @@ use crate::geom::Point3;
 /// to the input indices that rank the symbolic perturbation (`None`: the
 /// identity).
 #[inline]
-pub(crate) fn in_conflict(pts: &[Point3], ids: Option<&[u32]>, v: [u32; 4], pi: u32) -> bool {
+pub(crate) fn in_conflict(
+    filter: &StaticFilter,
+    pts: &[Point3],
+    ids: Option<&[u32]>,
+    v: [u32; 4],
+    pi: u32,
+) -> bool {
     let id = |x: u32| ids.map_or(x, |m| m[x as usize]);
     let p = pts[pi as usize];
     match infinite_position(&v) {
@@ -31,7 +37,7 @@ pub(crate) fn in_conflict(pts: &[Point3], ids: Option<&[u32]>, v: [u32; 4], pi: 
                 pts[v[2] as usize],
                 pts[v[3] as usize],
             ];
-            match insphere(q[0], q[1], q[2], q[3], p) {
+            match filter.insphere(q[0], q[1], q[2], q[3], p) {
                 Sign::Positive => true,
                 Sign::Negative => false,
                 Sign::Zero => insphere_sos_degenerate(q, v.map(id), p, id(pi)) == Sign::Positive,
@@ -44,7 +50,7 @@ pub(crate) fn in_conflict(pts: &[Point3], ids: Option<&[u32]>, v: [u32; 4], pi: 
                     q[j] = pts[v[j] as usize];
                 }
             }
-            match orientation(q[0], q[1], q[2], q[3]) {
+            match filter.orientation(q[0], q[1], q[2], q[3]) {
                 Sign::Positive => true,
                 Sign::Negative => false,
                 Sign::Zero => {
@@ -134,6 +140,8 @@ pub(crate) struct Builder<'a> {
     pub pts: &'a [Point3],
     /// Input index of each vertex.
     pub orig: &'a [u32],
+    /// Static filter for the bounding box of the points.
+    filter: StaticFilter,
     pub tds: Tds,
     walker: Walker,
     stack: Vec<u32>,
@@ -152,6 +160,7 @@ impl<'a> Builder<'a> {
         Builder {
             pts,
             orig,
+            filter: StaticFilter::new(pts),
             tds: Tds::with_capacity(cap),
             walker: Walker::default(),
             stack: Vec::new(),
@@ -189,7 +198,9 @@ impl<'a> Builder<'a> {
 
     /// Inserts point `pi`.
     fn insert(&mut self, pi: u32) -> Result<(), DelaunayError> {
-        let t0 = self.walker.locate(self.pts, self.orig, &self.tds, pi)?;
+        let t0 = self
+            .walker
+            .locate(&self.filter, self.pts, self.orig, &self.tds, pi)?;
         let pts = self.pts;
         let tets = &mut self.tds.tets;
 
@@ -212,7 +223,7 @@ impl<'a> Builder<'a> {
                     continue;
                 }
                 if tn.n[1] & FLAG == 0 {
-                    if in_conflict(pts, Some(self.orig), tn.v, pi) {
+                    if in_conflict(&self.filter, pts, Some(self.orig), tn.v, pi) {
                         tn.n[0] |= FLAG;
                         self.cavity.push(n);
                         self.stack.push(n);

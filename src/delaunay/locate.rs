@@ -5,7 +5,7 @@
 
 use super::tds::{infinite_position, Tds, Tet, DEAD};
 use super::DelaunayError;
-use crate::geom::predicates::{orientation, same_point, Sign};
+use crate::geom::predicates::{same_point, Sign, StaticFilter};
 use crate::geom::Point3;
 
 /// Walk state: where to start and the generator for face choice.
@@ -28,14 +28,14 @@ impl Default for Walker {
 /// The orientation of tetrahedron `v` with vertex `i` replaced by `p`
 /// (`v` finite).
 #[inline]
-fn orient_replaced(pts: &[Point3], v: [u32; 4], i: usize, p: Point3) -> Sign {
+fn orient_replaced(f: &StaticFilter, pts: &[Point3], v: [u32; 4], i: usize, p: Point3) -> Sign {
     let mut q = [p; 4];
     for j in 0..4 {
         if j != i {
             q[j] = pts[v[j] as usize];
         }
     }
-    orientation(q[0], q[1], q[2], q[3])
+    f.orientation(q[0], q[1], q[2], q[3])
 }
 
 impl Walker {
@@ -57,6 +57,7 @@ impl Walker {
     /// input indices `orig`).
     pub fn locate(
         &mut self,
+        filter: &StaticFilter,
         pts: &[Point3],
         orig: &[u32],
         tds: &Tds,
@@ -66,7 +67,7 @@ impl Walker {
         let mut t = self.last;
         let tv = tds.tets[t as usize].v;
         if let Some(k) = infinite_position(&tv) {
-            if orient_replaced(pts, tv, k, p) == Sign::Positive {
+            if orient_replaced(filter, pts, tv, k, p) == Sign::Positive {
                 return Ok(t);
             }
             t = tds.tets[t as usize].n[k];
@@ -77,7 +78,7 @@ impl Walker {
         'walk: loop {
             steps += 1;
             if steps > limit {
-                t = scan(pts, tds, p)?;
+                t = scan(filter, pts, tds, p)?;
                 break;
             }
             let Tet { v, n: nb } = tds.tets[t as usize];
@@ -88,7 +89,7 @@ impl Walker {
                 if n == prev {
                     continue;
                 }
-                if orient_replaced(pts, v, i, p) == Sign::Negative {
+                if orient_replaced(filter, pts, v, i, p) == Sign::Negative {
                     prev = t;
                     t = n;
                     if infinite_position(&tds.tets[n as usize].v).is_some() {
@@ -120,7 +121,7 @@ impl Walker {
 /// the visibility walk, which terminates on Delaunay triangulations, should
 /// never need).
 #[cold]
-fn scan(pts: &[Point3], tds: &Tds, p: Point3) -> Result<u32, DelaunayError> {
+fn scan(filter: &StaticFilter, pts: &[Point3], tds: &Tds, p: Point3) -> Result<u32, DelaunayError> {
     for (t, tet) in tds.tets.iter().enumerate() {
         let v = tet.v;
         if v[0] == DEAD {
@@ -128,12 +129,12 @@ fn scan(pts: &[Point3], tds: &Tds, p: Point3) -> Result<u32, DelaunayError> {
         }
         match infinite_position(&v) {
             Some(k) => {
-                if orient_replaced(pts, v, k, p) == Sign::Positive {
+                if orient_replaced(filter, pts, v, k, p) == Sign::Positive {
                     return Ok(t as u32);
                 }
             }
             None => {
-                if (0..4).all(|i| orient_replaced(pts, v, i, p) != Sign::Negative) {
+                if (0..4).all(|i| orient_replaced(filter, pts, v, i, p) != Sign::Negative) {
                     return Ok(t as u32);
                 }
             }

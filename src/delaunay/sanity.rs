@@ -4,7 +4,7 @@
 use super::insert::in_conflict;
 use super::tds::infinite_position;
 use super::{Delaunay, INFINITE};
-use crate::geom::predicates::{orientation, Sign};
+use crate::geom::predicates::{orientation, Sign, StaticFilter};
 
 /// A violated invariant of a [`Delaunay`] tetrahedralization.
 ///
@@ -106,6 +106,7 @@ impl Delaunay {
     pub fn sanity_check(&self) -> Result<(), SanityError> {
         let n = self.points.len();
         let nt = self.tets.len();
+        let filter = StaticFilter::new(&self.points);
         let mut used = vec![false; n];
         for (t, tet) in self.tets.iter().enumerate() {
             let v = &tet.v;
@@ -191,7 +192,7 @@ impl Delaunay {
                 let nb = self.tets[t].n[i] as usize;
                 let w = self.tets[nb].v;
                 let opp = w.iter().copied().find(|x| !v.contains(x)).expect("checked");
-                if opp != INFINITE && in_conflict(&self.points, None, v, opp) {
+                if opp != INFINITE && in_conflict(&filter, &self.points, None, v, opp) {
                     return Err(SanityError::NotDelaunay { tet: t, face: i });
                 }
             }

@@ -224,6 +224,120 @@ fn to_ints<const N: usize>(pts: &[Point3; N]) -> Option<[[i64; 3]; N]> {
     Some(out)
 }
 
+/// Static filters: error bounds of [`orientation`] and [`insphere`] valid
+/// for all points inside one bounding box, computed once, so that a test
+/// costs just its determinant when the answer is clear (the common case).
+/// Unclear cases fall back to the per-call (semi-static) filters, then to
+/// exact arithmetic: the answers are always exact.
+///
+/// # Example
+/// ```
+/// use ballcover::geom::predicates::{orientation, Sign, StaticFilter};
+/// let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+/// let f = StaticFilter::new(&pts);
+/// assert_eq!(f.orientation(pts[0], pts[1], pts[2], pts[3]), Sign::Positive);
+/// assert_eq!(f.insphere(pts[0], pts[1], pts[2], pts[3], [1.0, 1.0, 1.0]), Sign::Zero);
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct StaticFilter {
+    orient: f64,
+    insphere: f64,
+}
+
+impl StaticFilter {
+    /// Filters for points inside the bounding box of `points` (only such
+    /// points may be passed to the methods).
+    pub fn new(points: &[Point3]) -> StaticFilter {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in points {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        // Coordinate differences are at most the extents (rounded up by
+        // at most one ulp, which the margins of the constants cover).
+        let e: Vec<f64> = (0..3).map(|k| (hi[k] - lo[k]).max(0.0)).collect();
+        let volume = e[0] * e[1] * e[2];
+        let orient = ORIENT_FILTER * volume;
+        let insphere = INSPHERE_FILTER * volume * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+        let usable = |b: f64| {
+            if b > FILTER_MIN && b < FILTER_MAX {
+                b
+            } else {
+                f64::INFINITY
+            }
+        };
+        StaticFilter {
+            orient: usable(orient),
+            insphere: usable(insphere),
+        }
+    }
+
+    /// A filter that always defers to the per-call filters.
+    pub fn disabled() -> StaticFilter {
+        StaticFilter {
+            orient: f64::INFINITY,
+            insphere: f64::INFINITY,
+        }
+    }
+
+    /// [`orientation`], exactly.
+    #[inline]
+    pub fn orientation(&self, a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
+        let (bx, by, bz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+        let (cx, cy, cz) = (c[0] - a[0], c[1] - a[1], c[2] - a[2]);
+        let (dx, dy, dz) = (d[0] - a[0], d[1] - a[1], d[2] - a[2]);
+        let det = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
+        if det > self.orient {
+            Sign::Positive
+        } else if det < -self.orient {
+            Sign::Negative
+        } else {
+            orientation(a, b, c, d)
+        }
+    }
+
+    /// [`insphere`], exactly.
+    #[inline]
+    pub fn insphere(&self, a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
+        let det = insphere_det(a, b, c, d, e);
+        if det > self.insphere {
+            Sign::Negative
+        } else if det < -self.insphere {
+            Sign::Positive
+        } else {
+            insphere(a, b, c, d, e)
+        }
+    }
+}
+
+/// Shewchuk's stage-A insphere determinant (relative to `e`, his sign
+/// convention), in plain floating point.
+#[inline]
+fn insphere_det(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> f64 {
+    let (aex, aey, aez) = (a[0] - e[0], a[1] - e[1], a[2] - e[2]);
+    let (bex, bey, bez) = (b[0] - e[0], b[1] - e[1], b[2] - e[2]);
+    let (cex, cey, cez) = (c[0] - e[0], c[1] - e[1], c[2] - e[2]);
+    let (dex, dey, dez) = (d[0] - e[0], d[1] - e[1], d[2] - e[2]);
+    let ab = aex * bey - bex * aey;
+    let bc = bex * cey - cex * bey;
+    let cd = cex * dey - dex * cey;
+    let da = dex * aey - aex * dey;
+    let ac = aex * cey - cex * aey;
+    let bd = bex * dey - dex * bey;
+    let abc = aez * bc - bez * ac + cez * ab;
+    let bcd = bez * cd - cez * bd + dez * bc;
+    let cda = cez * da + dez * ac + aez * cd;
+    let dab = dez * ab + aez * bd + bez * da;
+    let alift = aex * aex + aey * aey + aez * aez;
+    let blift = bex * bex + bey * bey + bez * bez;
+    let clift = cex * cex + cey * cey + cez * cez;
+    let dlift = dex * dex + dey * dey + dez * dez;
+    (dlift * abc - clift * dab) + (blift * cda - alift * bcd)
+}
+
 /// A value whose sign is exactly that of `det[b - a, c - a, d - a]` (six
 /// times the signed volume of the tetrahedron), and whose magnitude is a
 /// close approximation of it: nonzero exactly when the four points are not
@@ -603,6 +717,34 @@ mod tests {
         assert_eq!(odd_mantissa(-0.375), (3, -3));
         assert_eq!(to_ints(&[[0.5, -1.0, 0.0]]), Some([[1, -2, 0]]));
         assert_eq!(to_ints(&[[1e300, 1e-300, 0.0]]), None);
+    }
+
+    #[test]
+    fn static_filter_agrees_with_exact_predicates() {
+        let mut st = 0x0bad_cafe_u64;
+        for scale in [1e-6, 1.0, 1e6] {
+            let pts: Vec<Point3> = (0..64)
+                .map(|i| {
+                    let g = [(i % 4) as f64, ((i / 4) % 4) as f64, (i / 16) as f64];
+                    // Half on a grid (degenerate), half random.
+                    if i % 2 == 0 {
+                        g.map(|x| x * scale)
+                    } else {
+                        g.map(|x| (x + rng(&mut st) * 0.5) * scale)
+                    }
+                })
+                .collect();
+            let f = StaticFilter::new(&pts);
+            for _ in 0..20_000 {
+                let mut pick = || pts[(rng(&mut st) * 64.0) as usize];
+                let (a, b, c, d, e) = (pick(), pick(), pick(), pick(), pick());
+                assert_eq!(f.orientation(a, b, c, d), orientation_exact(a, b, c, d));
+                let o = orientation_exact(a, b, c, d);
+                if o != Sign::Zero {
+                    assert_eq!(f.insphere(a, b, c, d, e), insphere_exact(a, b, c, d, e));
+                }
+            }
+        }
     }
 
     #[test]
