@@ -39,30 +39,28 @@ fn spread3(x: u32) -> u64 {
 /// Hilbert curve (Skilling's transpose algorithm).
 #[inline]
 pub(crate) fn hilbert_key(mut x: [u32; 3]) -> u64 {
-    let m = 1u32 << (BITS - 1);
-    let mut q = m;
-    while q > 1 {
+    // Branchless form of the loops (the branches depend on the data and
+    // mispredict half of the time).
+    let mut bit = BITS - 1;
+    while bit > 0 {
+        let q = 1u32 << bit;
         let p = q - 1;
         for i in 0..3 {
-            if x[i] & q != 0 {
-                x[0] ^= p;
-            } else {
-                let t = (x[0] ^ x[i]) & p;
-                x[0] ^= t;
-                x[i] ^= t;
-            }
+            let set = 0u32.wrapping_sub((x[i] >> bit) & 1);
+            let t = (x[0] ^ x[i]) & p & !set;
+            x[0] ^= (p & set) | t;
+            x[i] ^= t;
         }
-        q >>= 1;
+        bit -= 1;
     }
     x[1] ^= x[0];
     x[2] ^= x[1];
     let mut t = 0;
-    q = m;
-    while q > 1 {
-        if x[2] & q != 0 {
-            t ^= q - 1;
-        }
-        q >>= 1;
+    let mut bit = BITS - 1;
+    while bit > 0 {
+        let set = 0u32.wrapping_sub((x[2] >> bit) & 1);
+        t ^= ((1u32 << bit) - 1) & set;
+        bit -= 1;
     }
     for xi in &mut x {
         *xi ^= t;
