@@ -154,9 +154,9 @@ pub(crate) struct Builder<'a> {
 
 impl<'a> Builder<'a> {
     fn new(pts: &'a [Point3], orig: &'a [u32]) -> Self {
-        // About 6.7 tetrahedra per point for random points; grows by a
-        // quarter when needed.
-        let cap = pts.len() * 27 / 4 + 64;
+        // About 6.8 tetrahedra per point for random points and surface
+        // samples (more on some surfaces); grows by a quarter when needed.
+        let cap = pts.len() * 7 + 64;
         Builder {
             pts,
             orig,

@@ -200,7 +200,10 @@ impl Tds {
             self.move_tet((len + k) as u32, (n_finite + k) as u32);
         }
         self.tets.truncate(n_finite + infinite.len());
-        self.tets.shrink_to_fit();
+        // Give back large slack only (shrinking may copy the whole array).
+        if self.tets.capacity() > self.tets.len() + self.tets.len() / 8 {
+            self.tets.shrink_to_fit();
+        }
         self.free = Vec::new();
         n_finite
     }
