@@ -277,6 +277,59 @@ fn compare_small_or_sanity(pts: &[Point3]) {
 }
 
 #[test]
+fn cad_like_box_surface_sanity() {
+    // A box surface sampled on a decimal grid (0.1 is not dyadic, so the
+    // degenerate predicates go through expansion arithmetic), plus a
+    // cylinder-like ring of coplanar, cocircular-ish points.
+    let mut pts = Vec::new();
+    let m = 12;
+    for i in 0..=m {
+        for j in 0..=m {
+            let (a, b) = (i as f64 * 0.1, j as f64 * 0.1 * 0.7);
+            let (lo, hi) = (0.0, m as f64 * 0.1);
+            pts.push([a, b, lo]);
+            pts.push([a, b, hi]);
+            if b > 0.0 && b < hi * 0.7 {
+                pts.push([a, lo, b]);
+                pts.push([a, hi * 0.7 + 0.3, b]);
+            }
+        }
+    }
+    let mut set = BTreeSet::new();
+    pts.retain(|p| set.insert(p.map(f64::to_bits)));
+    check(&pts);
+}
+
+#[test]
+fn many_small_degenerate_sets_sanity() {
+    for seed in 0..40 {
+        let mut rng = ChaCha8Rng::seed_from_u64(1000 + seed);
+        let side = rng.gen_range(3..8i64);
+        let mut set = BTreeSet::new();
+        let want = rng.gen_range(10..(side * side * side) as usize);
+        while set.len() < want {
+            set.insert([
+                rng.gen_range(0..side),
+                rng.gen_range(0..side),
+                rng.gen_range(0..side),
+            ]);
+        }
+        let scale = [1.0, 0.1, 1e-3, 12345.678][seed as usize % 4];
+        let pts: Vec<Point3> = set
+            .into_iter()
+            .map(|p| p.map(|x| x as f64 * scale))
+            .collect();
+        match Delaunay::new(&pts) {
+            Ok(dt) => dt.sanity_check().unwrap(),
+            Err(e) => assert!(matches!(
+                e,
+                DelaunayError::Coplanar | DelaunayError::Collinear
+            )),
+        }
+    }
+}
+
+#[test]
 fn planes_sanity() {
     check(&planes(3000, 5));
 }
