@@ -257,11 +257,12 @@ impl<'a> Builder<'a> {
         // 3. New tetrahedra (cone from pi over each boundary face).
         self.new_t.clear();
         for f in &self.boundary {
-            let ct = &tets[f.c as usize];
-            let mut v = ct.v;
-            v[f.i as usize] = pi;
-            let mut n = [NONE; 4];
-            n[f.i as usize] = f.out;
+            let cv = tets[f.c as usize].v;
+            let i = usize::from(f.i);
+            // Element-wise selects rather than a store at a variable index
+            // (which stalls store-to-load forwarding of the whole record).
+            let v = std::array::from_fn(|k| if k == i { pi } else { cv[k] });
+            let n = std::array::from_fn(|k| if k == i { f.out } else { NONE });
             self.new_t.push(Tet { v, n });
         }
 
