@@ -266,8 +266,20 @@ impl<'a> Builder<'a> {
             self.new_t.push(Tet { v, n });
         }
 
-        // 4. Link the new tetrahedra to each other through the edges of the
-        //    cavity boundary (each shared by exactly two boundary faces).
+        // 4. Write them (all cavity data has been read), and link the outer
+        //    tetrahedra back to them.
+        for j in 0..nb {
+            tets[self.slots[j] as usize] = self.new_t[j];
+        }
+        for (f, &slot) in self.boundary.iter().zip(&self.slots) {
+            let on = &mut tets[f.out as usize].n;
+            on[f.back as usize] = slot;
+            on[1] &= IDX;
+        }
+
+        // 5. Link the new tetrahedra to each other through the edges of the
+        //    cavity boundary (each shared by exactly two boundary faces), in
+        //    place.
         self.edges.reset(nb * 3 / 2);
         for j in 0..nb {
             let i = self.boundary[j].i as usize;
@@ -276,27 +288,17 @@ impl<'a> Builder<'a> {
                 if f == i {
                     continue;
                 }
-                // Each boundary edge is on exactly two boundary faces: the
-                // first one to come registers, the second one links.
+                // The first face to come registers, the second one links.
                 let (a, b) = (u64::from(v[ka]), u64::from(v[kb]));
                 let key = (a.min(b) << 32) | a.max(b);
                 let val = ((j as u32) << 2) | f as u32;
                 if let Some(other) = self.edges.find_or_insert(key, val) {
                     let (j2, f2) = ((other >> 2) as usize, (other & 3) as usize);
-                    self.new_t[j].n[f] = self.slots[j2];
-                    self.new_t[j2].n[f2] = self.slots[j];
+                    let (s1, s2) = (self.slots[j], self.slots[j2]);
+                    tets[s1 as usize].n[f] = s2;
+                    tets[s2 as usize].n[f2] = s1;
                 }
             }
-        }
-
-        // 5. Write.
-        for (f, &slot) in self.boundary.iter().zip(&self.slots) {
-            let on = &mut tets[f.out as usize].n;
-            on[f.back as usize] = slot;
-            on[1] &= IDX;
-        }
-        for j in 0..nb {
-            tets[self.slots[j] as usize] = self.new_t[j];
         }
         for j in nb..self.cavity.len() {
             let t = self.cavity[j];
