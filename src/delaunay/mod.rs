@@ -11,6 +11,16 @@
 //! triangulation without flat tetrahedra and is a deterministic function of
 //! the input.
 //!
+//! Storage is 32 bytes per tetrahedron (4 vertex and 4 neighbour `u32`).
+//! Random points and mesh vertices give about 6.8 tetrahedra per point
+//! (about 250 bytes per point at peak during [`Delaunay::new`], including
+//! the structure's copy of the points; about 360 once the vertex-star table
+//! of [`Delaunay::incident_finite_tets`] exists). Dense samples of thin
+//! curved surfaces can have far more: 1M points on a torus give 19 per
+//! point (about 700 bytes per point), which is the size of the answer, not
+//! of the method. `cargo bench --bench delaunay` prints the current
+//! numbers.
+//!
 //! Modules: `tds` (topology, never reads coordinates), `order` (insertion
 //! order), `locate` (walk), `insert` (cavity), `query` (circumcentres,
 //! vertex stars), `sanity` (the checker that tests call).
