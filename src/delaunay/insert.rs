@@ -7,7 +7,8 @@ use super::order::brio_hilbert_order;
 use super::tds::{infinite_position, Tds, Tet, DEAD, EDGE, FLAG, IDX, MAX_TETS, NONE};
 use super::{DelaunayError, INFINITE};
 use crate::geom::predicates::{
-    incircle_coplanar_sos, insphere_sos, orientation, projection_axis, same_point, Sign,
+    incircle_coplanar_sos, insphere_sos_degenerate, orientation, projection_axis, same_point, Sign,
+    StaticFilter,
 };
 use crate::geom::Point3;
 
@@ -19,7 +20,13 @@ use crate::geom::Point3;
 /// to the input indices that rank the symbolic perturbation (`None`: the
 /// identity).
 #[inline]
-pub(crate) fn in_conflict(pts: &[Point3], ids: Option<&[u32]>, v: [u32; 4], pi: u32) -> bool {
+pub(crate) fn in_conflict(
+    filter: &StaticFilter,
+    pts: &[Point3],
+    ids: Option<&[u32]>,
+    v: [u32; 4],
+    pi: u32,
+) -> bool {
     let id = |x: u32| ids.map_or(x, |m| m[x as usize]);
     let p = pts[pi as usize];
     match infinite_position(&v) {
@@ -30,7 +37,11 @@ pub(crate) fn in_conflict(pts: &[Point3], ids: Option<&[u32]>, v: [u32; 4], pi: 
                 pts[v[2] as usize],
                 pts[v[3] as usize],
             ];
-            insphere_sos(q, v.map(id), p, id(pi)) == Sign::Positive
+            match filter.insphere(q[0], q[1], q[2], q[3], p) {
+                Sign::Positive => true,
+                Sign::Negative => false,
+                Sign::Zero => insphere_sos_degenerate(q, v.map(id), p, id(pi)) == Sign::Positive,
+            }
         }
         Some(k) => {
             let mut q = [p; 4];
@@ -39,7 +50,7 @@ pub(crate) fn in_conflict(pts: &[Point3], ids: Option<&[u32]>, v: [u32; 4], pi: 
                     q[j] = pts[v[j] as usize];
                 }
             }
-            match orientation(q[0], q[1], q[2], q[3]) {
+            match filter.orientation(q[0], q[1], q[2], q[3]) {
                 Sign::Positive => true,
                 Sign::Negative => false,
                 Sign::Zero => {
@@ -60,13 +71,12 @@ pub(crate) fn in_conflict(pts: &[Point3], ids: Option<&[u32]>, v: [u32; 4], pi: 
     }
 }
 
-/// Small open-addressing table from oriented edges to (new tet, face),
+/// Small open-addressing table from boundary edges to (new tet, face),
 /// cleared in O(1) by a generation stamp.
 #[derive(Debug, Default)]
 struct EdgeTable {
-    keys: Vec<u64>,
-    vals: Vec<u32>,
-    stamps: Vec<u32>,
+    /// (key, value, stamp) per slot.
+    slots: Vec<(u64, u32, u32)>,
     stamp: u32,
     shift: u32,
 }
@@ -74,42 +84,54 @@ struct EdgeTable {
 impl EdgeTable {
     /// Empties the table, sized for `n` insertions.
     fn reset(&mut self, n: usize) {
-        let want = (4 * n).next_power_of_two().max(256);
-        if want > self.keys.len() {
-            self.keys = vec![0; want];
-            self.vals = vec![0; want];
-            self.stamps = vec![0; want];
+        let want = (4 * n).next_power_of_two().max(128);
+        if want > self.slots.len() {
+            self.slots = vec![(0, 0, 0); want];
             self.stamp = 0;
             self.shift = 64 - want.trailing_zeros();
         }
         self.stamp = self.stamp.wrapping_add(1);
         if self.stamp == 0 {
-            self.stamps.iter_mut().for_each(|s| *s = 0);
+            self.slots.iter_mut().for_each(|s| s.2 = 0);
             self.stamp = 1;
         }
-    }
-
-    #[inline]
-    fn slot(&self, key: u64) -> usize {
-        (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize
     }
 
     /// Looks up `key`; when absent, inserts `key -> val`.
     #[inline]
     fn find_or_insert(&mut self, key: u64, val: u32) -> Option<u32> {
-        let mask = self.keys.len() - 1;
-        let mut s = self.slot(key);
-        while self.stamps[s] == self.stamp {
-            if self.keys[s] == key {
-                return Some(self.vals[s]);
+        let mask = self.slots.len() - 1;
+        let mut s = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize;
+        loop {
+            let e = &mut self.slots[s];
+            if e.2 != self.stamp {
+                *e = (key, val, self.stamp);
+                return None;
+            }
+            if e.0 == key {
+                return Some(e.1);
             }
             s = (s + 1) & mask;
         }
-        self.stamps[s] = self.stamp;
-        self.keys[s] = key;
-        self.vals[s] = val;
-        None
     }
+}
+
+/// Position of `x` in `n` (which must contain it), without branches.
+#[inline]
+fn index_of(n: &[u32; 4], x: u32) -> usize {
+    (usize::from(n[1] & IDX == x))
+        | (usize::from(n[2] & IDX == x) << 1)
+        | (usize::from(n[3] & IDX == x) * 3)
+}
+
+/// A face of the cavity boundary: cavity tet `c`, its face `i`, the tet
+/// `out` beyond it and the face `back` of `out` that is the same face.
+#[derive(Clone, Copy, Debug)]
+struct Facet {
+    c: u32,
+    out: u32,
+    i: u8,
+    back: u8,
 }
 
 /// Incremental construction state.
@@ -118,12 +140,13 @@ pub(crate) struct Builder<'a> {
     pub pts: &'a [Point3],
     /// Input index of each vertex.
     pub orig: &'a [u32],
+    /// Static filter for the bounding box of the points.
+    filter: StaticFilter,
     pub tds: Tds,
     walker: Walker,
     stack: Vec<u32>,
     cavity: Vec<u32>,
-    boundary: Vec<(u32, u8)>,
-    outer: Vec<(u32, u8)>,
+    boundary: Vec<Facet>,
     slots: Vec<u32>,
     new_t: Vec<Tet>,
     edges: EdgeTable,
@@ -131,18 +154,18 @@ pub(crate) struct Builder<'a> {
 
 impl<'a> Builder<'a> {
     fn new(pts: &'a [Point3], orig: &'a [u32]) -> Self {
-        // About 6.7 tetrahedra per point for random points; grows by a
-        // quarter when needed.
-        let cap = pts.len() * 27 / 4 + 64;
+        // About 6.8 tetrahedra per point for random points and surface
+        // samples (more on some surfaces); grows by a quarter when needed.
+        let cap = pts.len() * 7 + 64;
         Builder {
             pts,
             orig,
+            filter: StaticFilter::new(pts),
             tds: Tds::with_capacity(cap),
             walker: Walker::default(),
             stack: Vec::new(),
             cavity: Vec::new(),
             boundary: Vec::new(),
-            outer: Vec::new(),
             slots: Vec::new(),
             new_t: Vec::new(),
             edges: EdgeTable::default(),
@@ -175,7 +198,9 @@ impl<'a> Builder<'a> {
 
     /// Inserts point `pi`.
     fn insert(&mut self, pi: u32) -> Result<(), DelaunayError> {
-        let t0 = self.walker.locate(self.pts, self.orig, &self.tds, pi)?;
+        let t0 = self
+            .walker
+            .locate(&self.filter, self.pts, self.orig, &self.tds, pi)?;
         let pts = self.pts;
         let tets = &mut self.tds.tets;
 
@@ -198,7 +223,7 @@ impl<'a> Builder<'a> {
                     continue;
                 }
                 if tn.n[1] & FLAG == 0 {
-                    if in_conflict(pts, Some(self.orig), tn.v, pi) {
+                    if in_conflict(&self.filter, pts, Some(self.orig), tn.v, pi) {
                         tn.n[0] |= FLAG;
                         self.cavity.push(n);
                         self.stack.push(n);
@@ -206,7 +231,12 @@ impl<'a> Builder<'a> {
                     }
                     tn.n[1] |= FLAG;
                 }
-                self.boundary.push((c, i as u8));
+                self.boundary.push(Facet {
+                    c,
+                    out: n,
+                    i: i as u8,
+                    back: index_of(&tn.n, c) as u8,
+                });
             }
         }
 
@@ -224,60 +254,51 @@ impl<'a> Builder<'a> {
         }
         let tets = &mut self.tds.tets;
 
-        // 3. New tetrahedra (cone from pi over each boundary face), their
-        //    outer neighbours and where those point back.
+        // 3. New tetrahedra (cone from pi over each boundary face).
         self.new_t.clear();
-        self.outer.clear();
-        for &(c, i) in &self.boundary {
-            let i = i as usize;
-            let ct = &tets[c as usize];
-            let mut v = ct.v;
-            v[i] = pi;
-            let out = ct.n[i] & IDX;
-            let mut n = [NONE; 4];
-            n[i] = out;
-            let back = tets[out as usize]
-                .n
-                .iter()
-                .position(|&x| x & IDX == c)
-                .expect("adjacency is symmetric");
-            self.outer.push((out, back as u8));
+        for f in &self.boundary {
+            let cv = tets[f.c as usize].v;
+            let i = usize::from(f.i);
+            // Element-wise selects rather than a store at a variable index
+            // (which stalls store-to-load forwarding of the whole record).
+            let v = std::array::from_fn(|k| if k == i { pi } else { cv[k] });
+            let n = std::array::from_fn(|k| if k == i { f.out } else { NONE });
             self.new_t.push(Tet { v, n });
         }
 
-        // 4. Link the new tetrahedra to each other through the edges of the
-        //    cavity boundary (each shared by exactly two boundary faces).
+        // 4. Write them (all cavity data has been read), and link the outer
+        //    tetrahedra back to them.
+        for j in 0..nb {
+            tets[self.slots[j] as usize] = self.new_t[j];
+        }
+        for (f, &slot) in self.boundary.iter().zip(&self.slots) {
+            let on = &mut tets[f.out as usize].n;
+            on[f.back as usize] = slot;
+            on[1] &= IDX;
+        }
+
+        // 5. Link the new tetrahedra to each other through the edges of the
+        //    cavity boundary (each shared by exactly two boundary faces), in
+        //    place.
         self.edges.reset(nb * 3 / 2);
         for j in 0..nb {
-            let i = self.boundary[j].1 as usize;
+            let i = self.boundary[j].i as usize;
             let v = self.new_t[j].v;
-            for f in 0..4 {
+            for (f, &(ka, kb)) in EDGE[i].iter().enumerate() {
                 if f == i {
                     continue;
                 }
-                // Each boundary edge is on exactly two boundary faces: the
-                // first one to come registers, the second one links.
-                let (ka, kb) = EDGE[i][f];
+                // The first face to come registers, the second one links.
                 let (a, b) = (u64::from(v[ka]), u64::from(v[kb]));
                 let key = (a.min(b) << 32) | a.max(b);
                 let val = ((j as u32) << 2) | f as u32;
                 if let Some(other) = self.edges.find_or_insert(key, val) {
                     let (j2, f2) = ((other >> 2) as usize, (other & 3) as usize);
-                    self.new_t[j].n[f] = self.slots[j2];
-                    self.new_t[j2].n[f2] = self.slots[j];
+                    let (s1, s2) = (self.slots[j], self.slots[j2]);
+                    tets[s1 as usize].n[f] = s2;
+                    tets[s2 as usize].n[f2] = s1;
                 }
             }
-        }
-
-        // 5. Write.
-        for j in 0..nb {
-            let (out, back) = self.outer[j];
-            let on = &mut tets[out as usize].n;
-            on[back as usize] = self.slots[j];
-            on[1] &= IDX;
-        }
-        for j in 0..nb {
-            tets[self.slots[j] as usize] = self.new_t[j];
         }
         for j in nb..self.cavity.len() {
             let t = self.cavity[j];

@@ -11,6 +11,16 @@
 //! triangulation without flat tetrahedra and is a deterministic function of
 //! the input.
 //!
+//! Storage is 32 bytes per tetrahedron (4 vertex and 4 neighbour `u32`).
+//! Random points and mesh vertices give about 6.8 tetrahedra per point
+//! (about 250 bytes per point at peak during [`Delaunay::new`], including
+//! the structure's copy of the points; about 360 once the vertex-star table
+//! of [`Delaunay::incident_finite_tets`] exists). Dense samples of thin
+//! curved surfaces can have far more: 1M points on a torus give 19 per
+//! point (about 700 bytes per point), which is the size of the answer, not
+//! of the method. `cargo bench --bench delaunay` prints the current
+//! numbers.
+//!
 //! Modules: `tds` (topology, never reads coordinates), `order` (insertion
 //! order), `locate` (walk), `insert` (cavity), `query` (circumcentres,
 //! vertex stars), `sanity` (the checker that tests call).
@@ -52,6 +62,15 @@ pub use sanity::SanityError;
 pub const INFINITE: u32 = u32::MAX;
 
 /// Why a Delaunay tetrahedralization could not be built.
+///
+/// # Example
+/// ```
+/// use ballcover::delaunay::{Delaunay, DelaunayError};
+/// let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]];
+/// let err = Delaunay::new(&pts).unwrap_err();
+/// assert!(matches!(err, DelaunayError::Coincident { first: 1, second: 4, .. }));
+/// assert_eq!(err.to_string(), "points 1 and 4 coincide at [1.0, 0.0, 0.0]");
+/// ```
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum DelaunayError {
     /// A coordinate is NaN or infinite.
@@ -110,12 +129,21 @@ pub enum DelaunayError {
 /// vertices `[a, b, c, d]` (see [`crate::geom::predicates::orientation`]).
 /// Neighbour `i` of a tetrahedron is across the face opposite its vertex
 /// `i`. Vertex `i` is the input point `i`.
-#[derive(Debug)]
 pub struct Delaunay {
     points: Vec<Point3>,
     tets: Vec<tds::Tet>,
     n_finite: usize,
     star: OnceLock<query::Star>,
+}
+
+impl std::fmt::Debug for Delaunay {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Delaunay")
+            .field("vertices", &self.points.len())
+            .field("tets", &self.tets.len())
+            .field("finite_tets", &self.n_finite)
+            .finish()
+    }
 }
 
 impl Delaunay {

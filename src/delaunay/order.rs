@@ -10,6 +10,10 @@ use crate::geom::Point3;
 /// round number in a `u64`).
 const BITS: u32 = 19;
 
+/// Each BRIO round is about `2^RATIO_BITS` times larger than the previous
+/// one (CGAL's multiscale sort uses a ratio of 1/8 too).
+const RATIO_BITS: u32 = 3;
+
 /// SplitMix64 finaliser: a fixed, well-mixed hash of `x`.
 #[inline]
 pub(crate) fn mix64(mut x: u64) -> u64 {
@@ -35,30 +39,28 @@ fn spread3(x: u32) -> u64 {
 /// Hilbert curve (Skilling's transpose algorithm).
 #[inline]
 pub(crate) fn hilbert_key(mut x: [u32; 3]) -> u64 {
-    let m = 1u32 << (BITS - 1);
-    let mut q = m;
-    while q > 1 {
+    // Branchless form of the loops (the branches depend on the data and
+    // mispredict half of the time).
+    let mut bit = BITS - 1;
+    while bit > 0 {
+        let q = 1u32 << bit;
         let p = q - 1;
         for i in 0..3 {
-            if x[i] & q != 0 {
-                x[0] ^= p;
-            } else {
-                let t = (x[0] ^ x[i]) & p;
-                x[0] ^= t;
-                x[i] ^= t;
-            }
+            let set = 0u32.wrapping_sub((x[i] >> bit) & 1);
+            let t = (x[0] ^ x[i]) & p & !set;
+            x[0] ^= (p & set) | t;
+            x[i] ^= t;
         }
-        q >>= 1;
+        bit -= 1;
     }
     x[1] ^= x[0];
     x[2] ^= x[1];
     let mut t = 0;
-    q = m;
-    while q > 1 {
-        if x[2] & q != 0 {
-            t ^= q - 1;
-        }
-        q >>= 1;
+    let mut bit = BITS - 1;
+    while bit > 0 {
+        let set = 0u32.wrapping_sub((x[2] >> bit) & 1);
+        t ^= ((1u32 << bit) - 1) & set;
+        bit -= 1;
     }
     for xi in &mut x {
         *xi ^= t;
@@ -82,12 +84,14 @@ pub(crate) fn brio_hilbert_order(points: &[Point3]) -> Vec<u32> {
     let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
     let cells = f64::from((1u32 << BITS) - 1);
     let scale = if extent > 0.0 { cells / extent } else { 0.0 };
-    // Rounds: a point goes to round `level = trailing zeros of its hash`
-    // (capped), inserted from the highest level down; the first round keeps
-    // at least ~64 points.
+    // Rounds: a point goes to level k with probability (1 - r) r^k, with
+    // r = 2^-RATIO_BITS (from the trailing zeros of a hash of its index),
+    // capped so that the first round keeps at least ~64 points; levels
+    // are inserted from the highest down, so each round is about 1/r times
+    // the previous one.
     let max_level = {
         let mut l = 0u32;
-        while (n >> (l + 1)) >= 64 && l < 40 {
+        while (n >> (RATIO_BITS * (l + 1))) >= 64 && l < 20 {
             l += 1;
         }
         l
@@ -96,7 +100,7 @@ pub(crate) fn brio_hilbert_order(points: &[Point3]) -> Vec<u32> {
         .iter()
         .enumerate()
         .map(|(i, p)| {
-            let level = mix64(i as u64 ^ 0x5eed).trailing_zeros().min(max_level);
+            let level = (mix64(i as u64 ^ 0x5eed).trailing_zeros() / RATIO_BITS).min(max_level);
             let round = u64::from(max_level - level);
             let cell = |k: usize| (((p[k] - lo[k]) * scale) as u32).min((1 << BITS) - 1);
             let h = hilbert_key([cell(0), cell(1), cell(2)]);

@@ -4,9 +4,19 @@
 use super::insert::in_conflict;
 use super::tds::infinite_position;
 use super::{Delaunay, INFINITE};
-use crate::geom::predicates::{orientation, Sign};
+use crate::geom::predicates::{orientation, Sign, StaticFilter};
 
 /// A violated invariant of a [`Delaunay`] tetrahedralization.
+///
+/// # Example
+/// ```
+/// use ballcover::delaunay::{Delaunay, SanityError};
+/// let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+/// let check: Result<(), SanityError> = Delaunay::new(&pts).unwrap().sanity_check();
+/// assert!(check.is_ok());
+/// let e = SanityError::UnusedVertex(7);
+/// assert_eq!(e.to_string(), "vertex 7 is in no tetrahedron");
+/// ```
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum SanityError {
     /// A vertex index is out of range, repeated, or a tetrahedron has more
@@ -96,6 +106,7 @@ impl Delaunay {
     pub fn sanity_check(&self) -> Result<(), SanityError> {
         let n = self.points.len();
         let nt = self.tets.len();
+        let filter = StaticFilter::new(&self.points);
         let mut used = vec![false; n];
         for (t, tet) in self.tets.iter().enumerate() {
             let v = &tet.v;
@@ -167,9 +178,9 @@ impl Delaunay {
                         return Err(SanityError::Hull { tet: t });
                     }
                     let mut q = [self.points[apex as usize]; 4];
-                    for m in 0..4 {
+                    for (m, qm) in q.iter_mut().enumerate() {
                         if m != k {
-                            q[m] = p(m);
+                            *qm = p(m);
                         }
                     }
                     if orientation(q[0], q[1], q[2], q[3]) != Sign::Negative {
@@ -181,7 +192,7 @@ impl Delaunay {
                 let nb = self.tets[t].n[i] as usize;
                 let w = self.tets[nb].v;
                 let opp = w.iter().copied().find(|x| !v.contains(x)).expect("checked");
-                if opp != INFINITE && in_conflict(&self.points, None, v, opp) {
+                if opp != INFINITE && in_conflict(&filter, &self.points, None, v, opp) {
                     return Err(SanityError::NotDelaunay { tet: t, face: i });
                 }
             }
@@ -222,5 +233,56 @@ impl Delaunay {
             });
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bipyramid(below: f64) -> Delaunay {
+        let pts = [
+            [1.0, 0.0, 0.0],
+            [-0.5, 0.8, 0.0],
+            [-0.5, -0.8, 0.0],
+            [0.0, 0.0, 0.1],
+            [0.0, 0.0, below],
+        ];
+        Delaunay::new(&pts).unwrap()
+    }
+
+    #[test]
+    fn detects_non_delaunay_face() {
+        let mut dt = bipyramid(-20.0);
+        assert_eq!(dt.num_finite_tets(), 2);
+        dt.sanity_check().unwrap();
+        // Same topology, but now the apex below is inside the upper sphere.
+        dt.points[4] = [0.0, 0.0, -0.1];
+        assert!(matches!(
+            dt.sanity_check(),
+            Err(SanityError::NotDelaunay { .. })
+        ));
+        // The true Delaunay tetrahedralization of these points has three
+        // tetrahedra around the vertical edge.
+        let pts = dt.points.clone();
+        assert_eq!(Delaunay::new(&pts).unwrap().num_finite_tets(), 3);
+    }
+
+    #[test]
+    fn detects_bad_orientation_and_adjacency() {
+        let mut dt = bipyramid(-20.0);
+        let t = dt.tets[0];
+        dt.tets[0].v.swap(0, 1);
+        dt.tets[0].n.swap(0, 1);
+        assert!(matches!(
+            dt.sanity_check(),
+            Err(SanityError::Orientation { tet: 0, .. })
+        ));
+        dt.tets[0] = t;
+        dt.tets[0].n[0] = dt.tets[0].n[1];
+        assert!(matches!(
+            dt.sanity_check(),
+            Err(SanityError::Adjacency { tet: 0, .. })
+        ));
     }
 }

@@ -200,7 +200,10 @@ impl Tds {
             self.move_tet((len + k) as u32, (n_finite + k) as u32);
         }
         self.tets.truncate(n_finite + infinite.len());
-        self.tets.shrink_to_fit();
+        // Give back large slack only (shrinking may copy the whole array).
+        if self.tets.capacity() > self.tets.len() + self.tets.len() / 8 {
+            self.tets.shrink_to_fit();
+        }
         self.free = Vec::new();
         n_finite
     }
@@ -212,10 +215,9 @@ mod tests {
 
     #[test]
     fn edge_table_is_even() {
-        for i in 0..4 {
-            for j in 0..4 {
+        for (i, row) in EDGE.iter().enumerate() {
+            for (j, &(k, l)) in row.iter().enumerate() {
                 if i != j {
-                    let (k, l) = EDGE[i][j];
                     let mut s = [i, j, k, l];
                     s.sort_unstable();
                     assert_eq!(s, [0, 1, 2, 3]);

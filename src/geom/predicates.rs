@@ -45,6 +45,15 @@ pub fn collinear(a: Point3, b: Point3, c: Point3) -> bool {
 }
 
 /// The sign of a determinant, as the predicates below report it.
+///
+/// # Example
+/// ```
+/// use ballcover::geom::predicates::Sign;
+/// assert_eq!(Sign::of(-2.5), Sign::Negative);
+/// assert_eq!(Sign::of(-0.0), Sign::Zero);
+/// assert_eq!(Sign::Negative.flip(), Sign::Positive);
+/// assert_eq!(Sign::Negative.times(Sign::Negative), Sign::Positive);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Sign {
     /// The determinant is negative.
@@ -118,6 +127,11 @@ pub fn orientation(a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
     let my = by.abs().max(cy.abs()).max(dy.abs());
     let mz = bz.abs().max(cz.abs()).max(dz.abs());
     let eps = ORIENT_FILTER * (mx * my * mz);
+    // Outside the range where the bound is sound (underflow, overflow,
+    // NaN), or too close to call: exact.
+    if !(eps > FILTER_MIN && eps < FILTER_MAX) {
+        return orientation_exact(a, b, c, d);
+    }
     if det > eps {
         Sign::Positive
     } else if det < -eps {
@@ -130,6 +144,11 @@ pub fn orientation(a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
 /// Error-bound constant of the [`orientation`] filter: 42u (u = 2^-53)
 /// rounded up with a margin.
 const ORIENT_FILTER: f64 = 1.0e-14;
+/// Smallest error bound for which the filters are trusted: below it the
+/// computation may have underflowed.
+const FILTER_MIN: f64 = 1e-250;
+/// Largest error bound for which the filters are trusted.
+const FILTER_MAX: f64 = 1e250;
 /// Error-bound constant of the [`insphere`] filter: 384u rounded up with
 /// a margin.
 const INSPHERE_FILTER: f64 = 9.0e-14;
@@ -137,7 +156,186 @@ const INSPHERE_FILTER: f64 = 9.0e-14;
 #[cold]
 #[inline(never)]
 fn orientation_exact(a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
+    if let Some([a, b, c, d]) = to_ints(&[a, b, c, d]) {
+        let dif = |p: [i64; 3]| p.map(i128::from);
+        let (a, b, c, d) = (dif(a), dif(b), dif(c), dif(d));
+        let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+        let w = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
+        // With differences below 2^40 every term stays under 2^123.
+        if u.iter().chain(&v).chain(&w).all(|x| x.abs() < 1 << 40) {
+            let det = u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
+                + u[2] * (v[0] * w[1] - v[1] * w[0]);
+            return Sign::of(det as f64);
+        }
+    }
     Sign::of(orient3d(a, b, c, d)).flip()
+}
+
+/// Splits a nonzero finite `x` into an odd integer mantissa `m >= 1` and an
+/// exponent `e` with `|x| = m * 2^e`.
+#[inline]
+fn odd_mantissa(x: f64) -> (u64, i32) {
+    let bits = x.to_bits();
+    let exp = ((bits >> 52) & 0x7ff) as i32;
+    let frac = bits & ((1u64 << 52) - 1);
+    let (m, e) = if exp == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1u64 << 52), exp - 1075)
+    };
+    let tz = m.trailing_zeros();
+    (m >> tz, e + tz as i32)
+}
+
+/// The coordinates as integers in a common power-of-two unit (the finest
+/// one among them), when they all fit in 62 bits: then coordinate
+/// differences, and polynomials of small enough ones, are exact in `i128`.
+/// This is the fast exact path for grids, lattices and other inputs with
+/// few significant bits, which are exactly the degenerate ones.
+fn to_ints<const N: usize>(pts: &[Point3; N]) -> Option<[[i64; 3]; N]> {
+    let mut unit = i32::MAX;
+    for p in pts {
+        for &x in p {
+            if x != 0.0 {
+                if !x.is_finite() {
+                    return None;
+                }
+                unit = unit.min(odd_mantissa(x).1);
+            }
+        }
+    }
+    let mut out = [[0i64; 3]; N];
+    for (o, p) in out.iter_mut().zip(pts) {
+        for (ok, &x) in o.iter_mut().zip(p) {
+            if x == 0.0 {
+                continue;
+            }
+            let (m, e) = odd_mantissa(x);
+            let shift = e - unit;
+            let bits = 64 - m.leading_zeros() as i32;
+            if bits + shift > 62 {
+                return None;
+            }
+            let v = (m << shift) as i64;
+            *ok = if x < 0.0 { -v } else { v };
+        }
+    }
+    Some(out)
+}
+
+/// Static filters: error bounds of [`orientation`] and [`insphere`] valid
+/// for all points inside one bounding box, computed once, so that a test
+/// costs just its determinant when the answer is clear (the common case).
+/// Unclear cases fall back to the per-call (semi-static) filters, then to
+/// exact arithmetic: the answers are always exact.
+///
+/// # Example
+/// ```
+/// use ballcover::geom::predicates::{orientation, Sign, StaticFilter};
+/// let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+/// let f = StaticFilter::new(&pts);
+/// assert_eq!(f.orientation(pts[0], pts[1], pts[2], pts[3]), Sign::Positive);
+/// assert_eq!(f.insphere(pts[0], pts[1], pts[2], pts[3], [1.0, 1.0, 1.0]), Sign::Zero);
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct StaticFilter {
+    orient: f64,
+    insphere: f64,
+}
+
+impl StaticFilter {
+    /// Filters for points inside the bounding box of `points` (only such
+    /// points may be passed to the methods).
+    pub fn new(points: &[Point3]) -> StaticFilter {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in points {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        // Coordinate differences are at most the extents (rounded up by
+        // at most one ulp, which the margins of the constants cover).
+        let e: Vec<f64> = (0..3).map(|k| (hi[k] - lo[k]).max(0.0)).collect();
+        let volume = e[0] * e[1] * e[2];
+        let orient = ORIENT_FILTER * volume;
+        let insphere = INSPHERE_FILTER * volume * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+        let usable = |b: f64| {
+            if b > FILTER_MIN && b < FILTER_MAX {
+                b
+            } else {
+                f64::INFINITY
+            }
+        };
+        StaticFilter {
+            orient: usable(orient),
+            insphere: usable(insphere),
+        }
+    }
+
+    /// A filter that always defers to the per-call filters.
+    pub fn disabled() -> StaticFilter {
+        StaticFilter {
+            orient: f64::INFINITY,
+            insphere: f64::INFINITY,
+        }
+    }
+
+    /// [`orientation`], exactly.
+    #[inline]
+    pub fn orientation(&self, a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
+        let (bx, by, bz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+        let (cx, cy, cz) = (c[0] - a[0], c[1] - a[1], c[2] - a[2]);
+        let (dx, dy, dz) = (d[0] - a[0], d[1] - a[1], d[2] - a[2]);
+        let det = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
+        if det > self.orient {
+            Sign::Positive
+        } else if det < -self.orient {
+            Sign::Negative
+        } else {
+            orientation(a, b, c, d)
+        }
+    }
+
+    /// [`insphere`], exactly.
+    #[inline]
+    pub fn insphere(&self, a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
+        let det = insphere_det(a, b, c, d, e);
+        if det > self.insphere {
+            Sign::Negative
+        } else if det < -self.insphere {
+            Sign::Positive
+        } else {
+            insphere(a, b, c, d, e)
+        }
+    }
+}
+
+/// Shewchuk's stage-A insphere determinant (relative to `e`, his sign
+/// convention), in plain floating point.
+#[inline]
+fn insphere_det(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> f64 {
+    let (aex, aey, aez) = (a[0] - e[0], a[1] - e[1], a[2] - e[2]);
+    let (bex, bey, bez) = (b[0] - e[0], b[1] - e[1], b[2] - e[2]);
+    let (cex, cey, cez) = (c[0] - e[0], c[1] - e[1], c[2] - e[2]);
+    let (dex, dey, dez) = (d[0] - e[0], d[1] - e[1], d[2] - e[2]);
+    let ab = aex * bey - bex * aey;
+    let bc = bex * cey - cex * bey;
+    let cd = cex * dey - dex * cey;
+    let da = dex * aey - aex * dey;
+    let ac = aex * cey - cex * aey;
+    let bd = bex * dey - dex * bey;
+    let abc = aez * bc - bez * ac + cez * ab;
+    let bcd = bez * cd - cez * bd + dez * bc;
+    let cda = cez * da + dez * ac + aez * cd;
+    let dab = dez * ab + aez * bd + bez * da;
+    let alift = aex * aex + aey * aey + aez * aez;
+    let blift = bex * bex + bey * bey + bez * bez;
+    let clift = cex * cex + cey * cey + cez * cez;
+    let dlift = dex * dex + dey * dey + dez * dez;
+    (dlift * abc - clift * dab) + (blift * cda - alift * bcd)
 }
 
 /// A value whose sign is exactly that of `det[b - a, c - a, d - a]` (six
@@ -199,6 +397,9 @@ pub fn insphere(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
     let my = aey.abs().max(bey.abs()).max(cey.abs()).max(dey.abs());
     let mz = aez.abs().max(bez.abs()).max(cez.abs()).max(dez.abs());
     let eps = INSPHERE_FILTER * (mx * my * mz) * (mx * mx + my * my + mz * mz);
+    if !(eps > FILTER_MIN && eps < FILTER_MAX) {
+        return insphere_exact(a, b, c, d, e);
+    }
     // Shewchuk's sign is positive inside for his positive orientation,
     // which is our negative one.
     if det > eps {
@@ -213,6 +414,36 @@ pub fn insphere(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
 #[cold]
 #[inline(never)]
 fn insphere_exact(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
+<<<<<<< HEAD
+=======
+    if let Some([a, b, c, d, e]) = to_ints(&[a, b, c, d, e]) {
+        let rel = |p: [i64; 3]| {
+            [
+                i128::from(p[0]) - i128::from(e[0]),
+                i128::from(p[1]) - i128::from(e[1]),
+                i128::from(p[2]) - i128::from(e[2]),
+            ]
+        };
+        let (a, b, c, d) = (rel(a), rel(b), rel(c), rel(d));
+        // With differences below 2^22 every term below stays under 2^117.
+        if [a, b, c, d].iter().flatten().all(|x| x.abs() < 1 << 22) {
+            let ab = a[0] * b[1] - b[0] * a[1];
+            let bc = b[0] * c[1] - c[0] * b[1];
+            let cd = c[0] * d[1] - d[0] * c[1];
+            let da = d[0] * a[1] - a[0] * d[1];
+            let ac = a[0] * c[1] - c[0] * a[1];
+            let bd = b[0] * d[1] - d[0] * b[1];
+            let abc = a[2] * bc - b[2] * ac + c[2] * ab;
+            let bcd = b[2] * cd - c[2] * bd + d[2] * bc;
+            let cda = c[2] * da + d[2] * ac + a[2] * cd;
+            let dab = d[2] * ab + a[2] * bd + b[2] * da;
+            let lift = |p: [i128; 3]| p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+            let det = (lift(d) * abc - lift(c) * dab) + (lift(b) * cda - lift(a) * bcd);
+            // Shewchuk's sign convention, as in the robust path below.
+            return Sign::of(det as f64).flip();
+        }
+    }
+>>>>>>> delaunay
     Sign::of(robust::insphere(
         coord(a),
         coord(b),
@@ -246,9 +477,16 @@ pub fn insphere_sos(pts: [Point3; 4], ids: [u32; 4], e: Point3, eid: u32) -> Sig
     insphere_sos_degenerate(pts, ids, e, eid)
 }
 
+/// The symbolic perturbation's answer for [`insphere_sos`] when
+/// [`insphere`] is exactly zero (for callers that already know it).
 #[cold]
 #[inline(never)]
-fn insphere_sos_degenerate(pts: [Point3; 4], ids: [u32; 4], e: Point3, eid: u32) -> Sign {
+pub(crate) fn insphere_sos_degenerate(
+    pts: [Point3; 4],
+    ids: [u32; 4],
+    e: Point3,
+    eid: u32,
+) -> Sign {
     // Sort the five points by perturbation order (index), then look at the
     // coefficients of the perturbation polynomial from the leading one:
     // each is an orientation with one point replaced by `e`.
@@ -273,6 +511,15 @@ fn insphere_sos_degenerate(pts: [Point3; 4], ids: [u32; 4], e: Point3, eid: u32)
 /// The coordinate axis to drop so that the projection of the triangle
 /// `a, b, c` onto the other two axes is non-degenerate, or `None` when the
 /// three points are collinear (exactly).
+///
+/// # Example
+/// ```
+/// use ballcover::geom::predicates::projection_axis;
+/// // A triangle in a plane x = const: only dropping x keeps it a triangle.
+/// let (a, b, c) = ([2.0, 0.0, 0.0], [2.0, 1.0, 0.0], [2.0, 0.0, 1.0]);
+/// assert_eq!(projection_axis(a, b, c), Some(0));
+/// assert_eq!(projection_axis(a, b, [2.0, 2.0, 0.0]), None);
+/// ```
 #[inline]
 pub fn projection_axis(a: Point3, b: Point3, c: Point3) -> Option<usize> {
     (0..3).find(|&drop| orient2d_projected(a, b, c, drop) != 0.0)
@@ -344,7 +591,15 @@ pub fn incircle_coplanar_sos(tri: [Point3; 3], ids: [u32; 3], e: Point3, eid: u3
     Sign::Negative
 }
 
-/// True when `a` and `b` are the same point (exact comparison).
+/// True when `a` and `b` are the same point (exact comparison; `-0.0`
+/// equals `0.0`).
+///
+/// # Example
+/// ```
+/// use ballcover::geom::predicates::same_point;
+/// assert!(same_point([0.0, 1.0, 2.0], [-0.0, 1.0, 2.0]));
+/// assert!(!same_point([0.0, 1.0, 2.0], [0.0, 1.0, 2.0 + 1e-15]));
+/// ```
 #[inline]
 pub fn same_point(a: Point3, b: Point3) -> bool {
     a == b
@@ -363,6 +618,170 @@ mod tests {
             [3.0, 3.0, 3.0 + 1e-12]
         ));
         assert!(collinear([0.1, 0.2, 0.3], [0.1, 0.2, 0.3], [5.0, 1.0, 2.0]));
+    }
+
+    /// A small deterministic generator for the tests.
+    fn rng(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Nudges `x` by `k` ulps.
+    fn ulps(x: f64, k: i64) -> f64 {
+        if x == 0.0 {
+            return k as f64 * 1e-30;
+        }
+        f64::from_bits((x.to_bits() as i64 + k) as u64)
+    }
+
+    #[test]
+    fn filtered_predicates_agree_with_exact_ones_near_degeneracy() {
+        let mut st = 0x9e37_79b9_7f4a_7c15u64;
+        for round in 0..20_000 {
+            // Points nearly on a plane and nearly on a sphere, a few ulps off,
+            // at various scales and offsets.
+            let scale = [1e-20, 1e-3, 1.0, 1e3, 1e20][round % 5];
+            let off = [0.0, 1.0, -1e5, 3e7][(round / 5) % 4] * scale;
+            let mut p = [[0.0; 3]; 5];
+            for q in &mut p {
+                let (u, v) = (rng(&mut st) * 6.3, rng(&mut st) * 3.1);
+                *q = [
+                    off + scale * u.cos() * v.sin(),
+                    off + scale * u.sin() * v.sin(),
+                    off + scale * v.cos(),
+                ];
+            }
+            // Make p[3] nearly coplanar with p[0..3].
+            let t = rng(&mut st);
+            let mut flat = [0.0; 3];
+            for k in 0..3 {
+                flat[k] = p[0][k] + t * (p[1][k] - p[0][k]) + (1.0 - t) * (p[2][k] - p[0][k]);
+            }
+            for k in 0..3 {
+                let d = (rng(&mut st) * 7.0) as i64 - 3;
+                flat[k] = ulps(flat[k], d);
+                p[4][k] = ulps(p[4][k], (rng(&mut st) * 7.0) as i64 - 3);
+            }
+            let (a, b, c, d, e) = (p[0], p[1], p[2], p[3], p[4]);
+            assert_eq!(orientation(a, b, c, flat), orientation_exact(a, b, c, flat));
+            assert_eq!(orientation(a, b, c, d), orientation_exact(a, b, c, d));
+            assert_eq!(insphere(a, b, c, d, e), insphere_exact(a, b, c, d, e));
+            assert_eq!(insphere(a, b, c, flat, e), insphere_exact(a, b, c, flat, e));
+        }
+        // Exactly cospherical and coplanar integer points.
+        let (a, b, c, d) = (
+            [3.0, 0.0, 0.0],
+            [0.0, 3.0, 0.0],
+            [0.0, 0.0, 3.0],
+            [-3.0, 0.0, 0.0],
+        );
+        assert_eq!(insphere(a, b, c, d, [1.0, 2.0, 2.0]), Sign::Zero);
+        assert_eq!(
+            insphere(a, b, c, d, [1.0, 2.0, 2.0 + 1e-15]).flip(),
+            insphere(a, b, c, d, [1.0, 2.0, 2.0 - 1e-15])
+        );
+        assert_eq!(
+            orientation(a, b, [1.5, 1.5, 0.0], [7.0, -4.0, 0.0]),
+            Sign::Zero
+        );
+    }
+
+    #[test]
+    fn integer_exact_path_agrees_with_expansions() {
+        let mut st = 0x1234_5678_9abc_def1u64;
+        for round in 0..20_000 {
+            // Small integer (and dyadic) coordinates: many exact zeros.
+            let unit = [1.0, 0.25, 1024.0, 1.0 / 65536.0][round % 4];
+            let span = [3.0, 40.0, 3000.0][round % 3];
+            let mut p = [[0.0; 3]; 5];
+            for q in &mut p {
+                for x in q.iter_mut() {
+                    *x = ((rng(&mut st) * span).floor() - span / 2.0) * unit;
+                }
+            }
+            let (a, b, c, d, e) = (p[0], p[1], p[2], p[3], p[4]);
+            assert_eq!(
+                orientation_exact(a, b, c, d),
+                Sign::of(orient3d(a, b, c, d)).flip()
+            );
+            let robust_sign = Sign::of(robust::insphere(
+                coord(a),
+                coord(b),
+                coord(c),
+                coord(d),
+                coord(e),
+            ))
+            .flip();
+            assert_eq!(insphere_exact(a, b, c, d, e), robust_sign);
+        }
+        assert_eq!(odd_mantissa(12.0), (3, 2));
+        assert_eq!(odd_mantissa(-0.375), (3, -3));
+        assert_eq!(to_ints(&[[0.5, -1.0, 0.0]]), Some([[1, -2, 0]]));
+        assert_eq!(to_ints(&[[1e300, 1e-300, 0.0]]), None);
+    }
+
+    #[test]
+    fn static_filter_agrees_with_exact_predicates() {
+        let mut st = 0x0bad_cafe_u64;
+        for scale in [1e-6, 1.0, 1e6] {
+            let pts: Vec<Point3> = (0..64)
+                .map(|i| {
+                    let g = [(i % 4) as f64, ((i / 4) % 4) as f64, (i / 16) as f64];
+                    // Half on a grid (degenerate), half random.
+                    if i % 2 == 0 {
+                        g.map(|x| x * scale)
+                    } else {
+                        g.map(|x| (x + rng(&mut st) * 0.5) * scale)
+                    }
+                })
+                .collect();
+            let f = StaticFilter::new(&pts);
+            for _ in 0..20_000 {
+                let mut pick = || pts[(rng(&mut st) * 64.0) as usize];
+                let (a, b, c, d, e) = (pick(), pick(), pick(), pick(), pick());
+                assert_eq!(f.orientation(a, b, c, d), orientation_exact(a, b, c, d));
+                let o = orientation_exact(a, b, c, d);
+                if o != Sign::Zero {
+                    assert_eq!(f.insphere(a, b, c, d, e), insphere_exact(a, b, c, d, e));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn symbolic_perturbation_is_total_and_antisymmetric() {
+        // The 8 corners of a cube are cospherical: every test is degenerate.
+        let cube: Vec<Point3> = (0..8)
+            .map(|i| [(i & 1) as f64, ((i >> 1) & 1) as f64, (i >> 2) as f64])
+            .collect();
+        for a in 0..8u32 {
+            for b in 0..8u32 {
+                for c in 0..8u32 {
+                    for d in 0..8u32 {
+                        let ids = [a, b, c, d];
+                        let q = ids.map(|i| cube[i as usize]);
+                        if orientation(q[0], q[1], q[2], q[3]) != Sign::Positive {
+                            continue;
+                        }
+                        for e in (0..8u32).filter(|e| !ids.contains(e)) {
+                            let s = insphere_sos(q, ids, cube[e as usize], e);
+                            assert_ne!(s, Sign::Zero);
+                            // An even permutation gives the same answer.
+                            let ids2 = [b, c, a, d];
+                            let q2 = ids2.map(|i| cube[i as usize]);
+                            assert_eq!(s, insphere_sos(q2, ids2, cube[e as usize], e));
+                        }
+                    }
+                }
+            }
+        }
+        let tri = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        let s1 = incircle_coplanar_sos(tri, [0, 1, 2], [1.0, 1.0, 0.0], 3);
+        let s2 = incircle_coplanar_sos([tri[1], tri[0], tri[2]], [1, 0, 2], [1.0, 1.0, 0.0], 3);
+        assert_ne!(s1, Sign::Zero);
+        assert_eq!(s1, s2);
     }
 
     #[test]
