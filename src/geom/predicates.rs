@@ -414,8 +414,6 @@ pub fn insphere(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
 #[cold]
 #[inline(never)]
 fn insphere_exact(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
-<<<<<<< HEAD
-=======
     if let Some([a, b, c, d, e]) = to_ints(&[a, b, c, d, e]) {
         let rel = |p: [i64; 3]| {
             [
@@ -443,7 +441,6 @@ fn insphere_exact(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign
             return Sign::of(det as f64).flip();
         }
     }
->>>>>>> delaunay
     Sign::of(robust::insphere(
         coord(a),
         coord(b),
