@@ -144,8 +144,10 @@ fn demo_runs_without_files() {
     let o = ballcover(&["demo", "--json"]);
     assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(v["valid"], true);
-    assert_eq!(v["genus"], 1);
+    assert_eq!(v["check"]["valid"], true);
+    assert_eq!(v["check"]["genus"], 1);
+    assert_eq!(v["coverage"]["uncovered"], 0);
+    assert!(v["approx"]["balls"].as_u64().unwrap() > 0);
 }
 
 #[test]
@@ -183,4 +185,161 @@ fn candidates_json_has_the_statistics() {
     let o = ballcover(&["candidates", &data("broken/halftunnel_open.off")]);
     assert_eq!(code(&o), 1, "an invalid mesh");
     assert!(String::from_utf8_lossy(&o.stderr).contains("boundary_edge"));
+}
+
+#[test]
+fn approx_writes_a_ball_file_that_verify_accepts() {
+    let dir = std::env::temp_dir().join(format!("ballcover-approx-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("balls.json");
+    let mesh = data("organic/bunny_closed_453v.obj");
+    let o = ballcover(&[
+        "approx",
+        &mesh,
+        "--offset",
+        "2%",
+        "-o",
+        &out.to_string_lossy(),
+        "--json",
+    ]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).expect("only JSON on stdout");
+    for key in [
+        "points",
+        "candidates",
+        "balls",
+        "greedy_balls",
+        "greedy_picks",
+        "forced_before_greedy",
+        "lower_bound",
+        "overhead_bounds",
+        "optimal",
+        "timings_ms",
+    ] {
+        assert!(report.get(key).is_some(), "missing key {key}");
+    }
+    for key in ["lp", "thm3", "thm4"] {
+        assert!(
+            report["overhead_bounds"].get(key).is_some(),
+            "missing overhead bound {key}"
+        );
+    }
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let balls = file["balls"].as_array().unwrap();
+    assert_eq!(balls.len() as u64, report["balls"].as_u64().unwrap());
+    assert!(balls[0]["center"].as_array().unwrap().len() == 3 && balls[0]["radius"].is_number());
+    assert!(file.get("settings").is_some() && file.get("report").is_some());
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        leftovers.len(),
+        1,
+        "no temporary file is left: {leftovers:?}"
+    );
+
+    let v = ballcover(&["verify", &mesh, &out.to_string_lossy()]);
+    assert_eq!(code(&v), 0, "{}", String::from_utf8_lossy(&v.stdout));
+    assert!(String::from_utf8_lossy(&v.stdout).contains("worst margin"));
+
+    // Drop the ball that covers vertex 0 (or shrink all): verify must fail.
+    let mut shrunk = file.clone();
+    for b in shrunk["balls"].as_array_mut().unwrap() {
+        let r = b["radius"].as_f64().unwrap();
+        b["radius"] = serde_json::json!(r * 0.5);
+    }
+    let bad = dir.join("shrunk.json");
+    std::fs::write(&bad, shrunk.to_string()).unwrap();
+    let v = ballcover(&["verify", &mesh, &bad.to_string_lossy(), "--json"]);
+    assert_eq!(code(&v), 1);
+    let j: serde_json::Value = serde_json::from_slice(&v.stdout).unwrap();
+    assert!(j["coverage"]["uncovered"].as_u64().unwrap() > 0);
+    assert!(j["coverage"]["worst_margin"].as_f64().unwrap() > 0.0);
+
+    // A centre moved far outside is caught even if everything stays covered.
+    let mut moved = file.clone();
+    moved["balls"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!({"center": [1e3, 0.0, 0.0], "radius": 1.0}));
+    std::fs::write(&bad, moved.to_string()).unwrap();
+    let v = ballcover(&["verify", &mesh, &bad.to_string_lossy(), "--json"]);
+    assert_eq!(code(&v), 1);
+    let j: serde_json::Value = serde_json::from_slice(&v.stdout).unwrap();
+    assert_eq!(j["centres_outside"], 1);
+
+    // The input mesh is never overwritten.
+    let copy = dir.join("mesh.obj");
+    std::fs::copy(&mesh, &copy).unwrap();
+    let o = ballcover(&[
+        "approx",
+        &copy.to_string_lossy(),
+        "-o",
+        &copy.to_string_lossy(),
+    ]);
+    assert_eq!(code(&o), 2);
+    assert_eq!(std::fs::read(&copy).unwrap(), std::fs::read(&mesh).unwrap());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn table_prints_the_papers_columns() {
+    let o = ballcover(&[
+        "table",
+        &data("organic/bunny_closed_453v.obj"),
+        "--offsets",
+        "0.1,1,3",
+        "--json",
+    ]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let rows: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    for r in rows {
+        for key in [
+            "offset_percent",
+            "greedy",
+            "hybrid",
+            "lp",
+            "thm3",
+            "thm4",
+            "candidates",
+            "optimal",
+            "seconds",
+        ] {
+            assert!(r.get(key).is_some(), "missing key {key}");
+        }
+    }
+    let counts: Vec<u64> = rows.iter().map(|r| r["hybrid"].as_u64().unwrap()).collect();
+    assert!(
+        counts[0] >= counts[1] && counts[1] >= counts[2],
+        "larger offsets need no more balls: {counts:?}"
+    );
+    let text = ballcover(&[
+        "table",
+        &data("organic/bunny_closed_453v.obj"),
+        "--offsets",
+        "1",
+    ]);
+    let s = String::from_utf8_lossy(&text.stdout);
+    for col in ["Offset %", "Greedy", "Hybrid", "LP", "Thm 3", "Thm 4"] {
+        assert!(s.contains(col), "{s}");
+    }
+    let bad = ballcover(&[
+        "table",
+        &data("organic/bunny_closed_453v.obj"),
+        "--offsets",
+        "1,-2",
+    ]);
+    assert_eq!(code(&bad), 2);
+}
+
+#[test]
+fn demo_reports_a_verified_cover() {
+    let o = ballcover(&["demo"]);
+    assert_eq!(code(&o), 0);
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("4320 of 4320 vertices covered"), "{s}");
 }

@@ -1,0 +1,148 @@
+//! The whole pipeline: every result covers every vertex with balls centred
+//! inside (checked by brute force and the independent oracle), bounds are
+//! consistent, output is deterministic.
+
+use ballcover::certify::coverage::coverage;
+use ballcover::certify::inside::{InsideOracle, Verdict};
+use ballcover::mesh::{self, TriMesh, ValidMesh};
+use ballcover::pipeline::{approx, Approximation};
+use ballcover::{testdata, Settings};
+
+fn settings(offset: &str) -> Settings {
+    Settings {
+        offset: offset.parse().unwrap(),
+        ..Settings::default()
+    }
+}
+
+fn load_valid(rel: &str) -> ValidMesh {
+    let s = Settings::default();
+    ValidMesh::new(mesh::load(&testdata::mesh_path(rel), None, &s).unwrap(), &s).unwrap()
+}
+
+/// Coverage by brute force, centres inside by the oracle (a radius-zero
+/// ball sits on its vertex), and the report's own consistency.
+fn assert_certified(name: &str, m: &TriMesh, a: &Approximation) {
+    let cov = coverage(&m.positions, &a.balls);
+    assert_eq!(
+        cov.uncovered, 0,
+        "{name}: vertex {:?} uncovered",
+        cov.first_uncovered
+    );
+    let oracle = InsideOracle::new(&m.positions, &m.triangles);
+    for b in &a.balls {
+        if !m.positions.contains(&b.center) {
+            assert_eq!(
+                oracle.classify(b.center),
+                Verdict::Inside,
+                "{name}: centre {:?}",
+                b.center
+            );
+        }
+    }
+    let r = &a.report;
+    assert_eq!(r.balls, a.balls.len());
+    assert!(r.lower_bound <= r.balls, "{name}: {r:?}");
+    if let Some(g) = r.greedy_balls {
+        assert!(r.lower_bound <= g);
+    }
+    for bound in [
+        r.overhead_bounds.lp,
+        r.overhead_bounds.thm3,
+        r.overhead_bounds.thm4,
+    ]
+    .into_iter()
+    .flatten()
+    {
+        assert!(r.balls - bound <= r.balls, "{name}");
+    }
+    if r.optimal {
+        assert_eq!(r.lower_bound, r.balls, "{name}");
+    }
+}
+
+#[test]
+fn every_closed_mesh_at_several_offsets_is_certified() {
+    let s = Settings::default();
+    let mut dirs = vec![testdata::data_dir()];
+    let mut files = Vec::new();
+    while let Some(d) = dirs.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                dirs.push(p);
+            } else if matches!(
+                p.extension().and_then(|x| x.to_str()),
+                Some("obj" | "stl" | "ply" | "off")
+            ) {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    let mut runs = 0;
+    for p in files {
+        let Ok(m) = mesh::load(&p, None, &s) else {
+            continue;
+        };
+        let Ok(v) = ValidMesh::new(m, &s) else {
+            continue;
+        };
+        let name = p
+            .strip_prefix(testdata::data_dir())
+            .unwrap()
+            .display()
+            .to_string();
+        let offsets: &[&str] = if v.mesh().positions.len() > 20_000 {
+            &["1%", "3%"]
+        } else {
+            &["0.1%", "1%", "3%"]
+        };
+        for off in offsets {
+            let a = approx(&v, &settings(off)).unwrap();
+            assert_certified(&format!("{name} at {off}"), v.mesh(), &a);
+            runs += 1;
+        }
+    }
+    assert!(runs >= 100, "ran {runs}");
+}
+
+/// The reference: an independent exact integer program over inner
+/// pole candidates of this bunny, scaled to a longest box edge of 1, found
+/// 79 balls at 2.5% and 231 at 1%. Candidate sets differ a little; the
+/// counts are printed, and the lower bound must not exceed the reference
+/// by more than the candidate differences could explain.
+#[test]
+fn bunny_3485_beside_the_reference() {
+    let v = load_valid("organic/bunny_closed_3485v.off");
+    for (off, reference) in [("2.5%", 79), ("1%", 231)] {
+        let a = approx(&v, &settings(off)).unwrap();
+        assert_certified("bunny 3485", v.mesh(), &a);
+        let r = &a.report;
+        eprintln!(
+            "bunny 3485 at {off}: hybrid {} greedy {:?} lower bound {} optimal {} (reference optimum {reference})",
+            r.balls, r.greedy_balls, r.lower_bound, r.optimal
+        );
+        assert!(r.lower_bound as f64 <= reference as f64 * 1.1, "{r:?}");
+        assert!(r.balls as f64 <= reference as f64 * 1.25, "{r:?}");
+    }
+}
+
+#[test]
+fn deterministic_across_thread_counts() {
+    let v = load_valid("organic/bunny_closed_1839v.obj");
+    let s = settings("1%");
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let a = approx(&v, &s).unwrap();
+            serde_json::to_string(&a.balls).unwrap()
+        })
+    };
+    let one = run(1);
+    assert_eq!(one, run(2));
+    assert_eq!(one, run(2));
+}
