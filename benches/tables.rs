@@ -1,0 +1,70 @@
+//! The paper's Tables 1 and 2 in form, on the shared bunny and dragon: for
+//! each offset, Greedy, Hybrid, the overhead bounds (LP, Thm 3, Thm 4), the
+//! best lower bound, |B_eps| and the time. `seconds` is the whole pipeline
+//! for that row alone (the candidate stage, computed once per mesh, is
+//! added to every row). Goals (Cover issue): hybrid within 1% of the best
+//! lower bound or proven optimal; at most 1 s per row on the bunny and
+//! 1.5 s on the dragon (2 cores, release).
+//!
+//! `BALLCOVER_BENCH_MESHES` (comma separated, relative to the data folder)
+//! and `BALLCOVER_BENCH_OFFSETS` (percent, comma separated) override the
+//! defaults.
+
+use ballcover::candidates::candidates;
+use ballcover::mesh::{self, ValidMesh};
+use ballcover::pipeline::cover_candidates;
+use ballcover::settings::Offset;
+use ballcover::{testdata, Settings};
+use std::time::Instant;
+
+fn list(var: &str, default: &str) -> Vec<String> {
+    std::env::var(var).unwrap_or_else(|_| default.to_string()).split(',').map(|s| s.trim().to_string()).collect()
+}
+
+fn main() {
+    let meshes = list("BALLCOVER_BENCH_MESHES", "organic/bunny_closed_34834v.obj,organic/dragon_closed_50000v.obj");
+    let offsets: Vec<f64> = list("BALLCOVER_BENCH_OFFSETS", "0.00001,0.0001,0.001,0.01,0.1,1,2,3")
+        .iter()
+        .map(|s| s.parse().expect("an offset in percent"))
+        .collect();
+    let s = Settings::default();
+    for rel in &meshes {
+        let m = mesh::load(&testdata::mesh_path(rel), None, &s).expect("readable");
+        let v = ValidMesh::new(m, &s).expect("valid");
+        let t = Instant::now();
+        let poles = candidates(&v, &s).expect("candidates");
+        let pole_s = t.elapsed().as_secs_f64();
+        println!("{rel}: |P| = {}, |B_eps| = {}, candidate stage {:.3} s", v.mesh().positions.len(), poles.balls.len(), pole_s);
+        println!(
+            "{:>9} {:>7} {:>7} {:>5} {:>6} {:>6} {:>7} {:>7} {:>8} {:>10} {:>9} {:>8}",
+            "Offset %", "Greedy", "Hybrid", "LP", "Thm 3", "Thm 4", "LB", "gap %", "optimal", "nonzeros", "cover s", "seconds"
+        );
+        for &pct in &offsets {
+            let eps = Offset::Percent(pct).length(v.report().bbox_longest_edge);
+            let c = poles.with_offset(eps, pct);
+            let row = Settings { offset: Offset::Percent(pct), ..s.clone() };
+            let t = Instant::now();
+            let a = cover_candidates(&v, &c, &row).expect("cover");
+            let cover_s = t.elapsed().as_secs_f64();
+            let r = &a.report;
+            let b = |x: Option<usize>| x.map_or("•".to_string(), |v| v.to_string());
+            println!(
+                "{:>9} {:>7} {:>7} {:>5} {:>6} {:>6} {:>7} {:>7.2} {:>8} {:>10} {:>9.3} {:>8.3}",
+                pct,
+                b(r.greedy_balls),
+                r.balls,
+                b(r.overhead_bounds.lp),
+                b(r.overhead_bounds.thm3),
+                b(r.overhead_bounds.thm4),
+                r.lower_bound,
+                100.0 * (r.balls - r.lower_bound) as f64 / r.lower_bound.max(1) as f64,
+                if r.optimal { "yes" } else { "no" },
+                r.nonzeros,
+                cover_s,
+                cover_s + pole_s
+            );
+        }
+        println!();
+    }
+    println!("threads: {}", rayon::current_num_threads());
+}
