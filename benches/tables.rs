@@ -18,15 +18,25 @@ use ballcover::{testdata, Settings};
 use std::time::Instant;
 
 fn list(var: &str, default: &str) -> Vec<String> {
-    std::env::var(var).unwrap_or_else(|_| default.to_string()).split(',').map(|s| s.trim().to_string()).collect()
+    std::env::var(var)
+        .unwrap_or_else(|_| default.to_string())
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .collect()
 }
 
 fn main() {
-    let meshes = list("BALLCOVER_BENCH_MESHES", "organic/bunny_closed_34834v.obj,organic/dragon_closed_50000v.obj");
-    let offsets: Vec<f64> = list("BALLCOVER_BENCH_OFFSETS", "0.00001,0.0001,0.001,0.01,0.1,1,2,3")
-        .iter()
-        .map(|s| s.parse().expect("an offset in percent"))
-        .collect();
+    let meshes = list(
+        "BALLCOVER_BENCH_MESHES",
+        "organic/bunny_closed_34834v.obj,organic/dragon_closed_50000v.obj",
+    );
+    let offsets: Vec<f64> = list(
+        "BALLCOVER_BENCH_OFFSETS",
+        "0.00001,0.0001,0.001,0.01,0.1,1,2,3",
+    )
+    .iter()
+    .map(|s| s.parse().expect("an offset in percent"))
+    .collect();
     let s = Settings::default();
     for rel in &meshes {
         let m = mesh::load(&testdata::mesh_path(rel), None, &s).expect("readable");
@@ -34,15 +44,34 @@ fn main() {
         let t = Instant::now();
         let poles = candidates(&v, &s).expect("candidates");
         let pole_s = t.elapsed().as_secs_f64();
-        println!("{rel}: |P| = {}, |B_eps| = {}, candidate stage {:.3} s", v.mesh().positions.len(), poles.balls.len(), pole_s);
+        println!(
+            "{rel}: |P| = {}, |B_eps| = {}, candidate stage {:.3} s",
+            v.mesh().positions.len(),
+            poles.balls.len(),
+            pole_s
+        );
         println!(
             "{:>9} {:>7} {:>7} {:>5} {:>6} {:>6} {:>7} {:>7} {:>8} {:>10} {:>9} {:>8}",
-            "Offset %", "Greedy", "Hybrid", "LP", "Thm 3", "Thm 4", "LB", "gap %", "optimal", "nonzeros", "cover s", "seconds"
+            "Offset %",
+            "Greedy",
+            "Hybrid",
+            "LP",
+            "Thm 3",
+            "Thm 4",
+            "LB",
+            "gap %",
+            "optimal",
+            "nonzeros",
+            "cover s",
+            "seconds"
         );
         for &pct in &offsets {
             let eps = Offset::Percent(pct).length(v.report().bbox_longest_edge);
             let c = poles.with_offset(eps, pct);
-            let row = Settings { offset: Offset::Percent(pct), ..s.clone() };
+            let row = Settings {
+                offset: Offset::Percent(pct),
+                ..s.clone()
+            };
             let t = Instant::now();
             let a = cover_candidates(&v, &c, &row).expect("cover");
             let cover_s = t.elapsed().as_secs_f64();

@@ -3,6 +3,7 @@
 //! the time of every stage.
 
 use crate::candidates::{candidates, CandidateStats, Candidates, CandidatesError};
+use crate::certify::metrics::{quality, Quality};
 use crate::cover::{self, CoverError, CoverResult, OverheadBounds, Status};
 use crate::geom::Ball;
 use crate::mesh::ValidMesh;
@@ -38,6 +39,8 @@ pub struct PipelineTimings {
     pub cover: f64,
     /// Everything above.
     pub total: f64,
+    /// The quality metrics (not part of `total`).
+    pub quality: f64,
 }
 
 /// What `ballcover approx` reports.
@@ -69,6 +72,9 @@ pub struct ApproxReport {
     pub offset_percent: f64,
     /// Nonzeros of the incidence matrix.
     pub nonzeros: usize,
+    /// Quality of the chosen balls (surface coverage, protrusion, volume
+    /// ratio), when `Settings::quality` asks for it.
+    pub quality: Option<Quality>,
     /// Statistics of the candidate stage.
     pub candidate_stats: CandidateStats,
     /// Time per stage.
@@ -132,6 +138,14 @@ pub fn cover_candidates(
     let t1 = Instant::now();
     let res = cover::solve(&inst, &settings.cover);
     let cover_ms = ms(t1);
+    let balls: Vec<Ball> = res.chosen.iter().map(|&b| c.balls[b as usize]).collect();
+    let t2 = Instant::now();
+    let m = mesh.mesh();
+    let quality = settings
+        .quality
+        .as_ref()
+        .map(|q| quality(&m.positions, &m.triangles, mesh.report().volume, &balls, q));
+    let quality_ms = ms(t2);
     let t = &c.stats.timings_ms;
     let timings_ms = PipelineTimings {
         delaunay: t.delaunay,
@@ -140,6 +154,7 @@ pub fn cover_candidates(
         incidence: incidence_ms,
         cover: cover_ms,
         total: t.delaunay + t.label + t.candidates + incidence_ms + cover_ms,
+        quality: quality_ms,
     };
     let report = ApproxReport {
         points: c.stats.points,
@@ -155,6 +170,7 @@ pub fn cover_candidates(
         eps,
         offset_percent: c.stats.offset_percent,
         nonzeros: res.nonzeros,
+        quality,
         candidate_stats: c.stats.clone(),
         timings_ms,
     };

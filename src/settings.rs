@@ -190,6 +190,9 @@ pub struct Settings {
     /// The set-cover solver's settings (exactness threshold, limits,
     /// bounds).
     pub cover: crate::cover::CoverSettings,
+    /// Sampling effort of the quality metrics in reports (surface
+    /// coverage, protrusion, volume ratio); `None` skips them.
+    pub quality: Option<crate::certify::metrics::MetricSettings>,
     /// Input size limits.
     pub limits: Limits,
     /// Numerical tolerances.
@@ -206,6 +209,7 @@ impl Default for Settings {
             offset: Offset::Percent(1.0),
             check_labels: false,
             cover: crate::cover::CoverSettings::default(),
+            quality: Some(crate::certify::metrics::MetricSettings::default()),
             limits: Limits::default(),
             tolerances: Tolerances::default(),
             fix_orientation: false,

@@ -434,6 +434,17 @@ fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> 
     Ok(())
 }
 
+fn quality_text(q: &ballcover::certify::metrics::Quality) -> String {
+    format!(
+        "coverage           vertices {:.2}%, surface {:.2}% (sampled)\nprotrusion         max {:.6}, mean {:.6} (beyond the mesh surface)\nvolume ratio       {:.3} (union of balls / mesh)\n",
+        100.0 * q.vertex_coverage,
+        100.0 * q.surface_coverage,
+        q.max_protrusion,
+        q.mean_protrusion,
+        q.volume_ratio
+    )
+}
+
 fn approx_text(r: &ballcover::pipeline::ApproxReport) -> String {
     let o = &r.overhead_bounds;
     let b = |x: Option<usize>| x.map_or("-".to_string(), |v| v.to_string());
@@ -466,6 +477,9 @@ fn approx_text(r: &ballcover::pipeline::ApproxReport) -> String {
         "greedy picks       {} ({} balls forced before the first)\n",
         r.greedy_picks, r.forced_before_greedy
     );
+    if let Some(q) = &r.quality {
+        s += &quality_text(q);
+    }
     s += &format!(
         "time (ms)          delaunay {:.0}, labels {:.0}, candidates {:.0}, incidence {:.0}, cover {:.0}, total {:.0}\n",
         t.delaunay, t.label, t.candidates, t.incidence, t.cover, t.total
@@ -602,6 +616,13 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
         })
         .collect();
     let ok = cov.uncovered == 0 && outside.is_empty();
+    let q = ballcover::certify::metrics::quality(
+        &m.positions,
+        &m.triangles,
+        mesh.report().volume,
+        &file.balls,
+        &ballcover::certify::metrics::MetricSettings::default(),
+    );
     let mut out = std::io::stdout().lock();
     if args.json {
         serde_json::to_writer_pretty(
@@ -610,6 +631,7 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
                 "balls": file.balls.len(),
                 "coverage": cov,
                 "centres_outside": outside.len(),
+            "quality": q,
                 "first_centre_outside": outside.first(),
                 "valid": ok,
             }),
@@ -635,6 +657,7 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
                 file.balls[i].center
             )?;
         }
+        out.write_all(quality_text(&q).as_bytes())?;
         writeln!(
             out,
             "verdict            {}",

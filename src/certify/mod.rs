@@ -8,3 +8,4 @@
 
 pub mod coverage;
 pub mod inside;
+pub mod metrics;

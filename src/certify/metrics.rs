@@ -1,0 +1,239 @@
+//! Quality of a ball set against its mesh, measured by sampling: surface
+//! coverage, protrusion (how far the union of balls reaches outside the
+//! mesh) and the volume ratio. Independent of the pipeline: it uses only
+//! the mesh, the balls, and the [`InsideOracle`].
+
+use super::inside::{InsideOracle, Verdict};
+use crate::geom::{self, kdtree::KdTree, Ball, Point3};
+use rayon::prelude::*;
+
+/// Sampling effort of [`quality`].
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MetricSettings {
+    /// Sample points on the surface, spread over the triangles by area
+    /// (at least one per triangle). Default 200 000.
+    pub surface_samples: usize,
+    /// Sample directions on each ball's sphere for the protrusion. Default 64.
+    pub sphere_samples: usize,
+    /// Sample points in the union's bounding box for the volume ratio.
+    /// Default 200 000.
+    pub volume_samples: usize,
+}
+
+impl Default for MetricSettings {
+    fn default() -> Self {
+        MetricSettings {
+            surface_samples: 200_000,
+            sphere_samples: 64,
+            volume_samples: 200_000,
+        }
+    }
+}
+
+/// The quality figures of a ball set.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Quality {
+    /// Fraction of the vertices inside some ball (must be 1).
+    pub vertex_coverage: f64,
+    /// Fraction of the surface samples inside some ball.
+    pub surface_coverage: f64,
+    /// Largest distance from the mesh surface of a sample on the union's
+    /// boundary that lies outside the mesh, in mesh units.
+    pub max_protrusion: f64,
+    /// Mean of that distance over the union-boundary samples outside the
+    /// mesh (0 when none is outside).
+    pub mean_protrusion: f64,
+    /// Volume of the union of balls over the volume of the mesh.
+    pub volume_ratio: f64,
+}
+
+/// A deterministic generator (SplitMix64), so the figures are repeatable.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Balls indexed by centre, for "is this point in some ball?".
+struct BallIndex<'a> {
+    balls: &'a [Ball],
+    tree: KdTree,
+    max_r: f64,
+}
+
+impl<'a> BallIndex<'a> {
+    fn new(balls: &'a [Ball]) -> Self {
+        let centres: Vec<Point3> = balls.iter().map(|b| b.center).collect();
+        let max_r = balls.iter().map(|b| b.radius).fold(0.0, f64::max);
+        BallIndex {
+            balls,
+            tree: KdTree::new(&centres),
+            max_r,
+        }
+    }
+
+    /// Is `x` in some ball other than `skip`?
+    fn covers(&self, x: Point3, skip: Option<usize>, buf: &mut Vec<u32>) -> bool {
+        buf.clear();
+        self.tree.within(x, self.max_r * self.max_r, buf);
+        buf.iter().any(|&b| {
+            Some(b as usize) != skip && {
+                let ball = &self.balls[b as usize];
+                geom::dist2(x, ball.center) <= ball.radius * ball.radius
+            }
+        })
+    }
+}
+
+/// Measures a ball set against a closed mesh (`volume` is the mesh's
+/// enclosed volume, as `check` reports it).
+///
+/// ```
+/// use ballcover::certify::metrics::{quality, MetricSettings};
+/// use ballcover::geom::Ball;
+/// let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
+/// let big = [Ball { center: [0.5; 3], radius: 0.9 }];
+/// let q = quality(&cube.positions, &cube.triangles, 1.0, &big, &MetricSettings::default());
+/// assert_eq!(q.vertex_coverage, 1.0);
+/// assert_eq!(q.surface_coverage, 1.0);
+/// assert!((q.max_protrusion - 0.4).abs() < 0.01); // the sphere reaches 0.4 beyond a face
+/// assert!(q.volume_ratio > 2.5);
+/// ```
+pub fn quality(
+    positions: &[Point3],
+    triangles: &[[u32; 3]],
+    volume: f64,
+    balls: &[Ball],
+    s: &MetricSettings,
+) -> Quality {
+    let index = BallIndex::new(balls);
+    let oracle = InsideOracle::new(positions, triangles);
+    let vertex_coverage = fraction(
+        positions
+            .par_iter()
+            .map_init(Vec::new, |buf, &p| index.covers(p, None, buf)),
+    );
+
+    // Surface samples, by area, at least one per triangle.
+    let areas: Vec<f64> = triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| positions[i as usize]);
+            geom::norm(geom::cross(geom::sub(b, a), geom::sub(c, a))) / 2.0
+        })
+        .collect();
+    let total_area: f64 = areas.iter().sum();
+    let surface_coverage = fraction((0..triangles.len()).into_par_iter().flat_map_iter(|t| {
+        let n = ((areas[t] / total_area.max(f64::MIN_POSITIVE)) * s.surface_samples as f64)
+            .ceil()
+            .max(1.0) as usize;
+        let [a, b, c] = triangles[t].map(|i| positions[i as usize]);
+        let mut rng = Rng(t as u64);
+        let mut buf = Vec::new();
+        (0..n)
+            .map(|_| {
+                let (mut u, mut v) = (rng.next(), rng.next());
+                if u + v > 1.0 {
+                    u = 1.0 - u;
+                    v = 1.0 - v;
+                }
+                let x = [0, 1, 2].map(|k| a[k] + u * (b[k] - a[k]) + v * (c[k] - a[k]));
+                index.covers(x, None, &mut buf)
+            })
+            .collect::<Vec<bool>>()
+    }));
+
+    // Protrusion: samples on each sphere that are on the union's boundary
+    // (in no other ball) and outside the mesh.
+    let dirs = sphere_directions(s.sphere_samples);
+    let outside: Vec<f64> = (0..balls.len())
+        .into_par_iter()
+        .flat_map_iter(|i| {
+            let ball = balls[i];
+            let mut buf = Vec::new();
+            dirs.iter()
+                .filter_map(|d| {
+                    let x = [0, 1, 2].map(|k| ball.center[k] + ball.radius * d[k]);
+                    if index.covers(x, Some(i), &mut buf) || oracle.classify(x) == Verdict::Inside {
+                        return None;
+                    }
+                    Some(oracle.distance(x))
+                })
+                .collect::<Vec<f64>>()
+        })
+        .collect();
+    let max_protrusion = outside.iter().copied().fold(0.0, f64::max);
+    let mean_protrusion = if outside.is_empty() {
+        0.0
+    } else {
+        outside.iter().sum::<f64>() / outside.len() as f64
+    };
+
+    // Volume of the union by sampling its bounding box.
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for b in balls {
+        for k in 0..3 {
+            lo[k] = lo[k].min(b.center[k] - b.radius);
+            hi[k] = hi[k].max(b.center[k] + b.radius);
+        }
+    }
+    let box_volume: f64 = (0..3).map(|k| (hi[k] - lo[k]).max(0.0)).product();
+    let chunks = 64usize;
+    let per = s.volume_samples.div_ceil(chunks);
+    let inside: usize = (0..chunks)
+        .into_par_iter()
+        .map(|c| {
+            let mut rng = Rng(0x5EED ^ c as u64);
+            let mut buf = Vec::new();
+            (0..per)
+                .filter(|_| {
+                    let x = [0, 1, 2].map(|k| lo[k] + rng.next() * (hi[k] - lo[k]));
+                    index.covers(x, None, &mut buf)
+                })
+                .count()
+        })
+        .sum();
+    let union_volume = if balls.is_empty() {
+        0.0
+    } else {
+        box_volume * inside as f64 / (per * chunks) as f64
+    };
+    Quality {
+        vertex_coverage,
+        surface_coverage,
+        max_protrusion,
+        mean_protrusion,
+        volume_ratio: union_volume / volume,
+    }
+}
+
+fn fraction(it: impl ParallelIterator<Item = bool>) -> f64 {
+    let (yes, all) = it
+        .map(|b| (usize::from(b), 1usize))
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    if all == 0 {
+        1.0
+    } else {
+        yes as f64 / all as f64
+    }
+}
+
+/// `n` nearly uniform unit directions (a Fibonacci sphere).
+fn sphere_directions(n: usize) -> Vec<Point3> {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..n)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+            let r = (1.0 - z * z).sqrt();
+            let phi = golden * i as f64;
+            [r * phi.cos(), r * phi.sin(), z]
+        })
+        .collect()
+}
