@@ -7,7 +7,7 @@ use crate::certify::metrics::{quality, Quality};
 use crate::cover::{self, CoverError, CoverResult, OverheadBounds, Status};
 use crate::geom::Ball;
 use crate::mesh::ValidMesh;
-use crate::settings::Settings;
+use crate::settings::{CoverTarget, Settings};
 use std::time::Instant;
 
 /// Why the pipeline could not run.
@@ -72,6 +72,11 @@ pub struct ApproxReport {
     pub offset_percent: f64,
     /// Nonzeros of the incidence matrix.
     pub nonzeros: usize,
+    /// What was covered.
+    pub target: CoverTarget,
+    /// With `--cover surface`: balls added for triangles that no candidate
+    /// contains (included in `candidates`).
+    pub surface_extra_candidates: usize,
     /// Quality of the chosen balls (surface coverage, protrusion, volume
     /// ratio), when `Settings::quality` asks for it.
     pub quality: Option<Quality>,
@@ -133,12 +138,21 @@ pub fn cover_candidates(
     let generators: Vec<Vec<u32>> = (0..c.balls.len())
         .map(|b| c.generators_of(b).to_vec())
         .collect();
-    let inst = cover::incidence(&mesh.mesh().positions, &unshifted, eps, &generators)?;
+    let mut all_balls = c.balls.clone();
+    let (inst, extra) = match settings.target {
+        CoverTarget::Vertices => (cover::incidence(&mesh.mesh().positions, &unshifted, eps, &generators)?, 0),
+        CoverTarget::Surface => {
+            let (inst, added) = triangle_instance(mesh, unshifted, generators, eps)?;
+            let n = added.len();
+            all_balls.extend(added);
+            (inst, n)
+        }
+    };
     let incidence_ms = ms(t0);
     let t1 = Instant::now();
     let res = cover::solve(&inst, &settings.cover);
     let cover_ms = ms(t1);
-    let balls: Vec<Ball> = res.chosen.iter().map(|&b| c.balls[b as usize]).collect();
+    let balls: Vec<Ball> = res.chosen.iter().map(|&b| all_balls[b as usize]).collect();
     let t2 = Instant::now();
     let m = mesh.mesh();
     let quality = settings
@@ -158,7 +172,7 @@ pub fn cover_candidates(
     };
     let report = ApproxReport {
         points: c.stats.points,
-        candidates: c.balls.len(),
+        candidates: all_balls.len(),
         balls: res.count,
         greedy_balls: res.greedy_count,
         greedy_picks: res.greedy_picks,
@@ -170,6 +184,8 @@ pub fn cover_candidates(
         eps,
         offset_percent: c.stats.offset_percent,
         nonzeros: res.nonzeros,
+        target: settings.target,
+        surface_extra_candidates: extra,
         quality,
         candidate_stats: c.stats.clone(),
         timings_ms,
@@ -180,4 +196,77 @@ pub fn cover_candidates(
         report,
         cover: res,
     })
+}
+
+/// The smallest ball around a triangle: centred at its circumcentre when
+/// that lies inside (an acute triangle), else at the middle of its longest
+/// edge; the radius is the largest computed distance to a corner.
+fn smallest_enclosing_ball(a: crate::geom::Point3, b: crate::geom::Point3, c: crate::geom::Point3) -> Ball {
+    use crate::geom::{cross, dist2, dot, sub};
+    let (ab, ac) = (sub(b, a), sub(c, a));
+    let n = cross(ab, ac);
+    let nn = dot(n, n);
+    let mut centre = None;
+    if nn > 0.0 {
+        // Circumcentre relative to a: (|ab|^2 (ac x n) + |ac|^2 (n x ab)) / (2 |n|^2).
+        let (l1, l2) = (dot(ab, ab), dot(ac, ac));
+        let (p, q) = (cross(ac, n), cross(n, ab));
+        let off = [0, 1, 2].map(|k| (l1 * p[k] + l2 * q[k]) / (2.0 * nn));
+        let cc = [a[0] + off[0], a[1] + off[1], a[2] + off[2]];
+        // Inside iff every angle is acute.
+        let acute = dot(ab, ac) > 0.0 && dot(sub(a, b), sub(c, b)) > 0.0 && dot(sub(a, c), sub(b, c)) > 0.0;
+        if acute {
+            centre = Some(cc);
+        }
+    }
+    let centre = centre.unwrap_or_else(|| {
+        let edges = [(a, b), (b, c), (c, a)];
+        let (p, q) = edges.into_iter().max_by(|x, y| dist2(x.0, x.1).total_cmp(&dist2(y.0, y.1))).expect("three edges");
+        [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0, (p[2] + q[2]) / 2.0]
+    });
+    let radius = [a, b, c].iter().map(|&x| dist2(x, centre).sqrt()).fold(0.0, f64::max);
+    Ball { center: centre, radius }
+}
+
+/// The set-cover instance whose elements are the triangles: a ball covers a
+/// triangle when it contains its three corners. Triangles that no candidate
+/// contains get their smallest enclosing ball as an extra candidate
+/// (returned with the offset added).
+fn triangle_instance(
+    mesh: &ValidMesh,
+    mut unshifted: Vec<Ball>,
+    mut generators: Vec<Vec<u32>>,
+    eps: f64,
+) -> Result<(cover::Instance, Vec<Ball>), PipelineError> {
+    let m = mesh.mesh();
+    let by_vertex = cover::incidence(&m.positions, &unshifted, eps, &generators)?;
+    let common = |inst: &cover::Instance, t: &[u32; 3]| -> bool {
+        let (a, b, c) = (inst.point_balls(t[0] as usize), inst.point_balls(t[1] as usize), inst.point_balls(t[2] as usize));
+        a.iter().any(|x| b.binary_search(x).is_ok() && c.binary_search(x).is_ok())
+    };
+    let mut added = Vec::new();
+    for t in &m.triangles {
+        if !common(&by_vertex, t) {
+            let [a, b, c] = t.map(|i| m.positions[i as usize]);
+            let ball = smallest_enclosing_ball(a, b, c);
+            unshifted.push(ball);
+            let mut g = t.to_vec();
+            g.sort_unstable();
+            generators.push(g);
+            added.push(Ball { center: ball.center, radius: ball.radius + eps });
+        }
+    }
+    let inst = if added.is_empty() { by_vertex } else { cover::incidence(&m.positions, &unshifted, eps, &generators)? };
+    // Triangles per ball: each triangle listed by the balls containing all
+    // three of its corners.
+    let mut lists: Vec<Vec<u32>> = vec![Vec::new(); inst.num_balls()];
+    for (t, tri) in m.triangles.iter().enumerate() {
+        let (a, b, c) = (inst.point_balls(tri[0] as usize), inst.point_balls(tri[1] as usize), inst.point_balls(tri[2] as usize));
+        for &x in a {
+            if b.binary_search(&x).is_ok() && c.binary_search(&x).is_ok() {
+                lists[x as usize].push(t as u32);
+            }
+        }
+    }
+    Ok((cover::Instance::from_ball_lists(m.triangles.len(), &lists)?, added))
 }

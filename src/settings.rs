@@ -177,6 +177,31 @@ impl Offset {
     }
 }
 
+/// What the chosen balls must cover.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CoverTarget {
+    /// Every mesh vertex (the paper's problem).
+    #[default]
+    Vertices,
+    /// Every point of every triangle: each triangle's three corners lie in
+    /// one common chosen ball, which contains the whole triangle by
+    /// convexity. Triangles that no candidate contains get a ball of their
+    /// own (their smallest enclosing ball, grown by the offset).
+    Surface,
+}
+
+impl std::str::FromStr for CoverTarget {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "vertices" => Ok(CoverTarget::Vertices),
+            "surface" => Ok(CoverTarget::Surface),
+            _ => Err(format!("unknown cover target `{s}`: expected `vertices` or `surface`")),
+        }
+    }
+}
+
 /// Every setting of the pipeline.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Settings {
@@ -187,6 +212,8 @@ pub struct Settings {
     /// and compare each label with the independent oracle of
     /// `certify::inside`. Default `false`: slower, for checking.
     pub check_labels: bool,
+    /// What the balls must cover. Default: the vertices.
+    pub target: CoverTarget,
     /// The set-cover solver's settings (exactness threshold, limits,
     /// bounds).
     pub cover: crate::cover::CoverSettings,
@@ -208,6 +235,7 @@ impl Default for Settings {
         Settings {
             offset: Offset::Percent(1.0),
             check_labels: false,
+            target: CoverTarget::Vertices,
             cover: crate::cover::CoverSettings::default(),
             quality: Some(crate::certify::metrics::MetricSettings::default()),
             limits: Limits::default(),
