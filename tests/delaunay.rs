@@ -447,6 +447,14 @@ fn circumcenters_and_stars() {
             |&t| dt.is_finite(t as usize) && dt.tet_vertices(t as usize).contains(&(v as u32))
         ));
     }
+    // Hull vertices: exactly those of infinite tetrahedra.
+    let on_hull: BTreeSet<u32> = (dt.num_finite_tets()..dt.num_tets())
+        .flat_map(|t| dt.tet_vertices(t))
+        .filter(|&v| v != INFINITE)
+        .collect();
+    for v in 0..pts.len() {
+        assert_eq!(dt.is_hull_vertex(v), on_hull.contains(&(v as u32)));
+    }
     // Tetrahedra of a grid (many nearly flat slivers are avoided, but the
     // perturbation may pick flat-ish ones) have finite circumcentres.
     let dt = check(&grid(6));

@@ -11,6 +11,9 @@ use crate::geom::{cross, dot, norm, Point3};
 pub(crate) struct Star {
     offsets: Vec<u32>,
     tets: Vec<u32>,
+    /// Whether each vertex is on the convex hull (its Voronoi cell is
+    /// unbounded).
+    hull: Vec<bool>,
 }
 
 impl Star {
@@ -34,7 +37,19 @@ impl Star {
                 *f += 1;
             }
         }
-        Star { offsets, tets }
+        let mut hull = vec![false; n];
+        for tet in &dt.tets[dt.n_finite..] {
+            for &w in &tet.v {
+                if w != super::INFINITE {
+                    hull[w as usize] = true;
+                }
+            }
+        }
+        Star {
+            offsets,
+            tets,
+            hull,
+        }
     }
 }
 
@@ -42,7 +57,7 @@ impl Delaunay {
     /// The finite tetrahedra incident to vertex `v`, in increasing order:
     /// their circumcentres are the vertices of the Voronoi cell of `v`. The
     /// table for all vertices is built on the first call (about
-    /// `16 * num_finite_tets() + 4 * num_vertices()` bytes), then shared.
+    /// `16 * num_finite_tets() + 5 * num_vertices()` bytes), then shared.
     ///
     /// # Panics
     /// When `v >= num_vertices()`.
@@ -60,6 +75,26 @@ impl Delaunay {
     pub fn incident_finite_tets(&self, v: usize) -> &[u32] {
         let star = self.star.get_or_init(|| Star::build(self));
         &star.tets[star.offsets[v] as usize..star.offsets[v + 1] as usize]
+    }
+
+    /// Whether vertex `v` lies on the convex hull of the points (a vertex
+    /// of an infinite tetrahedron): then its Voronoi cell is unbounded and
+    /// [`Delaunay::incident_finite_tets`] lists only its finite vertices.
+    /// Uses the table built on the first call of either method.
+    ///
+    /// # Panics
+    /// When `v >= num_vertices()`.
+    ///
+    /// # Example
+    /// ```
+    /// # use ballcover::delaunay::Delaunay;
+    /// let mut pts = vec![[0.0, 0.0, 0.0], [4.0, 0.0, 0.0], [0.0, 4.0, 0.0], [0.0, 0.0, 4.0]];
+    /// pts.push([0.5, 0.5, 0.5]);
+    /// let dt = Delaunay::new(&pts).unwrap();
+    /// assert!(dt.is_hull_vertex(0) && !dt.is_hull_vertex(4));
+    /// ```
+    pub fn is_hull_vertex(&self, v: usize) -> bool {
+        self.star.get_or_init(|| Star::build(self)).hull[v]
     }
 
     /// The circumcentre of the finite tetrahedron `t` (a vertex of the
