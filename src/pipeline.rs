@@ -140,7 +140,10 @@ pub fn cover_candidates(
         .collect();
     let mut all_balls = c.balls.clone();
     let (inst, extra) = match settings.target {
-        CoverTarget::Vertices => (cover::incidence(&mesh.mesh().positions, &unshifted, eps, &generators)?, 0),
+        CoverTarget::Vertices => (
+            cover::incidence(&mesh.mesh().positions, &unshifted, eps, &generators)?,
+            0,
+        ),
         CoverTarget::Surface => {
             let (inst, added) = triangle_instance(mesh, unshifted, generators, eps)?;
             let n = added.len();
@@ -190,7 +193,6 @@ pub fn cover_candidates(
         candidate_stats: c.stats.clone(),
         timings_ms,
     };
-    let balls = res.chosen.iter().map(|&b| c.balls[b as usize]).collect();
     Ok(Approximation {
         balls,
         report,
@@ -201,7 +203,11 @@ pub fn cover_candidates(
 /// The smallest ball around a triangle: centred at its circumcentre when
 /// that lies inside (an acute triangle), else at the middle of its longest
 /// edge; the radius is the largest computed distance to a corner.
-fn smallest_enclosing_ball(a: crate::geom::Point3, b: crate::geom::Point3, c: crate::geom::Point3) -> Ball {
+fn smallest_enclosing_ball(
+    a: crate::geom::Point3,
+    b: crate::geom::Point3,
+    c: crate::geom::Point3,
+) -> Ball {
     use crate::geom::{cross, dist2, dot, sub};
     let (ab, ac) = (sub(b, a), sub(c, a));
     let n = cross(ab, ac);
@@ -214,18 +220,32 @@ fn smallest_enclosing_ball(a: crate::geom::Point3, b: crate::geom::Point3, c: cr
         let off = [0, 1, 2].map(|k| (l1 * p[k] + l2 * q[k]) / (2.0 * nn));
         let cc = [a[0] + off[0], a[1] + off[1], a[2] + off[2]];
         // Inside iff every angle is acute.
-        let acute = dot(ab, ac) > 0.0 && dot(sub(a, b), sub(c, b)) > 0.0 && dot(sub(a, c), sub(b, c)) > 0.0;
+        let acute =
+            dot(ab, ac) > 0.0 && dot(sub(a, b), sub(c, b)) > 0.0 && dot(sub(a, c), sub(b, c)) > 0.0;
         if acute {
             centre = Some(cc);
         }
     }
     let centre = centre.unwrap_or_else(|| {
         let edges = [(a, b), (b, c), (c, a)];
-        let (p, q) = edges.into_iter().max_by(|x, y| dist2(x.0, x.1).total_cmp(&dist2(y.0, y.1))).expect("three edges");
-        [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0, (p[2] + q[2]) / 2.0]
+        let (p, q) = edges
+            .into_iter()
+            .max_by(|x, y| dist2(x.0, x.1).total_cmp(&dist2(y.0, y.1)))
+            .expect("three edges");
+        [
+            (p[0] + q[0]) / 2.0,
+            (p[1] + q[1]) / 2.0,
+            (p[2] + q[2]) / 2.0,
+        ]
     });
-    let radius = [a, b, c].iter().map(|&x| dist2(x, centre).sqrt()).fold(0.0, f64::max);
-    Ball { center: centre, radius }
+    let radius = [a, b, c]
+        .iter()
+        .map(|&x| dist2(x, centre).sqrt())
+        .fold(0.0, f64::max);
+    Ball {
+        center: centre,
+        radius,
+    }
 }
 
 /// The set-cover instance whose elements are the triangles: a ball covers a
@@ -241,8 +261,13 @@ fn triangle_instance(
     let m = mesh.mesh();
     let by_vertex = cover::incidence(&m.positions, &unshifted, eps, &generators)?;
     let common = |inst: &cover::Instance, t: &[u32; 3]| -> bool {
-        let (a, b, c) = (inst.point_balls(t[0] as usize), inst.point_balls(t[1] as usize), inst.point_balls(t[2] as usize));
-        a.iter().any(|x| b.binary_search(x).is_ok() && c.binary_search(x).is_ok())
+        let (a, b, c) = (
+            inst.point_balls(t[0] as usize),
+            inst.point_balls(t[1] as usize),
+            inst.point_balls(t[2] as usize),
+        );
+        a.iter()
+            .any(|x| b.binary_search(x).is_ok() && c.binary_search(x).is_ok())
     };
     let mut added = Vec::new();
     for t in &m.triangles {
@@ -253,20 +278,34 @@ fn triangle_instance(
             let mut g = t.to_vec();
             g.sort_unstable();
             generators.push(g);
-            added.push(Ball { center: ball.center, radius: ball.radius + eps });
+            added.push(Ball {
+                center: ball.center,
+                radius: ball.radius + eps,
+            });
         }
     }
-    let inst = if added.is_empty() { by_vertex } else { cover::incidence(&m.positions, &unshifted, eps, &generators)? };
+    let inst = if added.is_empty() {
+        by_vertex
+    } else {
+        cover::incidence(&m.positions, &unshifted, eps, &generators)?
+    };
     // Triangles per ball: each triangle listed by the balls containing all
     // three of its corners.
     let mut lists: Vec<Vec<u32>> = vec![Vec::new(); inst.num_balls()];
     for (t, tri) in m.triangles.iter().enumerate() {
-        let (a, b, c) = (inst.point_balls(tri[0] as usize), inst.point_balls(tri[1] as usize), inst.point_balls(tri[2] as usize));
+        let (a, b, c) = (
+            inst.point_balls(tri[0] as usize),
+            inst.point_balls(tri[1] as usize),
+            inst.point_balls(tri[2] as usize),
+        );
         for &x in a {
             if b.binary_search(&x).is_ok() && c.binary_search(&x).is_ok() {
                 lists[x as usize].push(t as u32);
             }
         }
     }
-    Ok((cover::Instance::from_ball_lists(m.triangles.len(), &lists)?, added))
+    Ok((
+        cover::Instance::from_ball_lists(m.triangles.len(), &lists)?,
+        added,
+    ))
 }

@@ -197,7 +197,9 @@ impl std::str::FromStr for CoverTarget {
         match s {
             "vertices" => Ok(CoverTarget::Vertices),
             "surface" => Ok(CoverTarget::Surface),
-            _ => Err(format!("unknown cover target `{s}`: expected `vertices` or `surface`")),
+            _ => Err(format!(
+                "unknown cover target `{s}`: expected `vertices` or `surface`"
+            )),
         }
     }
 }

@@ -31,7 +31,9 @@ fn assert_certified(name: &str, m: &TriMesh, a: &Approximation) {
     );
     let oracle = InsideOracle::new(&m.positions, &m.triangles);
     for b in &a.balls {
-        if !m.positions.contains(&b.center) {
+        // Radius-zero balls sit on their vertex, and `--cover surface` balls
+        // of triangles no candidate contains on their triangle.
+        if oracle.distance(b.center) > 1e-9 * oracle.diagonal() {
             assert_eq!(
                 oracle.classify(b.center),
                 Verdict::Inside,
@@ -145,4 +147,69 @@ fn deterministic_across_thread_counts() {
     let one = run(1);
     assert_eq!(one, run(2));
     assert_eq!(one, run(2));
+}
+
+/// `--cover surface`: on every closed mesh each triangle lies inside one
+/// chosen ball (exact corner test, brute force), so the whole surface is
+/// covered; the extra balls it costs are printed.
+#[test]
+fn surface_cover_verifies_on_every_closed_mesh() {
+    use ballcover::certify::coverage::triangles_not_in_one_ball;
+    use ballcover::settings::CoverTarget;
+    let s = Settings::default();
+    let mut dirs = vec![testdata::data_dir()];
+    let mut files = Vec::new();
+    while let Some(d) = dirs.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                dirs.push(p);
+            } else if matches!(
+                p.extension().and_then(|x| x.to_str()),
+                Some("obj" | "stl" | "ply" | "off")
+            ) {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    let mut lines = Vec::new();
+    for p in files {
+        let Ok(m) = mesh::load(&p, None, &s) else {
+            continue;
+        };
+        let Ok(v) = ValidMesh::new(m, &s) else {
+            continue;
+        };
+        let name = p
+            .strip_prefix(testdata::data_dir())
+            .unwrap()
+            .display()
+            .to_string();
+        let vert = Settings {
+            quality: None,
+            ..settings("1%")
+        };
+        let surf = Settings {
+            target: CoverTarget::Surface,
+            quality: None,
+            ..settings("1%")
+        };
+        let a = approx(&v, &surf).unwrap();
+        let m = v.mesh();
+        assert!(
+            triangles_not_in_one_ball(&m.positions, &m.triangles, &a.balls).is_empty(),
+            "{name}"
+        );
+        assert_certified(&name, m, &a);
+        let b = approx(&v, &vert).unwrap();
+        lines.push(format!(
+            "{name}: vertices {} balls, surface {} balls (+{}), {} extra candidates",
+            b.report.balls,
+            a.report.balls,
+            a.report.balls as i64 - b.report.balls as i64,
+            a.report.surface_extra_candidates
+        ));
+    }
+    eprintln!("{}", lines.join("\n"));
 }

@@ -129,6 +129,11 @@ struct ApproxArgs {
     /// report). Written whole or not at all.
     #[arg(short = 'o', long, value_name = "FILE")]
     output: Option<PathBuf>,
+    /// What must be covered: `vertices` (the paper's problem) or `surface`
+    /// (every point of every triangle: each triangle's corners lie in one
+    /// common ball; triangles no candidate contains get a ball of their own).
+    #[arg(long, default_value = "vertices", value_name = "vertices|surface")]
+    cover: ballcover::settings::CoverTarget,
     /// Print the report as JSON on standard output instead of text.
     #[arg(long)]
     json: bool,
@@ -373,12 +378,27 @@ fn demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
 fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
     let mut settings = settings_for(&args.input)?;
     settings.offset = args.offset;
+    settings.target = args.cover;
     settings.validate()?;
     let mesh = match valid_input(&args.input, &settings)? {
         Ok(m) => m,
         Err(code) => return Ok(code),
     };
     let a = ballcover::pipeline::approx(&mesh, &settings)?;
+    if settings.target == ballcover::settings::CoverTarget::Surface {
+        let m = mesh.mesh();
+        let missed = ballcover::certify::coverage::triangles_not_in_one_ball(
+            &m.positions,
+            &m.triangles,
+            &a.balls,
+        );
+        if let Some(t) = missed.first() {
+            bail!(
+                "internal error: the surface cover misses {} triangles (first: {t})",
+                missed.len()
+            );
+        }
+    }
     if let Some(path) = &args.output {
         if path.exists()
             && std::fs::canonicalize(path).ok() == std::fs::canonicalize(&args.input.mesh).ok()
@@ -456,6 +476,18 @@ fn approx_text(r: &ballcover::pipeline::ApproxReport) -> String {
         r.eps, r.offset_percent
     );
     s += &format!("candidates |B_eps| {}\n", r.candidates);
+    if r.target == ballcover::settings::CoverTarget::Surface {
+        s += &format!(
+            "cover target       surface: every triangle inside one ball ({} candidates added for triangles no pole ball contains)\n",
+            r.surface_extra_candidates
+        );
+    }
+    if r.target == ballcover::settings::CoverTarget::Surface {
+        s += &format!(
+            "cover target       surface: every triangle inside one ball ({} candidates added for triangles no pole ball contains)\n",
+            r.surface_extra_candidates
+        );
+    }
     s += &format!(
         "balls |B_f|        {} (pure greedy: {})\n",
         r.balls,
@@ -607,12 +639,14 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     let m = mesh.mesh();
     let cov = ballcover::certify::coverage::coverage(&m.positions, &file.balls);
     let oracle = ballcover::certify::inside::InsideOracle::new(&m.positions, &m.triangles);
-    // A radius-zero ball of a point without a pole is centred on its vertex.
+    // A radius-zero ball of a point without a pole is centred on its vertex,
+    // and a `--cover surface` ball of a lone triangle on that triangle: a
+    // centre within 1e-9 of the box diagonal from the surface counts as on it.
+    let on_surface = |c: [f64; 3]| oracle.distance(c) <= 1e-9 * oracle.diagonal();
     let outside: Vec<usize> = (0..file.balls.len())
         .filter(|&i| {
             let c = file.balls[i].center;
-            !m.positions.contains(&c)
-                && oracle.classify(c) != ballcover::certify::inside::Verdict::Inside
+            !on_surface(c) && oracle.classify(c) != ballcover::certify::inside::Verdict::Inside
         })
         .collect();
     let ok = cov.uncovered == 0 && outside.is_empty();

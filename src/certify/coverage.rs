@@ -54,3 +54,34 @@ pub fn coverage(points: &[Point3], balls: &[Ball]) -> Coverage {
         worst_point: worst,
     }
 }
+
+/// Triangles of a mesh that no single ball contains whole (all three
+/// corners in one ball, which contains the triangle by convexity). Brute
+/// force, parallel. Returns the uncovered triangles, sorted.
+///
+/// ```
+/// use ballcover::certify::coverage::triangles_not_in_one_ball;
+/// use ballcover::geom::Ball;
+/// let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
+/// let all = [Ball { center: [0.5; 3], radius: 0.9 }];
+/// assert!(triangles_not_in_one_ball(&cube.positions, &cube.triangles, &all).is_empty());
+/// let small = [Ball { center: [0.0; 3], radius: 1.0 }];
+/// assert_eq!(triangles_not_in_one_ball(&cube.positions, &cube.triangles, &small).len(), 12);
+/// ```
+pub fn triangles_not_in_one_ball(
+    positions: &[Point3],
+    triangles: &[[u32; 3]],
+    balls: &[Ball],
+) -> Vec<u32> {
+    (0..triangles.len() as u32)
+        .into_par_iter()
+        .filter(|&t| {
+            let corners = triangles[t as usize].map(|i| positions[i as usize]);
+            !balls.iter().any(|b| {
+                corners
+                    .iter()
+                    .all(|&c| geom::dist2(c, b.center) <= b.radius * b.radius)
+            })
+        })
+        .collect()
+}
