@@ -21,6 +21,9 @@ pub enum SettingsError {
     /// A set-cover setting is invalid.
     #[error(transparent)]
     Cover(#[from] crate::cover::CoverSettingsError),
+    /// A sphere count of zero.
+    #[error("the sphere count must be at least 1")]
+    BadCount,
     /// A tolerance is negative, NaN or infinite.
     #[error("tolerance `{name}` must be a finite number >= 0, got {value}")]
     BadTolerance {

@@ -213,3 +213,42 @@ fn surface_cover_verifies_on_every_closed_mesh() {
     }
     eprintln!("{}", lines.join("\n"));
 }
+
+/// `--count N`: the result has at most N balls, and the search saw a
+/// smaller offset (within 1%) with more than N.
+#[test]
+fn sphere_count_is_reached_on_a_bunny_and_a_robot_link() {
+    use ballcover::pipeline::approx_count;
+    for (rel, n) in [
+        ("organic/bunny_closed_3485v.off", 100),
+        ("robots/ur5e_collision/upperarm.obj", 8),
+        ("robots/panda_collision/link3.stl", 5),
+    ] {
+        let v = load_valid(rel);
+        let s = Settings {
+            quality: None,
+            ..Settings::default()
+        };
+        let (a, search) = approx_count(&v, &s, n, 0.01).unwrap();
+        assert!(a.report.balls <= n, "{rel}: {} balls", a.report.balls);
+        assert_certified(rel, v.mesh(), &a);
+        let below = search
+            .steps
+            .iter()
+            .filter(|(p, k)| *p < search.offset_percent && *k > n)
+            .map(|s| s.0)
+            .fold(0.0, f64::max);
+        assert!(below * 1.0101 >= search.offset_percent, "{rel}: {search:?}");
+        eprintln!(
+            "{rel}: at most {n} balls at offset {:.4}% -> {} balls",
+            search.offset_percent, a.report.balls
+        );
+    }
+    assert!(approx_count(
+        &load_valid("robots/ur5e_collision/upperarm.obj"),
+        &Settings::default(),
+        0,
+        0.01
+    )
+    .is_err());
+}

@@ -129,6 +129,11 @@ struct ApproxArgs {
     /// report). Written whole or not at all.
     #[arg(short = 'o', long, value_name = "FILE")]
     output: Option<PathBuf>,
+    /// Instead of an offset: the smallest offset whose result has at most
+    /// this many balls (a search over the offset; the poles are computed
+    /// once). Reports the offset found.
+    #[arg(long, value_name = "N", conflicts_with = "offset")]
+    count: Option<usize>,
     /// What must be covered: `vertices` (the paper's problem) or `surface`
     /// (every point of every triangle: each triangle's corners lie in one
     /// common ball; triangles no candidate contains get a ball of their own).
@@ -384,7 +389,13 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
         Ok(m) => m,
         Err(code) => return Ok(code),
     };
-    let a = ballcover::pipeline::approx(&mesh, &settings)?;
+    let (a, search) = match args.count {
+        None => (ballcover::pipeline::approx(&mesh, &settings)?, None),
+        Some(n) => {
+            let (a, s) = ballcover::pipeline::approx_count(&mesh, &settings, n, 0.01)?;
+            (a, Some(s))
+        }
+    };
     if settings.target == ballcover::settings::CoverTarget::Surface {
         let m = mesh.mesh();
         let missed = ballcover::certify::coverage::triangles_not_in_one_ball(
@@ -409,15 +420,29 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
             "balls": &a.balls,
             "settings": &settings,
             "report": &a.report,
+            "count_search": &search,
         });
         write_atomically(path, serde_json::to_string_pretty(&doc)?.as_bytes())?;
     }
     let mut out = std::io::stdout().lock();
     if args.json {
-        serde_json::to_writer_pretty(&mut out, &a.report)?;
+        let mut v = serde_json::to_value(&a.report)?;
+        if let Some(s) = &search {
+            v["count_search"] = serde_json::to_value(s)?;
+        }
+        serde_json::to_writer_pretty(&mut out, &v)?;
         writeln!(out)?;
     } else {
         writeln!(out, "mesh               {}", mesh.report().source)?;
+        if let Some(s) = &search {
+            writeln!(
+                out,
+                "sphere count       at most {}: offset {:.6}% found after {} set covers",
+                s.target,
+                s.offset_percent,
+                s.steps.len()
+            )?;
+        }
         out.write_all(approx_text(&a.report).as_bytes())?;
         if let Some(path) = &args.output {
             writeln!(out, "balls written to   {}", path.display())?;
