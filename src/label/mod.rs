@@ -92,7 +92,7 @@ fn size_classes(
     positions: &[Point3],
     triangles: &[[u32; 3]],
     longest: f64,
-) -> (CornerTree, Vec<f64>) {
+) -> (Vec<CornerTree>, Vec<f64>) {
     let mut class_of = Vec::with_capacity(triangles.len());
     let mut class_max = [0.0f64; CLASSES];
     for tri in triangles {
@@ -126,18 +126,24 @@ fn size_classes(
         }
     }
     pairs.sort_unstable();
-    let mut corners = Vec::new();
-    let mut list = Vec::with_capacity(pairs.len());
-    for group in pairs.chunk_by(|a, b| a.0 == b.0 && a.1 == b.1) {
-        let start = list.len() as u32;
-        list.extend(group.iter().map(|g| g.2));
-        corners.push(Corner {
-            pos: positions[group[0].0 as usize],
-            class: group[0].1,
-            tris: (start, list.len() as u32),
-        });
+    // Sorted by class first, so each class's corners are contiguous.
+    pairs.sort_unstable_by_key(|&(v, k, t)| (k, v, t));
+    let mut forest = Vec::new();
+    for class in pairs.chunk_by(|a, b| a.1 == b.1) {
+        let mut corners = Vec::new();
+        let mut list = Vec::with_capacity(class.len());
+        for group in class.chunk_by(|a, b| a.0 == b.0) {
+            let start = list.len() as u32;
+            list.extend(group.iter().map(|g| g.2));
+            corners.push(Corner {
+                pos: positions[group[0].0 as usize],
+                class: group[0].1,
+                tris: (start, list.len() as u32),
+            });
+        }
+        forest.push(CornerTree::new(corners, list));
     }
-    (CornerTree::new(corners, list), r_crit)
+    (forest, r_crit)
 }
 
 /// Labels points of space against a closed, outward-oriented triangle
@@ -149,8 +155,8 @@ pub struct Labeller<'a> {
     /// Triangles incident to each vertex: `vt_tris[vt_start[v]..vt_start[v + 1]]`.
     vt_start: Vec<u32>,
     vt_tris: Vec<u32>,
-    /// The corners of every triangle, with their size classes.
-    corners: CornerTree,
+    /// The corners of every triangle, one tree per size class.
+    corners: Vec<CornerTree>,
     /// `R` of each size class.
     class_r: Vec<f64>,
     /// `R = L / sqrt(3)`, `L` the longest mesh edge.
@@ -318,14 +324,16 @@ impl<'a> Labeller<'a> {
             *r = self.critical_radius2_for(d2, rk);
         }
         let (stamp, epoch, out) = (&mut s.stamp, s.epoch, &mut s.candidates);
-        self.corners.for_each_within(c, &rho2, |tris| {
-            for &t in tris {
-                if stamp[t as usize] != epoch {
-                    stamp[t as usize] = epoch;
-                    out.push(t);
+        for tree in &self.corners {
+            tree.for_each_within(c, &rho2, |tris| {
+                for &t in tris {
+                    if stamp[t as usize] != epoch {
+                        stamp[t as usize] = epoch;
+                        out.push(t);
+                    }
                 }
-            }
-        });
+            });
+        }
     }
 
     fn incident(&self, v: u32) -> &[u32] {
