@@ -11,6 +11,7 @@ pub mod certify;
 pub mod cover;
 pub mod delaunay;
 pub mod error;
+pub mod export;
 pub mod geom;
 pub mod label;
 pub mod mesh;
