@@ -118,7 +118,9 @@ fn json_round_trip_is_bit_identical_and_keeps_extra_fields() {
     assert_eq!(v["settings"]["offset"], "1%");
     assert_eq!(v["report"]["count"], 4);
     // "balls" comes first in the file.
-    assert!(String::from_utf8(out).unwrap().starts_with("{\n  \"balls\": ["));
+    assert!(String::from_utf8(out)
+        .unwrap()
+        .starts_with("{\n  \"balls\": ["));
     // A bare list reads too; extra keys inside balls are ignored.
     let bare = br#"[{"center": [1, 2, 3], "radius": 0.5, "note": "x"}]"#;
     assert_eq!(
@@ -254,7 +256,11 @@ fn xml_count(xml: &str, name: &str) -> usize {
         if tag.starts_with('?') || tag.starts_with("!--") {
             continue;
         }
-        assert_eq!(tag.matches('"').count() % 2, 0, "unbalanced quotes in <{tag}>");
+        assert_eq!(
+            tag.matches('"').count() % 2,
+            0,
+            "unbalanced quotes in <{tag}>"
+        );
         assert!(!tag.contains('&') || tag.contains("&amp;") || tag.contains("&quot;"));
         if let Some(close) = tag.strip_prefix('/') {
             assert_eq!(stack.pop().as_deref(), Some(close), "mismatched </{close}>");
@@ -342,7 +348,10 @@ fn ply_and_obj_have_icosphere_counts() {
             let max_index = obj
                 .lines()
                 .filter_map(|l| l.strip_prefix("f "))
-                .flat_map(|l| l.split(' ').map(|t| t.split("//").next().unwrap().parse::<usize>().unwrap()))
+                .flat_map(|l| {
+                    l.split(' ')
+                        .map(|t| t.split("//").next().unwrap().parse::<usize>().unwrap())
+                })
                 .max()
                 .unwrap();
             assert_eq!(max_index, n * v);
@@ -481,7 +490,13 @@ fn write_file_is_atomic_and_replaces_whole() {
     assert_eq!(dir_names(&d).len(), 1 + Format::ALL.len());
     // No extension: no format.
     assert!(matches!(
-        write_file(&d.join("noext"), None, &balls, &ExportOptions::default(), &[]),
+        write_file(
+            &d.join("noext"),
+            None,
+            &balls,
+            &ExportOptions::default(),
+            &[]
+        ),
         Err(ExportError::NoFormat { .. })
     ));
     std::fs::remove_dir_all(&d).unwrap();
@@ -498,7 +513,11 @@ fn write_file_refuses_to_overwrite_the_input() {
     let r = write_file(&input, None, &balls, &opts, &[&input]);
     assert!(matches!(r, Err(ExportError::Protected { .. })), "{r:?}");
     // The same file by another spelling of its path.
-    let other = d.join(".").join("..").join(d.file_name().unwrap()).join("part.obj");
+    let other = d
+        .join(".")
+        .join("..")
+        .join(d.file_name().unwrap())
+        .join("part.obj");
     let r = write_file(&other, Some(Format::Obj), &balls, &opts, &[&input]);
     assert!(matches!(r, Err(ExportError::Protected { .. })), "{r:?}");
     #[cfg(unix)]
@@ -553,7 +572,10 @@ fn render_is_deterministic_centred_and_decodes() {
     assert_eq!(a, b);
     // The centre pixel is the grey mesh, a corner the (near-white) background.
     let c = a.pixel(80, 60);
-    assert!(c[0].abs_diff(c[1]) < 10 && c[1].abs_diff(c[2]) < 12, "{c:?}");
+    assert!(
+        c[0].abs_diff(c[1]) < 10 && c[1].abs_diff(c[2]) < 12,
+        "{c:?}"
+    );
     assert!(c[0] > 60 && c[0] < 250, "{c:?}");
     let corner = a.pixel(0, 0);
     assert!(corner.iter().all(|&v| v > 240), "{corner:?}");
@@ -615,7 +637,11 @@ fn render_side_by_side_and_views() {
     let a = render(&torus, &balls, &top).unwrap();
     assert_eq!(a, render(&torus, &balls, &top).unwrap());
     // From straight above, the hole of the torus shows the background.
-    assert!(a.pixel(60, 50).iter().all(|&v| v > 200), "{:?}", a.pixel(60, 50));
+    assert!(
+        a.pixel(60, 50).iter().all(|&v| v > 200),
+        "{:?}",
+        a.pixel(60, 50)
+    );
     for bad in [
         RenderOptions {
             width: 0,
@@ -675,7 +701,17 @@ fn covered(rel: &str, percent: f64) -> (TriMesh, Vec<Ball>, Vec<Ball>) {
     let gens: Vec<Vec<u32>> = (0..c.balls.len())
         .map(|b| c.generators_of(b).to_vec())
         .collect();
-    let inst = cover::incidence(&v.mesh().positions, &c.balls, c.stats.eps, &gens).unwrap();
+    // The candidates are already grown by eps: the incidence grows the pole balls.
+    let poles: Vec<Ball> = c
+        .balls
+        .iter()
+        .zip(&c.pole_radius)
+        .map(|(b, &r)| Ball {
+            center: b.center,
+            radius: r,
+        })
+        .collect();
+    let inst = cover::incidence(&v.mesh().positions, &poles, c.stats.eps, &gens).unwrap();
     let r = cover::solve(&inst, &cover::CoverSettings::default());
     let chosen = r.chosen.iter().map(|&i| c.balls[i as usize]).collect();
     (v.mesh().clone(), c.balls, chosen)
@@ -685,6 +721,12 @@ fn covered(rel: &str, percent: f64) -> (TriMesh, Vec<Ball>, Vec<Ball>) {
 fn render_small_bunny_with_its_cover() {
     let (m, _, chosen) = covered("organic/bunny_closed_453v.obj", 3.0);
     assert!(!chosen.is_empty());
+    // The cover holds every vertex (the pictures show real covers).
+    for p in &m.positions {
+        assert!(chosen
+            .iter()
+            .any(|b| ballcover::geom::dist2(*p, b.center).sqrt() <= b.radius * (1.0 + 1e-9)));
+    }
     let opts = RenderOptions {
         width: 200,
         height: 150,
@@ -727,3 +769,4 @@ fn bunny_pictures() {
         }
     }
 }
+

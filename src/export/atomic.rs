@@ -102,9 +102,7 @@ where
     };
     let mut w = BufWriter::new(file);
     fill(&mut w)?;
-    let file: File = w
-        .into_inner()
-        .map_err(|e| file_err(path)(e.into_error()))?;
+    let file: File = w.into_inner().map_err(|e| file_err(path)(e.into_error()))?;
     file.sync_all().map_err(file_err(path))?;
     drop(file);
     fs::rename(&tmp, &target).map_err(file_err(path))?;

@@ -340,7 +340,10 @@ pub fn write_gltf<W: Write>(
     name: &str,
 ) -> Result<(), ExportError> {
     let (doc, _) = gltf_parts(balls, subdivisions, name, |bin| {
-        Some(format!("data:application/octet-stream;base64,{}", base64(bin)))
+        Some(format!(
+            "data:application/octet-stream;base64,{}",
+            base64(bin)
+        ))
     })?;
     serde_json::to_writer(&mut w, &doc)?;
     writeln!(w)?;

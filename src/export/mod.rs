@@ -30,9 +30,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 pub use atomic::write_atomic;
-pub use meshes::{
-    ball_mesh, write_glb, write_gltf, write_obj, write_ply, BallMesh, PlyEncoding,
-};
+pub use meshes::{ball_mesh, write_glb, write_gltf, write_obj, write_ply, BallMesh, PlyEncoding};
 pub use plot::{plot_counts, render_counts, CountRow};
 pub use render::{render, write_png, Image, RenderOptions, Up};
 pub use text::{

@@ -65,7 +65,7 @@ const FONT: [[u8; 7]; 40] = [
     [0b00001, 0b00001, 0b01101, 0b10011, 0b10001, 0b10001, 0b01111], // d
     [0b00000, 0b00000, 0b01110, 0b10001, 0b11111, 0b10000, 0b01110], // e
     [0b00110, 0b01001, 0b01000, 0b11100, 0b01000, 0b01000, 0b01000], // f
-    [0b00000, 0b01111, 0b10001, 0b10001, 0b01111, 0b00001, 0b01110], // g
+    [0b00000, 0b01111, 0b10001, 0b01111, 0b00001, 0b10001, 0b01110], // g
     [0b10000, 0b10000, 0b10110, 0b11001, 0b10001, 0b10001, 0b10001], // h
     [0b00100, 0b00000, 0b01100, 0b00100, 0b00100, 0b00100, 0b01110], // i
     [0b10000, 0b10000, 0b10010, 0b10100, 0b11000, 0b10100, 0b10010], // k
@@ -136,7 +136,9 @@ fn disc(img: &mut Image, cx: f64, cy: f64, r: f64, c: [u8; 3]) {
 }
 
 fn line(img: &mut Image, a: (f64, f64), b: (f64, f64), width: f64, c: [u8; 3]) {
-    let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) * 2.0).ceil().max(1.0) as usize;
+    let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) * 2.0)
+        .ceil()
+        .max(1.0) as usize;
     for i in 0..=steps {
         let t = i as f64 / steps as f64;
         disc(
@@ -248,8 +250,7 @@ pub fn render_counts(rows: &[CountRow], width: u32, height: u32) -> Result<Image
     let ymax = (ymax_data / step).ceil().max(1.0) * step;
 
     let px = |o: f64| {
-        left as f64
-            + (o.log10() - f64::from(k0)) / f64::from(k1 - k0) * (right - left) as f64
+        left as f64 + (o.log10() - f64::from(k0)) / f64::from(k1 - k0) * (right - left) as f64
     };
     let py = |v: f64| bottom as f64 - v / ymax * (bottom - top) as f64;
 
@@ -260,7 +261,14 @@ pub fn render_counts(rows: &[CountRow], width: u32, height: u32) -> Result<Image
         rect(&mut img, left, y, right, y, grid);
         rect(&mut img, left - 6, y, left, y, ink);
         let label = format!("{}", v.round() as i64);
-        text(&mut img, left - 10 - text_width(&label, 2), y - 7, &label, 2, ink);
+        text(
+            &mut img,
+            left - 10 - text_width(&label, 2),
+            y - 7,
+            &label,
+            2,
+            ink,
+        );
         v += step;
     }
     for k in k0..=k1 {
@@ -268,7 +276,14 @@ pub fn render_counts(rows: &[CountRow], width: u32, height: u32) -> Result<Image
         rect(&mut img, x, top, x, bottom, grid);
         rect(&mut img, x, bottom, x, bottom + 6, ink);
         let label = decade_label(k);
-        text(&mut img, x - text_width(&label, 2) / 2, bottom + 12, &label, 2, ink);
+        text(
+            &mut img,
+            x - text_width(&label, 2) / 2,
+            bottom + 12,
+            &label,
+            2,
+            ink,
+        );
         if k < k1 {
             for m in 2..10 {
                 let xm = px(f64::from(m) * 10f64.powi(k)).round() as i64;
@@ -294,12 +309,21 @@ pub fn render_counts(rows: &[CountRow], width: u32, height: u32) -> Result<Image
     let series: [(&str, Get, [u8; 3], Marker); 3] = [
         ("greedy", |r| r.greedy, [230, 120, 30], Marker::Circle),
         ("hybrid", |r| r.hybrid, [40, 100, 200], Marker::Square),
-        ("lower bound", |r| r.lower_bound, [40, 150, 70], Marker::Triangle),
+        (
+            "lower bound",
+            |r| r.lower_bound,
+            [40, 150, 70],
+            Marker::Triangle,
+        ),
     ];
     for (_, get, c, m) in &series {
         let pts: Vec<(f64, f64)> = rows
             .iter()
-            .filter_map(|r| get(r).filter(|v| v.is_finite()).map(|v| (px(r.offset_percent), py(v))))
+            .filter_map(|r| {
+                get(r)
+                    .filter(|v| v.is_finite())
+                    .map(|v| (px(r.offset_percent), py(v)))
+            })
             .collect();
         for pair in pts.windows(2) {
             line(&mut img, pair[0], pair[1], 2.5, *c);
@@ -323,7 +347,13 @@ pub fn render_counts(rows: &[CountRow], width: u32, height: u32) -> Result<Image
     }
     for (i, (name, _, c, m)) in series.iter().enumerate() {
         let y = (ly + 18 + 25 * i as i64) as f64;
-        line(&mut img, (lx as f64 + 10.0, y), (lx as f64 + 46.0, y), 2.5, *c);
+        line(
+            &mut img,
+            (lx as f64 + 10.0, y),
+            (lx as f64 + 46.0, y),
+            2.5,
+            *c,
+        );
         marker(&mut img, lx as f64 + 28.0, y, *m, *c);
         text(&mut img, lx + 56, y as i64 - 7, name, 2, ink);
     }

@@ -427,7 +427,6 @@ impl Scene {
 
     /// Nearest triangle hit: distance and shading normal.
     fn hit_mesh(&self, o: &Point3, d: &Point3) -> Option<(f64, Point3)> {
-        let mut uv = (0.0, 0.0);
         let mut best_uv = (0.0, 0.0);
         let hit = self.tri_bvh.nearest(o, d, f64::INFINITY, |i, tmax| {
             let t = &self.tris[i as usize];
@@ -449,8 +448,7 @@ impl Scene {
             }
             let dist = dot(t.e2, qv) * inv;
             if dist > 1e-9 && dist < tmax {
-                uv = (u, v);
-                best_uv = uv;
+                best_uv = (u, v);
                 Some(dist)
             } else {
                 None
@@ -567,7 +565,12 @@ fn fit_camera(mesh: &TriMesh, balls: &[Ball], opts: &RenderOptions, aspect: f64)
             (dot(q, right), dot(q, up), -dot(q, fwd), *r)
         })
         .collect();
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
     for &(x, y, _, r) in &cam {
         x0 = x0.min(x - r);
         x1 = x1.max(x + r);
@@ -584,7 +587,36 @@ fn fit_camera(mesh: &TriMesh, balls: &[Ball], opts: &RenderOptions, aspect: f64)
     }
     let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max).max(1e-12);
     dist = dist.max(extent * 1e-3);
-    let target = add(add(centre, scale(right, cx)), scale(up, cy));
+    let mut target = add(add(centre, scale(right, cx)), scale(up, cy));
+    // Perspective shifts the picture of the object off centre: centre its
+    // projected extent (a few fixed-point steps at the same distance).
+    for _ in 0..3 {
+        let eye = add(target, scale(fwd, -dist));
+        let (mut sx0, mut sx1, mut sy0, mut sy1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for (p, r) in &pts {
+            let q = sub(*p, eye);
+            let z = dot(q, fwd);
+            if z <= 0.0 {
+                continue;
+            }
+            let (x, y) = (dot(q, right) / z, dot(q, up) / z);
+            let e = r / z;
+            sx0 = sx0.min(x - e);
+            sx1 = sx1.max(x + e);
+            sy0 = sy0.min(y - e);
+            sy1 = sy1.max(y + e);
+        }
+        if !(sx0.is_finite() && sy0.is_finite()) {
+            break;
+        }
+        let (mx, my) = (0.5 * (sx0 + sx1), 0.5 * (sy0 + sy1));
+        target = add(add(target, scale(right, mx * dist)), scale(up, my * dist));
+    }
     Camera {
         eye: add(target, scale(fwd, -dist)),
         fwd,
@@ -648,7 +680,16 @@ enum Panel {
     Balls,
 }
 
-fn shade(scene: &Scene, cam: &Camera, light: &Light, o: &Point3, d: &Point3, panel: Panel, alpha: f64, bg: Point3) -> Point3 {
+fn shade(
+    scene: &Scene,
+    cam: &Camera,
+    light: &Light,
+    o: &Point3,
+    d: &Point3,
+    panel: Panel,
+    alpha: f64,
+    bg: Point3,
+) -> Point3 {
     let mesh_hit = if panel != Panel::Balls {
         scene.hit_mesh(o, d)
     } else {
@@ -667,7 +708,11 @@ fn shade(scene: &Scene, cam: &Camera, light: &Light, o: &Point3, d: &Point3, pan
     match ball_hit {
         Some((tb, i, n)) if mesh_hit.is_none_or(|(tm, _)| tb < tm) => {
             let facing = (-dot(n, *d)).clamp(0.0, 1.0);
-            let rim = if facing < 0.3 { 0.55 + 1.5 * facing } else { 1.0 };
+            let rim = if facing < 0.3 {
+                0.55 + 1.5 * facing
+            } else {
+                1.0
+            };
             let c = lambert(n, light, ball_colour(i), 0.35).map(|c| c * rim.min(1.0));
             let a = if panel == Panel::Balls { 1.0 } else { alpha };
             let under = mesh_col.unwrap_or(bg);
@@ -707,7 +752,10 @@ pub fn render(mesh: &TriMesh, balls: &[Ball], opts: &RenderOptions) -> Result<Im
             opts.ball_opacity
         )));
     }
-    if !(opts.fov > 1.0 && opts.fov < 150.0) || !opts.azimuth.is_finite() || !opts.elevation.is_finite() {
+    if !(opts.fov > 1.0 && opts.fov < 150.0)
+        || !opts.azimuth.is_finite()
+        || !opts.elevation.is_finite()
+    {
         return Err(ExportError::Option(
             "field of view must be in (1, 150) degrees and the angles finite".to_string(),
         ));

@@ -163,8 +163,7 @@ pub fn write_sph<W: Write>(mut w: W, balls: &[Ball]) -> Result<(), ExportError> 
 fn yaml_plain(s: &str) -> bool {
     let mut chars = s.chars();
     matches!(chars.next(), Some(c) if c.is_ascii_alphanumeric() || c == '_')
-        && s
-            .chars()
+        && s.chars()
             .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | '/'))
         && !matches!(
             s.to_ascii_lowercase().as_str(),
@@ -197,7 +196,11 @@ pub fn write_yaml<W: Write>(mut w: W, balls: &[Ball], link: &str) -> Result<(), 
     } else {
         serde_json::to_string(link)?
     };
-    writeln!(w, "# {} collision spheres written by ballcover", balls.len())?;
+    writeln!(
+        w,
+        "# {} collision spheres written by ballcover",
+        balls.len()
+    )?;
     writeln!(w, "collision_spheres:")?;
     if balls.is_empty() {
         writeln!(w, "  {name}: []")?;
