@@ -769,4 +769,3 @@ fn bunny_pictures() {
         }
     }
 }
-

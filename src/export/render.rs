@@ -262,9 +262,7 @@ impl Bvh {
         let mut best = None;
         let mut stack = [0u32; 64];
         let mut sp = 0usize;
-        if self.nodes[0].bounds.hit(o, &inv, tmax).is_none() {
-            return None;
-        }
+        self.nodes[0].bounds.hit(o, &inv, tmax)?;
         let mut cur = 0usize;
         loop {
             let n = &self.nodes[cur];
@@ -682,7 +680,6 @@ enum Panel {
 
 fn shade(
     scene: &Scene,
-    cam: &Camera,
     light: &Light,
     o: &Point3,
     d: &Point3,
@@ -704,7 +701,6 @@ fn shade(
     } else {
         None
     };
-    let _ = cam;
     match ball_hit {
         Some((tb, i, n)) if mesh_hit.is_none_or(|(tm, _)| tb < tm) => {
             let facing = (-dot(n, *d)).clamp(0.0, 1.0);
@@ -752,10 +748,8 @@ pub fn render(mesh: &TriMesh, balls: &[Ball], opts: &RenderOptions) -> Result<Im
             opts.ball_opacity
         )));
     }
-    if !(opts.fov > 1.0 && opts.fov < 150.0)
-        || !opts.azimuth.is_finite()
-        || !opts.elevation.is_finite()
-    {
+    let angles_ok = opts.azimuth.is_finite() && opts.elevation.is_finite();
+    if !(angles_ok && opts.fov > 1.0 && opts.fov < 150.0) {
         return Err(ExportError::Option(
             "field of view must be in (1, 150) degrees and the angles finite".to_string(),
         ));
@@ -819,7 +813,6 @@ pub fn render(mesh: &TriMesh, balls: &[Ball], opts: &RenderOptions) -> Result<Im
                             ));
                             let c = shade(
                                 &scene,
-                                cam,
                                 &light,
                                 &cam.eye,
                                 &d,

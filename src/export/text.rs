@@ -118,8 +118,8 @@ fn enclosing(balls: &[Ball]) -> Ball {
     let n = balls.len() as f64;
     let mut c = [0.0; 3];
     for b in balls {
-        for k in 0..3 {
-            c[k] += b.center[k] / n;
+        for (ck, bk) in c.iter_mut().zip(b.center) {
+            *ck += bk / n;
         }
     }
     let r = balls
