@@ -422,7 +422,8 @@ fn glb_container_is_aligned_and_consistent() {
     let e = written(Format::Glb, &[], &ExportOptions::default());
     assert_eq!(u32_at(&e, 8) as usize, e.len());
     let doc: serde_json::Value = serde_json::from_slice(&e[20..]).unwrap();
-    assert!(doc["scenes"][0]["nodes"].as_array().unwrap().is_empty());
+    assert!(doc["scenes"][0].get("nodes").is_none());
+    assert!(doc.get("accessors").is_none());
 }
 
 #[test]
@@ -768,4 +769,29 @@ fn bunny_pictures() {
             println!("  {name}: {ms:.0} ms -> {}", p.display());
         }
     }
+}
+
+/// A picture of the dragon at 1%, as the paper's Figure 4 (ignored: slow).
+#[test]
+#[ignore]
+fn dragon_picture() {
+    let dir = std::env::var_os("BALLCOVER_PICTURES")
+        .map(PathBuf::from)
+        .unwrap_or_else(std::env::temp_dir);
+    let (m, _, chosen) = covered("organic/dragon_closed_50000v.obj", 1.0);
+    let opts = RenderOptions {
+        up: Up::Y,
+        side_by_side: true,
+        ..Default::default()
+    };
+    let t = std::time::Instant::now();
+    let img = render(&m, &chosen, &opts).unwrap();
+    let p = dir.join("dragon_1pct_side.png");
+    export::write_png(&p, &img, &[]).unwrap();
+    println!(
+        "dragon 1%: {} balls, {:.0} ms -> {}",
+        chosen.len(),
+        t.elapsed().as_secs_f64() * 1e3,
+        p.display()
+    );
 }

@@ -241,7 +241,7 @@ fn gltf_parts(
     let asset = json!({"version": "2.0", "generator": "ballcover"});
     if balls.is_empty() {
         // Accessors may not be empty: a scene without meshes.
-        let doc = json!({"asset": asset, "scene": 0, "scenes": [{"nodes": []}]});
+        let doc = json!({"asset": asset, "scene": 0, "scenes": [{}]});
         return Ok((doc, Vec::new()));
     }
     let nv = m.positions.len();
