@@ -445,7 +445,7 @@ impl Scene {
                 return None;
             }
             let dist = dot(t.e2, qv) * inv;
-            if dist > 1e-9 && dist < tmax {
+            if dist > 0.0 && dist < tmax {
                 best_uv = (u, v);
                 Some(dist)
             } else {
@@ -844,4 +844,96 @@ pub fn render(mesh: &TriMesh, balls: &[Ball], opts: &RenderOptions) -> Result<Im
         height: opts.height,
         rgb: rows.concat(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator (no dependency for unit tests).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn point(&mut self, s: f64) -> Point3 {
+            [
+                s * (2.0 * self.next() - 1.0),
+                s * (2.0 * self.next() - 1.0),
+                s * (2.0 * self.next() - 1.0),
+            ]
+        }
+    }
+
+    #[test]
+    fn bvh_hits_match_brute_force() {
+        let mut rng = Lcg(7);
+        let mut positions = Vec::new();
+        let mut triangles = Vec::new();
+        for t in 0..300u32 {
+            let c = rng.point(2.0);
+            for _ in 0..3 {
+                positions.push(add(c, rng.point(0.3)));
+            }
+            triangles.push([3 * t, 3 * t + 1, 3 * t + 2]);
+        }
+        let mesh = TriMesh::from_parts(positions, triangles, "soup");
+        let balls: Vec<Ball> = (0..200)
+            .map(|_| Ball {
+                center: rng.point(2.0),
+                radius: 0.05 + 0.2 * rng.next(),
+            })
+            .collect();
+        let scene = Scene::new(&mesh, &balls);
+        let (mut tri_hits, mut ball_hits) = (0, 0);
+        for _ in 0..3000 {
+            let o = add(rng.point(1.0), [0.0, 0.0, 6.0]);
+            let d = normalize(sub(rng.point(2.0), o));
+            // Brute force over the triangles (stored in BVH order).
+            let mut best = f64::INFINITY;
+            for t in &scene.tris {
+                let pv = cross(d, t.e2);
+                let det = dot(t.e1, pv);
+                if det.abs() < 1e-300 {
+                    continue;
+                }
+                let tv = sub(o, t.v0);
+                let u = dot(tv, pv) / det;
+                let qv = cross(tv, t.e1);
+                let v = dot(d, qv) / det;
+                let dist = dot(t.e2, qv) / det;
+                if (0.0..=1.0).contains(&u) && v >= 0.0 && u + v <= 1.0 && dist > 0.0 {
+                    best = best.min(dist);
+                }
+            }
+            match scene.hit_mesh(&o, &d) {
+                Some((t, _)) => {
+                    tri_hits += 1;
+                    assert!((t - best).abs() <= 1e-9 * best, "{t} vs {best}");
+                }
+                None => assert!(best.is_infinite()),
+            }
+            let mut bb = f64::INFINITY;
+            for b in &balls {
+                let oc = sub(o, b.center);
+                let bq = dot(oc, d);
+                let disc = bq * bq - (dot(oc, oc) - b.radius * b.radius);
+                if disc >= 0.0 && -bq - disc.sqrt() > 0.0 {
+                    bb = bb.min(-bq - disc.sqrt());
+                }
+            }
+            match scene.hit_balls(&o, &d) {
+                Some((t, _, _)) => {
+                    ball_hits += 1;
+                    assert!((t - bb).abs() <= 1e-12 * bb, "{t} vs {bb}");
+                }
+                None => assert!(bb.is_infinite()),
+            }
+        }
+        assert!(tri_hits > 300 && ball_hits > 300, "{tri_hits} {ball_hits}");
+    }
 }
