@@ -252,3 +252,29 @@ fn offset_grows_every_radius() {
         "the offset does not change the poles"
     );
 }
+
+/// Regression: nearly flat tetrahedra of exactly symmetric meshes (a torus
+/// of revolution, the demo's knot tube) had floating-point circumcentres
+/// wrong in every digit, so their Delaunay balls were not empty, Lemma 1
+/// missed crossing triangles, and poles were labelled inside while outside.
+/// Circumcentres are now checked and recomputed exactly when needed.
+#[test]
+fn regression_sliver_circumcentres_of_generated_shapes() {
+    let s = Settings {
+        check_labels: true,
+        ..Settings::default()
+    };
+    for (name, m) in [
+        ("torus", shapes::torus(2.0, 0.5, 60, 16)),
+        ("demo knot", shapes::demo_shape()),
+        ("fine knot", shapes::torus_knot_tube(2, 3, 0.4, 400, 24)),
+        ("box", shapes::voxels([5, 3, 2], |_, _, _| true)),
+    ] {
+        let v = ValidMesh::new(m, &s).unwrap();
+        let c = candidates(&v, &s).unwrap();
+        assert_sound(name, &v, &c);
+        let ch = c.stats.label_check.clone().unwrap();
+        assert_eq!(ch.disagreements, 0, "{name}: {ch:?}");
+        assert_eq!(ch.search_mismatches, 0, "{name}: {ch:?}");
+    }
+}

@@ -59,6 +59,11 @@ enum Command {
     /// (an independent ray-parity test). Exit 0 only if both hold.
     #[command(after_help = VERIFY_EXIT_CODES)]
     Verify(VerifyArgs),
+    /// Draw the mesh with its balls to a PNG (like the paper's Figures 3
+    /// and 4): balls shaded over the mesh, or beside it. Without a ball
+    /// file, runs `approx` at --offset first.
+    #[command(after_help = EXIT_CODES)]
+    Render(RenderArgs),
     /// Run ballcover on a built-in shape (a trefoil-knot tube, 4,320
     /// vertices) that needs no input file.
     #[command(after_help = EXIT_CODES)]
@@ -129,6 +134,15 @@ struct ApproxArgs {
     /// report). Written whole or not at all.
     #[arg(short = 'o', long, value_name = "FILE")]
     output: Option<PathBuf>,
+    /// Format of the ball file: json, txt, csv (`x y z r` lines), sph
+    /// (SphereTree), yaml (cuRobo collision spheres), urdf (a link with one
+    /// collision sphere per ball), ply, obj, gltf, glb (meshes of the balls).
+    /// Default: from the extension of -o.
+    #[arg(long = "to", value_name = "FORMAT")]
+    to: Option<ballcover::export::Format>,
+    /// Link name for the yaml and urdf formats.
+    #[arg(long, default_value = "base_link", value_name = "NAME")]
+    link: String,
     /// Instead of an offset: the smallest offset whose result has at most
     /// this many balls (a search over the offset; the poles are computed
     /// once). Reports the offset found.
@@ -155,6 +169,10 @@ struct TableArgs {
         default_value = "0.00001,0.0001,0.001,0.01,0.1,1,2,3"
     )]
     offsets: Vec<f64>,
+    /// Also plot the ball counts (greedy, hybrid, best lower bound)
+    /// against the offset, on a log axis, to this PNG.
+    #[arg(long, value_name = "PNG")]
+    plot: Option<PathBuf>,
     /// Print the rows as JSON on standard output instead of a table.
     #[arg(long)]
     json: bool,
@@ -172,7 +190,48 @@ struct VerifyArgs {
 }
 
 #[derive(Args, Debug)]
+struct RenderArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    /// A ball file to draw (any format `approx -o` writes that can be read
+    /// back: json, sph, txt, csv). Default: compute the balls.
+    balls: Option<PathBuf>,
+    /// The PNG to write.
+    #[arg(short = 'o', long, value_name = "PNG")]
+    output: PathBuf,
+    /// Offset for computing the balls when no ball file is given.
+    #[arg(
+        long,
+        default_value = "1%",
+        value_name = "EPS",
+        allow_hyphen_values = true
+    )]
+    offset: ballcover::settings::Offset,
+    /// Image width and height in pixels.
+    #[arg(long, default_value_t = 1024)]
+    width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 768)]
+    height: u32,
+    /// View: degrees around the up axis from the front, positive to the right.
+    #[arg(long, default_value_t = 35.0, allow_hyphen_values = true)]
+    azimuth: f64,
+    /// View: degrees above the horizon.
+    #[arg(long, default_value_t = 25.0, allow_hyphen_values = true)]
+    elevation: f64,
+    /// The mesh's up axis: x, y or z.
+    #[arg(long, default_value = "z")]
+    up: ballcover::export::Up,
+    /// Draw the balls beside the mesh instead of over it.
+    #[arg(long)]
+    side_by_side: bool,
+}
+
+#[derive(Args, Debug)]
 struct DemoArgs {
+    /// Where to write a picture of the result.
+    #[arg(long, default_value = "ballcover-demo.png", value_name = "PNG")]
+    picture: PathBuf,
     /// Print the report as JSON on standard output instead of text.
     #[arg(long)]
     json: bool,
@@ -210,6 +269,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Approx(args) => approx(args),
         Command::Table(args) => table(args),
         Command::Verify(args) => verify(args),
+        Command::Render(args) => render(args),
         Command::Demo(args) => demo(args),
     }
 }
@@ -359,6 +419,12 @@ fn demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
     };
     let a = ballcover::pipeline::approx(&mesh, &settings)?;
     let check = ballcover::certify::coverage::coverage(&mesh.mesh().positions, &a.balls);
+    let img = ballcover::export::render(
+        mesh.mesh(),
+        &a.balls,
+        &ballcover::export::RenderOptions::default(),
+    )?;
+    ballcover::export::write_png(&args.picture, &img, &[])?;
     if args.json {
         let mut out = std::io::stdout().lock();
         serde_json::to_writer_pretty(
@@ -376,8 +442,47 @@ fn demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
             check.points,
             check.worst_margin
         );
+        println!("picture            {}", args.picture.display());
     }
     Ok(ExitCode::from(if check.uncovered == 0 { 0 } else { 1 }))
+}
+
+fn render(args: RenderArgs) -> anyhow::Result<ExitCode> {
+    let mut settings = settings_for(&args.input)?;
+    settings.offset = args.offset;
+    settings.quality = None;
+    settings.validate()?;
+    let mesh = match valid_input(&args.input, &settings)? {
+        Ok(m) => m,
+        Err(code) => return Ok(code),
+    };
+    let balls = match &args.balls {
+        Some(path) => ballcover::export::read_balls(path)?,
+        None => ballcover::pipeline::approx(&mesh, &settings)?.balls,
+    };
+    let opts = ballcover::export::RenderOptions {
+        width: args.width,
+        height: args.height,
+        azimuth: args.azimuth,
+        elevation: args.elevation,
+        up: args.up,
+        side_by_side: args.side_by_side,
+        ..Default::default()
+    };
+    let img = ballcover::export::render(mesh.mesh(), &balls, &opts)?;
+    let mut protect = vec![args.input.mesh.as_path()];
+    if let Some(b) = &args.balls {
+        protect.push(b.as_path());
+    }
+    ballcover::export::write_png(&args.output, &img, &protect)?;
+    println!(
+        "{} balls drawn to {} ({}x{})",
+        balls.len(),
+        args.output.display(),
+        args.width,
+        args.height
+    );
+    Ok(ExitCode::SUCCESS)
 }
 
 fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
@@ -411,18 +516,22 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
         }
     }
     if let Some(path) = &args.output {
-        if path.exists()
-            && std::fs::canonicalize(path).ok() == std::fs::canonicalize(&args.input.mesh).ok()
-        {
-            bail!("{}: refusing to overwrite the input mesh", path.display());
-        }
-        let doc = serde_json::json!({
-            "balls": &a.balls,
-            "settings": &settings,
-            "report": &a.report,
-            "count_search": &search,
-        });
-        write_atomically(path, serde_json::to_string_pretty(&doc)?.as_bytes())?;
+        let opts = ballcover::export::ExportOptions {
+            link: args.link.clone(),
+            extra: Some(serde_json::json!({
+                "settings": &settings,
+                "report": &a.report,
+                "count_search": &search,
+            })),
+            ..Default::default()
+        };
+        ballcover::export::write_file(
+            path,
+            args.to,
+            &a.balls,
+            &opts,
+            &[args.input.mesh.as_path()],
+        )?;
     }
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -449,34 +558,6 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// Writes `bytes` to a temporary file beside `path`, then renames it over
-/// `path`: the file is complete or absent, never partial.
-fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    let name = path
-        .file_name()
-        .context("the output path has no file name")?;
-    let tmp = dir.join(format!(
-        ".{}.tmp-{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e).with_context(|| format!("cannot write {}", path.display()));
-    }
-    Ok(())
 }
 
 fn quality_text(q: &ballcover::certify::metrics::Quality) -> String {
@@ -597,6 +678,18 @@ fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
             // Each row pays for the poles as if computed alone.
             seconds: t.elapsed().as_secs_f64() + pole_seconds,
         });
+    }
+    if let Some(plot) = &args.plot {
+        let points: Vec<ballcover::export::CountRow> = rows
+            .iter()
+            .map(|r| ballcover::export::CountRow {
+                offset_percent: r.offset_percent,
+                greedy: r.greedy.map(|g| g as f64),
+                hybrid: Some(r.hybrid as f64),
+                lower_bound: Some(r.lower_bound as f64),
+            })
+            .collect();
+        ballcover::export::plot_counts(&points, plot, &[args.input.mesh.as_path()])?;
     }
     let mut out = std::io::stdout().lock();
     if args.json {

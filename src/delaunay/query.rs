@@ -53,6 +53,11 @@ impl Star {
     }
 }
 
+/// Relative disagreement of the squared distances from a computed
+/// circumcentre to the four vertices above which it is recomputed exactly
+/// (round-off on a well-shaped tetrahedron stays near 1e-15).
+const CIRCUMCENTER_CHECK: f64 = 1e-10;
+
 impl Delaunay {
     /// The finite tetrahedra incident to vertex `v`, in increasing order:
     /// their circumcentres are the vertices of the Voronoi cell of `v`. The
@@ -160,6 +165,21 @@ impl Delaunay {
             (lu * c12[1] + l1 * c2u[1] + l2 * cu1[1]) / den,
             (lu * c12[2] + l1 * c2u[2] + l2 * cu1[2]) / den,
         ];
+        // A nearly flat tetrahedron's floating-point circumcentre can be
+        // wrong in every digit: when the four distances from it disagree
+        // beyond round-off, compute it exactly and round once.
+        let r2 = dot(off, off);
+        let spread = [u, w1, w2]
+            .iter()
+            .map(|e| (dot(crate::geom::sub(off, *e), crate::geom::sub(off, *e)) - r2).abs())
+            .fold(0.0, f64::max);
+        if spread > CIRCUMCENTER_CHECK * r2 || spread.is_nan() {
+            if let Some(exact) =
+                crate::geom::exact_circumcenter::circumcenter_offset_exact(a, b, c, d)
+            {
+                return (a, exact);
+            }
+        }
         (a, off)
     }
 }

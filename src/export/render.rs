@@ -50,6 +50,18 @@ pub struct RenderOptions {
     pub fov: f64,
 }
 
+impl std::str::FromStr for Up {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.to_ascii_lowercase().as_str() {
+            "x" => Ok(Up::X),
+            "y" => Ok(Up::Y),
+            "z" => Ok(Up::Z),
+            _ => Err(format!("unknown up axis `{s}`: expected x, y or z")),
+        }
+    }
+}
+
 impl Default for RenderOptions {
     fn default() -> Self {
         RenderOptions {

@@ -2,6 +2,7 @@
 //! [`predicates`]) the exact predicates that are the only place where
 //! coordinates turn into decisions.
 
+pub mod exact_circumcenter;
 pub mod kdtree;
 pub mod predicates;
 
