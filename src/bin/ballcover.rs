@@ -25,8 +25,60 @@ Exit codes:
 #[derive(Parser, Debug)]
 #[command(name = "ballcover", version, after_help = EXIT_CODES)]
 struct Cli {
+    /// No progress display on stderr (it is also off when stderr is not a
+    /// terminal).
+    #[arg(long, short = 'q', global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
+}
+
+/// A spinner on stderr naming the current stage; drawn only when stderr is
+/// a terminal and `--quiet` is not given.
+struct Progress(Option<indicatif::ProgressBar>);
+
+impl Progress {
+    fn new(quiet: bool) -> Self {
+        use std::io::IsTerminal;
+        if quiet || !std::io::stderr().is_terminal() {
+            return Progress(None);
+        }
+        let bar = indicatif::ProgressBar::new_spinner();
+        bar.enable_steady_tick(std::time::Duration::from_millis(120));
+        Progress(Some(bar))
+    }
+
+    fn stage(&self, what: &str) {
+        if let Some(b) = &self.0 {
+            b.set_message(what.to_string());
+        }
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        if let Some(b) = &self.0 {
+            b.finish_and_clear();
+        }
+    }
+}
+
+thread_local! {
+    static PROGRESS: std::cell::RefCell<Option<Progress>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Removes the spinner before results are printed.
+fn finish_progress() {
+    PROGRESS.with(|p| p.borrow_mut().take());
+}
+
+/// Names the current stage on the spinner, if there is one.
+fn stage(what: &str) {
+    PROGRESS.with(|p| {
+        if let Some(p) = p.borrow().as_ref() {
+            p.stage(what);
+        }
+    });
 }
 
 #[derive(Subcommand, Debug)]
@@ -263,6 +315,13 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    PROGRESS.with(|p| *p.borrow_mut() = Some(Progress::new(cli.quiet)));
+    let result = dispatch(cli);
+    PROGRESS.with(|p| p.borrow_mut().take());
+    result
+}
+
+fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Check(args) => check(args),
         Command::Candidates(args) => candidates(args),
@@ -276,6 +335,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
 
 /// Reads the mesh named on the command line (a path or `-`).
 fn read_input(input: &InputArgs, settings: &Settings) -> anyhow::Result<TriMesh> {
+    stage("reading the mesh");
     if input.mesh.as_os_str() == "-" {
         let Some(format) = input.format else {
             bail!("reading a mesh from standard input (`-`) needs --format obj|stl|ply|off");
@@ -336,8 +396,11 @@ fn valid_input(
     input: &InputArgs,
     settings: &Settings,
 ) -> anyhow::Result<Result<mesh::ValidMesh, ExitCode>> {
-    let m = read_input(input, settings)?;
-    match mesh::ValidMesh::new(m, settings) {
+        let m = read_input(input, settings)?;
+    stage("checking the mesh");
+    let checked = mesh::ValidMesh::new(m, settings);
+    stage("Delaunay, labels, poles and the set cover");
+    match checked {
         Ok(v) => Ok(Ok(v)),
         Err(invalid) => {
             eprintln!("error: {invalid}");
@@ -357,6 +420,7 @@ fn candidates(args: CandidatesArgs) -> anyhow::Result<ExitCode> {
     };
     let c = ballcover::candidates::candidates(&mesh, &settings)?;
     let s = &c.stats;
+    finish_progress();
     let mut out = std::io::stdout().lock();
     if args.json {
         serde_json::to_writer_pretty(&mut out, s)?;
@@ -424,9 +488,11 @@ fn demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
         &a.balls,
         &ballcover::export::RenderOptions::default(),
     )?;
-    ballcover::export::write_png(&args.picture, &img, &[])?;
+        ballcover::export::write_png(&args.picture, &img, &[])?;
+    finish_progress();
     if args.json {
-        let mut out = std::io::stdout().lock();
+        finish_progress();
+    let mut out = std::io::stdout().lock();
         serde_json::to_writer_pretty(
             &mut out,
             &serde_json::json!({ "check": mesh.report(), "approx": &a.report, "coverage": check }),
@@ -474,7 +540,8 @@ fn render(args: RenderArgs) -> anyhow::Result<ExitCode> {
     if let Some(b) = &args.balls {
         protect.push(b.as_path());
     }
-    ballcover::export::write_png(&args.output, &img, &protect)?;
+        ballcover::export::write_png(&args.output, &img, &protect)?;
+    finish_progress();
     println!(
         "{} balls drawn to {} ({}x{})",
         balls.len(),
@@ -533,6 +600,7 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
             &[args.input.mesh.as_path()],
         )?;
     }
+    finish_progress();
     let mut out = std::io::stdout().lock();
     if args.json {
         let mut v = serde_json::to_value(&a.report)?;
@@ -691,6 +759,7 @@ fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
             .collect();
         ballcover::export::plot_counts(&points, plot, &[args.input.mesh.as_path()])?;
     }
+    finish_progress();
     let mut out = std::io::stdout().lock();
     if args.json {
         serde_json::to_writer_pretty(&mut out, &rows)?;
@@ -775,6 +844,7 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
         &file.balls,
         &ballcover::certify::metrics::MetricSettings::default(),
     );
+    finish_progress();
     let mut out = std::io::stdout().lock();
     if args.json {
         serde_json::to_writer_pretty(
