@@ -3,6 +3,7 @@
 
 use crate::geom::{self, Point3};
 use crate::mesh::TriMesh;
+use std::collections::HashMap;
 use std::f64::consts::TAU;
 
 /// Triangles of a closed `nu x nv` grid on a torus-like surface: vertex
@@ -228,6 +229,13 @@ pub fn voxels(dims: [usize; 3], filled: impl Fn(usize, usize, usize) -> bool) ->
 /// assert!(ballcover::mesh::validate(&s).valid);
 /// ```
 pub fn icosphere(radius: f64, subdivisions: u32) -> TriMesh {
+    let (unit, tris) = unit_icosphere(subdivisions);
+    let pos = unit.iter().map(|p| p.map(|c| c * radius)).collect();
+    TriMesh::from_parts(pos, tris, "icosphere")
+}
+
+/// The unit icosphere: `10 * 4^s + 2` vertices, `20 * 4^s` triangles.
+pub(crate) fn unit_icosphere(subdivisions: u32) -> (Vec<Point3>, Vec<[u32; 3]>) {
     let t = (1.0 + 5f64.sqrt()) / 2.0;
     let mut pos: Vec<Point3> = vec![
         [-1.0, t, 0.0],
@@ -265,33 +273,28 @@ pub fn icosphere(radius: f64, subdivisions: u32) -> TriMesh {
         [8, 6, 7],
         [9, 8, 1],
     ];
+    for p in &mut pos {
+        let n = geom::norm(*p);
+        *p = p.map(|c| c / n);
+    }
     for _ in 0..subdivisions {
-        let mut mid = std::collections::HashMap::new();
-        let mut midpoint = |a: u32, b: u32, pos: &mut Vec<Point3>| -> u32 {
-            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                let (p, q) = (pos[a as usize], pos[b as usize]);
-                pos.push([
-                    (p[0] + q[0]) / 2.0,
-                    (p[1] + q[1]) / 2.0,
-                    (p[2] + q[2]) / 2.0,
-                ]);
-                (pos.len() - 1) as u32
-            })
-        };
+        // Looked up only, never iterated: the vertex order is that of the triangles.
+        let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
         let mut next = Vec::with_capacity(tris.len() * 4);
         for &[a, b, c] in &tris {
-            let (ab, bc, ca) = (
-                midpoint(a, b, &mut pos),
-                midpoint(b, c, &mut pos),
-                midpoint(c, a, &mut pos),
-            );
+            let mut m = |a: u32, b: u32| -> u32 {
+                *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                    let (p, q) = (pos[a as usize], pos[b as usize]);
+                    let s = [p[0] + q[0], p[1] + q[1], p[2] + q[2]];
+                    let n = geom::norm(s);
+                    pos.push(s.map(|c| c / n));
+                    (pos.len() - 1) as u32
+                })
+            };
+            let (ab, bc, ca) = (m(a, b), m(b, c), m(c, a));
             next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
         }
         tris = next;
     }
-    for p in &mut pos {
-        let n = geom::norm(*p);
-        *p = p.map(|c| c * radius / n);
-    }
-    TriMesh::from_parts(pos, tris, "icosphere")
+    (pos, tris)
 }

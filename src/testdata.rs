@@ -43,3 +43,30 @@ pub fn mesh_path(relative: &str) -> PathBuf {
     );
     p
 }
+
+/// Every mesh file (`.obj`, `.stl`, `.ply`, `.off`) under the data folder,
+/// sorted, as paths.
+///
+/// # Panics
+/// As [`data_dir`].
+pub fn mesh_files() -> Vec<PathBuf> {
+    let mut dirs = vec![data_dir()];
+    let mut files = Vec::new();
+    while let Some(d) = dirs.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                dirs.push(p);
+            } else if p.extension().and_then(|x| x.to_str()).is_some_and(|x| {
+                ["obj", "stl", "ply", "off"].contains(&x.to_ascii_lowercase().as_str())
+            }) {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    files
+}

@@ -18,22 +18,7 @@ fn valid(rel: &str) -> ValidMesh {
 fn closed_meshes() -> Vec<(String, ValidMesh)> {
     let s = Settings::default();
     let mut out = Vec::new();
-    let mut stack = vec![testdata::data_dir()];
-    let mut files = Vec::new();
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if matches!(
-                p.extension().and_then(|x| x.to_str()),
-                Some("obj" | "stl" | "ply" | "off")
-            ) {
-                files.push(p);
-            }
-        }
-    }
-    files.sort();
+    let files = testdata::mesh_files();
     for p in files {
         let Ok(m) = mesh::load(&p, None, &s) else {
             continue;

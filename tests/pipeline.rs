@@ -66,22 +66,7 @@ fn assert_certified(name: &str, m: &TriMesh, a: &Approximation) {
 #[test]
 fn every_closed_mesh_at_several_offsets_is_certified() {
     let s = Settings::default();
-    let mut dirs = vec![testdata::data_dir()];
-    let mut files = Vec::new();
-    while let Some(d) = dirs.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                dirs.push(p);
-            } else if matches!(
-                p.extension().and_then(|x| x.to_str()),
-                Some("obj" | "stl" | "ply" | "off")
-            ) {
-                files.push(p);
-            }
-        }
-    }
-    files.sort();
+    let files = testdata::mesh_files();
     let mut runs = 0;
     for p in files {
         let Ok(m) = mesh::load(&p, None, &s) else {
@@ -157,22 +142,7 @@ fn surface_cover_verifies_on_every_closed_mesh() {
     use ballcover::certify::coverage::triangles_not_in_one_ball;
     use ballcover::settings::CoverTarget;
     let s = Settings::default();
-    let mut dirs = vec![testdata::data_dir()];
-    let mut files = Vec::new();
-    while let Some(d) = dirs.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                dirs.push(p);
-            } else if matches!(
-                p.extension().and_then(|x| x.to_str()),
-                Some("obj" | "stl" | "ply" | "off")
-            ) {
-                files.push(p);
-            }
-        }
-    }
-    files.sort();
+    let files = testdata::mesh_files();
     let mut lines = Vec::new();
     for p in files {
         let Ok(m) = mesh::load(&p, None, &s) else {

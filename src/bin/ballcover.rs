@@ -396,7 +396,7 @@ fn valid_input(
     input: &InputArgs,
     settings: &Settings,
 ) -> anyhow::Result<Result<mesh::ValidMesh, ExitCode>> {
-        let m = read_input(input, settings)?;
+    let m = read_input(input, settings)?;
     stage("checking the mesh");
     let checked = mesh::ValidMesh::new(m, settings);
     stage("Delaunay, labels, poles and the set cover");
@@ -488,11 +488,11 @@ fn demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
         &a.balls,
         &ballcover::export::RenderOptions::default(),
     )?;
-        ballcover::export::write_png(&args.picture, &img, &[])?;
+    ballcover::export::write_png(&args.picture, &img, &[])?;
     finish_progress();
     if args.json {
         finish_progress();
-    let mut out = std::io::stdout().lock();
+        let mut out = std::io::stdout().lock();
         serde_json::to_writer_pretty(
             &mut out,
             &serde_json::json!({ "check": mesh.report(), "approx": &a.report, "coverage": check }),
@@ -540,7 +540,7 @@ fn render(args: RenderArgs) -> anyhow::Result<ExitCode> {
     if let Some(b) = &args.balls {
         protect.push(b.as_path());
     }
-        ballcover::export::write_png(&args.output, &img, &protect)?;
+    ballcover::export::write_png(&args.output, &img, &protect)?;
     finish_progress();
     println!(
         "{} balls drawn to {} ({}x{})",

@@ -3,8 +3,7 @@
 
 use super::text::num;
 use super::{check_balls, ExportError};
-use crate::geom::{self, Ball, Point3};
-use std::collections::HashMap;
+use crate::geom::{Ball, Point3};
 use std::io::Write;
 
 /// The largest subdivision level accepted (20 * 4^7 triangles per ball).
@@ -36,71 +35,6 @@ pub struct BallMesh {
     pub triangles_per_ball: usize,
 }
 
-/// The unit icosphere: `10 * 4^s + 2` vertices, `20 * 4^s` triangles.
-fn unit_icosphere(subdivisions: u32) -> (Vec<Point3>, Vec<[u32; 3]>) {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut pos: Vec<Point3> = vec![
-        [-1.0, t, 0.0],
-        [1.0, t, 0.0],
-        [-1.0, -t, 0.0],
-        [1.0, -t, 0.0],
-        [0.0, -1.0, t],
-        [0.0, 1.0, t],
-        [0.0, -1.0, -t],
-        [0.0, 1.0, -t],
-        [t, 0.0, -1.0],
-        [t, 0.0, 1.0],
-        [-t, 0.0, -1.0],
-        [-t, 0.0, 1.0],
-    ];
-    let mut tris: Vec<[u32; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for p in &mut pos {
-        let n = geom::norm(*p);
-        *p = p.map(|c| c / n);
-    }
-    for _ in 0..subdivisions {
-        // Looked up only, never iterated: the vertex order is that of the triangles.
-        let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
-        let mut next = Vec::with_capacity(tris.len() * 4);
-        for &[a, b, c] in &tris {
-            let mut m = |a: u32, b: u32| -> u32 {
-                *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                    let (p, q) = (pos[a as usize], pos[b as usize]);
-                    let s = [p[0] + q[0], p[1] + q[1], p[2] + q[2]];
-                    let n = geom::norm(s);
-                    pos.push(s.map(|c| c / n));
-                    (pos.len() - 1) as u32
-                })
-            };
-            let (ab, bc, ca) = (m(a, b), m(b, c), m(c, a));
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        tris = next;
-    }
-    (pos, tris)
-}
-
 /// One icosphere of subdivision level `subdivisions` per ball.
 pub fn ball_mesh(balls: &[Ball], subdivisions: u32) -> Result<BallMesh, ExportError> {
     check_balls(balls)?;
@@ -109,7 +43,7 @@ pub fn ball_mesh(balls: &[Ball], subdivisions: u32) -> Result<BallMesh, ExportEr
             "subdivision level {subdivisions} is above the limit {MAX_SUBDIVISIONS}"
         )));
     }
-    let (unit, tris) = unit_icosphere(subdivisions);
+    let (unit, tris) = crate::shapes::unit_icosphere(subdivisions);
     let (nv, nf) = (unit.len(), tris.len());
     if (balls.len() as u64) * (nv as u64) > u64::from(u32::MAX) / 2 {
         return Err(ExportError::Option(format!(
@@ -401,13 +335,13 @@ mod tests {
     #[test]
     fn icosphere_counts_and_outward_winding() {
         for s in 0..3 {
-            let (p, t) = unit_icosphere(s);
+            let (p, t) = crate::shapes::unit_icosphere(s);
             assert_eq!(p.len(), 10 * 4usize.pow(s) + 2);
             assert_eq!(t.len(), 20 * 4usize.pow(s));
             for tri in &t {
                 let [a, b, c] = tri.map(|i| p[i as usize]);
-                let n = geom::cross(geom::sub(b, a), geom::sub(c, a));
-                assert!(geom::dot(n, a) > 0.0);
+                let n = crate::geom::cross(crate::geom::sub(b, a), crate::geom::sub(c, a));
+                assert!(crate::geom::dot(n, a) > 0.0);
             }
         }
     }

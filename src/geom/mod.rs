@@ -52,3 +52,22 @@ pub fn dist2(a: Point3, b: Point3) -> f64 {
 pub fn norm(a: Point3) -> f64 {
     dot(a, a).sqrt()
 }
+
+/// The axis-aligned bounding box of `points` as `(lower, upper)` corners;
+/// `([inf; 3], [-inf; 3])` for no points.
+///
+/// ```
+/// let (lo, hi) = ballcover::geom::bounding_box(&[[0.0, 2.0, 1.0], [1.0, -1.0, 3.0]]);
+/// assert_eq!((lo, hi), ([0.0, -1.0, 1.0], [1.0, 2.0, 3.0]));
+/// ```
+pub fn bounding_box(points: &[Point3]) -> (Point3, Point3) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
+}

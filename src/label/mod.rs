@@ -211,14 +211,7 @@ impl<'a> Labeller<'a> {
                 .max(geom::dist2(b, c))
                 .max(geom::dist2(c, a));
         }
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for p in positions {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
+        let (lo, hi) = crate::geom::bounding_box(positions);
         let (corners, class_r) = size_classes(positions, triangles, longest2.sqrt());
         Labeller {
             positions,

@@ -39,14 +39,7 @@ pub fn merge_close_vertices(mesh: &mut TriMesh, relative: f64) -> usize {
     if n == 0 || relative <= 0.0 || !finite {
         return 0; // non-finite coordinates are for validation to report
     }
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in &mesh.positions {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (lo, hi) = crate::geom::bounding_box(&mesh.positions);
     let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
     let tol = relative * extent;
     if tol <= 0.0 || !tol.is_finite() {
@@ -133,14 +126,7 @@ pub fn merge_close_vertices(mesh: &mut TriMesh, relative: f64) -> usize {
 /// assert_eq!(m.positions[0], [0.0, 0.0, 0.0]);
 /// ```
 pub fn snap_tiny_coordinates(mesh: &mut TriMesh, relative: f64) -> usize {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in &mesh.positions {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (lo, hi) = crate::geom::bounding_box(&mesh.positions);
     let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
     let below = relative * extent;
     if !(below > 0.0 && below.is_finite()) {

@@ -290,14 +290,7 @@ struct Measures {
 }
 
 fn measures(mesh: &TriMesh) -> Measures {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in &mesh.positions {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (mut lo, mut hi) = crate::geom::bounding_box(&mesh.positions);
     if mesh.positions.is_empty() {
         lo = [0.0; 3];
         hi = [0.0; 3];
