@@ -1,7 +1,13 @@
 //! The top-level error: one variant per pipeline stage, each wrapping that
-//! stage's typed error.
+//! stage's typed error. Hitting a time or node limit is not an error: the
+//! set-cover result carries it as a status.
 
+use crate::candidates::CandidatesError;
+use crate::cover::CoverError;
+use crate::delaunay::DelaunayError;
+use crate::export::ExportError;
 use crate::mesh::{InvalidMesh, ReadError};
+use crate::pipeline::PipelineError;
 use crate::settings::SettingsError;
 
 /// Any error the library returns.
@@ -16,6 +22,21 @@ pub enum Error {
     /// The mesh does not meet the paper's preconditions.
     #[error(transparent)]
     InvalidMesh(#[from] InvalidMesh),
+    /// The Delaunay tetrahedralization failed.
+    #[error(transparent)]
+    Delaunay(#[from] DelaunayError),
+    /// The candidate stage failed.
+    #[error(transparent)]
+    Candidates(#[from] CandidatesError),
+    /// The set-cover instance could not be built.
+    #[error(transparent)]
+    Cover(#[from] CoverError),
+    /// The pipeline failed.
+    #[error(transparent)]
+    Pipeline(#[from] PipelineError),
+    /// An output could not be written, or a ball file read.
+    #[error(transparent)]
+    Export(#[from] ExportError),
 }
 
 /// Result with the library's [`Error`].

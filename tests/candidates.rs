@@ -263,3 +263,32 @@ fn regression_sliver_circumcentres_of_generated_shapes() {
         assert_eq!(ch.search_mismatches, 0, "{name}: {ch:?}");
     }
 }
+
+/// The independent cross-check on every closed mesh of the data folder:
+/// every Voronoi vertex farther than 1e-9 of the box diagonal from the
+/// surface gets the oracle's label, except next to triangles that cross
+/// other triangles (the dragon has some), where inside is ill-defined and
+/// the labeller only ever errs towards outside.
+#[test]
+fn every_closed_mesh_labels_agree_with_the_oracle() {
+    let s = Settings {
+        check_labels: true,
+        ..Settings::default()
+    };
+    let mut lines = Vec::new();
+    for (name, v) in closed_meshes() {
+        let c = candidates(&v, &s).unwrap();
+        let ch = c.stats.label_check.clone().unwrap();
+        assert_eq!(ch.inside_but_oracle_outside, 0, "{name}: {ch:?}");
+        assert_eq!(
+            ch.disagreements, ch.near_self_intersection,
+            "{name}: {ch:?}"
+        );
+        assert_eq!(ch.search_mismatches, 0, "{name}: {ch:?}");
+        lines.push(format!(
+            "{name}: {} compared, {} near the surface, {} undecided, {} disagreements (all next to self-intersections)",
+            ch.compared, ch.near_surface, ch.undecided, ch.disagreements
+        ));
+    }
+    eprintln!("{}", lines.join("\n"));
+}
