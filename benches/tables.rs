@@ -8,7 +8,9 @@
 //!
 //! `BALLCOVER_BENCH_MESHES` (comma separated, relative to the data folder)
 //! and `BALLCOVER_BENCH_OFFSETS` (percent, comma separated) override the
-//! defaults.
+//! defaults; `BALLCOVER_BENCH_DETAIL=1` adds a line of stage times and
+//! counters per row; `BALLCOVER_BENCH_ENGINE=highs` (built with
+//! `--features highs`) selects the HiGHS engine.
 
 use ballcover::candidates::candidates;
 use ballcover::mesh::{self, ValidMesh};
@@ -18,31 +20,68 @@ use ballcover::{testdata, Settings};
 use std::time::Instant;
 
 fn list(var: &str, default: &str) -> Vec<String> {
-    std::env::var(var).unwrap_or_else(|_| default.to_string()).split(',').map(|s| s.trim().to_string()).collect()
+    std::env::var(var)
+        .unwrap_or_else(|_| default.to_string())
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .collect()
 }
 
 fn main() {
-    let meshes = list("BALLCOVER_BENCH_MESHES", "organic/bunny_closed_34834v.obj,organic/dragon_closed_50000v.obj");
-    let offsets: Vec<f64> = list("BALLCOVER_BENCH_OFFSETS", "0.00001,0.0001,0.001,0.01,0.1,1,2,3")
-        .iter()
-        .map(|s| s.parse().expect("an offset in percent"))
-        .collect();
-    let s = Settings::default();
+    let meshes = list(
+        "BALLCOVER_BENCH_MESHES",
+        "organic/bunny_closed_34834v.obj,organic/dragon_closed_50000v.obj",
+    );
+    let offsets: Vec<f64> = list(
+        "BALLCOVER_BENCH_OFFSETS",
+        "0.00001,0.0001,0.001,0.01,0.1,1,2,3",
+    )
+    .iter()
+    .map(|s| s.parse().expect("an offset in percent"))
+    .collect();
+    let mut s = Settings::default();
+    // `BALLCOVER_BENCH_ENGINE=highs` (with `--features highs`) selects HiGHS.
+    if std::env::var("BALLCOVER_BENCH_ENGINE").is_ok_and(|e| e == "highs") {
+        s.cover.engine = ballcover::cover::Engine::Highs;
+        s.cover
+            .validate()
+            .expect("this build has the `highs` feature");
+    }
+    println!("engine: {:?}", s.cover.engine);
     for rel in &meshes {
         let m = mesh::load(&testdata::mesh_path(rel), None, &s).expect("readable");
         let v = ValidMesh::new(m, &s).expect("valid");
         let t = Instant::now();
         let poles = candidates(&v, &s).expect("candidates");
         let pole_s = t.elapsed().as_secs_f64();
-        println!("{rel}: |P| = {}, |B_eps| = {}, candidate stage {:.3} s", v.mesh().positions.len(), poles.balls.len(), pole_s);
+        println!(
+            "{rel}: |P| = {}, |B_eps| = {}, candidate stage {:.3} s",
+            v.mesh().positions.len(),
+            poles.balls.len(),
+            pole_s
+        );
         println!(
             "{:>9} {:>7} {:>7} {:>5} {:>6} {:>6} {:>7} {:>7} {:>8} {:>10} {:>9} {:>8}",
-            "Offset %", "Greedy", "Hybrid", "LP", "Thm 3", "Thm 4", "LB", "gap %", "optimal", "nonzeros", "cover s", "seconds"
+            "Offset %",
+            "Greedy",
+            "Hybrid",
+            "LP",
+            "Thm 3",
+            "Thm 4",
+            "LB",
+            "gap %",
+            "optimal",
+            "nonzeros",
+            "cover s",
+            "seconds"
         );
         for &pct in &offsets {
             let eps = Offset::Percent(pct).length(v.report().bbox_longest_edge);
             let c = poles.with_offset(eps, pct);
-            let row = Settings { offset: Offset::Percent(pct), ..s.clone() };
+            let row = Settings {
+                offset: Offset::Percent(pct),
+                ..s.clone()
+            };
             let t = Instant::now();
             let a = cover_candidates(&v, &c, &row).expect("cover");
             let cover_s = t.elapsed().as_secs_f64();
@@ -63,6 +102,18 @@ fn main() {
                 cover_s,
                 cover_s + pole_s
             );
+            if std::env::var_os("BALLCOVER_BENCH_DETAIL").is_some() {
+                let ct = &a.cover.timings;
+                let st = &a.cover.stats;
+                println!(
+                    "          incidence {:.0} ms | solve {:.0} ms: reduce {:.0} (first {:.0}), split {:.0}, exact {:.0}, greedy {:.0}, bounds {:.0} | reduced {}b {}p {}nz, {} comps (largest {}b), picks {}, exact {}, nodes {}, limit hits {} | highs mip {} (optimal {}, time limit {}), lp optimal {} failed {} | {:?}",
+                    r.timings_ms.incidence, ct.total_ms, ct.reduce_ms, ct.first_reduce_ms, ct.components_ms, ct.exact_ms, ct.greedy_ms, ct.bounds_ms,
+                    st.reduced_balls, st.reduced_points, st.reduced_nonzeros, st.components, st.largest_component_balls,
+                    a.cover.greedy_picks, st.exact_solved, st.nodes, st.node_limit_hits,
+                    st.highs_mip_solves, st.highs_mip_optimal, st.highs_mip_time_limit, st.highs_lp_optimal, st.highs_lp_failed,
+                    a.cover.status
+                );
+            }
         }
         println!();
     }

@@ -588,3 +588,74 @@ fn deterministic_on_a_larger_instance() {
         assert_eq!(chk.result, Ok(()));
     }
 }
+
+/// Same instance and result on 1 and 2 threads, on an instance large enough
+/// for every parallel path (chunked incidence, parallel transpose above 2^20
+/// nonzeros, reductions, the Lagrangian evaluation).
+#[test]
+fn deterministic_across_thread_counts() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let g = random_geometric(&mut rng, 4000, 6000, false);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let inst = incidence(&g.points, &g.balls, 0.08, &g.generators).unwrap();
+            let r = solve(&inst, &CoverSettings::default());
+            (inst, r.chosen, r.lower_bound, r.overhead_bounds)
+        })
+    };
+    let one = run(1);
+    assert!(one.0.nonzeros() > 1 << 20, "{}", one.0.nonzeros());
+    verify(&one.0, &one.1).unwrap();
+    let two = run(2);
+    assert!(one.0 == two.0, "instances differ");
+    assert_eq!((&one.1, one.2, &one.3), (&two.1, two.2, &two.3));
+}
+
+/// The HiGHS engine: exact on small instances, every bound valid, picky
+/// settings exercise the LP bound from HiGHS's duals.
+#[cfg(feature = "highs")]
+#[test]
+fn highs_engine_matches_exhaustive() {
+    use ballcover::cover::Engine;
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let hs = CoverSettings {
+        engine: Engine::Highs,
+        ..CoverSettings::default()
+    };
+    assert!(hs.validate().is_ok());
+    for case in 0..cases() / 4 + 1 {
+        let inst = random_instance(&mut rng);
+        let opt = exhaustive(&inst);
+        let r = solve(&inst, &hs);
+        check_result(&inst, &r, opt, &format!("highs case {case}"));
+        assert!(r.optimal, "case {case}: HiGHS solves small instances");
+        let p = solve(
+            &inst,
+            &CoverSettings {
+                highs_max_balls: 2,
+                ..hs.clone()
+            },
+        );
+        check_result(&inst, &p, opt, &format!("highs picky case {case}"));
+    }
+}
+
+#[cfg(not(feature = "highs"))]
+#[test]
+fn highs_engine_is_rejected_without_the_feature() {
+    use ballcover::cover::Engine;
+    let hs = CoverSettings {
+        engine: Engine::Highs,
+        ..CoverSettings::default()
+    };
+    assert!(hs.validate().is_err());
+    // solve falls back to branch and bound.
+    let inst = Instance::from_ball_lists(3, &[vec![0, 1], vec![1, 2], vec![2]]).unwrap();
+    let r = solve(&inst, &hs);
+    assert_eq!(r.count, 2);
+    assert!(r.optimal);
+}

@@ -50,7 +50,7 @@ pub(crate) fn share_sum(s: &Sub) -> f64 {
 /// Large matrices are evaluated in parallel chunks of balls; each ball's
 /// sum and the final sum run in a fixed order, so the value does not depend
 /// on the number of threads.
-fn lagrangian_value(s: &Sub, u: &[f64], x: &mut [bool]) -> f64 {
+pub(crate) fn lagrangian_value(s: &Sub, u: &[f64], x: &mut [bool]) -> f64 {
     const CHUNK: usize = 256;
     let reduced = |b: usize| 1.0 - s.ball(b).iter().map(|&p| u[p as usize]).sum::<f64>();
     let mut l: f64 = u.iter().sum();
@@ -96,9 +96,53 @@ pub(crate) fn ceil_bound(l: f64, tol: f64) -> usize {
 /// The best Lagrangian bound found (a valid lower bound on the optimum of
 /// `s`, before rounding), starting from the shares, with at most `iters`
 /// subgradient steps. `ub` is a known cover size (the Polyak target).
+///
+/// The returned value is the larger of the best `L(u)`
+/// seen and the value of a dual-feasible repair of the best `u` (see
+/// [`dual_repair`]); both are exact expressions of multipliers `u >= 0`, so
+/// the bound is valid whether or not the ascent converged.
 pub(crate) fn lagrangian_bound(s: &Sub, ub: f64, iters: usize, deadline: Deadline) -> f64 {
     let mut u = shares(s);
-    subgradient(s, &mut u, ub, iters, deadline, None)
+    let best = subgradient(s, &mut u, ub, iters, deadline, None);
+    best.max(dual_repair(s, &mut u))
+}
+
+/// Makes `u >= 0` dual feasible (`sum_{p in b} u_p <= 1` for every ball)
+/// and then maximal, and returns its Lagrangian value (a valid bound; for a
+/// feasible `u` it is `sum_p u_p`). First every `u_p` is divided by the
+/// largest load `sum_{q in b} u_q` over the balls `b` containing `p` (when
+/// above 1); then, points with the fewest balls first (ties: lowest
+/// index), each `u_p` is raised by the smallest slack of its balls.
+pub(crate) fn dual_repair(s: &Sub, u: &mut [f64]) -> f64 {
+    let load = |u: &[f64], b: usize| s.ball(b).iter().map(|&p| u[p as usize]).sum::<f64>();
+    let loads: Vec<f64> = (0..s.nb()).map(|b| load(u, b)).collect();
+    for p in 0..s.np() {
+        let m = s
+            .point(p)
+            .iter()
+            .map(|&b| loads[b as usize])
+            .fold(1.0, f64::max);
+        u[p] /= m;
+    }
+    let mut slack: Vec<f64> = (0..s.nb()).map(|b| 1.0 - load(u, b)).collect();
+    let mut order: Vec<u32> = (0..s.np() as u32).collect();
+    order.sort_unstable_by_key(|&p| (s.point_len(p as usize), p));
+    for p in order {
+        let p = p as usize;
+        let d = s
+            .point(p)
+            .iter()
+            .map(|&b| slack[b as usize])
+            .fold(f64::INFINITY, f64::min);
+        if d > 0.0 && d.is_finite() {
+            u[p] += d;
+            for &b in s.point(p) {
+                slack[b as usize] -= d;
+            }
+        }
+    }
+    let mut x = vec![false; s.nb()];
+    lagrangian_value(s, u, &mut x)
 }
 
 /// Subgradient ascent from `u` (left at the best multipliers found);

@@ -45,7 +45,7 @@ use super::exact::bnb;
 use super::greedy::{best_ball, greedy, greedy_sub};
 use super::instance::Instance;
 use super::reduce::{reduce_sub, Dirty, ReductionStats};
-use super::settings::{CoverSettings, PickRule};
+use super::settings::{CoverSettings, Engine, PickRule};
 use super::sub::Sub;
 
 /// An optional wall-clock deadline.
@@ -63,6 +63,14 @@ impl Deadline {
 
     pub(crate) fn passed(&self) -> bool {
         self.0.is_some_and(|d| Instant::now() >= d)
+    }
+
+    /// Seconds left (infinite without a deadline).
+    #[cfg_attr(not(feature = "highs"), allow(dead_code))]
+    pub(crate) fn remaining_s(&self) -> f64 {
+        self.0.map_or(f64::INFINITY, |d| {
+            d.saturating_duration_since(Instant::now()).as_secs_f64()
+        })
     }
 }
 
@@ -98,6 +106,8 @@ pub struct OverheadBounds {
 pub struct CoverTimings {
     /// Reductions (all passes, including those after greedy picks).
     pub reduce_ms: f64,
+    /// ... of which the first reduction (of the whole instance).
+    pub first_reduce_ms: f64,
     /// Connected components.
     pub components_ms: f64,
     /// Branch and bound.
@@ -137,6 +147,18 @@ pub struct CoverStats {
     /// Balls dropped at the end because the other chosen balls cover all
     /// their points (see [`CoverSettings::remove_redundant`]).
     pub redundant_removed: usize,
+    /// HiGHS integer programs run ([`Engine::Highs`](super::Engine::Highs)).
+    pub highs_mip_solves: usize,
+    /// ... of which proven optimal.
+    pub highs_mip_optimal: usize,
+    /// ... of which stopped by the time limit.
+    pub highs_mip_time_limit: usize,
+    /// Components whose LP bound came from HiGHS's LP (optimal status,
+    /// verified duals).
+    pub highs_lp_optimal: usize,
+    /// HiGHS LPs that did not end optimal (time limit or other): the
+    /// Lagrangian ascent gave that bound.
+    pub highs_lp_failed: usize,
 }
 
 /// The result of [`solve`]. Serializable. The pipeline's JSON report keys
@@ -197,12 +219,32 @@ struct Run<'a> {
     t_reduce: Duration,
     t_split: Duration,
     t_exact: Duration,
+    /// A lower bound on the optimum of the subproblem of the last failed
+    /// [`try_exact`](Self::try_exact) (0 if none).
+    last_lower: usize,
 }
 
 impl Run<'_> {
+    fn highs(&self) -> bool {
+        self.settings.engine == Engine::Highs && Engine::Highs.available()
+    }
+
     fn small(&self, s: &Sub, retry_below: usize) -> bool {
+        if self.highs() {
+            return s.nb() <= self.settings.highs_max_balls.min(retry_below);
+        }
         s.nb() <= self.settings.exact_max_balls.min(retry_below)
             && s.np() <= self.settings.exact_max_points
+    }
+
+    /// After a failed exact solve of a component with `nb` balls, exact
+    /// solving is retried on its descendants with fewer balls than this.
+    fn retry_below(&self, nb: usize) -> usize {
+        if self.highs() {
+            nb / 4
+        } else {
+            nb * 3 / 4
+        }
     }
 
     /// The ball of `c` that covers the most points of the instance not yet
@@ -298,15 +340,20 @@ impl Run<'_> {
             return false;
         }
         let t = Instant::now();
-        let r = bnb(
-            s,
-            self.settings.exact_node_limit,
-            self.deadline,
-            self.settings.bound_tolerance,
-            self.settings.exact_lp_iterations,
-        );
+        let r = if self.highs() {
+            self.highs_mip(s)
+        } else {
+            bnb(
+                s,
+                self.settings.exact_node_limit,
+                self.deadline,
+                self.settings.bound_tolerance,
+                self.settings.exact_lp_iterations,
+            )
+        };
         self.t_exact += t.elapsed();
         self.stats.nodes += r.nodes;
+        self.last_lower = r.lower;
         if r.proven {
             self.stats.exact_solved += 1;
             self.chosen
@@ -320,6 +367,57 @@ impl Run<'_> {
             }
             false
         }
+    }
+
+    #[cfg(feature = "highs")]
+    fn highs_mip(&mut self, s: &Sub) -> super::exact::Bnb {
+        let limit = self
+            .settings
+            .highs_time_limit_s
+            .min(self.deadline.remaining_s());
+        let (r, end) = super::highs::mip(s, limit, self.settings.bound_tolerance);
+        self.stats.highs_mip_solves += 1;
+        match end {
+            super::highs::HighsEnd::Optimal if r.proven => self.stats.highs_mip_optimal += 1,
+            super::highs::HighsEnd::TimeLimit => self.stats.highs_mip_time_limit += 1,
+            _ => {}
+        }
+        r
+    }
+
+    #[cfg(not(feature = "highs"))]
+    fn highs_mip(&mut self, _s: &Sub) -> super::exact::Bnb {
+        unreachable!("Engine::Highs is unavailable without the `highs` feature")
+    }
+
+    /// The LP bound of a component of R (before rounding).
+    fn lp_bound(&mut self, c: &Sub, ub: f64, deadline: Deadline) -> f64 {
+        if self.highs() {
+            if let Some(v) = self.highs_lp(c) {
+                return v;
+            }
+        }
+        lagrangian_bound(c, ub, self.settings.lp_max_iterations, deadline)
+    }
+
+    #[cfg(feature = "highs")]
+    fn highs_lp(&mut self, c: &Sub) -> Option<f64> {
+        let limit = self
+            .settings
+            .highs_time_limit_s
+            .min(self.deadline.remaining_s());
+        let (v, _) = super::highs::lp_bound(c, limit);
+        if v.is_some() {
+            self.stats.highs_lp_optimal += 1;
+        } else {
+            self.stats.highs_lp_failed += 1;
+        }
+        v
+    }
+
+    #[cfg(not(feature = "highs"))]
+    fn highs_lp(&mut self, _c: &Sub) -> Option<f64> {
+        None
     }
 
     fn reduce(&mut self, s: Sub, dirty: Option<Dirty>) -> Sub {
@@ -343,15 +441,19 @@ impl Run<'_> {
     fn solve_large(&mut self, s: Sub, first_tried: bool) -> usize {
         let picks0 = self.picks;
         let nb = s.nb();
-        let mut stack: Vec<(Sub, usize)> =
-            vec![(s, if first_tried { nb * 3 / 4 } else { usize::MAX })];
+        let first = if first_tried {
+            self.retry_below(nb)
+        } else {
+            usize::MAX
+        };
+        let mut stack: Vec<(Sub, usize)> = vec![(s, first)];
         while let Some((c, retry_below)) = stack.pop() {
             let mut retry = retry_below;
             if self.small(&c, retry) {
                 if self.try_exact(&c) {
                     continue;
                 }
-                retry = c.nb() * 3 / 4;
+                retry = self.retry_below(c.nb());
             }
             let b = match self.settings.pick_rule {
                 PickRule::Greedy => best_ball(&c),
@@ -427,9 +529,11 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
         t_reduce: Duration::ZERO,
         t_split: Duration::ZERO,
         t_exact: Duration::ZERO,
+        last_lower: 0,
     };
     // First reduction and decomposition.
     let s0 = run.reduce(Sub::from_instance(inst), None);
+    timings.first_reduce_ms = ms(run.t_reduce);
     run.stats.reduced_balls = s0.nb();
     run.stats.reduced_points = s0.np();
     run.stats.reduced_nonzeros = s0.nnz();
@@ -437,22 +541,24 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
     run.stats.components = comps.len();
     run.stats.largest_component_balls = comps.iter().map(Sub::nb).max().unwrap_or(0);
     // Small components of the first decomposition, solved before any pick.
-    let mut rest: Vec<(Sub, bool)> = Vec::new();
+    // (component, exact tried, lower bound from the failed exact try)
+    let mut rest: Vec<(Sub, bool, usize)> = Vec::new();
     for c in comps {
         let tried = run.small(&c, usize::MAX);
+        run.last_lower = 0;
         if tried && run.try_exact(&c) {
             continue;
         }
-        rest.push((c, tried));
+        rest.push((c, tried, run.last_lower));
     }
     let forced_before_greedy = run.chosen.len();
     // Lower bounds that need R's matrices, before they are consumed.
     let t_bounds = Instant::now();
-    let share_total: f64 = rest.iter().map(|(c, _)| share_sum(c)).sum();
+    let share_total: f64 = rest.iter().map(|(c, _, _)| share_sum(c)).sum();
     let mut bounds_time = t_bounds.elapsed();
     // The large components: steps 3-4 and back to 1, per component of R.
     let mut per_comp: Vec<(usize, usize)> = Vec::with_capacity(rest.len());
-    for (c, tried) in &rest {
+    for (c, tried, _) in &rest {
         let before = run.chosen.len();
         let k_c = run.solve_large(c.clone(), *tried);
         per_comp.push((run.chosen.len() - before, k_c));
@@ -463,15 +569,15 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
     let lp_deadline = Deadline::after(t, settings.lp_time_limit_s);
     let mut lp_total = forced_before_greedy;
     let mut combined = forced_before_greedy;
-    for ((c, _), &(count_c, k_c)) in rest.iter().zip(&per_comp) {
+    for ((c, _, exact_lower), &(count_c, k_c)) in rest.iter().zip(&per_comp) {
         let lp_c = if settings.lp_bound {
-            let l = lagrangian_bound(c, count_c as f64, settings.lp_max_iterations, lp_deadline);
+            let l = run.lp_bound(c, count_c as f64, lp_deadline);
             ceil_bound(l, settings.bound_tolerance)
         } else {
             0
         };
         lp_total += lp_c;
-        combined += lp_c.max(count_c - k_c);
+        combined += lp_c.max(count_c - k_c).max(*exact_lower);
     }
     bounds_time += t.elapsed();
 

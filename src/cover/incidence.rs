@@ -67,32 +67,62 @@ pub fn incidence(
         }
     }
     let tree = KdTree::new(points);
-    let lists: Vec<Vec<u32>> = balls
-        .par_iter()
+    // Balls in chunks: each chunk fills one flat buffer (no per-ball
+    // allocation), then the chunks are copied into place in parallel.
+    const CHUNK: usize = 128;
+    let chunks: Vec<(Vec<u32>, Vec<u32>)> = balls
+        .par_chunks(CHUNK)
         .enumerate()
-        .map(|(i, ball)| {
-            let r = ball.radius + eps;
-            let mut out = Vec::new();
-            if r.is_finite() && r >= 0.0 {
-                tree.within(ball.center, r * r, &mut out);
+        .map(|(ci, part)| {
+            let mut flat = Vec::new();
+            let mut lens = Vec::with_capacity(part.len());
+            for (k, ball) in part.iter().enumerate() {
+                let i = ci * CHUNK + k;
+                let start = flat.len();
+                let r = ball.radius + eps;
+                if r.is_finite() && r >= 0.0 {
+                    tree.within(ball.center, r * r, &mut flat);
+                }
+                if let Some(g) = generators.get(i) {
+                    flat.extend_from_slice(g);
+                }
+                let l = &mut flat[start..];
+                l.sort_unstable();
+                let mut w = 0;
+                for j in 0..l.len() {
+                    if j == 0 || l[j] != l[w - 1] {
+                        l[w] = l[j];
+                        w += 1;
+                    }
+                }
+                flat.truncate(start + w);
+                lens.push(w as u32);
             }
-            if let Some(g) = generators.get(i) {
-                out.extend_from_slice(g);
-            }
-            out.sort_unstable();
-            out.dedup();
-            out
+            (flat, lens)
         })
         .collect();
-    let total: usize = lists.iter().map(Vec::len).sum();
+    let total: usize = chunks.iter().map(|c| c.0.len()).sum();
     check_u32("nonzeros", total)?;
-    let mut off = Vec::with_capacity(lists.len() + 1);
-    let mut idx = Vec::with_capacity(total);
+    let mut off = Vec::with_capacity(balls.len() + 1);
     off.push(0u32);
-    for l in &lists {
-        idx.extend_from_slice(l);
-        off.push(idx.len() as u32);
+    let mut acc = 0u32;
+    for (_, lens) in &chunks {
+        for &l in lens {
+            acc += l;
+            off.push(acc);
+        }
     }
-    drop(lists);
+    let mut idx = vec![0u32; total];
+    let mut slices = Vec::with_capacity(chunks.len());
+    let mut rest: &mut [u32] = &mut idx;
+    for (flat, _) in &chunks {
+        let (head, tail) = rest.split_at_mut(flat.len());
+        slices.push((head, flat));
+        rest = tail;
+    }
+    slices
+        .into_par_iter()
+        .for_each(|(dst, src)| dst.copy_from_slice(src));
+    drop(chunks);
     Instance::from_sorted_csr(points.len(), off, idx)
 }

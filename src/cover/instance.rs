@@ -35,8 +35,12 @@ pub(crate) fn check_u32(what: &'static str, value: usize) -> Result<(), CoverErr
 }
 
 /// Transposes a CSR matrix with `rows` rows over `cols` columns. The result's
-/// lists are sorted because rows are visited in order.
+/// lists are sorted because rows are visited in order. Large matrices are
+/// transposed in parallel: each task owns a range of columns (a disjoint
+/// slice of the output) and scans all rows, so the result does not depend on
+/// the number of threads.
 pub(crate) fn transpose(cols: usize, off: &[u32], idx: &[u32]) -> (Vec<u32>, Vec<u32>) {
+    use rayon::prelude::*;
     let mut toff = vec![0u32; cols + 1];
     for &c in idx {
         toff[c as usize + 1] += 1;
@@ -44,13 +48,46 @@ pub(crate) fn transpose(cols: usize, off: &[u32], idx: &[u32]) -> (Vec<u32>, Vec
     for i in 0..cols {
         toff[i + 1] += toff[i];
     }
-    let mut pos: Vec<u32> = toff[..cols].to_vec();
     let mut tidx = vec![0u32; idx.len()];
-    for r in 0..off.len() - 1 {
-        for &c in &idx[off[r] as usize..off[r + 1] as usize] {
-            tidx[pos[c as usize] as usize] = r as u32;
-            pos[c as usize] += 1;
+    let rows = off.len() - 1;
+    let parts = if idx.len() >= 1 << 20 {
+        rayon::current_num_threads().clamp(1, 8)
+    } else {
+        1
+    };
+    // Column ranges with about equal numbers of entries.
+    let mut bounds = vec![0usize];
+    for k in 1..parts {
+        let target = (idx.len() * k / parts) as u32;
+        let c = toff.partition_point(|&o| o < target).min(cols);
+        bounds.push(c.max(*bounds.last().unwrap()));
+    }
+    bounds.push(cols);
+    let mut slices = Vec::with_capacity(parts);
+    let mut rest: &mut [u32] = &mut tidx;
+    for w in bounds.windows(2) {
+        let len = (toff[w[1]] - toff[w[0]]) as usize;
+        let (head, tail) = rest.split_at_mut(len);
+        slices.push((w[0], w[1], head));
+        rest = tail;
+    }
+    let fill = |(lo, hi, out): (usize, usize, &mut [u32])| {
+        let base = toff[lo];
+        let mut pos: Vec<u32> = toff[lo..hi].iter().map(|&o| o - base).collect();
+        for r in 0..rows {
+            for &c in &idx[off[r] as usize..off[r + 1] as usize] {
+                let c = c as usize;
+                if c >= lo && c < hi {
+                    out[pos[c - lo] as usize] = r as u32;
+                    pos[c - lo] += 1;
+                }
+            }
         }
+    };
+    if parts == 1 {
+        slices.into_iter().for_each(fill);
+    } else {
+        slices.into_par_iter().for_each(fill);
     }
     (toff, tidx)
 }
@@ -214,5 +251,61 @@ impl Instance {
     /// ```
     pub fn ball_csr(&self) -> (&[u32], &[u32]) {
         (&self.ball_off, &self.ball_idx)
+    }
+
+    /// The point-to-ball CSR arrays `(offsets, indices)`.
+    pub(crate) fn point_csr(&self) -> (&[u32], &[u32]) {
+        (&self.point_off, &self.point_idx)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::transpose;
+
+    /// The parallel transpose (above 2^20 entries) equals the sequential
+    /// one, on any number of threads.
+    #[test]
+    fn parallel_transpose_is_the_sequential_one() {
+        let (rows, cols) = (5000usize, 3001usize);
+        let mut x = 99u64;
+        let mut off = vec![0u32];
+        let mut idx = Vec::new();
+        for _ in 0..rows {
+            let mut row: Vec<u32> = (0..300)
+                .map(|_| {
+                    x = x
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    ((x >> 33) % cols as u64) as u32
+                })
+                .collect();
+            row.sort_unstable();
+            row.dedup();
+            idx.extend(row);
+            off.push(idx.len() as u32);
+        }
+        assert!(idx.len() >= 1 << 20);
+        // The sequential reference.
+        let mut want: Vec<Vec<u32>> = vec![Vec::new(); cols];
+        for r in 0..rows {
+            for &c in &idx[off[r] as usize..off[r + 1] as usize] {
+                want[c as usize].push(r as u32);
+            }
+        }
+        for threads in [1, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let (toff, tidx) = pool.install(|| transpose(cols, &off, &idx));
+            for c in 0..cols {
+                assert_eq!(
+                    &tidx[toff[c] as usize..toff[c + 1] as usize],
+                    &want[c][..],
+                    "column {c}, {threads} threads"
+                );
+            }
+        }
     }
 }

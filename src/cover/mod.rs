@@ -25,6 +25,15 @@
 //! paper's greedy pick by default; [`PickRule::Lagrangian`] is a stronger,
 //! slower option (Theorem 3 holds for any pick).
 //!
+//! Engines ([`CoverSettings::engine`]): the default
+//! [`Engine::BranchAndBound`] is pure Rust (branch and bound for small
+//! components, Lagrangian ascent plus a dual-feasible repair for the LP
+//! bound). With the cargo feature `highs`, [`Engine::Highs`] solves
+//! components of up to [`CoverSettings::highs_max_balls`] balls with the
+//! HiGHS integer program and takes the LP bound from HiGHS's LP duals
+//! (verified: the bound is the Lagrangian value at those duals), each solve
+//! limited by [`CoverSettings::highs_time_limit_s`].
+//!
 //! Determinism: every list is sorted, every tie is broken by the lowest
 //! index, parallel loops only compute order-independent results, so the
 //! same input gives the same output on any number of threads. (Time limits
@@ -50,6 +59,8 @@
 mod bounds;
 mod exact;
 mod greedy;
+#[cfg(feature = "highs")]
+mod highs;
 mod hybrid;
 mod incidence;
 mod instance;
@@ -64,7 +75,7 @@ pub use hybrid::{solve, CoverResult, CoverStats, CoverTimings, OverheadBounds, S
 pub use incidence::incidence;
 pub use instance::Instance;
 pub use reduce::{reduce, Reduction, ReductionStats};
-pub use settings::{CoverSettings, CoverSettingsError, PickRule};
+pub use settings::{CoverSettings, CoverSettingsError, Engine, PickRule};
 pub use verify::{verify, verify_geometric, GeometricCheck, VerifyError};
 
 /// Why an instance could not be built.

@@ -260,6 +260,16 @@ pub(crate) fn is_subset(small: &[u32], big: &[u32]) -> bool {
     }
 }
 
+/// Whether `x` is in the sorted list `l`, for a non-decreasing sequence of
+/// queries `x` (`i` is the cursor, advanced past the elements below `x`).
+#[inline]
+fn in_sorted(l: &[u32], i: &mut usize, x: u32) -> bool {
+    while *i < l.len() && l[*i] < x {
+        *i += 1;
+    }
+    *i < l.len() && l[*i] == x
+}
+
 /// The elements of one side of the matrix (balls for rule 2, points for
 /// rule 3) to remove. `list(e)` is the sorted set of `e`, `other(x)` the
 /// sorted set of an element `x` of the other side, `dirty` the elements to
@@ -302,13 +312,38 @@ where
             }
         }
     }
-    // The element of `e`'s set with the shortest list: every superset of
-    // `e` is in that list.
-    let pivot = |e: usize| {
-        list(e)
-            .iter()
-            .copied()
-            .min_by_key(|&x| (other_len(x as usize), x))
+    // The (up to) three elements of `e`'s set with the shortest lists
+    // (ties: lowest index): every superset of `e` is in all three lists, so
+    // candidates are taken from the shortest and must appear in the other
+    // two (a merge, both lists sorted) before the full inclusion test. The
+    // filter only skips candidates that cannot be supersets, so the result
+    // is the same as testing every candidate of the shortest list.
+    let pivots = |e: usize| -> Option<[&'a [u32]; 3]> {
+        let mut top: [(usize, u32); 3] = [(usize::MAX, u32::MAX); 3];
+        for &x in list(e) {
+            let k = (other_len(x as usize), x);
+            if k < top[2] {
+                top[2] = k;
+                if top[2] < top[1] {
+                    top.swap(1, 2);
+                    if top[1] < top[0] {
+                        top.swap(0, 1);
+                    }
+                }
+            }
+        }
+        if top[0].1 == u32::MAX {
+            return None;
+        }
+        let l0 = other(top[0].1 as usize);
+        let get = |t: (usize, u32)| {
+            if t.1 == u32::MAX {
+                l0
+            } else {
+                other(t.1 as usize)
+            }
+        };
+        Some([l0, get(top[1]), get(top[2])])
     };
     match dir {
         Direction::RemoveContained => {
@@ -322,12 +357,14 @@ where
                         return false;
                     }
                     let l = list(e);
-                    let Some(pv) = pivot(e) else {
+                    let Some([l0, l1, l2]) = pivots(e) else {
                         return false;
                     };
-                    other(pv as usize).iter().any(|&c| {
+                    let (mut i1, mut i2) = (0, 0);
+                    l0.iter().any(|&c| {
+                        let both = in_sorted(l1, &mut i1, c) & in_sorted(l2, &mut i2, c);
                         let c = c as usize;
-                        c != e
+                        both && c != e
                             && !removed[c]
                             && (len(c) > l.len() || (len(c) == l.len() && c < e))
                             && is_subset(l, list(c))
@@ -364,15 +401,16 @@ where
                             return Vec::new();
                         }
                         let l = list(e);
-                        let Some(pv) = pivot(e) else {
+                        let Some([l0, l1, l2]) = pivots(e) else {
                             return Vec::new();
                         };
-                        other(pv as usize)
-                            .iter()
+                        let (mut i1, mut i2) = (0, 0);
+                        l0.iter()
                             .copied()
                             .filter(|&c| {
+                                let both = in_sorted(l1, &mut i1, c) & in_sorted(l2, &mut i2, c);
                                 let c = c as usize;
-                                c != e
+                                both && c != e
                                     && !removed[c]
                                     && (len(c) > l.len() || (len(c) == l.len() && c > e))
                                     && is_subset(l, list(c))

@@ -71,6 +71,64 @@ pub struct CoverSettings {
     /// With [`PickRule::Lagrangian`], one subgradient solve serves this
     /// many consecutive picks (the later ones use its averages). Default 1.
     pub pick_lp_reuse: usize,
+    /// The exact and LP engine. Default [`Engine::BranchAndBound`] (pure
+    /// Rust). [`Engine::Highs`] needs the cargo feature `highs`;
+    /// [`validate`](Self::validate) rejects it otherwise (and [`solve`]
+    /// falls back to branch and bound).
+    ///
+    /// [`solve`]: super::solve
+    #[serde(default)]
+    pub engine: Engine,
+    /// With [`Engine::Highs`]: a component is solved by the HiGHS integer
+    /// program when it has at most this many balls (after the reductions).
+    /// Default 20000.
+    #[serde(default = "default_highs_max_balls")]
+    pub highs_max_balls: usize,
+    /// With [`Engine::Highs`]: wall-clock limit of each HiGHS solve (integer
+    /// program or LP), in seconds; also capped by what is left of
+    /// [`time_limit_s`](Self::time_limit_s). Hitting it is a status (the
+    /// component is treated as large, or the LP bound falls back to the
+    /// Lagrangian ascent), never an error. Default 5.
+    #[serde(default = "default_highs_time_limit_s")]
+    pub highs_time_limit_s: f64,
+}
+
+fn default_highs_max_balls() -> usize {
+    20_000
+}
+
+fn default_highs_time_limit_s() -> f64 {
+    5.0
+}
+
+/// The engine for exact solving of components and for the LP bound.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Engine {
+    /// Pure Rust: branch and bound with packing, share and Lagrangian bounds
+    /// (components up to [`CoverSettings::exact_max_balls`] balls), and the
+    /// LP bound by Lagrangian subgradient ascent.
+    #[default]
+    BranchAndBound,
+    /// HiGHS (cargo feature `highs`): its integer program on components up
+    /// to [`CoverSettings::highs_max_balls`] balls, and the LP relaxation
+    /// for the LP bound (verified through its duals).
+    Highs,
+}
+
+impl Engine {
+    /// Whether this build can run the engine.
+    ///
+    /// ```
+    /// use ballcover::cover::Engine;
+    /// assert!(Engine::BranchAndBound.available());
+    /// assert_eq!(Engine::Highs.available(), cfg!(feature = "highs"));
+    /// ```
+    pub fn available(self) -> bool {
+        match self {
+            Engine::BranchAndBound => true,
+            Engine::Highs => cfg!(feature = "highs"),
+        }
+    }
 }
 
 /// How step 4 of the hybrid chooses its ball.
@@ -107,6 +165,9 @@ impl Default for CoverSettings {
             pick_rule: PickRule::Greedy,
             pick_lp_iterations: 30,
             pick_lp_reuse: 1,
+            engine: Engine::BranchAndBound,
+            highs_max_balls: default_highs_max_balls(),
+            highs_time_limit_s: default_highs_time_limit_s(),
         }
     }
 }
@@ -135,10 +196,14 @@ impl CoverSettings {
         for (name, v) in [
             ("time_limit_s", self.time_limit_s),
             ("lp_time_limit_s", self.lp_time_limit_s),
+            ("highs_time_limit_s", self.highs_time_limit_s),
         ] {
             if v.is_nan() || v < 0.0 {
                 return err(name, "must be a non-negative number of seconds");
             }
+        }
+        if !self.engine.available() {
+            return err("engine", "this build has no HiGHS (cargo feature `highs`)");
         }
         if !(self.bound_tolerance.is_finite() && (0.0..0.5).contains(&self.bound_tolerance)) {
             return err("bound_tolerance", "must be in [0, 0.5)");

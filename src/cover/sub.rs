@@ -24,12 +24,16 @@ pub(crate) struct Sub {
 impl Sub {
     pub(crate) fn from_instance(inst: &Instance) -> Sub {
         let (off, idx) = inst.ball_csr();
-        let s = Sub::from_parts(
-            (0..inst.num_balls() as u32).collect(),
-            (0..inst.num_points() as u32).collect(),
-            off.to_vec(),
-            idx.to_vec(),
-        );
+        let (p_off, p_idx) = inst.point_csr();
+        // Both directions are copied, not rebuilt (no transpose).
+        let s = Sub {
+            balls: (0..inst.num_balls() as u32).collect(),
+            points: (0..inst.num_points() as u32).collect(),
+            b_off: off.to_vec(),
+            b_idx: idx.to_vec(),
+            p_off: p_off.to_vec(),
+            p_idx: p_idx.to_vec(),
+        };
         if (0..s.nb()).any(|b| s.ball_len(b) == 0) {
             // Drop empty balls, so that every ball has a point.
             s.restrict(&vec![true; s.nb()], &vec![true; s.np()])
