@@ -43,11 +43,21 @@ fn main() {
     // `BALLCOVER_BENCH_ENGINE=highs` (with `--features highs`) selects HiGHS.
     if std::env::var("BALLCOVER_BENCH_ENGINE").is_ok_and(|e| e == "highs") {
         s.cover.engine = ballcover::cover::Engine::Highs;
+        // `BALLCOVER_BENCH_HIGHS_LIMIT` (seconds per HiGHS solve).
+        if let Some(t) = std::env::var("BALLCOVER_BENCH_HIGHS_LIMIT")
+            .ok()
+            .and_then(|t| t.parse().ok())
+        {
+            s.cover.highs_time_limit_s = t;
+        }
         s.cover
             .validate()
             .expect("this build has the `highs` feature");
     }
-    println!("engine: {:?}", s.cover.engine);
+    println!(
+        "engine: {:?}, HiGHS limit per solve {} s",
+        s.cover.engine, s.cover.highs_time_limit_s
+    );
     for rel in &meshes {
         let m = mesh::load(&testdata::mesh_path(rel), None, &s).expect("readable");
         let v = ValidMesh::new(m, &s).expect("valid");

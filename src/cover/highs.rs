@@ -141,6 +141,9 @@ pub(crate) fn lp_bound(s: &Sub, time_limit_s: f64) -> (Option<f64>, HighsEnd) {
     };
     m.make_quiet();
     m.set_option("time_limit", time_limit_s.clamp(0.0, 86_400.0));
+    // Interior point with crossover: much faster than simplex on these
+    // LPs, and crossover still gives basic duals to verify.
+    m.set_option("solver", "ipm");
     let Ok(solved) = m.try_solve() else {
         return (None, HighsEnd::Other);
     };

@@ -31,12 +31,22 @@
 //!   the shares larger, which is valid because the reduced matrix has the
 //!   same optimum.
 //! * **LP**: `OPT >= |B̂| + sum_{c in R} ceil(L_c)`, `L_c` a Lagrangian bound
-//!   of the LP relaxation of component `c` (see the bounds module docs).
+//!   of the LP relaxation of component `c` (see the bounds module docs):
+//!   the best of the subgradient ascent and of its dual-feasible repair,
+//!   or, with [`Engine::Highs`], the Lagrangian value at HiGHS's optimal LP
+//!   duals (the ascent when HiGHS's LP does not finish in time).
 //!
 //! Each overhead bound is `|B_f|` minus the corresponding lower bound.
 //! [`CoverResult::lower_bound`] is the best valid bound: per component of
 //! `R` the larger of `count_c - k_c` (Theorem 3 on that component) and
-//! `ceil(L_c)`, summed, plus `|B̂|`; or the Theorem 4 bound if larger.
+//! `ceil(L_c)` and the lower bound of a failed exact solve of `c` (branch
+//! and bound's root bound, or HiGHS's dual bound at its time limit), summed,
+//! plus `|B̂|`; or the Theorem 4 bound if larger.
+//!
+//! With [`Engine::Highs`], "small" means at most
+//! [`CoverSettings::highs_max_balls`] balls, and after a failed (time
+//! limited) solve exact solving is retried only on descendants with at most
+//! a quarter of the balls.
 
 use std::time::{Duration, Instant};
 
@@ -81,8 +91,10 @@ pub enum Status {
     Optimal,
     /// A cover, not proven optimal; no limit was hit.
     Feasible,
-    /// A branch-and-bound node limit was hit somewhere (that component got
-    /// greedy picks instead); the cover is valid, not proven optimal.
+    /// A branch-and-bound node limit, or with
+    /// [`Engine::Highs`](super::Engine::Highs) a per-solve HiGHS time
+    /// limit, was hit somewhere (that component got greedy picks instead);
+    /// the cover is valid, not proven optimal.
     NodeLimit,
     /// The time limit passed; the rest was finished greedily. Valid cover.
     TimeLimit,
@@ -392,10 +404,13 @@ impl Run<'_> {
 
     /// The LP bound of a component of R (before rounding).
     fn lp_bound(&mut self, c: &Sub, ub: f64, deadline: Deadline) -> f64 {
+        let mut deadline = deadline;
         if self.highs() {
             if let Some(v) = self.highs_lp(c) {
                 return v;
             }
+            // The LP ran out of time: the ascent gets its own budget.
+            deadline = Deadline::after(Instant::now(), self.settings.lp_time_limit_s);
         }
         lagrangian_bound(c, ub, self.settings.lp_max_iterations, deadline)
     }

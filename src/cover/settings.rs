@@ -44,7 +44,9 @@ pub struct CoverSettings {
     /// (status [`TimeLimit`](super::Status::TimeLimit)). Default 60.
     pub time_limit_s: f64,
     /// Compute the LP-relaxation bound (by Lagrangian subgradient ascent,
-    /// each iterate a valid bound). Default `true`.
+    /// each iterate a valid bound, plus a dual-feasible repair of the best
+    /// multipliers; with [`Engine::Highs`], from HiGHS's LP duals). Default
+    /// `true`.
     pub lp_bound: bool,
     /// Subgradient iterations per component for the LP bound. Default 400.
     pub lp_max_iterations: usize,
