@@ -8,7 +8,9 @@
 //!
 //! `BALLCOVER_BENCH_MESHES` (comma separated, relative to the data folder)
 //! and `BALLCOVER_BENCH_OFFSETS` (percent, comma separated) override the
-//! defaults.
+//! defaults; `BALLCOVER_BENCH_DETAIL=1` adds a line of stage times and
+//! counters per row; `BALLCOVER_BENCH_ENGINE=highs` (built with
+//! `--features highs`) selects the HiGHS engine.
 
 use ballcover::candidates::candidates;
 use ballcover::mesh::{self, ValidMesh};
@@ -37,7 +39,26 @@ fn main() {
     .iter()
     .map(|s| s.parse().expect("an offset in percent"))
     .collect();
-    let s = Settings::default();
+    // The quality metrics are not part of the pipeline's time.
+    let mut s = Settings { quality: None, ..Settings::default() };
+    // `BALLCOVER_BENCH_ENGINE=highs` (with `--features highs`) selects HiGHS.
+    if std::env::var("BALLCOVER_BENCH_ENGINE").is_ok_and(|e| e == "highs") {
+        s.cover.engine = ballcover::cover::Engine::Highs;
+        // `BALLCOVER_BENCH_HIGHS_LIMIT` (seconds per HiGHS solve).
+        if let Some(t) = std::env::var("BALLCOVER_BENCH_HIGHS_LIMIT")
+            .ok()
+            .and_then(|t| t.parse().ok())
+        {
+            s.cover.highs_time_limit_s = t;
+        }
+        s.cover
+            .validate()
+            .expect("this build has the `highs` feature");
+    }
+    println!(
+        "engine: {:?}, HiGHS limit per solve {} s",
+        s.cover.engine, s.cover.highs_time_limit_s
+    );
     for rel in &meshes {
         let m = mesh::load(&testdata::mesh_path(rel), None, &s).expect("readable");
         let v = ValidMesh::new(m, &s).expect("valid");
@@ -92,6 +113,18 @@ fn main() {
                 cover_s,
                 cover_s + pole_s
             );
+            if std::env::var_os("BALLCOVER_BENCH_DETAIL").is_some() {
+                let ct = &a.cover.timings;
+                let st = &a.cover.stats;
+                println!(
+                    "          incidence {:.0} ms | solve {:.0} ms: reduce {:.0} (first {:.0}), split {:.0}, exact {:.0}, greedy {:.0}, bounds {:.0} | reduced {}b {}p {}nz, {} comps (largest {}b), picks {}, exact {}, nodes {}, limit hits {} | highs mip {} (optimal {}, time limit {}), lp optimal {} failed {} | {:?}",
+                    r.timings_ms.incidence, ct.total_ms, ct.reduce_ms, ct.first_reduce_ms, ct.components_ms, ct.exact_ms, ct.greedy_ms, ct.bounds_ms,
+                    st.reduced_balls, st.reduced_points, st.reduced_nonzeros, st.components, st.largest_component_balls,
+                    a.cover.greedy_picks, st.exact_solved, st.nodes, st.node_limit_hits,
+                    st.highs_mip_solves, st.highs_mip_optimal, st.highs_mip_time_limit, st.highs_lp_optimal, st.highs_lp_failed,
+                    a.cover.status
+                );
+            }
         }
         println!();
     }
