@@ -40,7 +40,10 @@ fn main() {
     .map(|s| s.parse().expect("an offset in percent"))
     .collect();
     // The quality metrics are not part of the pipeline's time.
-    let mut s = Settings { quality: None, ..Settings::default() };
+    let mut s = Settings {
+        quality: None,
+        ..Settings::default()
+    };
     // `BALLCOVER_BENCH_ENGINE=highs` (with `--features highs`) selects HiGHS.
     if std::env::var("BALLCOVER_BENCH_ENGINE").is_ok_and(|e| e == "highs") {
         s.cover.engine = ballcover::cover::Engine::Highs;

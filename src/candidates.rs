@@ -114,6 +114,9 @@ pub struct CandidateStats {
     pub offset_percent: f64,
     /// The label check, with `--check-labels`.
     pub label_check: Option<LabelCheck>,
+    /// Triangles that cross another triangle (labels near them need all
+    /// four rays to agree).
+    pub self_intersecting_triangles: usize,
     /// Time per stage.
     pub timings_ms: Timings,
 }
@@ -200,6 +203,7 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     stats.voronoi_vertices = dt.num_finite_tets();
 
     let t1 = Instant::now();
+    stats.self_intersecting_triangles = mesh.self_intersections().len();
     let labeller = Labeller::new(
         &m.positions,
         &m.triangles,

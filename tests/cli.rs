@@ -343,3 +343,26 @@ fn demo_reports_a_verified_cover() {
     let s = String::from_utf8_lossy(&o.stdout);
     assert!(s.contains("4320 of 4320 vertices covered"), "{s}");
 }
+
+#[test]
+fn check_reports_self_intersections_on_request() {
+    let o = ballcover(&[
+        "check",
+        &data("organic/dragon_closed_50000v.obj"),
+        "--self-intersections",
+        "--json",
+    ]);
+    assert_eq!(
+        code(&o),
+        0,
+        "self-intersections are a warning, not a defect"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["self_intersecting_triangles"].as_u64().unwrap() > 0);
+    let o = ballcover(&["check", &data("organic/bunny_closed_453v.obj"), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(
+        v["self_intersecting_triangles"].is_null(),
+        "not looked for by default"
+    );
+}

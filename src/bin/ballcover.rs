@@ -140,6 +140,10 @@ struct InputArgs {
 struct CheckArgs {
     #[command(flatten)]
     input: InputArgs,
+    /// Also look for triangles that cross other triangles (a warning, not
+    /// a defect: inside is ill-defined next to them).
+    #[arg(long)]
+    self_intersections: bool,
     /// Print the report as JSON on standard output instead of text.
     #[arg(long)]
     json: bool,
@@ -373,19 +377,20 @@ fn settings_for(input: &InputArgs) -> anyhow::Result<Settings> {
     Ok(settings)
 }
 
-/// Validates, applying `--fix-orientation` when it is asked for and is the
-/// only repair needed.
-fn checked_report(mesh: TriMesh, settings: &Settings) -> CheckReport {
-    match mesh::ValidMesh::new(mesh, settings) {
-        Ok(valid) => valid.report().clone(),
-        Err(invalid) => *invalid.report,
-    }
-}
-
 fn check(args: CheckArgs) -> anyhow::Result<ExitCode> {
     let settings = settings_for(&args.input)?;
     let mesh = read_input(&args.input, &settings)?;
-    let report = checked_report(mesh, &settings);
+    let report = match mesh::ValidMesh::new(mesh, &settings) {
+        Ok(valid) => {
+            let mut r = valid.report().clone();
+            if args.self_intersections {
+                r.self_intersecting_triangles = Some(valid.self_intersections().len());
+            }
+            r
+        }
+        Err(invalid) => *invalid.report,
+    };
+    finish_progress();
     print_report(&report, args.json)?;
     Ok(verdict_code(&report))
 }
@@ -949,10 +954,10 @@ fn report_text(r: &CheckReport) -> String {
         yes_no(r.manifold),
         yes_no(r.oriented)
     );
-    if r.self_intersecting_triangles > 0 {
+    if let Some(n) = r.self_intersecting_triangles.filter(|&n| n > 0) {
         s += &format!(
             "warning            {} triangles cross other triangles (inside is ill-defined there)\n",
-            r.self_intersecting_triangles
+            n
         );
     }
     if r.orientation_fixed {

@@ -250,7 +250,8 @@ fn clean(mesh: &mut TriMesh, settings: &Settings) {
 pub struct ValidMesh {
     mesh: TriMesh,
     report: CheckReport,
-    self_intersections: Vec<u32>,
+    /// Found on first use: `check` does not need them, the labels do.
+    self_intersections: std::sync::OnceLock<Vec<u32>>,
 }
 
 /// A mesh that does not meet the preconditions, with the full report.
@@ -297,12 +298,10 @@ impl ValidMesh {
             report.orientation_fixed = true;
         }
         if report.valid {
-            let self_intersections = self_intersecting_triangles(&mesh);
-            report.self_intersecting_triangles = self_intersections.len();
             Ok(ValidMesh {
                 mesh,
                 report,
-                self_intersections,
+                self_intersections: std::sync::OnceLock::new(),
             })
         } else {
             Err(InvalidMesh {
@@ -321,8 +320,10 @@ impl ValidMesh {
         &self.report
     }
 
-    /// The triangles that cross another triangle, sorted (usually none).
+    /// The triangles that cross another triangle, sorted (usually none);
+    /// computed on the first call.
     pub fn self_intersections(&self) -> &[u32] {
-        &self.self_intersections
+        self.self_intersections
+            .get_or_init(|| self_intersecting_triangles(&self.mesh))
     }
 }

@@ -134,9 +134,10 @@ pub struct CheckReport {
     pub orientation_fixed: bool,
     /// The mesh meets every precondition (no defects).
     pub valid: bool,
-    /// Triangles that cross another triangle (counted for valid meshes: a
-    /// warning, since inside and outside are ill-defined near them).
-    pub self_intersecting_triangles: usize,
+    /// Triangles that cross another triangle, when looked for (`check
+    /// --self-intersections`, and always by the later stages): a warning,
+    /// since inside and outside are ill-defined near them.
+    pub self_intersecting_triangles: Option<usize>,
     /// Every defect found, in a fixed order of kinds.
     pub defects: Vec<Defect>,
 }
@@ -608,7 +609,7 @@ pub fn validate_with(mesh: &TriMesh, tol: &Tolerances) -> CheckReport {
         oriented,
         orientation_fixed: false,
         valid: defects.is_empty(),
-        self_intersecting_triangles: 0,
+        self_intersecting_triangles: None,
         defects,
     }
 }
