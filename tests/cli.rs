@@ -366,3 +366,40 @@ fn check_reports_self_intersections_on_request() {
         "not looked for by default"
     );
 }
+
+/// Regression: the command line read meshes without the cleaning that
+/// `mesh::load` does, so CAD files whose corners carry round-off noise
+/// were reported open.
+#[test]
+fn check_merges_cad_round_off_like_the_library() {
+    for f in ["cad/angle_block_g1.stl", "cad/featuretype_g9.stl"] {
+        let o = ballcover(&["check", &data(f), "--json"]);
+        assert_eq!(code(&o), 0, "{f}: {}", String::from_utf8_lossy(&o.stdout));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert!(v["merged_vertices"].as_u64().unwrap() > 0, "{f}");
+    }
+}
+
+/// Every mesh of the data folder gets the same verdict from the command
+/// line as from the library test (`tests/verdicts.rs`).
+#[test]
+fn check_verdicts_over_the_data_folder() {
+    let (mut valid, mut invalid) = (0, 0);
+    for p in testdata::mesh_files() {
+        let o = ballcover(&["check", &p.to_string_lossy(), "-q"]);
+        match code(&o) {
+            0 => valid += 1,
+            1 => invalid += 1,
+            c => panic!(
+                "{}: exit {c}: {}",
+                p.display(),
+                String::from_utf8_lossy(&o.stderr)
+            ),
+        }
+    }
+    assert_eq!(
+        (valid, invalid),
+        (42, 12),
+        "valid and invalid files over the data folder"
+    );
+}

@@ -353,18 +353,9 @@ fn read_input(input: &InputArgs, settings: &Settings) -> anyhow::Result<TriMesh>
         if bytes.len() as u64 > limit {
             bail!("<stdin>: input is larger than the limit of {limit} bytes");
         }
-        Ok(mesh::read_bytes(
-            &bytes,
-            format,
-            "<stdin>",
-            &settings.limits,
-        )?)
+        Ok(mesh::load_bytes(&bytes, format, "<stdin>", settings)?)
     } else {
-        Ok(mesh::read_path(
-            &input.mesh,
-            input.format,
-            &settings.limits,
-        )?)
+        Ok(mesh::load(&input.mesh, input.format, settings)?)
     }
 }
 
