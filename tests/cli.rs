@@ -403,3 +403,63 @@ fn check_verdicts_over_the_data_folder() {
         "valid and invalid files over the data folder"
     );
 }
+
+#[test]
+fn render_and_plot_write_pngs() {
+    let dir = std::env::temp_dir().join(format!("ballcover-png-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mesh = data("organic/bunny_closed_453v.obj");
+    let pic = dir.join("bunny.png");
+    let o = ballcover(&[
+        "render",
+        &mesh,
+        "-o",
+        &pic.to_string_lossy(),
+        "--width",
+        "320",
+        "--height",
+        "240",
+        "--up",
+        "y",
+        "--offset",
+        "3%",
+    ]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let bytes = std::fs::read(&pic).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    let plot = dir.join("counts.png");
+    let o = ballcover(&[
+        "table",
+        &mesh,
+        "--offsets",
+        "1,3",
+        "--plot",
+        &plot.to_string_lossy(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(&std::fs::read(&plot).unwrap()[1..4], b"PNG");
+    // A ball file in another format is read back for drawing.
+    let sph = dir.join("balls.sph");
+    let o = ballcover(&[
+        "approx",
+        &mesh,
+        "--offset",
+        "3%",
+        "-o",
+        &sph.to_string_lossy(),
+    ]);
+    assert_eq!(code(&o), 0);
+    let o = ballcover(&[
+        "render",
+        &mesh,
+        &sph.to_string_lossy(),
+        "-o",
+        &pic.to_string_lossy(),
+        "--width",
+        "64",
+        "--height",
+        "48",
+    ]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::remove_dir_all(&dir).ok();
+}
