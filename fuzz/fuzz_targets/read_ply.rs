@@ -1,0 +1,12 @@
+#![no_main]
+//! `read_bytes` as Ply: Ok or Err, never a panic; on Ok a welded mesh.
+
+use ballcover::mesh::MeshFormat;
+use libfuzzer_sys::fuzz_target;
+
+#[path = "read_common.rs"]
+mod read_common;
+
+fuzz_target!(|data: &[u8]| {
+    read_common::check(data, MeshFormat::Ply);
+});
