@@ -4,7 +4,7 @@
 use ballcover::mesh::MeshFormat;
 use libfuzzer_sys::fuzz_target;
 
-#[path = "read_common.rs"]
+#[path = "checks/read.rs"]
 mod read_common;
 
 fuzz_target!(|data: &[u8]| {

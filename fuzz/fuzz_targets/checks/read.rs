@@ -1,4 +1,5 @@
-//! Shared property check of the four reader targets.
+//! Shared property check of the four reader targets (and of
+//! `tests/regressions.rs`).
 
 use ballcover::mesh::{read_bytes, MeshFormat};
 use ballcover::settings::Limits;
