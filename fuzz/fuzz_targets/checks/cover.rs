@@ -11,7 +11,9 @@
 //! path (`exact_max_balls = 0`), the Lagrangian pick, no LP bound, or a
 //! tiny node limit.
 
-use ballcover::cover::{greedy, solve, solve_exact, verify, CoverSettings, Instance, PickRule, Status};
+use ballcover::cover::{
+    greedy, solve, solve_exact, verify, CoverSettings, Instance, PickRule, Status,
+};
 
 fn optimum(masks: &[u32], all: u32) -> usize {
     let nb = masks.len();
@@ -38,15 +40,34 @@ fn covered(masks: &[u32], chosen: &[u32], all: u32) -> bool {
     chosen.iter().fold(0, |c, &b| c | masks[b as usize]) == all
 }
 
-fn check_solve(inst: &Instance, masks: &[u32], all: u32, opt: usize, settings: &CoverSettings, what: &str) {
+fn check_solve(
+    inst: &Instance,
+    masks: &[u32],
+    all: u32,
+    opt: usize,
+    settings: &CoverSettings,
+    what: &str,
+) {
     let res = solve(inst, settings);
     let ctx = format!("{what}: masks {masks:x?} opt {opt} result {res:?}");
     assert!(verify(inst, &res.chosen).is_ok(), "verify failed: {ctx}");
-    assert!(covered(masks, &res.chosen, all), "brute-force coverage failed: {ctx}");
-    assert!(res.chosen.windows(2).all(|w| w[0] < w[1]), "chosen not sorted/unique: {ctx}");
-    assert!(res.chosen.iter().all(|&b| (b as usize) < masks.len()), "{ctx}");
+    assert!(
+        covered(masks, &res.chosen, all),
+        "brute-force coverage failed: {ctx}"
+    );
+    assert!(
+        res.chosen.windows(2).all(|w| w[0] < w[1]),
+        "chosen not sorted/unique: {ctx}"
+    );
+    assert!(
+        res.chosen.iter().all(|&b| (b as usize) < masks.len()),
+        "{ctx}"
+    );
     assert_eq!(res.count, res.chosen.len(), "{ctx}");
-    assert!(res.lower_bound <= opt, "lower bound above the optimum: {ctx}");
+    assert!(
+        res.lower_bound <= opt,
+        "lower bound above the optimum: {ctx}"
+    );
     assert!(opt <= res.count, "count below the optimum: {ctx}");
     if res.optimal {
         assert_eq!(res.count, opt, "claimed optimal: {ctx}");
@@ -59,7 +80,10 @@ fn check_solve(inst: &Instance, masks: &[u32], all: u32, opt: usize, settings: &
     let b = &res.overhead_bounds;
     for (name, v) in [("lp", b.lp), ("thm3", b.thm3), ("thm4", b.thm4)] {
         if let Some(v) = v {
-            assert!(v >= over, "{name} overhead bound {v} < true overhead {over}: {ctx}");
+            assert!(
+                v >= over,
+                "{name} overhead bound {v} < true overhead {over}: {ctx}"
+            );
         }
     }
     assert!(res.count - res.lower_bound >= over, "{ctx}");
@@ -94,25 +118,50 @@ pub fn check(data: &[u8]) {
     let opt = optimum(&masks, all);
 
     let g = greedy(&inst);
-    assert!(verify(&inst, &g).is_ok() && covered(&masks, &g, all), "greedy: {masks:x?} {g:?}");
+    assert!(
+        verify(&inst, &g).is_ok() && covered(&masks, &g, all),
+        "greedy: {masks:x?} {g:?}"
+    );
     assert!(g.len() >= opt);
 
     let def = CoverSettings::default();
     check_solve(&inst, &masks, all, opt, &def, "default");
 
     let ex = solve_exact(&inst, &def);
-    assert!(verify(&inst, &ex.chosen).is_ok() && covered(&masks, &ex.chosen, all), "exact: {masks:x?} {ex:?}");
-    assert!(ex.lower_bound <= opt && opt <= ex.count, "exact: {masks:x?} opt {opt} {ex:?}");
+    assert!(
+        verify(&inst, &ex.chosen).is_ok() && covered(&masks, &ex.chosen, all),
+        "exact: {masks:x?} {ex:?}"
+    );
+    assert!(
+        ex.lower_bound <= opt && opt <= ex.count,
+        "exact: {masks:x?} opt {opt} {ex:?}"
+    );
     if ex.proven {
         assert_eq!(ex.count, opt, "exact proven: {masks:x?} {ex:?}");
     }
 
     let other = match variant % 5 {
         0 => return,
-        1 => CoverSettings { exact_max_balls: 0, ..def },
-        2 => CoverSettings { exact_max_balls: 0, pick_rule: PickRule::Lagrangian, ..def },
-        3 => CoverSettings { exact_max_balls: 0, lp_bound: false, remove_redundant: variant & 8 != 0, ..def },
-        _ => CoverSettings { exact_node_limit: 1 + (variant >> 3) as u64, exact_lp_iterations: (variant >> 4) as usize, ..def },
+        1 => CoverSettings {
+            exact_max_balls: 0,
+            ..def
+        },
+        2 => CoverSettings {
+            exact_max_balls: 0,
+            pick_rule: PickRule::Lagrangian,
+            ..def
+        },
+        3 => CoverSettings {
+            exact_max_balls: 0,
+            lp_bound: false,
+            remove_redundant: variant & 8 != 0,
+            ..def
+        },
+        _ => CoverSettings {
+            exact_node_limit: 1 + (variant >> 3) as u64,
+            exact_lp_iterations: (variant >> 4) as usize,
+            ..def
+        },
     };
     check_solve(&inst, &masks, all, opt, &other, "variant");
 }

@@ -16,7 +16,11 @@ use ballcover::delaunay::{Delaunay, DelaunayError, INFINITE};
 type P = [f64; 3];
 
 fn c(p: P) -> robust::Coord3D<f64> {
-    robust::Coord3D { x: p[0], y: p[1], z: p[2] }
+    robust::Coord3D {
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    }
 }
 
 fn orient(a: P, b: P, c_: P, d: P) -> f64 {
@@ -40,10 +44,15 @@ fn points(data: &[u8]) -> Vec<P> {
     }
     let (mode, param, rest) = (data[0], data[1], &data[2..]);
     let mut pts: Vec<P> = match mode % 4 {
-        0 => rest.chunks_exact(3).map(|q| [q[0], q[1], q[2]].map(|b| (b % 4) as f64)).collect(),
+        0 => rest
+            .chunks_exact(3)
+            .map(|q| [q[0], q[1], q[2]].map(|b| (b % 4) as f64))
+            .collect(),
         1 => {
             let s = 2f64.powi((param % 41) as i32 - 20);
-            rest.chunks_exact(3).map(|q| [q[0], q[1], q[2]].map(|b| (b % 3) as f64 * s)).collect()
+            rest.chunks_exact(3)
+                .map(|q| [q[0], q[1], q[2]].map(|b| (b % 3) as f64 * s))
+                .collect()
         }
         2 => rest
             .chunks_exact(24)
@@ -60,9 +69,7 @@ fn points(data: &[u8]) -> Vec<P> {
         _ => {
             let s = 2f64.powi(-30 - (param % 24) as i32);
             rest.chunks_exact(6)
-                .map(|q| {
-                    [0, 1, 2].map(|k| (q[k] % 4) as f64 + (q[k + 3] as i8) as f64 * s)
-                })
+                .map(|q| [0, 1, 2].map(|k| (q[k] % 4) as f64 + (q[k + 3] as i8) as f64 * s))
                 .collect()
         }
     };
@@ -90,24 +97,40 @@ fn check_error(pts: &[P], e: &DelaunayError) {
             assert!(index < n && pts[index] == point && point.iter().any(|&x| !in_range(x)))
         }
         DelaunayError::AllCoincident => assert!(pts.iter().all(|&p| p == pts[0])),
-        DelaunayError::Coincident { first, second, point } => {
+        DelaunayError::Coincident {
+            first,
+            second,
+            point,
+        } => {
             assert!(first < second && second < n, "{e:?}");
             assert!(pts[first] == point && pts[second] == point, "{e:?}");
         }
         DelaunayError::Collinear => {
-            let b = *pts.iter().find(|&&p| p != pts[0]).expect("collinear but coincident");
+            let b = *pts
+                .iter()
+                .find(|&&p| p != pts[0])
+                .expect("collinear but coincident");
             for &p in pts {
-                assert!(collinear(pts[0], b, p), "reported collinear, but {p:?} is off the line");
+                assert!(
+                    collinear(pts[0], b, p),
+                    "reported collinear, but {p:?} is off the line"
+                );
             }
         }
         DelaunayError::Coplanar => {
-            let b = *pts.iter().find(|&&p| p != pts[0]).expect("coplanar but coincident");
+            let b = *pts
+                .iter()
+                .find(|&&p| p != pts[0])
+                .expect("coplanar but coincident");
             let c_ = *pts
                 .iter()
                 .find(|&&p| !collinear(pts[0], b, p))
                 .expect("coplanar but collinear");
             for &p in pts {
-                assert!(orient(pts[0], b, c_, p) == 0.0, "reported coplanar, but {p:?} is off the plane");
+                assert!(
+                    orient(pts[0], b, c_, p) == 0.0,
+                    "reported coplanar, but {p:?} is off the plane"
+                );
             }
         }
         _ => panic!("undocumented error {e:?} on {pts:?}"),
@@ -143,27 +166,42 @@ pub fn check(data: &[u8]) {
                 // Shewchuk's insphere is positive inside for orient3d > 0
                 // tets, so negative inside for ours.
                 let s = robust::insphere(c(a), c(b), c(c_), c(d), c(p));
-                assert!(s >= 0.0, "point {e} strictly inside the circumsphere of tet {t} {v:?} on {pts:?}");
+                assert!(
+                    s >= 0.0,
+                    "point {e} strictly inside the circumsphere of tet {t} {v:?} on {pts:?}"
+                );
             }
             for &i in &v {
                 used[i as usize] = true;
             }
         } else {
             assert!(t >= dt.num_finite_tets());
-            let k = v.iter().position(|&i| i == INFINITE).expect("infinite tet without INFINITE");
+            let k = v
+                .iter()
+                .position(|&i| i == INFINITE)
+                .expect("infinite tet without INFINITE");
             let face: Vec<u32> = v.iter().copied().filter(|&i| i != INFINITE).collect();
             assert_eq!(face.len(), 3, "infinite tet {t} {v:?}");
             // Replacing INFINITE by the inner apex gives a negatively oriented
             // tet (as `sanity_check` says): every point must be on that side
             // of the hull face or on its plane (Shewchuk's orient3d >= 0).
-            let mut w = v.map(|i| if i == INFINITE { P::default() } else { pts[i as usize] });
+            let mut w = v.map(|i| {
+                if i == INFINITE {
+                    P::default()
+                } else {
+                    pts[i as usize]
+                }
+            });
             for (e, &p) in pts.iter().enumerate() {
                 if face.contains(&(e as u32)) {
                     continue;
                 }
                 w[k] = p;
                 let o = orient(w[0], w[1], w[2], w[3]);
-                assert!(o >= 0.0, "point {e} beyond hull face of tet {t} {v:?} on {pts:?}");
+                assert!(
+                    o >= 0.0,
+                    "point {e} beyond hull face of tet {t} {v:?} on {pts:?}"
+                );
             }
         }
     }

@@ -26,7 +26,9 @@ pub fn check(data: &[u8]) {
         1 + (data[0] / 9 % 3) as usize,
     ];
     let bits = u32::from_le_bytes(data[1..5].try_into().unwrap());
-    let mesh = voxels(dims, |i, j, k| bits >> (i + dims[0] * (j + dims[1] * k)) & 1 == 1);
+    let mesh = voxels(dims, |i, j, k| {
+        bits >> (i + dims[0] * (j + dims[1] * k)) & 1 == 1
+    });
     if !validate(&mesh).valid {
         return;
     }

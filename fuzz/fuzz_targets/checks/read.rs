@@ -35,9 +35,17 @@ pub fn check(data: &[u8], format: MeshFormat) {
     let n = mesh.positions.len();
     let p = &mesh.provenance;
     assert_eq!(p.vertex_record.len(), n, "vertex_record length");
-    assert_eq!(p.triangle_face.len(), mesh.triangles.len(), "triangle_face length");
+    assert_eq!(
+        p.triangle_face.len(),
+        mesh.triangles.len(),
+        "triangle_face length"
+    );
     assert!(n as u64 <= LIMITS.max_vertices);
-    assert!(n <= p.stored_vertices, "{n} welded > {} stored", p.stored_vertices);
+    assert!(
+        n <= p.stored_vertices,
+        "{n} welded > {} stored",
+        p.stored_vertices
+    );
     assert!(p.stored_faces as u64 <= LIMITS.max_faces);
     let mut used = vec![false; n];
     for t in &mesh.triangles {

@@ -68,20 +68,34 @@ fn build(data: &[u8]) -> Option<(TriMesh, bool)> {
         }
         triangles.push(out);
     }
-    Some((TriMesh::from_parts(positions, triangles, "fuzz"), flags & 1 != 0))
+    Some((
+        TriMesh::from_parts(positions, triangles, "fuzz"),
+        flags & 1 != 0,
+    ))
 }
 
 /// The target's whole check on one input (panics on a failed property).
 pub fn check(data: &[u8]) {
-    let Some((mesh, fix)) = build(data) else { return };
+    let Some((mesh, fix)) = build(data) else {
+        return;
+    };
     let r = validate(&mesh);
-    assert_eq!(r.valid, r.defects.is_empty(), "valid vs defects: {:?}", r.defects);
+    assert_eq!(
+        r.valid,
+        r.defects.is_empty(),
+        "valid vs defects: {:?}",
+        r.defects
+    );
     assert_eq!(r.triangles, mesh.triangles.len());
     assert_eq!(r.vertices, mesh.positions.len());
     for (i, d) in r.defects.iter().enumerate() {
         assert!(d.count > 0, "defect with count 0: {d:?}");
         if i > 0 {
-            assert!(r.defects[i - 1].kind < d.kind, "defects not in kind order: {:?}", r.defects);
+            assert!(
+                r.defects[i - 1].kind < d.kind,
+                "defects not in kind order: {:?}",
+                r.defects
+            );
         }
         check_location(&d.first, &mesh);
         assert!(!d.message.is_empty());
@@ -109,16 +123,25 @@ pub fn check(data: &[u8]) {
         Ok(v) => {
             let vr = v.report();
             assert!(vr.valid && vr.defects.is_empty());
-            assert!(r.valid || (fix && r.only_inward()), "accepted an invalid mesh: {r:?}");
+            assert!(
+                r.valid || (fix && r.only_inward()),
+                "accepted an invalid mesh: {r:?}"
+            );
             assert_eq!(vr.orientation_fixed, !r.valid);
             assert!(vr.volume > 0.0);
             let si = v.self_intersections();
             assert!(si.windows(2).all(|w| w[0] < w[1]));
             assert!(si.iter().all(|&t| (t as usize) < mesh.triangles.len()));
-            assert_eq!(vr.self_intersecting_triangles, si.len());
+            assert!(
+                vr.self_intersecting_triangles.is_none(),
+                "check does not look for them"
+            );
         }
         Err(e) => {
-            assert!(!(r.valid || (fix && r.only_inward())), "rejected a valid mesh: {r:?}");
+            assert!(
+                !(r.valid || (fix && r.only_inward())),
+                "rejected a valid mesh: {r:?}"
+            );
             assert!(!e.report.valid && !e.report.defects.is_empty());
             let _ = e.to_string();
         }
