@@ -149,12 +149,12 @@ struct CheckArgs {
     json: bool,
 }
 
+/// The offset option shared by the commands that compute balls.
 #[derive(Args, Debug)]
-struct CandidatesArgs {
-    #[command(flatten)]
-    input: InputArgs,
-    /// Offset epsilon added to every ball's radius: a percentage of the
-    /// longest bounding-box edge (`1%`) or a length in mesh units (`0.002`).
+struct OffsetArg {
+    /// The paper's offset epsilon, added to the radius of every candidate
+    /// ball (larger offsets allow fewer balls): a percentage of the longest
+    /// bounding-box edge (`1%`) or a length in mesh units (`0.002`).
     #[arg(
         long,
         default_value = "1%",
@@ -162,6 +162,14 @@ struct CandidatesArgs {
         allow_hyphen_values = true
     )]
     offset: ballcover::settings::Offset,
+}
+
+#[derive(Args, Debug)]
+struct CandidatesArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    #[command(flatten)]
+    eps: OffsetArg,
     /// Also label every Voronoi vertex and compare each label with an
     /// independent inside test (ray parity over a BVH); slower.
     #[arg(long)]
@@ -175,16 +183,8 @@ struct CandidatesArgs {
 struct ApproxArgs {
     #[command(flatten)]
     input: InputArgs,
-    /// Offset epsilon: a percentage of the longest bounding-box edge (`1%`)
-    /// or a length in mesh units (`0.002`). Every vertex ends up within
-    /// this distance of... inside a ball grown by it.
-    #[arg(
-        long,
-        default_value = "1%",
-        value_name = "EPS",
-        allow_hyphen_values = true
-    )]
-    offset: ballcover::settings::Offset,
+    #[command(flatten)]
+    eps: OffsetArg,
     /// Write the chosen balls to this file (JSON: `balls` as a list of
     /// `{"center": [x, y, z], "radius": r}`, plus the settings and the
     /// report). Written whole or not at all.
@@ -255,14 +255,8 @@ struct RenderArgs {
     /// The PNG to write.
     #[arg(short = 'o', long, value_name = "PNG")]
     output: PathBuf,
-    /// Offset for computing the balls when no ball file is given.
-    #[arg(
-        long,
-        default_value = "1%",
-        value_name = "EPS",
-        allow_hyphen_values = true
-    )]
-    offset: ballcover::settings::Offset,
+    #[command(flatten)]
+    eps: OffsetArg,
     /// Image width and height in pixels.
     #[arg(long, default_value_t = 1024)]
     width: u32,
@@ -407,7 +401,7 @@ fn valid_input(
 
 fn candidates(args: CandidatesArgs) -> anyhow::Result<ExitCode> {
     let mut settings = settings_for(&args.input)?;
-    settings.offset = args.offset;
+    settings.offset = args.eps.offset;
     settings.check_labels = args.check_labels;
     settings.validate()?;
     let mesh = match valid_input(&args.input, &settings)? {
@@ -511,7 +505,7 @@ fn demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
 
 fn render(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let mut settings = settings_for(&args.input)?;
-    settings.offset = args.offset;
+    settings.offset = args.eps.offset;
     settings.quality = None;
     settings.validate()?;
     let mesh = match valid_input(&args.input, &settings)? {
@@ -550,7 +544,7 @@ fn render(args: RenderArgs) -> anyhow::Result<ExitCode> {
 
 fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
     let mut settings = settings_for(&args.input)?;
-    settings.offset = args.offset;
+    settings.offset = args.eps.offset;
     settings.target = args.cover;
     settings.validate()?;
     let mesh = match valid_input(&args.input, &settings)? {
