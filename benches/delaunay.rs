@@ -110,16 +110,12 @@ fn grid(m: usize) -> Vec<Point3> {
     pts
 }
 
+/// The vertices of a shared mesh, read as the pipeline reads them.
 fn obj_vertices(relative: &str) -> Vec<Point3> {
     let path = ballcover::testdata::mesh_path(relative);
-    let text = std::fs::read_to_string(path).unwrap();
-    text.lines()
-        .filter_map(|l| l.strip_prefix("v "))
-        .map(|rest| {
-            let mut it = rest.split_whitespace().map(|x| x.parse::<f64>().unwrap());
-            [it.next().unwrap(), it.next().unwrap(), it.next().unwrap()]
-        })
-        .collect()
+    ballcover::mesh::load(&path, None, &ballcover::Settings::default())
+        .expect("readable")
+        .positions
 }
 
 fn run(name: &str, pts: &[Point3]) {

@@ -70,3 +70,22 @@ pub fn mesh_files() -> Vec<PathBuf> {
     files.sort();
     files
 }
+
+/// Every mesh of the data folder that passes `check` (the closed ones),
+/// with its name relative to the folder, in file order.
+///
+/// # Panics
+/// As [`data_dir`].
+pub fn closed_meshes() -> Vec<(String, crate::mesh::ValidMesh)> {
+    let s = crate::Settings::default();
+    let dir = data_dir();
+    mesh_files()
+        .into_iter()
+        .filter_map(|p| {
+            let m = crate::mesh::load(&p, None, &s).ok()?;
+            let v = crate::mesh::ValidMesh::new(m, &s).ok()?;
+            let name = p.strip_prefix(&dir).unwrap_or(&p).display().to_string();
+            Some((name, v))
+        })
+        .collect()
+}

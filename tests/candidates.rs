@@ -16,23 +16,7 @@ fn valid(rel: &str) -> ValidMesh {
 
 /// Every closed mesh of the data folder (those that pass `check`).
 fn closed_meshes() -> Vec<(String, ValidMesh)> {
-    let s = Settings::default();
-    let mut out = Vec::new();
-    let files = testdata::mesh_files();
-    for p in files {
-        let Ok(m) = mesh::load(&p, None, &s) else {
-            continue;
-        };
-        if let Ok(v) = ValidMesh::new(m, &s) {
-            out.push((
-                p.strip_prefix(testdata::data_dir())
-                    .unwrap()
-                    .display()
-                    .to_string(),
-                v,
-            ));
-        }
-    }
+    let out = testdata::closed_meshes();
     assert!(
         out.len() >= 38,
         "expected the shared closed meshes, found {}",

@@ -72,17 +72,12 @@ fn planes(per_plane: usize, seed: u64) -> Vec<Point3> {
     set.into_iter().map(|p| p.map(f64::from_bits)).collect()
 }
 
-/// The vertices of an OBJ file (`v x y z` lines).
+/// The vertices of a shared mesh, read as the pipeline reads them.
 fn obj_vertices(relative: &str) -> Vec<Point3> {
     let path = ballcover::testdata::mesh_path(relative);
-    let text = std::fs::read_to_string(&path).unwrap();
-    text.lines()
-        .filter_map(|l| l.strip_prefix("v "))
-        .map(|rest| {
-            let mut it = rest.split_whitespace().map(|x| x.parse::<f64>().unwrap());
-            [it.next().unwrap(), it.next().unwrap(), it.next().unwrap()]
-        })
-        .collect()
+    ballcover::mesh::load(&path, None, &ballcover::Settings::default())
+        .expect("readable")
+        .positions
 }
 
 fn sorted_finite_tets(dt: &Delaunay) -> BTreeSet<[u32; 4]> {

@@ -65,21 +65,8 @@ fn assert_certified(name: &str, m: &TriMesh, a: &Approximation) {
 
 #[test]
 fn every_closed_mesh_at_several_offsets_is_certified() {
-    let s = Settings::default();
-    let files = testdata::mesh_files();
     let mut runs = 0;
-    for p in files {
-        let Ok(m) = mesh::load(&p, None, &s) else {
-            continue;
-        };
-        let Ok(v) = ValidMesh::new(m, &s) else {
-            continue;
-        };
-        let name = p
-            .strip_prefix(testdata::data_dir())
-            .unwrap()
-            .display()
-            .to_string();
+    for (name, v) in testdata::closed_meshes() {
         let offsets: &[&str] = if v.mesh().positions.len() > 20_000 {
             &["1%", "3%"]
         } else {
@@ -141,21 +128,8 @@ fn deterministic_across_thread_counts() {
 fn surface_cover_verifies_on_every_closed_mesh() {
     use ballcover::certify::coverage::triangles_not_in_one_ball;
     use ballcover::settings::CoverTarget;
-    let s = Settings::default();
-    let files = testdata::mesh_files();
     let mut lines = Vec::new();
-    for p in files {
-        let Ok(m) = mesh::load(&p, None, &s) else {
-            continue;
-        };
-        let Ok(v) = ValidMesh::new(m, &s) else {
-            continue;
-        };
-        let name = p
-            .strip_prefix(testdata::data_dir())
-            .unwrap()
-            .display()
-            .to_string();
+    for (name, v) in testdata::closed_meshes() {
         let vert = Settings {
             quality: None,
             ..settings("1%")
