@@ -1,6 +1,10 @@
 //! The candidate stage (Delaunay, labelling, poles, balls) on the bunny and
 //! the dragon: prints a table. Goals (Poles issue): at most 0.3 s for the
 //! bunny and 0.5 s for the dragon on 2 cores, labelling at most 30% of it.
+//! Columns: `delaunay` (single threaded); `prepare`, the self-intersection
+//! search and corner trees, which run on the other core meanwhile; `labels`
+//! (circumcentres, ray shooting, pole search); `balls`; `total`, the wall
+//! time of the stage; `label%` = labels / total.
 //! `BALLCOVER_BENCH_RUNS` sets the runs per mesh (the table shows the
 //! median run by total time).
 
@@ -15,12 +19,13 @@ fn main() {
         .unwrap_or(5);
     let s = Settings::default();
     println!(
-        "{:<34} {:>7} {:>8} {:>6} {:>9} {:>9} {:>8} {:>9} {:>7} {:>9} {:>7} {:>6}",
+        "{:<34} {:>7} {:>8} {:>6} {:>9} {:>8} {:>9} {:>8} {:>9} {:>7} {:>9} {:>7} {:>6}",
         "mesh",
         "points",
         "voronoi",
         "v/pt",
         "delaunay",
+        "prepare",
         "labels",
         "balls",
         "total ms",
@@ -36,23 +41,26 @@ fn main() {
         "cad/adis16480_g24.stl",
     ] {
         let m = mesh::load(&testdata::mesh_path(rel), None, &s).expect("readable");
-        let v = ValidMesh::new(m, &s).expect("valid");
+        // A fresh `ValidMesh` per run: it caches the self-intersection
+        // search, which a real run pays once.
         let mut all: Vec<CandidateStats> = (0..runs)
-            .map(|_| candidates(&v, &s).expect("candidates").stats)
+            .map(|_| {
+                let v = ValidMesh::new(m.clone(), &s).expect("valid");
+                candidates(&v, &s).expect("candidates").stats
+            })
             .collect();
-        let total = |st: &CandidateStats| {
-            st.timings_ms.delaunay + st.timings_ms.label + st.timings_ms.candidates
-        };
+        let total = |st: &CandidateStats| st.timings_ms.total;
         all.sort_by(|a, b| total(a).total_cmp(&total(b)));
         let st = &all[all.len() / 2];
         let t = &st.timings_ms;
         println!(
-            "{:<34} {:>7} {:>8} {:>6.2} {:>9.1} {:>9.1} {:>8.1} {:>9.1} {:>6.0}% {:>9} {:>7} {:>6}",
+            "{:<34} {:>7} {:>8} {:>6.2} {:>9.1} {:>8.1} {:>9.1} {:>8.1} {:>9.1} {:>6.0}% {:>9} {:>7} {:>6}",
             rel,
             st.points,
             st.voronoi_vertices,
             st.voronoi_vertices as f64 / st.points as f64,
             t.delaunay,
+            t.prepare,
             t.label,
             t.candidates,
             total(st),

@@ -79,12 +79,19 @@ pub struct LabelCheck {
 pub struct Timings {
     /// Delaunay tetrahedralization.
     pub delaunay: f64,
+    /// The labeller's preparation: the mesh's self-intersection search
+    /// (once per mesh; cached in [`ValidMesh`]) and the corner trees. It
+    /// runs on another thread while the Delaunay tetrahedralization (single
+    /// threaded) is built, so it adds to `total` only when it takes longer.
+    pub prepare: f64,
     /// Circumcentres, labels and the pole search.
     pub label: f64,
     /// Building the balls.
     pub candidates: f64,
     /// The independent label check, when asked for.
     pub check: f64,
+    /// Wall time of the whole stage without the check.
+    pub total: f64,
 }
 
 /// Statistics of the candidate stage, as `ballcover candidates` prints them.
@@ -198,18 +205,31 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     };
 
     let t0 = Instant::now();
-    let dt = Delaunay::new(&m.positions)?;
-    stats.timings_ms.delaunay = ms(t0);
+    // The Delaunay construction is single threaded: prepare the labeller on
+    // the other core meanwhile.
+    let ((dt, delaunay_ms), (labeller, prepare_ms)) = rayon::join(
+        || {
+            let t = Instant::now();
+            (Delaunay::new(&m.positions), ms(t))
+        },
+        || {
+            let t = Instant::now();
+            let labeller = Labeller::new(
+                &m.positions,
+                &m.triangles,
+                settings.tolerances.critical_slack,
+            )
+            .with_self_intersections(mesh.self_intersections());
+            (labeller, ms(t))
+        },
+    );
+    let dt = dt?;
+    stats.timings_ms.delaunay = delaunay_ms;
+    stats.timings_ms.prepare = prepare_ms;
     stats.voronoi_vertices = dt.num_finite_tets();
+    stats.self_intersecting_triangles = mesh.self_intersections().len();
 
     let t1 = Instant::now();
-    stats.self_intersecting_triangles = mesh.self_intersections().len();
-    let labeller = Labeller::new(
-        &m.positions,
-        &m.triangles,
-        settings.tolerances.critical_slack,
-    )
-    .with_self_intersections(mesh.self_intersections());
     let centres: Vec<Point3> = (0..dt.num_finite_tets())
         .into_par_iter()
         .map(|t| dt.circumcenter(t))
@@ -244,6 +264,7 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     stats.poleless_points = search.pole.iter().filter(|p| p.is_none()).count();
     stats.candidates = c.balls.len();
     stats.timings_ms.candidates = ms(t2);
+    stats.timings_ms.total = ms(t0) - stats.timings_ms.check;
     c.stats = stats;
     Ok(c)
 }

@@ -29,6 +29,9 @@ pub enum PipelineError {
 pub struct PipelineTimings {
     /// Delaunay tetrahedralization.
     pub delaunay: f64,
+    /// Self-intersection search and labeller set-up, concurrent with the
+    /// Delaunay tetrahedralization.
+    pub prepare: f64,
     /// Labels and the pole search.
     pub label: f64,
     /// Building the candidate balls.
@@ -166,11 +169,12 @@ pub fn cover_candidates(
     let t = &c.stats.timings_ms;
     let timings_ms = PipelineTimings {
         delaunay: t.delaunay,
+        prepare: t.prepare,
         label: t.label,
         candidates: t.candidates,
         incidence: incidence_ms,
         cover: cover_ms,
-        total: t.delaunay + t.label + t.candidates + incidence_ms + cover_ms,
+        total: t.total + incidence_ms + cover_ms,
         quality: quality_ms,
     };
     let report = ApproxReport {

@@ -451,8 +451,8 @@ fn candidates(args: CandidatesArgs) -> anyhow::Result<ExitCode> {
         let t = &s.timings_ms;
         writeln!(
             out,
-            "time (ms)          delaunay {:.1}, labels and poles {:.1}, balls {:.1}, check {:.1}",
-            t.delaunay, t.label, t.candidates, t.check
+            "time (ms)          {:.1} in all: delaunay {:.1} (meanwhile self-intersections and corner trees {:.1}), labels and poles {:.1}, balls {:.1}; check {:.1}",
+            t.total, t.delaunay, t.prepare, t.label, t.candidates, t.check
         )?;
     }
     let disagree = s

@@ -52,9 +52,10 @@ impl CornerTree {
         }
     }
 
-    /// Calls `f` with the triangles of every corner `q` of class `k` with
-    /// `|q - c|^2 <= rho2[k]`. `rho2` must not decrease towards class 0.
-    pub(crate) fn for_each_within(&self, c: Point3, rho2: &[f64], mut f: impl FnMut(&[u32])) {
+    /// Calls `f` with `|q - c|^2` and the triangles of every corner `q` of
+    /// class `k` with `|q - c|^2 <= rho2[k]`. `rho2` must not decrease
+    /// towards class 0.
+    pub(crate) fn for_each_within(&self, c: Point3, rho2: &[f64], mut f: impl FnMut(f64, &[u32])) {
         if self.nodes.is_empty() {
             return;
         }
@@ -73,8 +74,9 @@ impl CornerTree {
             }
             if node.left == NONE {
                 for e in &self.corners[node.start as usize..node.end as usize] {
-                    if geom::dist2(e.pos, c) <= rho2[e.class as usize] {
-                        f(&self.tris[e.tris.0 as usize..e.tris.1 as usize]);
+                    let d2 = geom::dist2(e.pos, c);
+                    if d2 <= rho2[e.class as usize] {
+                        f(d2, &self.tris[e.tris.0 as usize..e.tris.1 as usize]);
                     }
                 }
             } else {

@@ -39,6 +39,7 @@ pub fn orient_sign(a: Point3, b: Point3, c: Point3, d: Point3) -> i8 {
 
 use crate::geom::{self, Point3};
 use sos::{orient_u, sign};
+use std::sync::OnceLock;
 
 /// How a label was decided.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
@@ -74,8 +75,25 @@ pub struct Label {
 #[derive(Clone, Debug, Default)]
 pub struct Scratch {
     candidates: Vec<u32>,
-    stamp: Vec<u32>,
-    epoch: u32,
+}
+
+/// A triangle near a sample point `p`, with the squared distance from `p`
+/// to its nearest corner, rounded down (so that filtering by it keeps a
+/// superset of Lemma 1's candidates).
+#[derive(Clone, Copy, Debug)]
+struct Near {
+    tri: u32,
+    d2: f32,
+}
+
+/// `x` rounded down to an `f32` (`x >= 0`).
+fn f32_below(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) > x {
+        f32::from_bits(f.to_bits() - 1)
+    } else {
+        f
+    }
 }
 
 /// Number of size classes: triangles are grouped by their longest edge, in
@@ -87,12 +105,17 @@ pub struct Scratch {
 /// query large.
 const CLASSES: usize = 10;
 
+/// Relative margin on the cached candidates' radius: a few hundred ulps,
+/// more than the rounding error of any critical radius computed for a ray,
+/// so that the cached list is a superset of every ray's candidates.
+const ROUNDING_MARGIN: f64 = 1e-13;
+
 /// The corner tree over every triangle's corners, with each class's `R`.
 fn size_classes(
     positions: &[Point3],
     triangles: &[[u32; 3]],
     longest: f64,
-) -> (Vec<CornerTree>, Vec<f64>) {
+) -> (Vec<CornerTree>, Vec<f64>, Vec<u8>) {
     let mut class_of = Vec::with_capacity(triangles.len());
     let mut class_max = [0.0f64; CLASSES];
     for tri in triangles {
@@ -143,7 +166,7 @@ fn size_classes(
         }
         forest.push(CornerTree::new(corners, list));
     }
-    (forest, r_crit)
+    (forest, r_crit, class_of)
 }
 
 /// Labels points of space against a closed, outward-oriented triangle
@@ -159,6 +182,14 @@ pub struct Labeller<'a> {
     corners: Vec<CornerTree>,
     /// `R` of each size class.
     class_r: Vec<f64>,
+    /// Size class of each triangle.
+    class_of: Vec<u8>,
+    /// For each sample point, once asked for: the triangles with a corner
+    /// inside the largest critical sphere any ray to it can have (see
+    /// [`Labeller::near_triangles`]). A pole search shoots several rays to
+    /// the same point (five on average on the dragon), and each then only
+    /// filters this list.
+    near: Vec<OnceLock<Box<[Near]>>>,
     /// `R = L / sqrt(3)`, `L` the longest mesh edge.
     r_crit: f64,
     /// Relative growth of the critical sphere's radius.
@@ -212,7 +243,7 @@ impl<'a> Labeller<'a> {
                 .max(geom::dist2(c, a));
         }
         let (lo, hi) = crate::geom::bounding_box(positions);
-        let (corners, class_r) = size_classes(positions, triangles, longest2.sqrt());
+        let (corners, class_r, class_of) = size_classes(positions, triangles, longest2.sqrt());
         Labeller {
             positions,
             triangles,
@@ -220,6 +251,8 @@ impl<'a> Labeller<'a> {
             vt_tris,
             corners,
             class_r,
+            class_of,
+            near: (0..n).map(|_| OnceLock::new()).collect(),
             r_crit: longest2.sqrt() / 3f64.sqrt(),
             slack,
             lo,
@@ -286,7 +319,17 @@ impl<'a> Labeller<'a> {
         }
         let pp = self.positions[p as usize];
         let d2 = geom::dist2(u, pp);
-        self.collect_candidates(pp, d2, s);
+        let mut rho2 = [0.0; CLASSES];
+        for (r, &rk) in rho2.iter_mut().zip(&self.class_r) {
+            *r = self.critical_radius2_for(d2, rk);
+        }
+        s.candidates.clear();
+        s.candidates.extend(
+            self.near_triangles(p)
+                .iter()
+                .filter(|n| f64::from(n.d2) <= rho2[self.class_of[n.tri as usize] as usize])
+                .map(|n| n.tri),
+        );
         self.side_among(u, p, &s.candidates)
     }
 
@@ -298,35 +341,33 @@ impl<'a> Labeller<'a> {
         self.side_among(u, p, &all)
     }
 
-    /// Every triangle with a corner in its class's critical sphere around
-    /// `c`, for a Voronoi vertex at squared distance `d2`; each once, in a
-    /// deterministic order.
-    fn collect_candidates(&self, c: Point3, d2: f64, s: &mut Scratch) {
-        s.candidates.clear();
-        if s.stamp.len() != self.triangles.len() {
-            s.stamp = vec![0; self.triangles.len()];
-            s.epoch = 0;
-        }
-        s.epoch = s.epoch.wrapping_add(1);
-        if s.epoch == 0 {
-            s.stamp.iter_mut().for_each(|x| *x = 0);
-            s.epoch = 1;
-        }
-        let mut rho2 = [0.0; CLASSES];
-        for (r, &rk) in rho2.iter_mut().zip(&self.class_r) {
-            *r = self.critical_radius2_for(d2, rk);
-        }
-        let (stamp, epoch, out) = (&mut s.stamp, s.epoch, &mut s.candidates);
-        for tree in &self.corners {
-            tree.for_each_within(c, &rho2, |tris| {
-                for &t in tris {
-                    if stamp[t as usize] != epoch {
-                        stamp[t as usize] = epoch;
-                        out.push(t);
-                    }
-                }
-            });
-        }
+    /// Every triangle with a corner inside its class's largest critical
+    /// sphere around `p` (radius `sqrt(2) R`, reached at `|p - u| = R`),
+    /// each once, by triangle number; computed on first use.
+    fn near_triangles(&self, p: u32) -> &[Near] {
+        self.near[p as usize].get_or_init(|| {
+            let c = self.positions[p as usize];
+            // The largest critical sphere of class k, 2 R_k^2, grown by the
+            // slack and by a margin that covers the rounding of
+            // `critical_radius2_for` at any distance.
+            let grow = (1.0 + self.slack) * (1.0 + self.slack) * (1.0 + ROUNDING_MARGIN);
+            let mut rho2 = [0.0; CLASSES];
+            for (r, &rk) in rho2.iter_mut().zip(&self.class_r) {
+                *r = 2.0 * rk * rk * grow;
+            }
+            let mut near: Vec<Near> = Vec::new();
+            for tree in &self.corners {
+                tree.for_each_within(c, &rho2, |d2, tris| {
+                    let d2 = f32_below(d2);
+                    near.extend(tris.iter().map(|&tri| Near { tri, d2 }));
+                });
+            }
+            // A triangle is found once per corner in range: keep its
+            // nearest.
+            near.sort_unstable_by(|a, b| a.tri.cmp(&b.tri).then(a.d2.total_cmp(&b.d2)));
+            near.dedup_by_key(|n| n.tri);
+            near.into_boxed_slice()
+        })
     }
 
     fn incident(&self, v: u32) -> &[u32] {
