@@ -435,6 +435,43 @@ impl<'a> Labeller<'a> {
                 self.positions[tri[(k + 2) % 3] as usize],
             )
         };
+        // On the inner side of every fan triangle's plane: inside; on the
+        // outer side of all: outside. (A direction outside the cone of the
+        // object at p reaches one inside it by crossing some wedge from
+        // its outer to its inner side, so it lies on that plane's outer
+        // side; symmetrically for the complement.) Decides most rays with
+        // one orientation per fan triangle; mixed sides take the walk.
+        let (mut all_in, mut all_out) = (true, true);
+        for &t in fan {
+            let (a, b) = corners(t);
+            match orient_u(pp, a, b, u) {
+                1 => all_out = false,
+                -1 => all_in = false,
+                _ => (all_in, all_out) = (false, false),
+            }
+            if !all_in && !all_out {
+                break;
+            }
+        }
+        if !fan.is_empty() && (all_in || all_out) {
+            return all_in;
+        }
+        self.inside_by_walk(u, p)
+    }
+
+    /// [`inside_next_to_vertex`](Self::inside_next_to_vertex) by the walk
+    /// on the sphere of directions alone.
+    fn inside_by_walk(&self, u: Point3, p: u32) -> bool {
+        let pp = self.positions[p as usize];
+        let fan = self.incident(p);
+        let corners = |t: u32| -> (Point3, Point3) {
+            let tri = self.triangles[t as usize];
+            let k = tri.iter().position(|&v| v == p).expect("incident triangle");
+            (
+                self.positions[tri[(k + 1) % 3] as usize],
+                self.positions[tri[(k + 2) % 3] as usize],
+            )
+        };
         // The reference triangle: one whose corner `a` is not on the line
         // through u and p, so that the walk is well defined before any
         // perturbation is needed.
@@ -462,21 +499,26 @@ impl<'a> Labeller<'a> {
 /// `a, b, c`? A segment that ends on the triangle's plane at `p` does not
 /// cross it there (the end point is the vertex case's business).
 fn segment_crosses_triangle(u: Point3, p: Point3, a: Point3, b: Point3, c: Point3) -> bool {
+    // The line through u and p passes through the triangle's interior iff
+    // it turns the same way around all three edges. orient3d(u, p, x, y) =
+    // -orient3d(p, x, y, u) (an odd permutation). Tested first: the line
+    // misses almost every candidate (they lie around p), and these
+    // determinants are well conditioned, unlike p's side of a nearby
+    // triangle's plane.
+    let e1 = -orient_u(p, a, b, u);
+    let e2 = -orient_u(p, b, c, u);
+    if e1 == 0 || e1 != e2 {
+        return false;
+    }
+    if -orient_u(p, c, a, u) != e1 {
+        return false;
+    }
     let sp = sign(crate::geom::predicates::orient3d(a, b, c, p));
     if sp == 0 {
         return false;
     }
     let su = orient_u(a, b, c, u);
-    if su == sp || su == 0 {
-        return false;
-    }
-    // The line through u and p passes through the triangle's interior iff
-    // it turns the same way around all three edges. orient3d(u, p, x, y) =
-    // -orient3d(p, x, y, u) (an odd permutation).
-    let e1 = -orient_u(p, a, b, u);
-    let e2 = -orient_u(p, b, c, u);
-    let e3 = -orient_u(p, c, a, u);
-    e1 != 0 && e1 == e2 && e2 == e3
+    su != sp && su != 0
 }
 
 /// On the sphere of directions around `p`: does the walk from direction
@@ -612,6 +654,41 @@ mod tests {
             hits += expect as usize;
         }
         assert!(hits > 500, "the test exercises crossings ({hits})");
+    }
+
+    #[test]
+    fn half_space_shortcut_agrees_with_the_walk_at_every_vertex() {
+        // Saddle vertices (inside of the tori), convex and concave ones;
+        // directions at random, some exactly along fan edges.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for m in [
+            crate::shapes::torus(1.0, 0.4, 16, 9),
+            crate::shapes::torus_knot_tube(2, 3, 0.2, 60, 8),
+            crate::shapes::demo_shape(),
+        ] {
+            let lab = Labeller::new(&m.positions, &m.triangles, 1e-6);
+            for p in 0..m.positions.len() as u32 {
+                let pp = m.positions[p as usize];
+                for k in 0..12 {
+                    let u = if k < 10 {
+                        let d = random_point(&mut rng);
+                        [pp[0] + d[0], pp[1] + d[1], pp[2] + d[2]]
+                    } else {
+                        // Along (or opposite) a neighbour: on two planes.
+                        let q = m.positions[lab.triangles[lab.incident(p)[0] as usize]
+                            .into_iter()
+                            .find(|&v| v != p)
+                            .unwrap() as usize];
+                        let s = if k == 10 { 2.0 } else { -1.0 };
+                        [0, 1, 2].map(|i| pp[i] + s * (q[i] - pp[i]))
+                    };
+                    let quick = lab.inside_next_to_vertex(u, p);
+                    let walk = lab.inside_by_walk(u, p);
+                    assert_eq!(quick, walk, "vertex {p}, u {u:?}");
+                }
+            }
+        }
     }
 
     #[test]
