@@ -660,7 +660,7 @@ mod tests {
     fn half_space_shortcut_agrees_with_the_walk_at_every_vertex() {
         // Saddle vertices (inside of the tori), convex and concave ones;
         // directions at random, some exactly along fan edges.
-        use rand::{Rng, SeedableRng};
+        use rand::SeedableRng;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         for m in [
             crate::shapes::torus(1.0, 0.4, 16, 9),
