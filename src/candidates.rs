@@ -285,15 +285,17 @@ fn cells_by_distance(dt: &Delaunay, centres: &[Point3]) -> (Vec<u32>, Vec<u32>) 
     let n = dt.num_vertices();
     let rows: Vec<Vec<u32>> = (0..n)
         .into_par_iter()
-        .map(|p| {
+        .map_init(Vec::new, |keys: &mut Vec<u128>, p| {
             let pp = dt.points()[p];
-            let mut row: Vec<(f64, u32)> = dt
-                .incident_finite_tets(p)
-                .iter()
-                .map(|&t| (geom::dist2(centres[t as usize], pp), t))
-                .collect();
-            row.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-            row.into_iter().map(|(_, t)| t).collect()
+            // Farthest first, then by tetrahedron: one integer key (squared
+            // distances are >= 0, so their bits order like the values).
+            keys.clear();
+            keys.extend(dt.incident_finite_tets(p).iter().map(|&t| {
+                let d2 = geom::dist2(centres[t as usize], pp);
+                (u128::from(!d2.to_bits()) << 32) | u128::from(t)
+            }));
+            keys.sort_unstable();
+            keys.iter().map(|&k| k as u32).collect()
         })
         .collect();
     let mut start = Vec::with_capacity(n + 1);

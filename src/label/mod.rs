@@ -75,6 +75,9 @@ pub struct Label {
 #[derive(Clone, Debug, Default)]
 pub struct Scratch {
     candidates: Vec<u32>,
+    /// Per triangle, its place in the near list being built (`u32::MAX`:
+    /// not in it); reset after each list.
+    seen: Vec<u32>,
 }
 
 /// A triangle near a sample point `p`, with the squared distance from `p`
@@ -148,9 +151,9 @@ fn size_classes(
             pairs.push((v, class_of[t], t as u32));
         }
     }
-    pairs.sort_unstable();
-    // Sorted by class first, so each class's corners are contiguous.
-    pairs.sort_unstable_by_key(|&(v, k, t)| (k, v, t));
+    // By class, then vertex (each class's corners contiguous); the stable
+    // sort keeps the triangles of a corner in increasing order.
+    pairs.sort_by_key(|&(v, k, _)| (u64::from(k) << 32) | u64::from(v));
     let mut forest = Vec::new();
     for class in pairs.chunk_by(|a, b| a.1 == b.1) {
         let mut corners = Vec::new();
@@ -323,10 +326,10 @@ impl<'a> Labeller<'a> {
         for (r, &rk) in rho2.iter_mut().zip(&self.class_r) {
             *r = self.critical_radius2_for(d2, rk);
         }
+        let near = self.near_triangles(p, &mut s.seen);
         s.candidates.clear();
         s.candidates.extend(
-            self.near_triangles(p)
-                .iter()
+            near.iter()
                 .filter(|n| f64::from(n.d2) <= rho2[self.class_of[n.tri as usize] as usize])
                 .map(|n| n.tri),
         );
@@ -343,8 +346,8 @@ impl<'a> Labeller<'a> {
 
     /// Every triangle with a corner inside its class's largest critical
     /// sphere around `p` (radius `sqrt(2) R`, reached at `|p - u| = R`),
-    /// each once, by triangle number; computed on first use.
-    fn near_triangles(&self, p: u32) -> &[Near] {
+    /// each once, in the corner trees' order; computed on first use.
+    fn near_triangles(&self, p: u32, seen: &mut Vec<u32>) -> &[Near] {
         self.near[p as usize].get_or_init(|| {
             let c = self.positions[p as usize];
             // The largest critical sphere of class k, 2 R_k^2, grown by the
@@ -355,17 +358,30 @@ impl<'a> Labeller<'a> {
             for (r, &rk) in rho2.iter_mut().zip(&self.class_r) {
                 *r = 2.0 * rk * rk * grow;
             }
+            if seen.len() != self.triangles.len() {
+                *seen = vec![u32::MAX; self.triangles.len()];
+            }
             let mut near: Vec<Near> = Vec::new();
             for tree in &self.corners {
                 tree.for_each_within(c, &rho2, |d2, tris| {
                     let d2 = f32_below(d2);
-                    near.extend(tris.iter().map(|&tri| Near { tri, d2 }));
+                    for &tri in tris {
+                        // A triangle is found once per corner in range:
+                        // keep it once, with its nearest corner.
+                        let slot = &mut seen[tri as usize];
+                        if *slot == u32::MAX {
+                            *slot = near.len() as u32;
+                            near.push(Near { tri, d2 });
+                        } else {
+                            let e = &mut near[*slot as usize];
+                            e.d2 = e.d2.min(d2);
+                        }
+                    }
                 });
             }
-            // A triangle is found once per corner in range: keep its
-            // nearest.
-            near.sort_unstable_by(|a, b| a.tri.cmp(&b.tri).then(a.d2.total_cmp(&b.d2)));
-            near.dedup_by_key(|n| n.tri);
+            for n in &near {
+                seen[n.tri as usize] = u32::MAX;
+            }
             near.into_boxed_slice()
         })
     }
