@@ -356,12 +356,66 @@ fn pole_search(dt: &Delaunay, labeller: &Labeller<'_>, centres: &[Point3]) -> Se
             labels[t as usize] = if l.inside { INSIDE } else { OUTSIDE };
             by[t as usize] = l.by;
         }
+        // Lemma 2 forwards: the Voronoi vertices inside S'_u of a vertex u
+        // labelled this round take u's label, found by a walk over
+        // neighbouring tetrahedra from u's. In request order, so the result
+        // does not depend on threads. Not from an inside label next to a
+        // self-intersection, which only the four rays of its own
+        // tetrahedron vouch for.
+        let mut stack = Vec::new();
+        for (&t, l) in requests.iter().zip(&decided) {
+            if !(l.inside && l.near_self_intersection) {
+                spread_by_lemma2(dt, labeller, centres, t, &mut labels, &mut by, &mut stack);
+            }
+        }
     }
     Search {
         labels,
         by,
         pole,
         rounds,
+    }
+}
+
+/// Most Voronoi vertices one Lemma-2 walk labels: the walk is cheap, but
+/// S'_u can hold thousands of vertices far from any point still looking
+/// for its pole.
+const SPREAD_LIMIT: usize = 64;
+
+/// Gives `t`'s label to unlabelled Voronoi vertices inside its Lemma-2
+/// sphere that a walk over neighbouring tetrahedra reaches.
+fn spread_by_lemma2(
+    dt: &Delaunay,
+    labeller: &Labeller<'_>,
+    centres: &[Point3],
+    t: u32,
+    labels: &mut [u8],
+    by: &mut [DecidedBy],
+    stack: &mut Vec<u32>,
+) {
+    let u = centres[t as usize];
+    let r2 = geom::dist2(u, dt.points()[dt.tet_vertices(t as usize)[0] as usize]);
+    let Some(l2) = labeller.lemma2_radius2(r2) else {
+        return;
+    };
+    let label = labels[t as usize];
+    let mut budget = SPREAD_LIMIT;
+    stack.clear();
+    stack.push(t);
+    while let Some(c) = stack.pop() {
+        for nb in dt.tet_neighbors(c as usize) {
+            let n = nb as usize;
+            if !dt.is_finite(n) || labels[n] != UNKNOWN || geom::dist2(centres[n], u) >= l2 {
+                continue;
+            }
+            labels[n] = label;
+            by[n] = DecidedBy::Lemma2;
+            budget -= 1;
+            if budget == 0 {
+                return;
+            }
+            stack.push(nb);
+        }
     }
 }
 
