@@ -2,9 +2,10 @@
 //! the dragon: prints a table. Goals (Poles issue): at most 0.3 s for the
 //! bunny and 0.5 s for the dragon on 2 cores, labelling at most 30% of it.
 //! Columns: `delaunay` (single threaded); `prepare`, the self-intersection
-//! search and corner trees, which run on the other core meanwhile; `labels`
-//! (circumcentres, ray shooting, pole search); `balls`; `total`, the wall
-//! time of the stage; `label%` = labels / total.
+//! search and corner trees, which run on the other core meanwhile;
+//! `voronoi`, circumcentres and each point's Voronoi vertices by distance;
+//! `labels` (ray shooting, Lemma 2, pole search); `balls`; `total`, the
+//! wall time of the stage; `label%` = labels / total.
 //! `BALLCOVER_BENCH_RUNS` sets the runs per mesh (the table shows the
 //! median run by total time).
 
@@ -19,13 +20,14 @@ fn main() {
         .unwrap_or(5);
     let s = Settings::default();
     println!(
-        "{:<34} {:>7} {:>8} {:>6} {:>9} {:>8} {:>9} {:>8} {:>9} {:>7} {:>9} {:>7} {:>6}",
+        "{:<34} {:>7} {:>8} {:>6} {:>9} {:>8} {:>8} {:>9} {:>8} {:>9} {:>7} {:>9} {:>7} {:>6}",
         "mesh",
         "points",
         "voronoi",
         "v/pt",
         "delaunay",
         "prepare",
+        "voronoi",
         "labels",
         "balls",
         "total ms",
@@ -54,13 +56,14 @@ fn main() {
         let st = &all[all.len() / 2];
         let t = &st.timings_ms;
         println!(
-            "{:<34} {:>7} {:>8} {:>6.2} {:>9.1} {:>8.1} {:>9.1} {:>8.1} {:>9.1} {:>6.0}% {:>9} {:>7} {:>6}",
+            "{:<34} {:>7} {:>8} {:>6.2} {:>9.1} {:>8.1} {:>8.1} {:>9.1} {:>8.1} {:>9.1} {:>6.0}% {:>9} {:>7} {:>6}",
             rel,
             st.points,
             st.voronoi_vertices,
             st.voronoi_vertices as f64 / st.points as f64,
             t.delaunay,
             t.prepare,
+            t.voronoi,
             t.label,
             t.candidates,
             total(st),

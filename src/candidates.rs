@@ -84,7 +84,10 @@ pub struct Timings {
     /// runs on another thread while the Delaunay tetrahedralization (single
     /// threaded) is built, so it adds to `total` only when it takes longer.
     pub prepare: f64,
-    /// Circumcentres, labels and the pole search.
+    /// The Voronoi cells: circumcentres, and each point's Voronoi vertices
+    /// sorted by distance.
+    pub voronoi: f64,
+    /// Labels (ray shooting, Lemma 2) and the pole search.
     pub label: f64,
     /// Building the balls.
     pub candidates: f64,
@@ -234,7 +237,10 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
         .into_par_iter()
         .map(|t| dt.circumcenter(t))
         .collect();
-    let search = pole_search(&dt, &labeller, &centres);
+    let cells = cells_by_distance(&dt, &centres);
+    stats.timings_ms.voronoi = ms(t1);
+    let t1 = Instant::now();
+    let search = pole_search(&dt, &labeller, &centres, &cells);
     stats.timings_ms.label = ms(t1);
     stats.rounds = search.rounds;
     for (&l, &by) in search.labels.iter().zip(&search.by) {
@@ -308,9 +314,13 @@ fn cells_by_distance(dt: &Delaunay, centres: &[Point3]) -> (Vec<u32>, Vec<u32>) 
     (start, tets)
 }
 
-fn pole_search(dt: &Delaunay, labeller: &Labeller<'_>, centres: &[Point3]) -> Search {
+fn pole_search(
+    dt: &Delaunay,
+    labeller: &Labeller<'_>,
+    centres: &[Point3],
+    (start, order): &(Vec<u32>, Vec<u32>),
+) -> Search {
     let n = dt.num_vertices();
-    let (start, order) = cells_by_distance(dt, centres);
     let mut labels = vec![UNKNOWN; dt.num_finite_tets()];
     let mut by = vec![DecidedBy::AtPoint; dt.num_finite_tets()];
     let mut pole: Vec<Option<u32>> = vec![None; n];

@@ -32,6 +32,8 @@ pub struct PipelineTimings {
     /// Self-intersection search and labeller set-up, concurrent with the
     /// Delaunay tetrahedralization.
     pub prepare: f64,
+    /// Circumcentres and distance-sorted Voronoi cells.
+    pub voronoi: f64,
     /// Labels and the pole search.
     pub label: f64,
     /// Building the candidate balls.
@@ -170,6 +172,7 @@ pub fn cover_candidates(
     let timings_ms = PipelineTimings {
         delaunay: t.delaunay,
         prepare: t.prepare,
+        voronoi: t.voronoi,
         label: t.label,
         candidates: t.candidates,
         incidence: incidence_ms,

@@ -451,8 +451,8 @@ fn candidates(args: CandidatesArgs) -> anyhow::Result<ExitCode> {
         let t = &s.timings_ms;
         writeln!(
             out,
-            "time (ms)          {:.1} in all: delaunay {:.1} (meanwhile self-intersections and corner trees {:.1}), labels and poles {:.1}, balls {:.1}; check {:.1}",
-            t.total, t.delaunay, t.prepare, t.label, t.candidates, t.check
+            "time (ms)          {:.1} in all: delaunay {:.1} (meanwhile self-intersections and corner trees {:.1}), voronoi cells {:.1}, labels and poles {:.1}, balls {:.1}; check {:.1}",
+            t.total, t.delaunay, t.prepare, t.voronoi, t.label, t.candidates, t.check
         )?;
     }
     let disagree = s
@@ -677,8 +677,8 @@ fn approx_text(r: &ballcover::pipeline::ApproxReport) -> String {
         s += &quality_text(q);
     }
     s += &format!(
-        "time (ms)          delaunay {:.0}, labels {:.0}, candidates {:.0}, incidence {:.0}, cover {:.0}, total {:.0}\n",
-        t.delaunay, t.label, t.candidates, t.incidence, t.cover, t.total
+        "time (ms)          delaunay {:.0} (meanwhile self-intersections {:.0}), voronoi {:.0}, labels {:.0}, candidates {:.0}, incidence {:.0}, cover {:.0}, total {:.0}\n",
+        t.delaunay, t.prepare, t.voronoi, t.label, t.candidates, t.incidence, t.cover, t.total
     );
     s
 }
