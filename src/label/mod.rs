@@ -117,6 +117,7 @@ const ROUNDING_MARGIN: f64 = 1e-13;
 fn size_classes(
     positions: &[Point3],
     triangles: &[[u32; 3]],
+    (vt_start, vt_tris): (&[u32], &[u32]),
     longest: f64,
 ) -> (Vec<CornerTree>, Vec<f64>, Vec<u8>) {
     let mut class_of = Vec::with_capacity(triangles.len());
@@ -144,16 +145,17 @@ fn size_classes(
             r_crit[k] = r_crit[k - 1];
         }
     }
-    // One corner per (vertex, class), with the class's triangles at it.
-    let mut pairs: Vec<(u32, u8, u32)> = Vec::with_capacity(triangles.len() * 3);
-    for (t, tri) in triangles.iter().enumerate() {
-        for &v in tri {
-            pairs.push((v, class_of[t], t as u32));
+    // One corner per (vertex, class), with the class's triangles at it:
+    // walking the vertices in order and each vertex's triangles in order,
+    // bucketed by class, gives (class, vertex, triangle) order in one pass.
+    let mut buckets: Vec<Vec<(u32, u8, u32)>> = vec![Vec::new(); CLASSES];
+    for v in 0..positions.len() {
+        for &t in &vt_tris[vt_start[v] as usize..vt_start[v + 1] as usize] {
+            let k = class_of[t as usize];
+            buckets[k as usize].push((v as u32, k, t));
         }
     }
-    // By class, then vertex (each class's corners contiguous); the stable
-    // sort keeps the triangles of a corner in increasing order.
-    pairs.sort_by_key(|&(v, k, _)| (u64::from(k) << 32) | u64::from(v));
+    let pairs: Vec<(u32, u8, u32)> = buckets.concat();
     let mut forest = Vec::new();
     for class in pairs.chunk_by(|a, b| a.1 == b.1) {
         let mut corners = Vec::new();
@@ -246,7 +248,8 @@ impl<'a> Labeller<'a> {
                 .max(geom::dist2(c, a));
         }
         let (lo, hi) = crate::geom::bounding_box(positions);
-        let (corners, class_r, class_of) = size_classes(positions, triangles, longest2.sqrt());
+        let (corners, class_r, class_of) =
+            size_classes(positions, triangles, (&vt_start, &vt_tris), longest2.sqrt());
         Labeller {
             positions,
             triangles,
