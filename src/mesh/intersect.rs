@@ -341,13 +341,15 @@ struct BoxTree {
 
 impl BoxTree {
     fn new(boxes: &[Aabb]) -> BoxTree {
-        let mut items: Vec<(u32, Aabb)> = boxes
+        // Twice the centres (the halving does not change the order).
+        let centres: Vec<Point3> = boxes
             .iter()
-            .enumerate()
-            .map(|(i, b)| (i as u32, *b))
+            .map(|b| [0, 1, 2].map(|k| b.lo[k] + b.hi[k]))
             .collect();
+        let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
         let mut nodes = Vec::with_capacity(2 * boxes.len() / BOX_LEAF + 1);
-        build_box_tree(&mut items, 0, &mut nodes);
+        build_box_tree(&mut order, boxes, &centres, 0, &mut nodes);
+        let items = order.iter().map(|&i| (i, boxes[i as usize])).collect();
         BoxTree { nodes, items }
     }
 
@@ -441,41 +443,52 @@ impl BoxTree {
 }
 
 fn build_box_tree(
-    items: &mut [(u32, Aabb)],
+    order: &mut [u32],
+    boxes: &[Aabb],
+    centres: &[Point3],
     offset: usize,
     nodes: &mut Vec<(Aabb, u32, u32, u32)>,
 ) {
-    let bound = items.iter().fold(Aabb::EMPTY, |acc, (_, b)| acc.union(b));
+    let bound = order
+        .iter()
+        .fold(Aabb::EMPTY, |acc, &i| acc.union(&boxes[i as usize]));
     let id = nodes.len();
-    nodes.push((bound, offset as u32, (offset + items.len()) as u32, 0));
-    if items.len() <= BOX_LEAF {
+    nodes.push((bound, offset as u32, (offset + order.len()) as u32, 0));
+    if order.len() <= BOX_LEAF {
         return;
     }
-    let centre = |b: &Aabb, k: usize| b.lo[k] + b.hi[k];
     let mut clo = [f64::INFINITY; 3];
     let mut chi = [f64::NEG_INFINITY; 3];
-    for (_, b) in items.iter() {
+    for &i in order.iter() {
+        let c = centres[i as usize];
         for k in 0..3 {
-            clo[k] = clo[k].min(centre(b, k));
-            chi[k] = chi[k].max(centre(b, k));
+            clo[k] = clo[k].min(c[k]);
+            chi[k] = chi[k].max(c[k]);
         }
     }
     let axis = (0..3)
         .max_by(|&i, &j| (chi[i] - clo[i]).total_cmp(&(chi[j] - clo[j])))
         .unwrap_or(0);
-    let mid = items.len() / 2;
+    let mid = order.len() / 2;
     // Ties broken by triangle number: the tree, and so the order of the
     // tests, is deterministic.
-    items.select_nth_unstable_by(mid, |a, b| {
-        centre(&a.1, axis)
-            .total_cmp(&centre(&b.1, axis))
-            .then(a.0.cmp(&b.0))
-    });
-    let (left, right) = items.split_at_mut(mid);
-    build_box_tree(left, offset, nodes);
+    order.select_nth_unstable_by_key(mid, |&i| (ordered_bits(centres[i as usize][axis]), i));
+    let (left, right) = order.split_at_mut(mid);
+    build_box_tree(left, boxes, centres, offset, nodes);
     let r = nodes.len() as u32;
-    build_box_tree(right, offset + mid, nodes);
+    build_box_tree(right, boxes, centres, offset + mid, nodes);
     nodes[id].3 = r;
+}
+
+/// An integer with the order of `f64::total_cmp` on `x`.
+#[inline]
+fn ordered_bits(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | (1 << 63)
+    }
 }
 
 #[cfg(test)]
