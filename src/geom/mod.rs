@@ -5,6 +5,7 @@
 pub mod exact_circumcenter;
 pub mod kdtree;
 pub mod predicates;
+mod wide;
 
 /// A point or vector in 3D, as `[x, y, z]`. Coordinates are always `f64`.
 pub type Point3 = [f64; 3];

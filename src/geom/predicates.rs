@@ -153,12 +153,21 @@ const FILTER_MAX: f64 = 1e250;
 /// a margin.
 const INSPHERE_FILTER: f64 = 9.0e-14;
 
+/// The [`Sign`] of -1, 0 or +1.
+fn sign_of(s: i8) -> Sign {
+    match s {
+        1 => Sign::Positive,
+        -1 => Sign::Negative,
+        _ => Sign::Zero,
+    }
+}
+
 #[cold]
 #[inline(never)]
 fn orientation_exact(a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
-    if let Some([a, b, c, d]) = to_ints(&[a, b, c, d]) {
+    if let Some(ints) = to_ints(&[a, b, c, d]) {
         let dif = |p: [i64; 3]| p.map(i128::from);
-        let (a, b, c, d) = (dif(a), dif(b), dif(c), dif(d));
+        let [a, b, c, d] = ints.map(dif);
         let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
         let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
         let w = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
@@ -168,6 +177,9 @@ fn orientation_exact(a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
                 + u[2] * (v[0] * w[1] - v[1] * w[0]);
             return Sign::of(det as f64);
         }
+        // Wider coordinates: 384-bit integers.
+        let [a, b, c, d] = ints;
+        return sign_of(super::wide::orientation_sign(a, b, c, d));
     }
     Sign::of(orient3d(a, b, c, d)).flip()
 }
@@ -414,7 +426,8 @@ pub fn insphere(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
 #[cold]
 #[inline(never)]
 fn insphere_exact(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
-    if let Some([a, b, c, d, e]) = to_ints(&[a, b, c, d, e]) {
+    if let Some(ints) = to_ints(&[a, b, c, d, e]) {
+        let [a, b, c, d, e] = ints;
         let rel = |p: [i64; 3]| {
             [
                 i128::from(p[0]) - i128::from(e[0]),
@@ -440,6 +453,9 @@ fn insphere_exact(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign
             // Shewchuk's sign convention, as in the robust path below.
             return Sign::of(det as f64).flip();
         }
+        // Wider coordinates: 384-bit integers.
+        let [a, b, c, d, e] = ints;
+        return sign_of(super::wide::insphere_sign(a, b, c, d, e)).flip();
     }
     Sign::of(robust::insphere(
         coord(a),
@@ -683,6 +699,73 @@ mod tests {
             orientation(a, b, [1.5, 1.5, 0.0], [7.0, -4.0, 0.0]),
             Sign::Zero
         );
+    }
+
+    #[test]
+    fn wide_integer_path_agrees_with_expansions() {
+        // Coordinates with many significant bits in a common unit (beyond
+        // the i128 paths), and exactly coplanar and cospherical sets built
+        // from them.
+        let mut st = 0x0bad_cafe_f00d_1234u64;
+        let mut zeros = (0, 0);
+        let mut wide_cases = 0;
+        for round in 0..20_000 {
+            // Integers of up to 47 bits in a power-of-two unit: too wide
+            // for the i128 paths, narrow enough for the 384-bit one.
+            let f32ish = |st: &mut u64| {
+                let unit = [1.0, 1.0 / 1_073_741_824.0, 1.0 / 1024.0, 4096.0][round % 4];
+                ((rng(st) - 0.5) * 140_737_488_355_328.0).floor() * unit
+            };
+            let mut p = [[0.0; 3]; 5];
+            for q in &mut p {
+                for x in q.iter_mut() {
+                    *x = f32ish(&mut st);
+                }
+            }
+            match round % 3 {
+                // e on the plane z = a.z of a, b, c, d.
+                1 => {
+                    for k in 1..5 {
+                        p[k][2] = p[0][2];
+                    }
+                }
+                // Cospherical: the eight corners of a box are on a sphere.
+                2 => {
+                    let (lo, hi) = (p[0], p[1]);
+                    let corner =
+                        |m: usize| [0, 1, 2].map(|k| if m >> k & 1 == 1 { hi[k] } else { lo[k] });
+                    p = [corner(0), corner(3), corner(5), corner(6), corner(7)];
+                }
+                _ => {}
+            }
+            let (a, b, c, d, e) = (p[0], p[1], p[2], p[3], p[4]);
+            let o = orientation_exact(a, b, c, d);
+            assert_eq!(o, Sign::of(orient3d(a, b, c, d)).flip(), "{p:?}");
+            let robust_sign = Sign::of(robust::insphere(
+                coord(a),
+                coord(b),
+                coord(c),
+                coord(d),
+                coord(e),
+            ))
+            .flip();
+            let i = insphere_exact(a, b, c, d, e);
+            assert_eq!(i, robust_sign, "{p:?}");
+            zeros.0 += usize::from(o == Sign::Zero);
+            zeros.1 += usize::from(i == Sign::Zero);
+            // Integers too wide for the i128 path: the 384-bit one decides.
+            if let Some(q) = to_ints(&p) {
+                let wide = q
+                    .iter()
+                    .flatten()
+                    .zip(q[4].iter().cycle())
+                    .any(|(x, y)| (i128::from(*x) - i128::from(*y)).abs() >= 1 << 40);
+                wide_cases += usize::from(wide);
+            }
+        }
+        // The degenerate cases and the wide path were exercised.
+        assert!(zeros.0 > 1000 && zeros.1 > 1000, "{zeros:?}");
+        assert!(wide_cases > 5000, "{wide_cases}");
     }
 
     #[test]
