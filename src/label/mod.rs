@@ -203,6 +203,33 @@ pub struct Labeller<'a> {
     hi: Point3,
     /// Triangles that cross another triangle.
     suspect: Vec<bool>,
+    /// Each triangle's bounding box, rounded outwards to `f32` (half the
+    /// memory; only ever used to skip a triangle strictly beside a box).
+    tri_box: Vec<([f32; 3], [f32; 3])>,
+}
+
+/// The bounding box of a triangle, rounded outwards to `f32`.
+fn outward_box(a: Point3, b: Point3, c: Point3) -> ([f32; 3], [f32; 3]) {
+    let down = |x: f64| {
+        let f = x as f32;
+        if f64::from(f) > x {
+            f.next_down()
+        } else {
+            f
+        }
+    };
+    let up = |x: f64| {
+        let f = x as f32;
+        if f64::from(f) < x {
+            f.next_up()
+        } else {
+            f
+        }
+    };
+    (
+        [0, 1, 2].map(|k| down(a[k].min(b[k]).min(c[k]))),
+        [0, 1, 2].map(|k| up(a[k].max(b[k]).max(c[k]))),
+    )
 }
 
 impl<'a> Labeller<'a> {
@@ -264,6 +291,13 @@ impl<'a> Labeller<'a> {
             lo,
             hi,
             suspect: vec![false; triangles.len()],
+            tri_box: triangles
+                .iter()
+                .map(|t| {
+                    let [a, b, c] = t.map(|i| positions[i as usize]);
+                    outward_box(a, b, c)
+                })
+                .collect(),
         }
     }
 
@@ -413,16 +447,16 @@ impl<'a> Labeller<'a> {
         let hi = [0, 1, 2].map(|k| u[k].max(pp[k]));
         for &t in candidates {
             suspect |= self.suspect[t as usize];
+            let (blo, bhi) = &self.tri_box[t as usize];
+            let beside = (0..3).any(|k| f64::from(bhi[k]) < lo[k] || f64::from(blo[k]) > hi[k]);
+            if beside {
+                continue;
+            }
             let tri = self.triangles[t as usize];
             if tri.contains(&p) {
                 continue;
             }
             let [a, b, c] = tri.map(|i| self.positions[i as usize]);
-            let beside = (0..3)
-                .any(|k| a[k].max(b[k]).max(c[k]) < lo[k] || a[k].min(b[k]).min(c[k]) > hi[k]);
-            if beside {
-                continue;
-            }
             if segment_crosses_triangle(u, pp, a, b, c) {
                 crossings += 1;
             }
