@@ -208,12 +208,28 @@ pub struct Labeller<'a> {
     tri_box: Vec<([f32; 3], [f32; 3])>,
 }
 
+/// The next `f32` after the finite `f` upwards or downwards (what
+/// `f32::next_up` and `next_down` do from Rust 1.86 on).
+fn f32_step(f: f32, upwards: bool) -> f32 {
+    if f == 0.0 {
+        let tiny = f32::from_bits(1);
+        return if upwards { tiny } else { -tiny };
+    }
+    let bits = f.to_bits();
+    // Away from zero is one more in the magnitude bits.
+    if (f > 0.0) == upwards {
+        f32::from_bits(bits + 1)
+    } else {
+        f32::from_bits(bits - 1)
+    }
+}
+
 /// The bounding box of a triangle, rounded outwards to `f32`.
 fn outward_box(a: Point3, b: Point3, c: Point3) -> ([f32; 3], [f32; 3]) {
     let down = |x: f64| {
         let f = x as f32;
         if f64::from(f) > x {
-            f.next_down()
+            f32_step(f, false)
         } else {
             f
         }
@@ -221,7 +237,7 @@ fn outward_box(a: Point3, b: Point3, c: Point3) -> ([f32; 3], [f32; 3]) {
     let up = |x: f64| {
         let f = x as f32;
         if f64::from(f) < x {
-            f.next_up()
+            f32_step(f, true)
         } else {
             f
         }
