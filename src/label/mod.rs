@@ -761,6 +761,29 @@ mod tests {
     }
 
     #[test]
+    fn outward_f32_boxes_contain_the_triangle() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        for i in 0..10_000 {
+            let scale = [1e-30, 1e-3, 1.0, 7e5, 3e38][i % 5];
+            let mut p = || [0; 3].map(|_| (rng.gen::<f64>() - 0.5) * scale);
+            let (a, b, c) = (p(), p(), p());
+            let (lo, hi) = outward_box(a, b, c);
+            for q in [a, b, c] {
+                for k in 0..3 {
+                    assert!(
+                        f64::from(lo[k]) <= q[k] && q[k] <= f64::from(hi[k]),
+                        "{q:?}"
+                    );
+                }
+            }
+        }
+        assert_eq!(f32_step(0.0, true), f32::from_bits(1));
+        assert_eq!(f32_step(-1.0, true), -f32_step(1.0, false));
+        assert!(f32_step(1.0, true) > 1.0 && f32_step(1.0, false) < 1.0);
+    }
+
+    #[test]
     fn cube_corner_cone() {
         let cube = crate::shapes::cuboid([0.0; 3], [1.0; 3]);
         let lab = Labeller::new(&cube.positions, &cube.triangles, 1e-6);
