@@ -74,7 +74,6 @@ pub struct Label {
 /// Reusable buffers for [`Labeller::side`]; one per thread.
 #[derive(Clone, Debug, Default)]
 pub struct Scratch {
-    candidates: Vec<u32>,
     /// Per triangle, its place in the near list being built (`u32::MAX`:
     /// not in it); reset after each list.
     seen: Vec<u32>,
@@ -380,13 +379,11 @@ impl<'a> Labeller<'a> {
             *r = self.critical_radius2_for(d2, rk);
         }
         let near = self.near_triangles(p, &mut s.seen);
-        s.candidates.clear();
-        s.candidates.extend(
-            near.iter()
-                .filter(|n| f64::from(n.d2) <= rho2[self.class_of[n.tri as usize] as usize])
-                .map(|n| n.tri),
-        );
-        self.side_among(u, p, &s.candidates)
+        let candidates = near
+            .iter()
+            .filter(|n| f64::from(n.d2) <= rho2[self.class_of[n.tri as usize] as usize])
+            .map(|n| n.tri);
+        self.side_among(u, p, candidates)
     }
 
     /// As [`side`](Self::side), but with every triangle of the mesh as a
@@ -394,7 +391,7 @@ impl<'a> Labeller<'a> {
     /// tests and for checking Lemma 1.
     pub fn side_brute_force(&self, u: Point3, p: u32) -> Label {
         let all: Vec<u32> = (0..self.triangles.len() as u32).collect();
-        self.side_among(u, p, &all)
+        self.side_among(u, p, all.into_iter())
     }
 
     /// Every triangle with a corner inside its class's largest critical
@@ -445,7 +442,7 @@ impl<'a> Labeller<'a> {
 
     /// The label from the side next to `p` and the parity of crossings with
     /// `candidates` (which must include every triangle crossing the segment).
-    fn side_among(&self, u: Point3, p: u32, candidates: &[u32]) -> Label {
+    fn side_among(&self, u: Point3, p: u32, candidates: impl Iterator<Item = u32>) -> Label {
         let pp = self.positions[p as usize];
         if u == pp {
             return Label {
@@ -461,7 +458,7 @@ impl<'a> Labeller<'a> {
         // cannot matter).
         let lo = [0, 1, 2].map(|k| u[k].min(pp[k]));
         let hi = [0, 1, 2].map(|k| u[k].max(pp[k]));
-        for &t in candidates {
+        for t in candidates {
             suspect |= self.suspect[t as usize];
             let (blo, bhi) = &self.tri_box[t as usize];
             let beside = (0..3).any(|k| f64::from(bhi[k]) < lo[k] || f64::from(blo[k]) > hi[k]);
