@@ -4,7 +4,7 @@
 
 use super::locate::Walker;
 use super::order::brio_hilbert_order;
-use super::tds::{infinite_position, Tds, Tet, DEAD, EDGE, FLAG, IDX, MAX_TETS, NONE};
+use super::tds::{infinite_position, prefetch, Tds, Tet, DEAD, EDGE, FLAG, IDX, MAX_TETS, NONE};
 use super::{DelaunayError, INFINITE};
 use crate::geom::predicates::{
     incircle_coplanar_sos, insphere_sos_degenerate, orientation, projection_axis, same_point, Sign,
@@ -225,6 +225,11 @@ impl<'a> Builder<'a> {
                 if tn.n[1] & FLAG == 0 {
                     if in_conflict(&self.filter, pts, Some(self.orig), tn.v, pi) {
                         tn.n[0] |= FLAG;
+                        // Its neighbours are tested next: load them now.
+                        let nn = tn.n;
+                        for &m in &nn {
+                            prefetch(tets, m & IDX);
+                        }
                         self.cavity.push(n);
                         self.stack.push(n);
                         continue;

@@ -76,6 +76,26 @@ pub(crate) const EDGE: [[(usize, usize); 4]; 4] = {
     t
 };
 
+/// Asks the processor to start loading tetrahedron `t` into the cache: the
+/// cavity search and the walk jump between tetrahedra far apart in memory,
+/// and each visit would otherwise stall on a cache miss. A hint only (no
+/// effect elsewhere than x86_64).
+#[inline(always)]
+pub(crate) fn prefetch(tets: &[Tet], t: u32) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        // Wrapping arithmetic: a hint for an index out of range is harmless
+        // and computing its address must not be undefined behaviour.
+        let p = tets.as_ptr().wrapping_add(t as usize);
+        // SAFETY: a prefetch never faults and does not access memory
+        // architecturally; SSE is part of the x86_64 baseline.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(p.cast()) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (tets, t);
+}
+
 /// Position of the infinite vertex in `v`, if any.
 #[inline]
 pub(crate) fn infinite_position(v: &[u32; 4]) -> Option<usize> {

@@ -114,15 +114,29 @@ impl Sign {
 /// ```
 #[inline]
 pub fn orientation(a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
+    orientation_filtered(a, b, c, d, f64::INFINITY)
+}
+
+/// [`orientation`] with a first, static error bound `bound` (valid for the
+/// caller's points, or infinite) tried before the semi-static one. One
+/// function so that both filters share the determinant.
+#[inline(always)]
+fn orientation_filtered(a: Point3, b: Point3, c: Point3, d: Point3, bound: f64) -> Sign {
+    let (bx, by, bz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+    let (cx, cy, cz) = (c[0] - a[0], c[1] - a[1], c[2] - a[2]);
+    let (dx, dy, dz) = (d[0] - a[0], d[1] - a[1], d[2] - a[2]);
+    let det = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
+    if det > bound {
+        return Sign::Positive;
+    }
+    if det < -bound {
+        return Sign::Negative;
+    }
     // Semi-static filter: Shewchuk's stage-A bound (7 + 56u) u times the
     // permanent, with the permanent bounded by 6 mx my mz (the largest
     // absolute coordinate differences per axis). Input coordinates are
     // range-checked by the callers that need the filter to be sound
     // (no overflow or underflow); otherwise the exact path decides.
-    let (bx, by, bz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
-    let (cx, cy, cz) = (c[0] - a[0], c[1] - a[1], c[2] - a[2]);
-    let (dx, dy, dz) = (d[0] - a[0], d[1] - a[1], d[2] - a[2]);
-    let det = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
     let mx = bx.abs().max(cx.abs()).max(dx.abs());
     let my = by.abs().max(cy.abs()).max(dy.abs());
     let mz = bz.abs().max(cz.abs()).max(dz.abs());
@@ -284,58 +298,16 @@ impl StaticFilter {
     }
 
     /// [`orientation`], exactly.
-    #[inline]
+    #[inline(always)]
     pub fn orientation(&self, a: Point3, b: Point3, c: Point3, d: Point3) -> Sign {
-        let (bx, by, bz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
-        let (cx, cy, cz) = (c[0] - a[0], c[1] - a[1], c[2] - a[2]);
-        let (dx, dy, dz) = (d[0] - a[0], d[1] - a[1], d[2] - a[2]);
-        let det = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
-        if det > self.orient {
-            Sign::Positive
-        } else if det < -self.orient {
-            Sign::Negative
-        } else {
-            orientation(a, b, c, d)
-        }
+        orientation_filtered(a, b, c, d, self.orient)
     }
 
     /// [`insphere`], exactly.
-    #[inline]
+    #[inline(always)]
     pub fn insphere(&self, a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
-        let det = insphere_det(a, b, c, d, e);
-        if det > self.insphere {
-            Sign::Negative
-        } else if det < -self.insphere {
-            Sign::Positive
-        } else {
-            insphere(a, b, c, d, e)
-        }
+        insphere_filtered(a, b, c, d, e, self.insphere)
     }
-}
-
-/// Shewchuk's stage-A insphere determinant (relative to `e`, his sign
-/// convention), in plain floating point.
-#[inline]
-fn insphere_det(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> f64 {
-    let (aex, aey, aez) = (a[0] - e[0], a[1] - e[1], a[2] - e[2]);
-    let (bex, bey, bez) = (b[0] - e[0], b[1] - e[1], b[2] - e[2]);
-    let (cex, cey, cez) = (c[0] - e[0], c[1] - e[1], c[2] - e[2]);
-    let (dex, dey, dez) = (d[0] - e[0], d[1] - e[1], d[2] - e[2]);
-    let ab = aex * bey - bex * aey;
-    let bc = bex * cey - cex * bey;
-    let cd = cex * dey - dex * cey;
-    let da = dex * aey - aex * dey;
-    let ac = aex * cey - cex * aey;
-    let bd = bex * dey - dex * bey;
-    let abc = aez * bc - bez * ac + cez * ab;
-    let bcd = bez * cd - cez * bd + dez * bc;
-    let cda = cez * da + dez * ac + aez * cd;
-    let dab = dez * ab + aez * bd + bez * da;
-    let alift = aex * aex + aey * aey + aez * aez;
-    let blift = bex * bex + bey * bey + bez * bez;
-    let clift = cex * cex + cey * cey + cez * cez;
-    let dlift = dex * dex + dey * dey + dez * dez;
-    (dlift * abc - clift * dab) + (blift * cda - alift * bcd)
 }
 
 /// A value whose sign is exactly that of `det[b - a, c - a, d - a]` (six
@@ -371,9 +343,15 @@ pub fn signed_volume6(a: Point3, b: Point3, c: Point3, d: Point3) -> f64 {
 /// ```
 #[inline]
 pub fn insphere(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
-    // Shewchuk's stage-A determinant (relative to e), with a semi-static
-    // error bound: (16 + 224u) u times the permanent, which is at most
-    // 24 mx my mz (mx^2 + my^2 + mz^2).
+    insphere_filtered(a, b, c, d, e, f64::INFINITY)
+}
+
+/// [`insphere`] with a first, static error bound `bound` (valid for the
+/// caller's points, or infinite) tried before the semi-static one. One
+/// function so that both filters share the determinant.
+#[inline(always)]
+fn insphere_filtered(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3, bound: f64) -> Sign {
+    // Shewchuk's stage-A determinant (relative to e).
     let (aex, aey, aez) = (a[0] - e[0], a[1] - e[1], a[2] - e[2]);
     let (bex, bey, bez) = (b[0] - e[0], b[1] - e[1], b[2] - e[2]);
     let (cex, cey, cez) = (c[0] - e[0], c[1] - e[1], c[2] - e[2]);
@@ -393,6 +371,16 @@ pub fn insphere(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
     let clift = cex * cex + cey * cey + cez * cez;
     let dlift = dex * dex + dey * dey + dez * dez;
     let det = (dlift * abc - clift * dab) + (blift * cda - alift * bcd);
+    // Shewchuk's sign is positive inside for his positive orientation,
+    // which is our negative one.
+    if det > bound {
+        return Sign::Negative;
+    }
+    if det < -bound {
+        return Sign::Positive;
+    }
+    // Semi-static error bound: (16 + 224u) u times the permanent, which
+    // is at most 24 mx my mz (mx^2 + my^2 + mz^2).
     let mx = aex.abs().max(bex.abs()).max(cex.abs()).max(dex.abs());
     let my = aey.abs().max(bey.abs()).max(cey.abs()).max(dey.abs());
     let mz = aez.abs().max(bez.abs()).max(cez.abs()).max(dez.abs());
@@ -400,8 +388,6 @@ pub fn insphere(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
     if !(eps > FILTER_MIN && eps < FILTER_MAX) {
         return insphere_exact(a, b, c, d, e);
     }
-    // Shewchuk's sign is positive inside for his positive orientation,
-    // which is our negative one.
     if det > eps {
         Sign::Negative
     } else if det < -eps {
