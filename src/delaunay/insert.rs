@@ -144,7 +144,6 @@ pub(crate) struct Builder<'a> {
     filter: StaticFilter,
     pub tds: Tds,
     walker: Walker,
-    stack: Vec<u32>,
     cavity: Vec<u32>,
     boundary: Vec<Facet>,
     slots: Vec<u32>,
@@ -163,7 +162,6 @@ impl<'a> Builder<'a> {
             filter: StaticFilter::new(pts),
             tds: Tds::with_capacity(cap),
             walker: Walker::default(),
-            stack: Vec::new(),
             cavity: Vec::new(),
             boundary: Vec::new(),
             slots: Vec::new(),
@@ -208,13 +206,16 @@ impl<'a> Builder<'a> {
         //    in the top bit of n[0] (the flag disappears when they are
         //    overwritten); tetrahedra found not in conflict are flagged in
         //    n[1] until step 5.
+        //    Breadth first (the cavity list is the queue): a tetrahedron is
+        //    visited long after it was found, when the neighbours prefetched
+        //    then have arrived.
         self.cavity.clear();
         self.boundary.clear();
-        self.stack.clear();
         tets[t0 as usize].n[0] |= FLAG;
         self.cavity.push(t0);
-        self.stack.push(t0);
-        while let Some(c) = self.stack.pop() {
+        let mut next = 0;
+        while let Some(&c) = self.cavity.get(next) {
+            next += 1;
             let nb = tets[c as usize].n;
             for (i, &n) in nb.iter().enumerate() {
                 let n = n & IDX;
@@ -225,13 +226,12 @@ impl<'a> Builder<'a> {
                 if tn.n[1] & FLAG == 0 {
                     if in_conflict(&self.filter, pts, Some(self.orig), tn.v, pi) {
                         tn.n[0] |= FLAG;
-                        // Its neighbours are tested next: load them now.
+                        // Its neighbours are tested later: load them now.
                         let nn = tn.n;
                         for &m in &nn {
                             prefetch(tets, m & IDX);
                         }
                         self.cavity.push(n);
-                        self.stack.push(n);
                         continue;
                     }
                     tn.n[1] |= FLAG;
@@ -309,11 +309,14 @@ impl<'a> Builder<'a> {
             let t = self.cavity[j];
             self.tds.kill(t);
         }
-        // Continue walking from a finite new tetrahedron.
-        self.walker.last = self.slots[nb - 1];
-        for j in (0..nb).rev() {
-            if infinite_position(&self.new_t[j].v).is_none() {
-                self.walker.last = self.slots[j];
+        // Continue walking from a finite new tetrahedron, the first one:
+        // it stands on a face of t0 or near, so it is among the small
+        // tetrahedra around the point (the last ones found can reach far
+        // across a thin shape, and walks from there are long).
+        self.walker.last = self.slots[0];
+        for (t, &slot) in self.new_t.iter().zip(&self.slots) {
+            if infinite_position(&t.v).is_none() {
+                self.walker.last = slot;
                 break;
             }
         }
