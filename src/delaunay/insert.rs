@@ -124,11 +124,13 @@ fn index_of(n: &[u32; 4], x: u32) -> usize {
         | (usize::from(n[3] & IDX == x) * 3)
 }
 
-/// A face of the cavity boundary: cavity tet `c`, its face `i`, the tet
-/// `out` beyond it and the face `back` of `out` that is the same face.
+/// A face of the cavity boundary, face `i` of a cavity tet, as the new
+/// tetrahedron on it: the cavity tet's vertices `v` with the new point at
+/// position `i`, the tet `out` beyond the face and the face `back` of
+/// `out` that is the same face.
 #[derive(Clone, Copy, Debug)]
 struct Facet {
-    c: u32,
+    v: [u32; 4],
     out: u32,
     i: u8,
     back: u8,
@@ -147,7 +149,6 @@ pub(crate) struct Builder<'a> {
     cavity: Vec<u32>,
     boundary: Vec<Facet>,
     slots: Vec<u32>,
-    new_t: Vec<Tet>,
     edges: EdgeTable,
 }
 
@@ -165,7 +166,6 @@ impl<'a> Builder<'a> {
             cavity: Vec::new(),
             boundary: Vec::new(),
             slots: Vec::new(),
-            new_t: Vec::new(),
             edges: EdgeTable::default(),
         }
     }
@@ -205,7 +205,7 @@ impl<'a> Builder<'a> {
         // 1. The cavity: tetrahedra in conflict, connected to t0, flagged
         //    in the top bit of n[0] (the flag disappears when they are
         //    overwritten); tetrahedra found not in conflict are flagged in
-        //    n[1] until step 5.
+        //    n[1] until step 3.
         //    Breadth first (the cavity list is the queue): a tetrahedron is
         //    visited long after it was found, when the neighbours prefetched
         //    then have arrived.
@@ -216,7 +216,7 @@ impl<'a> Builder<'a> {
         let mut next = 0;
         while let Some(&c) = self.cavity.get(next) {
             next += 1;
-            let nb = tets[c as usize].n;
+            let Tet { v: cv, n: nb } = tets[c as usize];
             for (i, &n) in nb.iter().enumerate() {
                 let n = n & IDX;
                 let tn = &mut tets[n as usize];
@@ -236,8 +236,11 @@ impl<'a> Builder<'a> {
                     }
                     tn.n[1] |= FLAG;
                 }
+                // Element-wise selects rather than a store at a variable
+                // index (which stalls store-to-load forwarding of the whole
+                // record).
                 self.boundary.push(Facet {
-                    c,
+                    v: std::array::from_fn(|k| if k == i { pi } else { cv[k] }),
                     out: n,
                     i: i as u8,
                     back: index_of(&tn.n, c) as u8,
@@ -259,36 +262,25 @@ impl<'a> Builder<'a> {
         }
         let tets = &mut self.tds.tets;
 
-        // 3. New tetrahedra (cone from pi over each boundary face).
-        self.new_t.clear();
-        for f in &self.boundary {
-            let cv = tets[f.c as usize].v;
-            let i = usize::from(f.i);
-            // Element-wise selects rather than a store at a variable index
-            // (which stalls store-to-load forwarding of the whole record).
-            let v = std::array::from_fn(|k| if k == i { pi } else { cv[k] });
-            let n = std::array::from_fn(|k| if k == i { f.out } else { NONE });
-            self.new_t.push(Tet { v, n });
-        }
-
-        // 4. Write them (all cavity data has been read), and link the outer
-        //    tetrahedra back to them.
-        for j in 0..nb {
-            tets[self.slots[j] as usize] = self.new_t[j];
-        }
+        // 3. Write the new tetrahedra (cone from pi over each boundary face;
+        //    all cavity data has been read), and link the outer tetrahedra
+        //    back to them.
         for (f, &slot) in self.boundary.iter().zip(&self.slots) {
+            let i = usize::from(f.i);
+            let n = std::array::from_fn(|k| if k == i { f.out } else { NONE });
+            tets[slot as usize] = Tet { v: f.v, n };
             let on = &mut tets[f.out as usize].n;
             on[f.back as usize] = slot;
             on[1] &= IDX;
         }
 
-        // 5. Link the new tetrahedra to each other through the edges of the
+        // 4. Link the new tetrahedra to each other through the edges of the
         //    cavity boundary (each shared by exactly two boundary faces), in
         //    place.
         self.edges.reset(nb * 3 / 2);
         for j in 0..nb {
-            let i = self.boundary[j].i as usize;
-            let v = self.new_t[j].v;
+            let Facet { v, i, .. } = self.boundary[j];
+            let i = usize::from(i);
             for (f, &(ka, kb)) in EDGE[i].iter().enumerate() {
                 if f == i {
                     continue;
@@ -314,8 +306,8 @@ impl<'a> Builder<'a> {
         // tetrahedra around the point (the last ones found can reach far
         // across a thin shape, and walks from there are long).
         self.walker.last = self.slots[0];
-        for (t, &slot) in self.new_t.iter().zip(&self.slots) {
-            if infinite_position(&t.v).is_none() {
+        for (f, &slot) in self.boundary.iter().zip(&self.slots) {
+            if infinite_position(&f.v).is_none() {
                 self.walker.last = slot;
                 break;
             }
