@@ -5,7 +5,7 @@
 
 use super::tds::{infinite_position, Tds, Tet, DEAD};
 use super::DelaunayError;
-use crate::geom::predicates::{same_point, Sign, StaticFilter};
+use crate::geom::predicates::{same_point, Facing, Sign, StaticFilter};
 use crate::geom::Point3;
 
 /// Walk state: where to start and the generator for face choice.
@@ -82,6 +82,8 @@ impl Walker {
                 break;
             }
             let Tet { v, n: nb } = tds.tets[t as usize];
+            // The vertices relative to p, once for the (up to) four tests.
+            let seen = Facing::new(v.map(|x| pts[x as usize]), p);
             let r = (self.next() >> 32) as usize;
             for kk in 0..4 {
                 let i = (r + kk) & 3;
@@ -89,7 +91,7 @@ impl Walker {
                 if n == prev {
                     continue;
                 }
-                if orient_replaced(filter, pts, v, i, p) == Sign::Negative {
+                if filter.replaced(&seen, i) == Sign::Negative {
                     prev = t;
                     t = n;
                     if infinite_position(&tds.tets[n as usize].v).is_some() {

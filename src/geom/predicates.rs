@@ -303,6 +303,34 @@ impl StaticFilter {
         orientation_filtered(a, b, c, d, self.orient)
     }
 
+    /// [`orientation`] of the tetrahedron `f` with its vertex `i` replaced
+    /// by the point it is seen from, exactly. Translated to that point the
+    /// replaced vertex is the origin, and the determinant is the one of the
+    /// three other relative vectors, with the sign of the permutation.
+    #[inline(always)]
+    pub fn replaced(&self, f: &Facing, i: usize) -> Sign {
+        let r = &f.r;
+        // Cofactor expansion along the replaced vertex: +, -, +, -.
+        let det = match i & 3 {
+            0 => det3(r[1], r[2], r[3]),
+            1 => -det3(r[0], r[2], r[3]),
+            2 => det3(r[0], r[1], r[3]),
+            _ => -det3(r[0], r[1], r[2]),
+        };
+        // The differences to `p` are single roundings of input coordinate
+        // differences, as in [`orientation_filtered`]: the static bound
+        // holds as is.
+        if det > self.orient {
+            return Sign::Positive;
+        }
+        if det < -self.orient {
+            return Sign::Negative;
+        }
+        let mut q = f.q;
+        q[i & 3] = f.p;
+        orientation(q[0], q[1], q[2], q[3])
+    }
+
     /// [`insphere`], exactly.
     #[inline(always)]
     pub fn insphere(&self, a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
@@ -324,6 +352,33 @@ impl StaticFilter {
 #[inline]
 pub fn signed_volume6(a: Point3, b: Point3, c: Point3, d: Point3) -> f64 {
     -orient3d(a, b, c, d)
+}
+
+/// A tetrahedron seen from a point `p`: its vertices relative to `p`,
+/// computed once for the up to four tests of a walk step
+/// ([`StaticFilter::replaced`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Facing {
+    q: [Point3; 4],
+    r: [[f64; 3]; 4],
+    p: Point3,
+}
+
+impl Facing {
+    /// The tetrahedron `q` seen from `p`.
+    #[inline(always)]
+    pub fn new(q: [Point3; 4], p: Point3) -> Facing {
+        let r = q.map(|x| [x[0] - p[0], x[1] - p[1], x[2] - p[2]]);
+        Facing { q, r, p }
+    }
+}
+
+/// `det[x, y, z]` in plain floating point, as [`orientation_filtered`]
+/// evaluates it (the same rounding, so the same error bounds).
+#[inline(always)]
+fn det3(x: [f64; 3], y: [f64; 3], z: [f64; 3]) -> f64 {
+    x[0] * (y[1] * z[2] - y[2] * z[1]) - x[1] * (y[0] * z[2] - y[2] * z[0])
+        + x[2] * (y[0] * z[1] - y[1] * z[0])
 }
 
 /// Exact side of `e` with respect to the sphere through `a, b, c, d`, which
@@ -725,6 +780,18 @@ mod tests {
                 let mut pick = || pts[(rng(&mut st) * 64.0) as usize];
                 let (a, b, c, d, e) = (pick(), pick(), pick(), pick(), pick());
                 assert_eq!(f.orientation(a, b, c, d), orientation_exact(a, b, c, d));
+                let seen = Facing::new([a, b, c, d], e);
+                for (i, want) in [
+                    orientation_exact(e, b, c, d),
+                    orientation_exact(a, e, c, d),
+                    orientation_exact(a, b, e, d),
+                    orientation_exact(a, b, c, e),
+                ]
+                .into_iter()
+                .enumerate()
+                {
+                    assert_eq!(f.replaced(&seen, i), want);
+                }
                 let o = orientation_exact(a, b, c, d);
                 if o != Sign::Zero {
                     assert_eq!(f.insphere(a, b, c, d, e), insphere_exact(a, b, c, d, e));
