@@ -8,6 +8,9 @@ use super::DelaunayError;
 use crate::geom::predicates::{same_point, Facing, Sign, StaticFilter};
 use crate::geom::Point3;
 
+/// Steps after which the walk chooses its faces by depth.
+const DEEP_AFTER: usize = 8;
+
 /// Walk state: where to start and the generator for face choice.
 #[derive(Debug)]
 pub(crate) struct Walker {
@@ -84,21 +87,36 @@ impl Walker {
             let Tet { v, n: nb } = tds.tets[t as usize];
             // The vertices relative to p, once for the (up to) four tests.
             let seen = Facing::new(v.map(|x| pts[x as usize]), p);
+            // Cross the first face (in a random order) that p lies beyond.
+            // Once the walk is long, cross the one it lies deepest beyond
+            // instead (ties to the first): among the thin tetrahedra of
+            // surface samples a walk through any such face wanders; short
+            // walks do not pay for the extra tests.
+            let deep = steps > DEEP_AFTER;
             let r = (self.next() >> 32) as usize;
+            let mut best: Option<(usize, f64)> = None;
             for kk in 0..4 {
                 let i = (r + kk) & 3;
-                let n = nb[i];
-                if n == prev {
+                if nb[i] == prev || filter.replaced(&seen, i) != Sign::Negative {
                     continue;
                 }
-                if filter.replaced(&seen, i) == Sign::Negative {
-                    prev = t;
-                    t = n;
-                    if infinite_position(&tds.tets[n as usize].v).is_some() {
-                        return Ok(n);
-                    }
-                    continue 'walk;
+                if !deep {
+                    best = Some((i, 0.0));
+                    break;
                 }
+                let d = seen.depth(i);
+                if best.is_none_or(|(_, bd)| d < bd) {
+                    best = Some((i, d));
+                }
+            }
+            if let Some((i, _)) = best {
+                let n = nb[i];
+                prev = t;
+                t = n;
+                if infinite_position(&tds.tets[n as usize].v).is_some() {
+                    return Ok(n);
+                }
+                continue 'walk;
             }
             break;
         }

@@ -373,6 +373,32 @@ impl Facing {
     }
 }
 
+impl Facing {
+    /// How far beyond face `i` (the face opposite vertex `i`) the point
+    /// seen from lies, roughly: the floating-point determinant of
+    /// [`StaticFilter::replaced`] over the face's area, squared, with its
+    /// sign. A heuristic for choosing among faces, never a decision.
+    #[inline(always)]
+    pub fn depth(&self, i: usize) -> f64 {
+        let r = &self.r;
+        let (det, [a, b, c]) = match i & 3 {
+            0 => (det3(r[1], r[2], r[3]), [r[1], r[2], r[3]]),
+            1 => (-det3(r[0], r[2], r[3]), [r[0], r[2], r[3]]),
+            2 => (det3(r[0], r[1], r[3]), [r[0], r[1], r[3]]),
+            _ => (-det3(r[0], r[1], r[2]), [r[0], r[1], r[2]]),
+        };
+        let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+        let n = [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ];
+        let area2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+        det * det.abs() / area2
+    }
+}
+
 /// `det[x, y, z]` in plain floating point, as [`orientation_filtered`]
 /// evaluates it (the same rounding, so the same error bounds).
 #[inline(always)]
