@@ -97,22 +97,27 @@ impl EdgeTable {
         }
     }
 
-    /// Looks up `key`; when absent, inserts `key -> val`.
+    /// Inserts `key -> val` (`key` must be absent).
     #[inline]
-    fn find_or_insert(&mut self, key: u64, val: u32) -> Option<u32> {
+    fn insert(&mut self, key: u64, val: u32) {
         let mask = self.slots.len() - 1;
         let mut s = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize;
-        loop {
-            let e = &mut self.slots[s];
-            if e.2 != self.stamp {
-                *e = (key, val, self.stamp);
-                return None;
-            }
-            if e.0 == key {
-                return Some(e.1);
-            }
+        while self.slots[s].2 == self.stamp {
             s = (s + 1) & mask;
         }
+        self.slots[s] = (key, val, self.stamp);
+    }
+
+    /// The value of `key`, which must be present.
+    #[inline]
+    fn get(&self, key: u64) -> u32 {
+        let mask = self.slots.len() - 1;
+        let mut s = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize;
+        // A present key is found before any slot of an older generation.
+        while self.slots[s].0 != key && self.slots[s].2 == self.stamp {
+            s = (s + 1) & mask;
+        }
+        self.slots[s].1
     }
 }
 
@@ -277,23 +282,27 @@ impl<'a> Builder<'a> {
         // 4. Link the new tetrahedra to each other through the edges of the
         //    cavity boundary (each shared by exactly two boundary faces), in
         //    place.
-        self.edges.reset(nb * 3 / 2);
-        for j in 0..nb {
-            let Facet { v, i, .. } = self.boundary[j];
-            let i = usize::from(i);
-            for (f, &(ka, kb)) in EDGE[i].iter().enumerate() {
-                if f == i {
-                    continue;
+        self.edges.reset(nb * 3);
+        // Each face through pi holds a directed boundary edge (a, b); the
+        // neighbour across it is the new tetrahedron holding (b, a). Two
+        // passes, register all then look up the reverses, rather than one
+        // that branches on which of the two comes first (unpredictable).
+        for (j, f) in self.boundary.iter().enumerate() {
+            let i = usize::from(f.i);
+            for (e, &(ka, kb)) in EDGE[i].iter().enumerate() {
+                if e != i {
+                    let key = (u64::from(f.v[ka]) << 32) | u64::from(f.v[kb]);
+                    self.edges.insert(key, self.slots[j]);
                 }
-                // The first face to come registers, the second one links.
-                let (a, b) = (u64::from(v[ka]), u64::from(v[kb]));
-                let key = (a.min(b) << 32) | a.max(b);
-                let val = ((j as u32) << 2) | f as u32;
-                if let Some(other) = self.edges.find_or_insert(key, val) {
-                    let (j2, f2) = ((other >> 2) as usize, (other & 3) as usize);
-                    let (s1, s2) = (self.slots[j], self.slots[j2]);
-                    tets[s1 as usize].n[f] = s2;
-                    tets[s2 as usize].n[f2] = s1;
+            }
+        }
+        for (f, &slot) in self.boundary.iter().zip(&self.slots) {
+            let i = usize::from(f.i);
+            let n = &mut tets[slot as usize].n;
+            for (e, &(ka, kb)) in EDGE[i].iter().enumerate() {
+                if e != i {
+                    let key = (u64::from(f.v[kb]) << 32) | u64::from(f.v[ka]);
+                    n[e] = self.edges.get(key);
                 }
             }
         }
