@@ -4,7 +4,7 @@
 
 use super::locate::Walker;
 use super::order::brio_hilbert_order;
-use super::tds::{infinite_position, Tds, Tet, DEAD, EDGE, FLAG, IDX, MAX_TETS, NONE};
+use super::tds::{infinite_position, prefetch, Tds, Tet, DEAD, EDGE, FLAG, IDX, MAX_TETS, NONE};
 use super::{DelaunayError, INFINITE};
 use crate::geom::predicates::{
     incircle_coplanar_sos, insphere_sos_degenerate, orientation, projection_axis, same_point, Sign,
@@ -97,22 +97,27 @@ impl EdgeTable {
         }
     }
 
-    /// Looks up `key`; when absent, inserts `key -> val`.
+    /// Inserts `key -> val` (`key` must be absent).
     #[inline]
-    fn find_or_insert(&mut self, key: u64, val: u32) -> Option<u32> {
+    fn insert(&mut self, key: u64, val: u32) {
         let mask = self.slots.len() - 1;
         let mut s = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize;
-        loop {
-            let e = &mut self.slots[s];
-            if e.2 != self.stamp {
-                *e = (key, val, self.stamp);
-                return None;
-            }
-            if e.0 == key {
-                return Some(e.1);
-            }
+        while self.slots[s].2 == self.stamp {
             s = (s + 1) & mask;
         }
+        self.slots[s] = (key, val, self.stamp);
+    }
+
+    /// The value of `key`, which must be present.
+    #[inline]
+    fn get(&self, key: u64) -> u32 {
+        let mask = self.slots.len() - 1;
+        let mut s = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize;
+        // A present key is found before any slot of an older generation.
+        while self.slots[s].0 != key && self.slots[s].2 == self.stamp {
+            s = (s + 1) & mask;
+        }
+        self.slots[s].1
     }
 }
 
@@ -124,11 +129,13 @@ fn index_of(n: &[u32; 4], x: u32) -> usize {
         | (usize::from(n[3] & IDX == x) * 3)
 }
 
-/// A face of the cavity boundary: cavity tet `c`, its face `i`, the tet
-/// `out` beyond it and the face `back` of `out` that is the same face.
+/// A face of the cavity boundary, face `i` of a cavity tet, as the new
+/// tetrahedron on it: the cavity tet's vertices `v` with the new point at
+/// position `i`, the tet `out` beyond the face and the face `back` of
+/// `out` that is the same face.
 #[derive(Clone, Copy, Debug)]
 struct Facet {
-    c: u32,
+    v: [u32; 4],
     out: u32,
     i: u8,
     back: u8,
@@ -144,11 +151,9 @@ pub(crate) struct Builder<'a> {
     filter: StaticFilter,
     pub tds: Tds,
     walker: Walker,
-    stack: Vec<u32>,
     cavity: Vec<u32>,
     boundary: Vec<Facet>,
     slots: Vec<u32>,
-    new_t: Vec<Tet>,
     edges: EdgeTable,
 }
 
@@ -163,11 +168,9 @@ impl<'a> Builder<'a> {
             filter: StaticFilter::new(pts),
             tds: Tds::with_capacity(cap),
             walker: Walker::default(),
-            stack: Vec::new(),
             cavity: Vec::new(),
             boundary: Vec::new(),
             slots: Vec::new(),
-            new_t: Vec::new(),
             edges: EdgeTable::default(),
         }
     }
@@ -207,15 +210,18 @@ impl<'a> Builder<'a> {
         // 1. The cavity: tetrahedra in conflict, connected to t0, flagged
         //    in the top bit of n[0] (the flag disappears when they are
         //    overwritten); tetrahedra found not in conflict are flagged in
-        //    n[1] until step 5.
+        //    n[1] until step 3.
+        //    Breadth first (the cavity list is the queue): a tetrahedron is
+        //    visited long after it was found, when the neighbours prefetched
+        //    then have arrived.
         self.cavity.clear();
         self.boundary.clear();
-        self.stack.clear();
         tets[t0 as usize].n[0] |= FLAG;
         self.cavity.push(t0);
-        self.stack.push(t0);
-        while let Some(c) = self.stack.pop() {
-            let nb = tets[c as usize].n;
+        let mut next = 0;
+        while let Some(&c) = self.cavity.get(next) {
+            next += 1;
+            let Tet { v: cv, n: nb } = tets[c as usize];
             for (i, &n) in nb.iter().enumerate() {
                 let n = n & IDX;
                 let tn = &mut tets[n as usize];
@@ -225,14 +231,21 @@ impl<'a> Builder<'a> {
                 if tn.n[1] & FLAG == 0 {
                     if in_conflict(&self.filter, pts, Some(self.orig), tn.v, pi) {
                         tn.n[0] |= FLAG;
+                        // Its neighbours are tested later: load them now.
+                        let nn = tn.n;
+                        for &m in &nn {
+                            prefetch(tets, m & IDX);
+                        }
                         self.cavity.push(n);
-                        self.stack.push(n);
                         continue;
                     }
                     tn.n[1] |= FLAG;
                 }
+                // Element-wise selects rather than a store at a variable
+                // index (which stalls store-to-load forwarding of the whole
+                // record).
                 self.boundary.push(Facet {
-                    c,
+                    v: std::array::from_fn(|k| if k == i { pi } else { cv[k] }),
                     out: n,
                     i: i as u8,
                     back: index_of(&tn.n, c) as u8,
@@ -254,49 +267,42 @@ impl<'a> Builder<'a> {
         }
         let tets = &mut self.tds.tets;
 
-        // 3. New tetrahedra (cone from pi over each boundary face).
-        self.new_t.clear();
-        for f in &self.boundary {
-            let cv = tets[f.c as usize].v;
-            let i = usize::from(f.i);
-            // Element-wise selects rather than a store at a variable index
-            // (which stalls store-to-load forwarding of the whole record).
-            let v = std::array::from_fn(|k| if k == i { pi } else { cv[k] });
-            let n = std::array::from_fn(|k| if k == i { f.out } else { NONE });
-            self.new_t.push(Tet { v, n });
-        }
-
-        // 4. Write them (all cavity data has been read), and link the outer
-        //    tetrahedra back to them.
-        for j in 0..nb {
-            tets[self.slots[j] as usize] = self.new_t[j];
-        }
+        // 3. Write the new tetrahedra (cone from pi over each boundary face;
+        //    all cavity data has been read), and link the outer tetrahedra
+        //    back to them.
         for (f, &slot) in self.boundary.iter().zip(&self.slots) {
+            let i = usize::from(f.i);
+            let n = std::array::from_fn(|k| if k == i { f.out } else { NONE });
+            tets[slot as usize] = Tet { v: f.v, n };
             let on = &mut tets[f.out as usize].n;
             on[f.back as usize] = slot;
             on[1] &= IDX;
         }
 
-        // 5. Link the new tetrahedra to each other through the edges of the
+        // 4. Link the new tetrahedra to each other through the edges of the
         //    cavity boundary (each shared by exactly two boundary faces), in
         //    place.
-        self.edges.reset(nb * 3 / 2);
-        for j in 0..nb {
-            let i = self.boundary[j].i as usize;
-            let v = self.new_t[j].v;
-            for (f, &(ka, kb)) in EDGE[i].iter().enumerate() {
-                if f == i {
-                    continue;
+        self.edges.reset(nb * 3);
+        // Each face through pi holds a directed boundary edge (a, b); the
+        // neighbour across it is the new tetrahedron holding (b, a). Two
+        // passes, register all then look up the reverses, rather than one
+        // that branches on which of the two comes first (unpredictable).
+        for (j, f) in self.boundary.iter().enumerate() {
+            let i = usize::from(f.i);
+            for (e, &(ka, kb)) in EDGE[i].iter().enumerate() {
+                if e != i {
+                    let key = (u64::from(f.v[ka]) << 32) | u64::from(f.v[kb]);
+                    self.edges.insert(key, self.slots[j]);
                 }
-                // The first face to come registers, the second one links.
-                let (a, b) = (u64::from(v[ka]), u64::from(v[kb]));
-                let key = (a.min(b) << 32) | a.max(b);
-                let val = ((j as u32) << 2) | f as u32;
-                if let Some(other) = self.edges.find_or_insert(key, val) {
-                    let (j2, f2) = ((other >> 2) as usize, (other & 3) as usize);
-                    let (s1, s2) = (self.slots[j], self.slots[j2]);
-                    tets[s1 as usize].n[f] = s2;
-                    tets[s2 as usize].n[f2] = s1;
+            }
+        }
+        for (f, &slot) in self.boundary.iter().zip(&self.slots) {
+            let i = usize::from(f.i);
+            let n = &mut tets[slot as usize].n;
+            for (e, &(ka, kb)) in EDGE[i].iter().enumerate() {
+                if e != i {
+                    let key = (u64::from(f.v[kb]) << 32) | u64::from(f.v[ka]);
+                    n[e] = self.edges.get(key);
                 }
             }
         }
@@ -304,11 +310,14 @@ impl<'a> Builder<'a> {
             let t = self.cavity[j];
             self.tds.kill(t);
         }
-        // Continue walking from a finite new tetrahedron.
-        self.walker.last = self.slots[nb - 1];
-        for j in (0..nb).rev() {
-            if infinite_position(&self.new_t[j].v).is_none() {
-                self.walker.last = self.slots[j];
+        // Continue walking from a finite new tetrahedron, the first one:
+        // it stands on a face of t0 or near, so it is among the small
+        // tetrahedra around the point (the last ones found can reach far
+        // across a thin shape, and walks from there are long).
+        self.walker.last = self.slots[0];
+        for (f, &slot) in self.boundary.iter().zip(&self.slots) {
+            if infinite_position(&f.v).is_none() {
+                self.walker.last = slot;
                 break;
             }
         }
