@@ -172,7 +172,7 @@ pub fn self_intersecting_triangles(m: &TriMesh) -> Vec<u32> {
         .collect();
     let tree = BoxTree::new(&boxes);
     let o = Orient(StaticFilter::new(&m.positions));
-    let flat = flat_stars(m);
+    let flat = flat_stars(o, m);
     let meet = |s: u32, t: u32| triangles_meet(o, m, &flat, s as usize, t as usize);
     let mut hits = tree.self_join(0, 0, &meet);
     hits.sort_unstable();
@@ -191,7 +191,7 @@ pub fn self_intersecting_triangles(m: &TriMesh) -> Vec<u32> {
 /// overlapping boxes, which are pairs around a vertex. The axis is the
 /// dominant one of an f64 vertex normal: it only decides whether the
 /// shortcut applies, never an answer.
-fn flat_stars(m: &TriMesh) -> Vec<bool> {
+fn flat_stars(o: Orient, m: &TriMesh) -> Vec<bool> {
     let nv = m.positions.len();
     let mut start = vec![0u32; nv + 1];
     for t in &m.triangles {
@@ -222,7 +222,9 @@ fn flat_stars(m: &TriMesh) -> Vec<bool> {
         .into_par_iter()
         .map(|v| {
             let fan = &links[start[v] as usize..start[v + 1] as usize];
-            fan.len() >= 3 && link_is_one_cycle(fan) && winds_once(m, v, fan)
+            fan.len() >= 3
+                && link_is_one_cycle(fan)
+                && (winds_once(m, v, fan) || winds_once_along_normal(o, m, v, fan))
         })
         .collect()
 }
@@ -242,14 +244,7 @@ fn link_is_one_cycle(fan: &[(u32, u32)]) -> bool {
 fn winds_once(m: &TriMesh, v: usize, fan: &[(u32, u32)]) -> bool {
     let p = |i: u32| m.positions[i as usize];
     let pv = m.positions[v];
-    let mut normal = [0.0f64; 3];
-    for &(a, b) in fan {
-        let c = geom::cross(geom::sub(p(a), pv), geom::sub(p(b), pv));
-        for k in 0..3 {
-            normal[k] += c[k];
-        }
-    }
-    let drop = projection_axis_of(normal);
+    let drop = projection_axis_of(fan_normal(m, v, fan));
     // The second coordinate of the projection plane, as in
     // `orient2d_projected`.
     let y = [2, 0, 1][drop];
@@ -266,6 +261,70 @@ fn winds_once(m: &TriMesh, v: usize, fan: &[(u32, u32)]) -> bool {
         // the half-line from the vertex along the first axis.
         let (a, b) = if o > 0 { (a, b) } else { (b, a) };
         if p(a)[y] < pv[y] && pv[y] <= p(b)[y] {
+            crossings += 1;
+        }
+    }
+    crossings == 1
+}
+
+/// The sum of the fan triangles' normals (in f64: it only picks a
+/// projection).
+fn fan_normal(m: &TriMesh, v: usize, fan: &[(u32, u32)]) -> Point3 {
+    let p = |i: u32| m.positions[i as usize];
+    let pv = m.positions[v];
+    let mut normal = [0.0f64; 3];
+    for &(a, b) in fan {
+        let c = geom::cross(geom::sub(p(a), pv), geom::sub(p(b), pv));
+        for k in 0..3 {
+            normal[k] += c[k];
+        }
+    }
+    normal
+}
+
+/// As [`winds_once`], projecting along the fan's normal instead of a
+/// coordinate axis (for fans no axis sees whole, such as those along the
+/// edges of CAD parts whose faces are parallel to the axes). The
+/// direction is that from the vertex to a point `q` a little along the
+/// normal, and the reference half-plane passes through a point `r` beside
+/// it: every test is an exact orientation of mesh points and `q`, `r`.
+fn winds_once_along_normal(o: Orient, m: &TriMesh, v: usize, fan: &[(u32, u32)]) -> bool {
+    let p = |i: u32| m.positions[i as usize];
+    let pv = m.positions[v];
+    let n = fan_normal(m, v, fan);
+    let len = geom::dot(n, n).sqrt();
+    let reach = geom::dist2(pv, p(fan[0].0)).sqrt();
+    if !(len > 0.0 && reach > 0.0 && (reach / len).is_finite()) {
+        return false;
+    }
+    let q = [0, 1, 2].map(|k| pv[k] + n[k] * (reach / len));
+    // A direction across the normal: its cross product with the axis the
+    // normal leans on least.
+    let k = (0..3)
+        .min_by(|&i, &j| n[i].abs().total_cmp(&n[j].abs()))
+        .unwrap_or(0);
+    let mut axis = [0.0; 3];
+    axis[k] = 1.0;
+    let t = geom::cross(n, axis);
+    let tl = geom::dot(t, t).sqrt();
+    if !(tl > 0.0) {
+        return false;
+    }
+    let r = [0, 1, 2].map(|i| pv[i] + t[i] * (reach / tl));
+    // Orientation of the projection of (v, x, y) along q - v.
+    let turn = |x: Point3, y: Point3| o.sign(pv, x, y, q);
+    let mut orientation = 0i8;
+    let mut crossings = 0;
+    for &(a, b) in fan {
+        let s = turn(p(a), p(b));
+        if s == 0 || (orientation != 0 && s != orientation) {
+            return false;
+        }
+        orientation = s;
+        let (a, b) = if s > 0 { (a, b) } else { (b, a) };
+        // From the clockwise side of the reference to its counter-clockwise
+        // side or onto it: one pass of the reference half-plane.
+        if turn(r, p(a)) < 0 && turn(r, p(b)) >= 0 {
             crossings += 1;
         }
     }
@@ -628,5 +687,24 @@ mod tests {
             assert_eq!(found, brute_force(&m), "seed {seed}");
         }
         assert!(crossing_cases > 10, "{crossing_cases}");
+    }
+
+    #[test]
+    fn box_corner_fans_are_proven_flat_along_their_normals() {
+        // No coordinate axis sees a box corner's three faces whole; the
+        // corner's normal does.
+        let cube = crate::shapes::cuboid([0.0; 3], [1.0, 2.0, 3.0]);
+        let o = Orient(StaticFilter::new(&cube.positions));
+        assert!(flat_stars(o, &cube).iter().all(|&f| f));
+        // A corner pulled out through the top face: its triangles cross
+        // the top's, which the shortcut must not hide.
+        let mut dent = cube.clone();
+        dent.positions[0] = [0.5, 1.0, 3.5];
+        let found = self_intersecting_triangles(&dent);
+        assert!(!found.is_empty());
+        assert_eq!(found, brute_force(&dent));
+        // Voxel shapes: axis-aligned faces, edges and corners everywhere.
+        let steps = crate::shapes::voxels([4, 3, 3], |i, j, k| (i + j * k) % 3 != 0);
+        assert_eq!(self_intersecting_triangles(&steps), brute_force(&steps));
     }
 }
