@@ -307,7 +307,7 @@ fn winds_once_along_normal(o: Orient, m: &TriMesh, v: usize, fan: &[(u32, u32)])
     axis[k] = 1.0;
     let t = geom::cross(n, axis);
     let tl = geom::dot(t, t).sqrt();
-    if !(tl > 0.0) {
+    if tl.is_nan() || tl <= 0.0 {
         return false;
     }
     let r = [0, 1, 2].map(|i| pv[i] + t[i] * (reach / tl));
