@@ -1,4 +1,4 @@
-//! Throughput and memory of `Delaunay::new` on the five cases.
+//! Throughput and memory of `Delaunay::new` on the five cases (and a CAD part).
 //! Prints a table: wall-clock and CPU-time throughput (the machine may be
 //! shared), tetrahedra, finite tetrahedra per point, peak heap bytes per
 //! point during `new` ("B/pt peak", including the structure's own copy of
@@ -188,4 +188,7 @@ fn main() {
         &obj_vertices("organic/dragon_closed_50000v.obj"),
     );
     run("grid 40^3", &grid(40));
+    // Not one of the five: a CAD part, full of coplanar and
+    // cospherical vertices (the exact predicates' worst case).
+    run("cad part", &obj_vertices("cad/adis16480_g24.stl"));
 }
