@@ -37,7 +37,7 @@ pub(crate) struct Bnb {
 }
 
 struct Search<'a> {
-    s: &'a Sub,
+    s: &'a Sub<'a>,
     w: usize,
     bits: Vec<u64>,
     allowed: Vec<bool>,

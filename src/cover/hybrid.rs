@@ -435,7 +435,7 @@ impl Run<'_> {
         None
     }
 
-    fn reduce(&mut self, s: Sub, dirty: Option<Dirty>) -> Sub {
+    fn reduce<'s>(&mut self, s: Sub<'s>, dirty: Option<Dirty>) -> Sub<'s> {
         let t = Instant::now();
         let mut st = ReductionStats::default();
         let r = reduce_sub(s, &mut self.chosen, &mut st, dirty);
@@ -444,7 +444,7 @@ impl Run<'_> {
         r
     }
 
-    fn split(&mut self, s: Sub) -> Vec<Sub> {
+    fn split<'s>(&mut self, s: Sub<'s>) -> Vec<Sub<'s>> {
         let t = Instant::now();
         let r = s.split();
         self.t_split += t.elapsed();

@@ -76,6 +76,7 @@ pub fn incidence(
         .map(|(ci, part)| {
             let mut flat = Vec::new();
             let mut lens = Vec::with_capacity(part.len());
+            let mut bits = BitSort::new(points.len());
             for (k, ball) in part.iter().enumerate() {
                 let i = ci * CHUNK + k;
                 let start = flat.len();
@@ -86,15 +87,7 @@ pub fn incidence(
                 if let Some(g) = generators.get(i) {
                     flat.extend_from_slice(g);
                 }
-                let l = &mut flat[start..];
-                l.sort_unstable();
-                let mut w = 0;
-                for j in 0..l.len() {
-                    if j == 0 || l[j] != l[w - 1] {
-                        l[w] = l[j];
-                        w += 1;
-                    }
-                }
+                let w = bits.sort_dedup(&mut flat[start..]);
                 flat.truncate(start + w);
                 lens.push(w as u32);
             }
@@ -125,4 +118,91 @@ pub fn incidence(
         .for_each(|(dst, src)| dst.copy_from_slice(src));
     drop(chunks);
     Instance::from_sorted_csr(points.len(), off, idx)
+}
+
+/// Sorts and deduplicates lists of point indices below a fixed bound.
+/// Long lists go through a bitmap (set one bit per entry, then read the
+/// words between the smallest and largest entry back in order), which is
+/// several times faster than a comparison sort for the hundreds of points
+/// a ball holds at large offsets; short or widely spread lists are sorted.
+struct BitSort {
+    words: Vec<u64>,
+}
+
+impl BitSort {
+    /// Lists shorter than this are always comparison-sorted.
+    const MIN_LEN: usize = 32;
+
+    fn new(bound: usize) -> BitSort {
+        BitSort {
+            words: vec![0; bound.div_ceil(64)],
+        }
+    }
+
+    /// Sorts `l` ascending with duplicates moved out: returns the number
+    /// `w` of distinct values, which are `l[..w]`.
+    fn sort_dedup(&mut self, l: &mut [u32]) -> usize {
+        let (lo, hi) = l
+            .iter()
+            .fold((u32::MAX, 0), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+        let (wlo, whi) = (lo as usize / 64, hi as usize / 64);
+        // The bitmap costs one step per word of the span, a sort about
+        // log2(len) per entry.
+        if l.len() < Self::MIN_LEN || whi - wlo > 8 * l.len() {
+            l.sort_unstable();
+            let mut w = 0;
+            for j in 0..l.len() {
+                if j == 0 || l[j] != l[w - 1] {
+                    l[w] = l[j];
+                    w += 1;
+                }
+            }
+            return w;
+        }
+        for &x in l.iter() {
+            self.words[x as usize / 64] |= 1 << (x % 64);
+        }
+        let mut w = 0;
+        for (k, word) in self.words[wlo..=whi].iter_mut().enumerate() {
+            let mut bitsleft = *word;
+            *word = 0;
+            while bitsleft != 0 {
+                let t = bitsleft.trailing_zeros();
+                l[w] = ((wlo + k) * 64) as u32 + t;
+                w += 1;
+                bitsleft &= bitsleft - 1;
+            }
+        }
+        w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::BitSort;
+
+    /// Both paths of the bitmap sort give the sorted distinct values.
+    #[test]
+    fn bitsort_sorts_and_dedups() {
+        let mut bits = BitSort::new(5000);
+        let mut x = 7u64;
+        for len in [0, 1, 5, 31, 32, 33, 100, 1000, 3000] {
+            for spread in [40u64, 5000] {
+                let mut l: Vec<u32> = (0..len)
+                    .map(|_| {
+                        x = x
+                            .wrapping_mul(6364136223846793005)
+                            .wrapping_add(1442695040888963407);
+                        ((x >> 33) % spread) as u32
+                    })
+                    .collect();
+                let mut want = l.clone();
+                want.sort_unstable();
+                want.dedup();
+                let w = bits.sort_dedup(&mut l);
+                assert_eq!(&l[..w], &want[..], "len {len} spread {spread}");
+                assert!(bits.words.iter().all(|&w| w == 0));
+            }
+        }
+    }
 }

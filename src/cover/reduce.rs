@@ -10,12 +10,13 @@
 //! sorting by (hash, list). Strict containment is tested only between
 //! candidates that share an element: a superset of ball `b` must contain
 //! the point of `b` with the fewest balls, so only that point's balls are
-//! tested (symmetrically for points: only the points of the smallest ball).
+//! tested (symmetrically for points: only the points of the smallest ball),
+//! and only those that are also in the lists of a few spread members.
 //! Each test is a sorted-list inclusion with early exit. After identical
 //! sets are merged, "strictly contained in some other set" is a strict
 //! partial order, so the set removed by one pass (every non-maximal ball,
 //! every non-minimal point) does not depend on the order of the tests: the
-//! tests run in parallel and the result is deterministic.
+//! tests run in parallel batches and the result is deterministic.
 
 use rayon::prelude::*;
 
@@ -109,12 +110,12 @@ pub(crate) type Dirty = (Vec<bool>, Vec<bool>);
 /// a shrunken ball was already contained in it before. Hence only flagged
 /// balls are tested as the contained ball (rule 2) and only flagged points
 /// as the contained point (rule 3).
-pub(crate) fn reduce_sub(
-    s: Sub,
+pub(crate) fn reduce_sub<'a>(
+    s: Sub<'a>,
     forced: &mut Vec<u32>,
     stats: &mut ReductionStats,
     dirty: Option<Dirty>,
-) -> Sub {
+) -> Sub<'a> {
     let full = dirty.is_none();
     let (mut db, mut dp) = dirty.unwrap_or_else(|| (vec![true; s.nb()], vec![true; s.np()]));
     let mut s = s;
@@ -205,6 +206,18 @@ pub(crate) fn reduce_sub(
         (s, db, dp) = s.restrict_tracked(&keep_ball, &keep_point, &db, &dp);
     }
 }
+
+/// How many of an element's members filter the candidate supersets before
+/// the full inclusion test (more: fewer inclusion tests, longer merges; 6
+/// had the fewest instructions at 3% offset on the bunny).
+const PIVOTS: usize = 6;
+
+/// Rule 2 tests the balls by decreasing size in about this many batches
+/// (more batches: fewer candidates left to test, less parallel work per
+/// batch).
+const DOMINATION_BATCHES: usize = 32;
+/// ... of at least this many balls each.
+const MIN_DOMINATION_BATCH: usize = 256;
 
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Direction {
@@ -312,69 +325,77 @@ where
             }
         }
     }
-    // The (up to) three elements of `e`'s set with the shortest lists
-    // (ties: lowest index): every superset of `e` is in all three lists, so
-    // candidates are taken from the shortest and must appear in the other
-    // two (a merge, both lists sorted) before the full inclusion test. The
-    // filter only skips candidates that cannot be supersets, so the result
-    // is the same as testing every candidate of the shortest list.
-    let pivots = |e: usize| -> Option<[&'a [u32]; 3]> {
-        let mut top: [(usize, u32); 3] = [(usize::MAX, u32::MAX); 3];
-        for &x in list(e) {
-            let k = (other_len(x as usize), x);
-            if k < top[2] {
-                top[2] = k;
-                if top[2] < top[1] {
-                    top.swap(1, 2);
-                    if top[1] < top[0] {
-                        top.swap(0, 1);
-                    }
-                }
-            }
-        }
-        if top[0].1 == u32::MAX {
+    // PIVOTS members of `e`'s set: the one with the shortest list (ties:
+    // lowest index) in each of PIVOTS equal slices of the sorted set (spread
+    // members exclude many more non-supersets than the overall rarest ones,
+    // which tend to be neighbours). Every superset of `e` is in all their
+    // lists, so candidates are taken from the shortest and must appear in
+    // the others (merges, all lists sorted) before the full inclusion test.
+    // The filter only skips candidates that cannot be supersets, so the
+    // result is the same as testing every candidate of the shortest list.
+    let pivots = |e: usize| -> Option<[&'a [u32]; PIVOTS]> {
+        let l = list(e);
+        if l.is_empty() {
             return None;
         }
-        let l0 = other(top[0].1 as usize);
-        let get = |t: (usize, u32)| {
-            if t.1 == u32::MAX {
-                l0
-            } else {
-                other(t.1 as usize)
+        // The rarest member of each of PIVOTS equal slices of the list.
+        let mut top = [(usize::MAX, u32::MAX); PIVOTS];
+        for (k, t) in top.iter_mut().enumerate() {
+            let lo = (k * l.len() / PIVOTS).min(l.len() - 1);
+            let seg = &l[lo..((k + 1) * l.len() / PIVOTS).max(lo + 1)];
+            for &x in seg {
+                *t = (*t).min((other_len(x as usize), x));
             }
-        };
-        Some([l0, get(top[1]), get(top[2])])
+        }
+        top.sort_unstable();
+        Some(top.map(|t| other(t.1 as usize)))
+    };
+    // Whether candidate `c` (taken in increasing order from the first
+    // pivot list) is in all the other pivot lists; `cur` holds the merge
+    // cursors.
+    let in_pivots = |lists: &[&[u32]; PIVOTS], cur: &mut [usize; PIVOTS], c: u32| {
+        (1..PIVOTS).all(|k| in_sorted(lists[k], &mut cur[k], c))
     };
     match dir {
         Direction::RemoveContained => {
-            // Whether `e` is removed does not depend on other removals
-            // (removal of all non-maximal elements of a strict order), so
-            // all tests run in parallel.
-            let strict: Vec<u32> = (0..n)
-                .into_par_iter()
-                .filter(|&e| {
-                    if removed[e] || !dirty[e] {
-                        return false;
-                    }
-                    let l = list(e);
-                    let Some([l0, l1, l2]) = pivots(e) else {
-                        return false;
-                    };
-                    let (mut i1, mut i2) = (0, 0);
-                    l0.iter().any(|&c| {
-                        let both = in_sorted(l1, &mut i1, c) & in_sorted(l2, &mut i2, c);
-                        let c = c as usize;
-                        both && c != e
-                            && !removed[c]
-                            && (len(c) > l.len() || (len(c) == l.len() && c < e))
-                            && is_subset(l, list(c))
-                    })
-                })
-                .map(|e| e as u32)
+            // `e` is removed iff some `c` with a larger key contains it.
+            // Containment is transitive, so it suffices to test the `c` that
+            // are not removed themselves: elements are taken by decreasing
+            // key in batches, each batch tested in parallel against the
+            // removal flags of the earlier batches (a candidate of the same
+            // batch is tested whatever its fate). The result is the set of
+            // non-maximal elements, whatever the batches.
+            let mut order: Vec<u32> = (0..n as u32)
+                .filter(|&e| dirty[e as usize] && !removed[e as usize])
                 .collect();
-            let dom = strict.len();
-            for e in strict {
-                removed[e as usize] = true;
+            order.sort_unstable_by_key(|&e| (std::cmp::Reverse(len(e as usize)), e));
+            let batch = (order.len() / DOMINATION_BATCHES).max(MIN_DOMINATION_BATCH);
+            let mut dom = 0;
+            for part in order.chunks(batch) {
+                let hits: Vec<u32> = part
+                    .par_iter()
+                    .copied()
+                    .filter(|&e| {
+                        let e = e as usize;
+                        let l = list(e);
+                        let Some(piv) = pivots(e) else {
+                            return false;
+                        };
+                        let mut cur = [0; PIVOTS];
+                        piv[0].iter().any(|&c| {
+                            let c = c as usize;
+                            c != e
+                                && !removed[c]
+                                && (len(c) > l.len() || (len(c) == l.len() && c < e))
+                                && in_pivots(&piv, &mut cur, c as u32)
+                                && is_subset(l, list(c))
+                        })
+                    })
+                    .collect();
+                dom += hits.len();
+                for e in hits {
+                    removed[e as usize] = true;
+                }
             }
             (ident, dom, removed)
         }
@@ -401,14 +422,15 @@ where
                             return Vec::new();
                         }
                         let l = list(e);
-                        let Some([l0, l1, l2]) = pivots(e) else {
+                        let Some(piv) = pivots(e) else {
                             return Vec::new();
                         };
-                        let (mut i1, mut i2) = (0, 0);
-                        l0.iter()
+                        let mut cur = [0; PIVOTS];
+                        piv[0]
+                            .iter()
                             .copied()
                             .filter(|&c| {
-                                let both = in_sorted(l1, &mut i1, c) & in_sorted(l2, &mut i2, c);
+                                let both = in_pivots(&piv, &mut cur, c);
                                 let c = c as usize;
                                 both && c != e
                                     && !removed[c]
