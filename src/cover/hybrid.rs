@@ -20,7 +20,8 @@
 //! With `|B_f|` the final count:
 //! * **Theorem 3**: `|B_f| - OPT <= k`, the number of greedy picks (each
 //!   pick raises the overhead by at most one; exact parts add none). When
-//!   `r` redundant balls are dropped at the end, the bound is `k - r`.
+//!   `r` balls are dropped at the end (redundant ones, and one per
+//!   two-for-one swap), the bound is `k - r`.
 //! * **Theorem 4**: `OPT >= |B̂| + ceil(sum_{p} share(p))`, the sum over the
 //!   points of the components in `R` (the points not yet covered by `B̂` that
 //!   survived the first reduction), and `share(p) = 1 / max |b ∩ R-points|`
@@ -53,6 +54,7 @@ use std::time::{Duration, Instant};
 use super::bounds::{ceil_bound, lagrangian_bound, share_sum, shares, subgradient};
 use super::exact::bnb;
 use super::greedy::{best_ball, greedy, greedy_sub};
+use super::improve::two_for_one;
 use super::instance::Instance;
 use super::reduce::{reduce_sub, Dirty, ReductionStats};
 use super::settings::{CoverSettings, Engine, PickRule};
@@ -106,8 +108,8 @@ pub enum Status {
 pub struct OverheadBounds {
     /// From the LP relaxation of the reduced components.
     pub lp: Option<usize>,
-    /// Theorem 3: the number of greedy picks, less the balls removed as
-    /// redundant at the end.
+    /// Theorem 3: the number of greedy picks, less the balls removed at the
+    /// end (redundant ones and one per two-for-one swap).
     pub thm3: Option<usize>,
     /// Theorem 4: the share bound.
     pub thm4: Option<usize>,
@@ -131,6 +133,8 @@ pub struct CoverTimings {
     /// Choosing the ball of each pick (only [`PickRule::Lagrangian`]
     /// takes noticeable time).
     pub pick_ms: f64,
+    /// The two-for-one swaps after the hybrid.
+    pub improve_ms: f64,
     /// Everything in [`solve`].
     pub total_ms: f64,
 }
@@ -159,6 +163,9 @@ pub struct CoverStats {
     /// Balls dropped at the end because the other chosen balls cover all
     /// their points (see [`CoverSettings::remove_redundant`]).
     pub redundant_removed: usize,
+    /// Two-for-one swaps after the hybrid (see
+    /// [`CoverSettings::swap_rounds`]).
+    pub swaps: usize,
     /// HiGHS integer programs run ([`Engine::Highs`](super::Engine::Highs)).
     pub highs_mip_solves: usize,
     /// ... of which proven optimal.
@@ -513,12 +520,6 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
         &fixed
     };
     let mut timings = CoverTimings::default();
-    let greedy_count = settings.greedy_baseline.then(|| {
-        let t = Instant::now();
-        let n = greedy(inst).len();
-        timings.greedy_ms = ms(t.elapsed());
-        n
-    });
     let mut run = Run {
         inst,
         covered: vec![false; inst.num_points()],
@@ -547,7 +548,20 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
         last_lower: 0,
     };
     // First reduction and decomposition.
-    let s0 = run.reduce(Sub::from_instance(inst), None);
+    // The greedy baseline (sequential) runs on the other core meanwhile.
+    let (s0, greedy_run) = rayon::join(
+        || run.reduce(Sub::from_instance(inst), None),
+        || {
+            settings.greedy_baseline.then(|| {
+                let t = Instant::now();
+                (greedy(inst).len(), t.elapsed())
+            })
+        },
+    );
+    let greedy_count = greedy_run.map(|(n, t)| {
+        timings.greedy_ms = ms(t);
+        n
+    });
     timings.first_reduce_ms = ms(run.t_reduce);
     run.stats.reduced_balls = s0.nb();
     run.stats.reduced_points = s0.np();
@@ -572,21 +586,40 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
     let share_total: f64 = rest.iter().map(|(c, _, _)| share_sum(c)).sum();
     let mut bounds_time = t_bounds.elapsed();
     // The large components: steps 3-4 and back to 1, per component of R.
-    let mut per_comp: Vec<(usize, usize)> = Vec::with_capacity(rest.len());
+    // With the default engine, a component's LP bound (a pure function of
+    // the component) is computed on the other core while the hybrid solves
+    // it; its Polyak target is then the greedy cover of the component, which
+    // is known in advance.
+    let lp_deadline = Deadline::after(Instant::now(), settings.lp_time_limit_s);
+    let concurrent_lp = settings.lp_bound && !run.highs();
+    let mut per_comp: Vec<(usize, usize, Option<f64>)> = Vec::with_capacity(rest.len());
     for (c, tried, _) in &rest {
         let before = run.chosen.len();
-        let k_c = run.solve_large(c.clone(), *tried);
-        per_comp.push((run.chosen.len() - before, k_c));
+        let (k_c, lp) = if concurrent_lp {
+            let (k_c, (lp, t)) = rayon::join(
+                || run.solve_large(c.clone(), *tried),
+                || {
+                    let t = Instant::now();
+                    let ub = greedy_sub(c).len() as f64;
+                    let l = lagrangian_bound(c, ub, settings.lp_max_iterations, lp_deadline);
+                    (l, t.elapsed())
+                },
+            );
+            bounds_time += t;
+            (k_c, Some(lp))
+        } else {
+            (run.solve_large(c.clone(), *tried), None)
+        };
+        per_comp.push((run.chosen.len() - before, k_c, lp));
     }
-    // LP bounds per component of R, after solving, so that the Polyak
-    // target is the hybrid's count on that component.
+    // The other LP bounds per component of R, after solving, so that the
+    // Polyak target is the hybrid's count on that component.
     let t = Instant::now();
-    let lp_deadline = Deadline::after(t, settings.lp_time_limit_s);
     let mut lp_total = forced_before_greedy;
     let mut combined = forced_before_greedy;
-    for ((c, _, exact_lower), &(count_c, k_c)) in rest.iter().zip(&per_comp) {
+    for ((c, _, exact_lower), &(count_c, k_c, lp)) in rest.iter().zip(&per_comp) {
         let lp_c = if settings.lp_bound {
-            let l = run.lp_bound(c, count_c as f64, lp_deadline);
+            let l = lp.unwrap_or_else(|| run.lp_bound(c, count_c as f64, lp_deadline));
             ceil_bound(l, settings.bound_tolerance)
         } else {
             0
@@ -604,6 +637,13 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
         let before = run.chosen.len();
         run.chosen = remove_redundant(inst, &run.chosen);
         run.stats.redundant_removed = before - run.chosen.len();
+    }
+    if settings.swap_rounds > 0 && picks > 0 {
+        let t = Instant::now();
+        let (c, swaps) = two_for_one(inst, &run.chosen, settings.swap_rounds, run.deadline);
+        run.chosen = c;
+        run.stats.swaps = swaps;
+        timings.improve_ms = ms(t.elapsed());
     }
     let count = run.chosen.len();
     let lb4 = forced_before_greedy + ceil_bound(share_total, settings.bound_tolerance);

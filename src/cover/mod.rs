@@ -62,6 +62,7 @@ mod greedy;
 #[cfg(feature = "highs")]
 mod highs;
 mod hybrid;
+mod improve;
 mod incidence;
 mod instance;
 mod reduce;

@@ -64,6 +64,12 @@ pub struct CoverSettings {
     /// redundant (only possible after greedy picks; the Theorem 3 bound
     /// shrinks by the same number). Default `true`.
     pub remove_redundant: bool,
+    /// After that, rounds of two-for-one swaps over the chosen balls: two
+    /// chosen balls are replaced by one unchosen ball containing every
+    /// point that only they cover (0: off). A round that finds nothing ends
+    /// the step; the hybrid's time limit also applies. Default 8.
+    #[serde(default = "default_swap_rounds")]
+    pub swap_rounds: usize,
     /// Which ball a pick in step 4 takes. Theorem 3 holds for any rule.
     /// Default [`PickRule::Greedy`], the paper's.
     pub pick_rule: PickRule,
@@ -93,6 +99,10 @@ pub struct CoverSettings {
     /// Lagrangian ascent), never an error. Default 5.
     #[serde(default = "default_highs_time_limit_s")]
     pub highs_time_limit_s: f64,
+}
+
+fn default_swap_rounds() -> usize {
+    8
 }
 
 fn default_highs_max_balls() -> usize {
@@ -164,6 +174,7 @@ impl Default for CoverSettings {
             bound_tolerance: 1e-6,
             greedy_baseline: true,
             remove_redundant: true,
+            swap_rounds: default_swap_rounds(),
             pick_rule: PickRule::Greedy,
             pick_lp_iterations: 30,
             pick_lp_reuse: 1,

@@ -155,6 +155,7 @@ pub fn check(data: &[u8]) {
             exact_max_balls: 0,
             lp_bound: false,
             remove_redundant: variant & 8 != 0,
+            swap_rounds: (variant >> 4) as usize % 3,
             ..def
         },
         _ => CoverSettings {
