@@ -430,12 +430,15 @@ where
                             .iter()
                             .copied()
                             .filter(|&c| {
-                                let both = in_pivots(&piv, &mut cur, c);
-                                let c = c as usize;
-                                both && c != e
-                                    && !removed[c]
-                                    && (len(c) > l.len() || (len(c) == l.len() && c > e))
-                                    && is_subset(l, list(c))
+                                // Cheap tests first; skipping the merges
+                                // for some candidates keeps the cursors
+                                // valid (the queries still increase).
+                                let ci = c as usize;
+                                ci != e
+                                    && !removed[ci]
+                                    && (len(ci) > l.len() || (len(ci) == l.len() && ci > e))
+                                    && in_pivots(&piv, &mut cur, c)
+                                    && is_subset(l, list(ci))
                             })
                             .collect()
                     })
