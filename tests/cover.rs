@@ -182,6 +182,7 @@ fn picky_lagrangian() -> CoverSettings {
 fn exact_matches_exhaustive_random() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut worse = 0;
+    let mut swapped = 0;
     for case in 0..cases() {
         let inst = random_instance(&mut rng);
         let opt = exhaustive(&inst);
@@ -214,10 +215,27 @@ fn exact_matches_exhaustive_random() {
             opt,
             &format!("random case {case} (all-uncovered picks)"),
         );
+        // The two-for-one swaps only ever shrink the cover and leave the
+        // lower bounds alone.
+        let n = solve(
+            &inst,
+            &CoverSettings {
+                swap_rounds: 0,
+                ..picky()
+            },
+        );
+        check_result(&inst, &n, opt, &format!("random case {case} (no swaps)"));
+        assert!(
+            p.count + p.stats.swaps <= n.count,
+            "case {case}: at least one ball fewer per swap"
+        );
+        assert_eq!(p.lower_bound, n.lower_bound, "case {case}");
+        swapped += p.stats.swaps;
         if p.count > p.greedy_count.unwrap() {
             worse += 1;
         }
     }
+    println!("{swapped} two-for-one swaps in {} picky cases", cases());
     println!(
         "picky hybrid worse than greedy in {worse} of {} cases",
         cases()
