@@ -50,7 +50,9 @@ pub struct CoverSettings {
     pub lp_bound: bool,
     /// Subgradient iterations per component for the LP bound. Default 400.
     pub lp_max_iterations: usize,
-    /// Total wall-clock budget for the LP bound, in seconds. Default 1.
+    /// Total wall-clock budget for the LP bound, in seconds, counted from
+    /// the start of the greedy phase (with the default engine the bound is
+    /// computed alongside it, on the other core). Default 1.
     pub lp_time_limit_s: f64,
     /// Subtracted from every fractional lower bound before rounding it up,
     /// to absorb floating-point rounding (the bounds themselves are exact
