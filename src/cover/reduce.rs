@@ -208,9 +208,11 @@ pub(crate) fn reduce_sub<'a>(
 }
 
 /// How many of an element's members filter the candidate supersets before
-/// the full inclusion test (more: fewer inclusion tests, longer merges; 6
-/// had the fewest instructions at 3% offset on the bunny).
-const PIVOTS: usize = 6;
+/// the full inclusion test (more: fewer inclusion tests, longer merges).
+/// Counted instructions of the whole solve at 3% on the bunny: 2, 3 and 4
+/// within 0.3% of each other, 6 4% more (and 10 or 16 more still); 2 also
+/// had fewer than 4 at 1% on the dragon.
+const PIVOTS: usize = 2;
 
 /// Rule 2 tests the balls by decreasing size in about this many batches
 /// (more batches: fewer candidates left to test, less parallel work per
