@@ -5,6 +5,7 @@
 
 use super::atomic::write_atomic;
 use super::{check_balls, ExportError};
+use crate::geom::Aabb;
 use crate::geom::{cross, dot, norm, sub, Ball, Point3};
 use crate::mesh::TriMesh;
 use rayon::prelude::*;
@@ -135,25 +136,7 @@ pub fn write_png(path: &Path, image: &Image, protect: &[&Path]) -> Result<(), Ex
 
 // ---------------------------------------------------------------- BVH
 
-#[derive(Clone, Copy, Debug)]
-struct Aabb {
-    lo: Point3,
-    hi: Point3,
-}
-
 impl Aabb {
-    const EMPTY: Aabb = Aabb {
-        lo: [f64::INFINITY; 3],
-        hi: [f64::NEG_INFINITY; 3],
-    };
-
-    fn grow(&mut self, o: &Aabb) {
-        for k in 0..3 {
-            self.lo[k] = self.lo[k].min(o.lo[k]);
-            self.hi[k] = self.hi[k].max(o.hi[k]);
-        }
-    }
-
     /// Entry distance of the ray into the box within `[0, tmax]`, if any.
     #[inline]
     fn hit(&self, o: &Point3, inv: &Point3, tmax: f64) -> Option<f64> {

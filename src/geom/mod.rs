@@ -19,6 +19,47 @@ pub struct Ball {
     pub radius: f64,
 }
 
+/// An integer with the order of `f64::total_cmp` on `x` (cheap integer
+/// keys for sorting and selecting by a coordinate).
+#[inline]
+pub(crate) fn ordered_bits(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | (1 << 63)
+    }
+}
+
+/// An axis-aligned box (closed); `EMPTY` is the identity of `grow`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Aabb {
+    pub(crate) lo: Point3,
+    pub(crate) hi: Point3,
+}
+
+impl Aabb {
+    pub(crate) const EMPTY: Aabb = Aabb {
+        lo: [f64::INFINITY; 3],
+        hi: [f64::NEG_INFINITY; 3],
+    };
+
+    /// Grows `self` to contain `o`.
+    #[inline]
+    pub(crate) fn grow(&mut self, o: &Aabb) {
+        for k in 0..3 {
+            self.lo[k] = self.lo[k].min(o.lo[k]);
+            self.hi[k] = self.hi[k].max(o.hi[k]);
+        }
+    }
+
+    /// Do the closed boxes meet?
+    #[inline]
+    pub(crate) fn overlaps(&self, other: &Aabb) -> bool {
+        (0..3).all(|k| self.lo[k] <= other.hi[k] && other.lo[k] <= self.hi[k])
+    }
+}
+
 /// `a - b`.
 #[inline]
 pub fn sub(a: Point3, b: Point3) -> Point3 {

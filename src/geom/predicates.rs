@@ -524,6 +524,11 @@ fn insphere_exact(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign
         let [a, b, c, d, e] = ints;
         return sign_of(super::wide::insphere_sign(a, b, c, d, e)).flip();
     }
+    robust_insphere(a, b, c, d, e)
+}
+
+/// [`insphere`]'s sign by Shewchuk's expansion arithmetic alone.
+fn robust_insphere(a: Point3, b: Point3, c: Point3, d: Point3, e: Point3) -> Sign {
     Sign::of(robust::insphere(
         coord(a),
         coord(b),
@@ -808,14 +813,7 @@ mod tests {
             let (a, b, c, d, e) = (p[0], p[1], p[2], p[3], p[4]);
             let o = orientation_exact(a, b, c, d);
             assert_eq!(o, Sign::of(orient3d(a, b, c, d)).flip(), "{p:?}");
-            let robust_sign = Sign::of(robust::insphere(
-                coord(a),
-                coord(b),
-                coord(c),
-                coord(d),
-                coord(e),
-            ))
-            .flip();
+            let robust_sign = robust_insphere(a, b, c, d, e);
             let i = insphere_exact(a, b, c, d, e);
             assert_eq!(i, robust_sign, "{p:?}");
             zeros.0 += usize::from(o == Sign::Zero);
@@ -853,14 +851,7 @@ mod tests {
                 orientation_exact(a, b, c, d),
                 Sign::of(orient3d(a, b, c, d)).flip()
             );
-            let robust_sign = Sign::of(robust::insphere(
-                coord(a),
-                coord(b),
-                coord(c),
-                coord(d),
-                coord(e),
-            ))
-            .flip();
+            let robust_sign = robust_insphere(a, b, c, d, e);
             assert_eq!(insphere_exact(a, b, c, d, e), robust_sign);
         }
         assert_eq!(odd_mantissa(12.0), (3, 2));

@@ -88,17 +88,6 @@ impl CornerTree {
     }
 }
 
-/// An integer with the order of `f64::total_cmp` on `x`.
-#[inline]
-fn ordered_bits(x: f64) -> u64 {
-    let b = x.to_bits();
-    if b >> 63 == 1 {
-        !b
-    } else {
-        b | (1 << 63)
-    }
-}
-
 fn build(corners: &mut [Corner], offset: usize, nodes: &mut Vec<Node>) -> u32 {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
@@ -133,7 +122,7 @@ fn build(corners: &mut [Corner], offset: usize, nodes: &mut Vec<Node>) -> u32 {
         let mid = n / 2;
         // Ties broken by the corner's unique triangle-list start: a total
         // order, so the tree does not depend on the input order.
-        corners.select_nth_unstable_by_key(mid, |c| (ordered_bits(c.pos[k]), c.tris.0));
+        corners.select_nth_unstable_by_key(mid, |c| (geom::ordered_bits(c.pos[k]), c.tris.0));
         let (left, right) = corners.split_at_mut(mid);
         let l = build(left, offset, nodes);
         let r = build(right, offset + mid, nodes);

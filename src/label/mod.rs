@@ -487,20 +487,23 @@ impl<'a> Labeller<'a> {
         }
     }
 
+    /// The corners `a, b` of triangle `t` at `p`, so that it reads
+    /// `(p, a, b)` in its own winding.
+    fn fan_corners(&self, t: u32, p: u32) -> (Point3, Point3) {
+        let tri = self.triangles[t as usize];
+        let k = tri.iter().position(|&v| v == p).expect("incident triangle");
+        (
+            self.positions[tri[(k + 1) % 3] as usize],
+            self.positions[tri[(k + 2) % 3] as usize],
+        )
+    }
+
     /// Is the object on the `u` side of vertex `p`, just next to `p` along
     /// the segment from `p` towards `u`?
     fn inside_next_to_vertex(&self, u: Point3, p: u32) -> bool {
         let pp = self.positions[p as usize];
         let fan = self.incident(p);
-        // Fan triangles as (p, a, b) in their own winding.
-        let corners = |t: u32| -> (Point3, Point3) {
-            let tri = self.triangles[t as usize];
-            let k = tri.iter().position(|&v| v == p).expect("incident triangle");
-            (
-                self.positions[tri[(k + 1) % 3] as usize],
-                self.positions[tri[(k + 2) % 3] as usize],
-            )
-        };
+        let corners = |t: u32| self.fan_corners(t, p);
         // On the inner side of every fan triangle's plane: inside; on the
         // outer side of all: outside. (A direction outside the cone of the
         // object at p reaches one inside it by crossing some wedge from
@@ -530,14 +533,7 @@ impl<'a> Labeller<'a> {
     fn inside_by_walk(&self, u: Point3, p: u32) -> bool {
         let pp = self.positions[p as usize];
         let fan = self.incident(p);
-        let corners = |t: u32| -> (Point3, Point3) {
-            let tri = self.triangles[t as usize];
-            let k = tri.iter().position(|&v| v == p).expect("incident triangle");
-            (
-                self.positions[tri[(k + 1) % 3] as usize],
-                self.positions[tri[(k + 2) % 3] as usize],
-            )
-        };
+        let corners = |t: u32| self.fan_corners(t, p);
         // The reference triangle: one whose corner `a` is not on the line
         // through u and p, so that the walk is well defined before any
         // perturbation is needed.

@@ -10,7 +10,7 @@
 
 use super::TriMesh;
 use crate::geom::predicates::{orient2d_projected, Sign, StaticFilter};
-use crate::geom::{self, Point3};
+use crate::geom::{self, Aabb, Point3};
 use rayon::prelude::*;
 
 #[inline]
@@ -159,17 +159,7 @@ pub fn self_intersecting_triangles(m: &TriMesh) -> Vec<u32> {
     if n < 2 || !m.positions.iter().all(|p| p.iter().all(|c| c.is_finite())) {
         return Vec::new();
     }
-    let boxes: Vec<Aabb> = m
-        .triangles
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|i| m.positions[i as usize]);
-            Aabb {
-                lo: [0, 1, 2].map(|k| a[k].min(b[k]).min(c[k])),
-                hi: [0, 1, 2].map(|k| a[k].max(b[k]).max(c[k])),
-            }
-        })
-        .collect();
+    let boxes = triangle_boxes(m);
     let tree = BoxTree::new(&boxes);
     let o = Orient(StaticFilter::new(&m.positions));
     let flat = flat_stars(o, m);
@@ -343,30 +333,18 @@ fn projection_axis_of(n: Point3) -> usize {
     }
 }
 
-/// An axis-aligned box (closed).
-#[derive(Clone, Copy, Debug)]
-struct Aabb {
-    lo: Point3,
-    hi: Point3,
-}
-
-impl Aabb {
-    const EMPTY: Aabb = Aabb {
-        lo: [f64::INFINITY; 3],
-        hi: [f64::NEG_INFINITY; 3],
-    };
-
-    #[inline]
-    fn overlaps(&self, other: &Aabb) -> bool {
-        (0..3).all(|k| self.lo[k] <= other.hi[k] && other.lo[k] <= self.hi[k])
-    }
-
-    fn union(&self, other: &Aabb) -> Aabb {
-        Aabb {
-            lo: [0, 1, 2].map(|k| self.lo[k].min(other.lo[k])),
-            hi: [0, 1, 2].map(|k| self.hi[k].max(other.hi[k])),
-        }
-    }
+/// The bounding box of every triangle.
+fn triangle_boxes(m: &TriMesh) -> Vec<Aabb> {
+    m.triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| m.positions[i as usize]);
+            Aabb {
+                lo: [0, 1, 2].map(|k| a[k].min(b[k]).min(c[k])),
+                hi: [0, 1, 2].map(|k| a[k].max(b[k]).max(c[k])),
+            }
+        })
+        .collect()
 }
 
 /// Triangles per leaf of the [`BoxTree`].
@@ -508,9 +486,10 @@ fn build_box_tree(
     offset: usize,
     nodes: &mut Vec<(Aabb, u32, u32, u32)>,
 ) {
-    let bound = order
-        .iter()
-        .fold(Aabb::EMPTY, |acc, &i| acc.union(&boxes[i as usize]));
+    let bound = order.iter().fold(Aabb::EMPTY, |mut acc, &i| {
+        acc.grow(&boxes[i as usize]);
+        acc
+    });
     let id = nodes.len();
     nodes.push((bound, offset as u32, (offset + order.len()) as u32, 0));
     if order.len() <= BOX_LEAF {
@@ -531,23 +510,12 @@ fn build_box_tree(
     let mid = order.len() / 2;
     // Ties broken by triangle number: the tree, and so the order of the
     // tests, is deterministic.
-    order.select_nth_unstable_by_key(mid, |&i| (ordered_bits(centres[i as usize][axis]), i));
+    order.select_nth_unstable_by_key(mid, |&i| (geom::ordered_bits(centres[i as usize][axis]), i));
     let (left, right) = order.split_at_mut(mid);
     build_box_tree(left, boxes, centres, offset, nodes);
     let r = nodes.len() as u32;
     build_box_tree(right, boxes, centres, offset + mid, nodes);
     nodes[id].3 = r;
-}
-
-/// An integer with the order of `f64::total_cmp` on `x`.
-#[inline]
-fn ordered_bits(x: f64) -> u64 {
-    let b = x.to_bits();
-    if b >> 63 == 1 {
-        !b
-    } else {
-        b | (1 << 63)
-    }
 }
 
 #[cfg(test)]
@@ -558,17 +526,7 @@ mod tests {
     /// Every pair of triangles, with no spatial search.
     fn brute_force(m: &TriMesh) -> Vec<u32> {
         let o = Orient(StaticFilter::new(&m.positions));
-        let bx: Vec<Aabb> = m
-            .triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| m.positions[i as usize]);
-                Aabb {
-                    lo: [0, 1, 2].map(|k| a[k].min(b[k]).min(c[k])),
-                    hi: [0, 1, 2].map(|k| a[k].max(b[k]).max(c[k])),
-                }
-            })
-            .collect();
+        let bx = triangle_boxes(m);
         // No vertex's fan is taken as proven flat.
         let exhaustive = vec![false; m.positions.len()];
         let mut hits = Vec::new();
