@@ -489,6 +489,7 @@ impl<'a> Labeller<'a> {
 
     /// The corners `a, b` of triangle `t` at `p`, so that it reads
     /// `(p, a, b)` in its own winding.
+    #[inline]
     fn fan_corners(&self, t: u32, p: u32) -> (Point3, Point3) {
         let tri = self.triangles[t as usize];
         let k = tri.iter().position(|&v| v == p).expect("incident triangle");
