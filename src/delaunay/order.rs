@@ -73,14 +73,7 @@ pub(crate) fn hilbert_key(mut x: [u32; 3]) -> u64 {
 /// Hilbert key. Returns a permutation of `0..points.len()`.
 pub(crate) fn brio_hilbert_order(points: &[Point3]) -> Vec<u32> {
     let n = points.len();
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (lo, hi) = crate::geom::bounding_box(points);
     let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
     let cells = f64::from((1u32 << BITS) - 1);
     let scale = if extent > 0.0 { cells / extent } else { 0.0 };

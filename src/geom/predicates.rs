@@ -274,14 +274,7 @@ impl StaticFilter {
     /// Filters for points inside the bounding box of `points` (only such
     /// points may be passed to the methods).
     pub fn new(points: &[Point3]) -> StaticFilter {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for p in points {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
+        let (lo, hi) = super::bounding_box(points);
         // Coordinate differences are at most the extents (rounded up by
         // at most one ulp, which the margins of the constants cover).
         let e: Vec<f64> = (0..3).map(|k| (hi[k] - lo[k]).max(0.0)).collect();

@@ -212,9 +212,11 @@ fn flat_stars(o: Orient, m: &TriMesh) -> Vec<bool> {
         .into_par_iter()
         .map(|v| {
             let fan = &links[start[v] as usize..start[v + 1] as usize];
-            fan.len() >= 3
-                && link_is_one_cycle(fan)
-                && (winds_once(m, v, fan) || winds_once_along_normal(o, m, v, fan))
+            if fan.len() < 3 || !link_is_one_cycle(fan) {
+                return false;
+            }
+            let n = fan_normal(m, v, fan);
+            winds_once(m, v, fan, n) || winds_once_along_normal(o, m, v, fan, n)
         })
         .collect()
 }
@@ -229,32 +231,49 @@ fn link_is_one_cycle(fan: &[(u32, u32)]) -> bool {
     from == to && from.windows(2).all(|w| w[0] != w[1])
 }
 
-/// Are the fan triangles `(v, a, b)`, projected along the dominant axis of
-/// their summed normals, all strictly oriented alike, winding once?
-fn winds_once(m: &TriMesh, v: usize, fan: &[(u32, u32)]) -> bool {
-    let p = |i: u32| m.positions[i as usize];
-    let pv = m.positions[v];
-    let drop = projection_axis_of(fan_normal(m, v, fan));
-    // The second coordinate of the projection plane, as in
-    // `orient2d_projected`.
-    let y = [2, 0, 1][drop];
+/// Do the fan triangles `(v, a, b)`, projected, all turn strictly the same
+/// way, winding once around `v`? `turn(a, b)` is the orientation sign of
+/// the projection of `(v, a, b)`; `level(x)` the side of `x` against a
+/// fixed half-plane from `v` (a half-line in the projection).
+fn winds_once_by(
+    fan: &[(u32, u32)],
+    turn: impl Fn(u32, u32) -> i8,
+    level: impl Fn(u32) -> i8,
+) -> bool {
     let mut orientation = 0i8;
     let mut crossings = 0;
     for &(a, b) in fan {
-        let o = sgn(orient2d_projected(pv, p(a), p(b), drop));
+        let o = turn(a, b);
         if o == 0 || (orientation != 0 && o != orientation) {
             return false;
         }
         orientation = o;
         // Turning counter-clockwise (after swapping a clockwise fan's
-        // ends), from below the vertex to level or above, is one pass of
-        // the half-line from the vertex along the first axis.
+        // ends), from below the half-line to level or above, is one pass
+        // of it.
         let (a, b) = if o > 0 { (a, b) } else { (b, a) };
-        if p(a)[y] < pv[y] && pv[y] <= p(b)[y] {
+        if level(a) < 0 && level(b) >= 0 {
             crossings += 1;
         }
     }
     crossings == 1
+}
+
+/// [`winds_once_by`], projecting along the coordinate axis the fan normal
+/// `n` leans on most; the half-line runs from the vertex along the
+/// projection plane's first axis.
+fn winds_once(m: &TriMesh, v: usize, fan: &[(u32, u32)], n: Point3) -> bool {
+    let p = |i: u32| m.positions[i as usize];
+    let pv = m.positions[v];
+    let drop = projection_axis_of(n);
+    // The second coordinate of the projection plane, as in
+    // `orient2d_projected`.
+    let y = [2, 0, 1][drop];
+    winds_once_by(
+        fan,
+        |a, b| sgn(orient2d_projected(pv, p(a), p(b), drop)),
+        |x| i8::from(p(x)[y] > pv[y]) - i8::from(p(x)[y] < pv[y]),
+    )
 }
 
 /// The sum of the fan triangles' normals (in f64: it only picks a
@@ -272,16 +291,21 @@ fn fan_normal(m: &TriMesh, v: usize, fan: &[(u32, u32)]) -> Point3 {
     normal
 }
 
-/// As [`winds_once`], projecting along the fan's normal instead of a
+/// As [`winds_once`], projecting along the fan normal `n` instead of a
 /// coordinate axis (for fans no axis sees whole, such as those along the
 /// edges of CAD parts whose faces are parallel to the axes). The
 /// direction is that from the vertex to a point `q` a little along the
 /// normal, and the reference half-plane passes through a point `r` beside
 /// it: every test is an exact orientation of mesh points and `q`, `r`.
-fn winds_once_along_normal(o: Orient, m: &TriMesh, v: usize, fan: &[(u32, u32)]) -> bool {
+fn winds_once_along_normal(
+    o: Orient,
+    m: &TriMesh,
+    v: usize,
+    fan: &[(u32, u32)],
+    n: Point3,
+) -> bool {
     let p = |i: u32| m.positions[i as usize];
     let pv = m.positions[v];
-    let n = fan_normal(m, v, fan);
     let len = geom::dot(n, n).sqrt();
     let reach = geom::dist2(pv, p(fan[0].0)).sqrt();
     if !(len > 0.0 && reach > 0.0 && (reach / len).is_finite()) {
@@ -303,22 +327,7 @@ fn winds_once_along_normal(o: Orient, m: &TriMesh, v: usize, fan: &[(u32, u32)])
     let r = [0, 1, 2].map(|i| pv[i] + t[i] * (reach / tl));
     // Orientation of the projection of (v, x, y) along q - v.
     let turn = |x: Point3, y: Point3| o.sign(pv, x, y, q);
-    let mut orientation = 0i8;
-    let mut crossings = 0;
-    for &(a, b) in fan {
-        let s = turn(p(a), p(b));
-        if s == 0 || (orientation != 0 && s != orientation) {
-            return false;
-        }
-        orientation = s;
-        let (a, b) = if s > 0 { (a, b) } else { (b, a) };
-        // From the clockwise side of the reference to its counter-clockwise
-        // side or onto it: one pass of the reference half-plane.
-        if turn(r, p(a)) < 0 && turn(r, p(b)) >= 0 {
-            crossings += 1;
-        }
-    }
-    crossings == 1
+    winds_once_by(fan, |a, b| turn(p(a), p(b)), |x| turn(r, p(x)))
 }
 
 /// The axis of the largest component of `n`.
