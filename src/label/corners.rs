@@ -45,17 +45,42 @@ impl CornerTree {
         if !corners.is_empty() {
             build(&mut corners, 0, &mut nodes);
         }
+        // The triangle lists in the corners' (tree) order, so that a query
+        // reads them from a few runs of memory.
+        let mut in_tree_order = Vec::with_capacity(tris.len());
+        for c in &mut corners {
+            let start = in_tree_order.len() as u32;
+            in_tree_order.extend_from_slice(&tris[c.tris.0 as usize..c.tris.1 as usize]);
+            c.tris = (start, in_tree_order.len() as u32);
+        }
         CornerTree {
             corners,
-            tris,
+            tris: in_tree_order,
             nodes,
         }
     }
 
-    /// Calls `f` with `|q - c|^2` and the triangles of every corner `q` of
-    /// class `k` with `|q - c|^2 <= rho2[k]`. `rho2` must not decrease
-    /// towards class 0.
-    pub(crate) fn for_each_within(&self, c: Point3, rho2: &[f64], mut f: impl FnMut(f64, &[u32])) {
+    /// Every corner's triangles, corner after corner in tree order.
+    pub(crate) fn triangles(&self) -> &[u32] {
+        &self.tris
+    }
+
+    /// Renames every triangle `t` to `rename[t]`.
+    pub(crate) fn rename_triangles(&mut self, rename: &[u32]) {
+        for t in &mut self.tris {
+            *t = rename[*t as usize];
+        }
+    }
+
+    /// Calls `f` with `|q - c|^2`, the class `k` and the triangles of every
+    /// corner `q` of class `k` with `|q - c|^2 <= rho2[k]`. `rho2` must not
+    /// decrease towards class 0.
+    pub(crate) fn for_each_within(
+        &self,
+        c: Point3,
+        rho2: &[f64],
+        mut f: impl FnMut(f64, u8, &[u32]),
+    ) {
         if self.nodes.is_empty() {
             return;
         }
@@ -76,7 +101,11 @@ impl CornerTree {
                 for e in &self.corners[node.start as usize..node.end as usize] {
                     let d2 = geom::dist2(e.pos, c);
                     if d2 <= rho2[e.class as usize] {
-                        f(d2, &self.tris[e.tris.0 as usize..e.tris.1 as usize]);
+                        f(
+                            d2,
+                            e.class,
+                            &self.tris[e.tris.0 as usize..e.tris.1 as usize],
+                        );
                     }
                 }
             } else {

@@ -79,13 +79,35 @@ pub struct Scratch {
     seen: Vec<u32>,
 }
 
-/// A triangle near a sample point `p`, with the squared distance from `p`
-/// to its nearest corner, rounded down (so that filtering by it keeps a
-/// superset of Lemma 1's candidates).
+/// A triangle near a sample point `p`: its index and [`near_key`], the
+/// squared distance from `p` to its nearest corner rounded down, with the
+/// triangle's size class in the low bits.
 #[derive(Clone, Copy, Debug)]
 struct Near {
     tri: u32,
-    d2: f32,
+    key: u32,
+}
+
+/// The low mantissa bits of a [`Near`] key that hold the size class.
+const CLASS_BITS: u32 = 0xf;
+const _: () = assert!(CLASSES <= CLASS_BITS as usize + 1);
+
+/// `d2 >= 0` rounded down to an `f32`, with its lowest mantissa bits
+/// replaced by `class`. Clearing mantissa bits of a non-negative float only
+/// lowers it, so the key's distance stays a lower bound; and keys of one
+/// class order like their distances.
+fn near_key(d2: f64, class: u8) -> u32 {
+    (f32_below(d2).to_bits() & !CLASS_BITS) | u32::from(class)
+}
+
+/// The lower bound on the squared distance that a [`near_key`] holds.
+fn key_distance2(key: u32) -> f64 {
+    f64::from(f32::from_bits(key & !CLASS_BITS))
+}
+
+/// The size class that a [`near_key`] holds.
+fn key_class(key: u32) -> usize {
+    (key & CLASS_BITS) as usize
 }
 
 /// `x` rounded down to an `f32` (`x >= 0`).
@@ -118,7 +140,7 @@ fn size_classes(
     triangles: &[[u32; 3]],
     (vt_start, vt_tris): (&[u32], &[u32]),
     longest: f64,
-) -> (Vec<CornerTree>, Vec<f64>, Vec<u8>) {
+) -> (Vec<CornerTree>, Vec<f64>) {
     let mut class_of = Vec::with_capacity(triangles.len());
     let mut class_max = [0.0f64; CLASSES];
     for tri in triangles {
@@ -170,7 +192,27 @@ fn size_classes(
         }
         forest.push(CornerTree::new(corners, list));
     }
-    (forest, r_crit, class_of)
+    (forest, r_crit)
+}
+
+/// The labeller's triangle order: each triangle at its first appearance in
+/// the corner trees' lists (class by class, then in tree order). Returns
+/// the new index of each mesh triangle and the mesh index of each new one.
+fn spatial_order(trees: &[CornerTree], num_triangles: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut local_of = vec![u32::MAX; num_triangles];
+    let mut mesh_of = Vec::with_capacity(num_triangles);
+    let every_corner = trees
+        .iter()
+        .flat_map(|tree| tree.triangles().iter().copied());
+    // A triangle without a corner in any tree cannot occur (each has three),
+    // but appending all of them makes the map total whatever the input.
+    for t in every_corner.chain(0..num_triangles as u32) {
+        if local_of[t as usize] == u32::MAX {
+            local_of[t as usize] = mesh_of.len() as u32;
+            mesh_of.push(t);
+        }
+    }
+    (local_of, mesh_of)
 }
 
 /// Labels points of space against a closed, outward-oriented triangle
@@ -178,7 +220,14 @@ fn size_classes(
 #[derive(Debug)]
 pub struct Labeller<'a> {
     positions: &'a [Point3],
-    triangles: &'a [[u32; 3]],
+    /// The mesh's triangles in the labeller's own order: by size class,
+    /// then in the order of the corner trees, so that the triangles near a
+    /// point are near each other in memory. Every triangle index below is
+    /// into this list.
+    triangles: Vec<[u32; 3]>,
+    /// The mesh's index of each triangle of the labeller's order, and the
+    /// inverse.
+    local_of: Vec<u32>,
     /// Triangles incident to each vertex: `vt_tris[vt_start[v]..vt_start[v + 1]]`.
     vt_start: Vec<u32>,
     vt_tris: Vec<u32>,
@@ -186,8 +235,6 @@ pub struct Labeller<'a> {
     corners: Vec<CornerTree>,
     /// `R` of each size class.
     class_r: Vec<f64>,
-    /// Size class of each triangle.
-    class_of: Vec<u8>,
     /// For each sample point, once asked for: the triangles with a corner
     /// inside the largest critical sphere any ray to it can have (see
     /// [`Labeller::near_triangles`]). A pole search shoots several rays to
@@ -290,16 +337,23 @@ impl<'a> Labeller<'a> {
                 .max(geom::dist2(c, a));
         }
         let (lo, hi) = crate::geom::bounding_box(positions);
-        let (corners, class_r, class_of) =
+        let (mut corners, class_r) =
             size_classes(positions, triangles, (&vt_start, &vt_tris), longest2.sqrt());
+        let (local_of, mesh_of) = spatial_order(&corners, triangles.len());
+        for tree in &mut corners {
+            tree.rename_triangles(&local_of);
+        }
+        for t in &mut vt_tris {
+            *t = local_of[*t as usize];
+        }
+        let triangles: Vec<[u32; 3]> = mesh_of.iter().map(|&t| triangles[t as usize]).collect();
         Labeller {
             positions,
-            triangles,
+            local_of,
             vt_start,
             vt_tris,
             corners,
             class_r,
-            class_of,
             near: (0..n).map(|_| OnceLock::new()).collect(),
             r_crit: longest2.sqrt() / 3f64.sqrt(),
             slack,
@@ -313,6 +367,7 @@ impl<'a> Labeller<'a> {
                     outward_box(a, b, c)
                 })
                 .collect(),
+            triangles,
         }
     }
 
@@ -321,7 +376,7 @@ impl<'a> Labeller<'a> {
     /// so in [`Label::near_self_intersection`].
     pub fn with_self_intersections(mut self, triangles: &[u32]) -> Self {
         for &t in triangles {
-            self.suspect[t as usize] = true;
+            self.suspect[self.local_of[t as usize] as usize] = true;
         }
         self
     }
@@ -381,7 +436,7 @@ impl<'a> Labeller<'a> {
         let near = self.near_triangles(p, &mut s.seen);
         let candidates = near
             .iter()
-            .filter(|n| f64::from(n.d2) <= rho2[self.class_of[n.tri as usize] as usize])
+            .filter(|n| key_distance2(n.key) <= rho2[key_class(n.key)])
             .map(|n| n.tri);
         self.side_among(u, p, candidates)
     }
@@ -413,18 +468,18 @@ impl<'a> Labeller<'a> {
             }
             let mut near: Vec<Near> = Vec::new();
             for tree in &self.corners {
-                tree.for_each_within(c, &rho2, |d2, tris| {
-                    let d2 = f32_below(d2);
+                tree.for_each_within(c, &rho2, |d2, class, tris| {
+                    let key = near_key(d2, class);
                     for &tri in tris {
                         // A triangle is found once per corner in range:
                         // keep it once, with its nearest corner.
                         let slot = &mut seen[tri as usize];
                         if *slot == u32::MAX {
                             *slot = near.len() as u32;
-                            near.push(Near { tri, d2 });
+                            near.push(Near { tri, key });
                         } else {
                             let e = &mut near[*slot as usize];
-                            e.d2 = e.d2.min(d2);
+                            e.key = e.key.min(key);
                         }
                     }
                 });
