@@ -80,7 +80,7 @@ pub struct Timings {
     /// Delaunay tetrahedralization.
     pub delaunay: f64,
     /// The labeller's preparation: the mesh's self-intersection search
-    /// (once per mesh; cached in [`ValidMesh`]) and the corner trees. It
+    /// (once per mesh; cached in [`ValidMesh`]) and the corner tree. It
     /// runs on another thread while the Delaunay tetrahedralization (single
     /// threaded) is built, so it adds to `total` only when it takes longer.
     pub prepare: f64,

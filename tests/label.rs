@@ -135,3 +135,41 @@ fn segments_exactly_through_other_vertices_agree() {
     let compared = agree(&block, &q);
     assert!(compared > 1000, "compared {compared}");
 }
+
+/// Lemma 1 with each triangle's own `R`: at Voronoi vertices (circumcentres
+/// of Delaunay tetrahedra, whose balls are empty as the lemma needs), the
+/// labeller's range-searched candidates give the label that every triangle
+/// as a candidate gives, on meshes whose triangle sizes vary a lot (a CAD
+/// part with long thin faces, the adaptive dragon, a thin airplane).
+/// Regression guard for the change from size classes to per-triangle radii.
+#[test]
+fn own_triangle_radii_find_every_crossing() {
+    use ballcover::delaunay::Delaunay;
+    for (rel, every) in [
+        ("cad/fandisk_7229v.off", 23),
+        ("organic/dragon_closed_50000v.obj", 97),
+        ("thin/airplane_5400v.obj", 29),
+    ] {
+        let m = load(rel);
+        let dt = Delaunay::new(&m.positions).unwrap();
+        let lab = Labeller::new(&m.positions, &m.triangles, 1e-6);
+        let mut scratch = Default::default();
+        let (mut compared, mut crossed) = (0, 0);
+        for t in (0..dt.num_finite_tets()).step_by(every) {
+            let u = dt.circumcenter(t);
+            for p in dt.tet_vertices(t) {
+                let fast = lab.side(u, p, &mut scratch);
+                let all = lab.side_brute_force(u, p);
+                assert_eq!(fast.inside, all.inside, "{rel}: tet {t}, point {p}");
+                compared += 1;
+                crossed += usize::from(all.by == ballcover::label::DecidedBy::HitTriangle);
+            }
+        }
+        assert!(compared > 1000, "{rel}: {compared}");
+        // Crossings are rare at Voronoi vertices (the segment lies in p's
+        // Voronoi cell); the adaptive dragon has some (54 of these rays).
+        if rel.starts_with("organic") {
+            assert!(crossed > 10, "{rel}: rays that cross a triangle: {crossed}");
+        }
+    }
+}

@@ -451,7 +451,7 @@ fn candidates(args: CandidatesArgs) -> anyhow::Result<ExitCode> {
         let t = &s.timings_ms;
         writeln!(
             out,
-            "time (ms)          {:.1} in all: delaunay {:.1} (meanwhile self-intersections and corner trees {:.1}), voronoi cells {:.1}, labels and poles {:.1}, balls {:.1}; check {:.1}",
+            "time (ms)          {:.1} in all: delaunay {:.1} (meanwhile self-intersections and corner tree {:.1}), voronoi cells {:.1}, labels and poles {:.1}, balls {:.1}; check {:.1}",
             t.total, t.delaunay, t.prepare, t.voronoi, t.label, t.candidates, t.check
         )?;
     }

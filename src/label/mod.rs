@@ -79,134 +79,101 @@ pub struct Scratch {
     seen: Vec<u32>,
 }
 
-/// A triangle near a sample point `p`: its index and [`near_key`], the
-/// squared distance from `p` to its nearest corner rounded down, with the
-/// triangle's size class in the low bits.
+/// A triangle near a sample point `p`: its index, the squared distance
+/// from `p` to its nearest corner rounded down, and the square of its own
+/// `R` rounded up (so that filtering by them keeps a superset of Lemma 1's
+/// candidates).
 #[derive(Clone, Copy, Debug)]
 struct Near {
     tri: u32,
-    key: u32,
+    d2: f32,
+    r2: f32,
 }
 
-/// The low mantissa bits of a [`Near`] key that hold the size class.
-const CLASS_BITS: u32 = 0xf;
-const _: () = assert!(CLASSES <= CLASS_BITS as usize + 1);
-
-/// `d2 >= 0` rounded down to an `f32`, with its lowest mantissa bits
-/// replaced by `class`. Clearing mantissa bits of a non-negative float only
-/// lowers it, so the key's distance stays a lower bound; and keys of one
-/// class order like their distances.
-fn near_key(d2: f64, class: u8) -> u32 {
-    (f32_below(d2).to_bits() & !CLASS_BITS) | u32::from(class)
-}
-
-/// The lower bound on the squared distance that a [`near_key`] holds.
-fn key_distance2(key: u32) -> f64 {
-    f64::from(f32::from_bits(key & !CLASS_BITS))
-}
-
-/// The size class that a [`near_key`] holds.
-fn key_class(key: u32) -> usize {
-    (key & CLASS_BITS) as usize
-}
-
-/// `x` rounded down to an `f32` (`x >= 0`).
+/// `x` rounded down to an `f32`.
 fn f32_below(x: f64) -> f32 {
     let f = x as f32;
     if f64::from(f) > x {
-        f32::from_bits(f.to_bits() - 1)
+        f32_step(f, false)
     } else {
         f
     }
 }
 
-/// Number of size classes: triangles are grouped by their longest edge, in
-/// classes a factor 2 apart from the longest; those more than
-/// `2^(CLASSES-1)` times shorter share the last class. Lemma 1 holds class
-/// by class (its proof only uses that a crossing triangle's smallest disk
-/// has radius at most `R`), so each class is searched with its own `R`, and
-/// a mesh with a few large triangles (filled holes) does not make every
-/// query large.
-const CLASSES: usize = 10;
+/// `x` rounded up to an `f32`.
+fn f32_above(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) < x {
+        f32_step(f, true)
+    } else {
+        f
+    }
+}
 
 /// Relative margin on the cached candidates' radius: a few hundred ulps,
 /// more than the rounding error of any critical radius computed for a ray,
 /// so that the cached list is a superset of every ray's candidates.
 const ROUNDING_MARGIN: f64 = 1e-13;
 
-/// The corner tree over every triangle's corners, with each class's `R`.
-fn size_classes(
+/// The square of each triangle's own `R`: its longest edge over `sqrt(3)`,
+/// at least the radius of its smallest enclosing disk. Lemma 1 holds
+/// triangle by triangle (its proof only uses that the crossing triangle's
+/// smallest disk has radius at most `R`), so each triangle is searched with
+/// its own `R`, and a mesh with large triangles somewhere (filled holes,
+/// adaptive meshes) does not make every query large.
+fn own_r2(positions: &[Point3], triangles: &[[u32; 3]]) -> Vec<f64> {
+    triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| positions[i as usize]);
+            geom::dist2(a, b)
+                .max(geom::dist2(b, c))
+                .max(geom::dist2(c, a))
+                / 3.0
+        })
+        .collect()
+}
+
+/// The corner tree: each vertex with its triangles, each triangle searched
+/// within its largest critical sphere (`2 R^2`, reached at `|p - u| = R`),
+/// grown by `grow`.
+fn corner_tree(
     positions: &[Point3],
-    triangles: &[[u32; 3]],
     (vt_start, vt_tris): (&[u32], &[u32]),
-    longest: f64,
-) -> (Vec<CornerTree>, Vec<f64>) {
-    let mut class_of = Vec::with_capacity(triangles.len());
-    let mut class_max = [0.0f64; CLASSES];
-    for tri in triangles {
-        let [a, b, c] = tri.map(|i| positions[i as usize]);
-        let l = geom::dist2(a, b)
-            .max(geom::dist2(b, c))
-            .max(geom::dist2(c, a))
-            .sqrt();
-        // Class k holds (longest / 2^(k+1), longest / 2^k].
-        let mut k = 0;
-        while k + 1 < CLASSES && l <= longest / f64::powi(2.0, k as i32 + 1) {
-            k += 1;
-        }
-        class_of.push(k as u8);
-        class_max[k] = class_max[k].max(l);
-    }
-    // An empty class takes the radius of the next larger one, so radii never
-    // grow with the class index.
-    let mut r_crit = vec![0.0; CLASSES];
-    for k in 0..CLASSES {
-        r_crit[k] = class_max[k] / 3f64.sqrt();
-        if k > 0 && class_max[k] == 0.0 {
-            r_crit[k] = r_crit[k - 1];
-        }
-    }
-    // One corner per (vertex, class), with the class's triangles at it:
-    // walking the vertices in order and each vertex's triangles in order,
-    // bucketed by class, gives (class, vertex, triangle) order in one pass.
-    let mut buckets: Vec<Vec<(u32, u8, u32)>> = vec![Vec::new(); CLASSES];
-    for v in 0..positions.len() {
+    r2: &[f64],
+    grow: f64,
+) -> CornerTree {
+    let mut corners = Vec::with_capacity(positions.len());
+    let mut list = Vec::with_capacity(vt_tris.len());
+    for (v, &pos) in positions.iter().enumerate() {
+        let start = list.len() as u32;
+        let mut largest = 0.0f64;
         for &t in &vt_tris[vt_start[v] as usize..vt_start[v + 1] as usize] {
-            let k = class_of[t as usize];
-            buckets[k as usize].push((v as u32, k, t));
+            let search = 2.0 * r2[t as usize] * grow;
+            largest = largest.max(search);
+            list.push((t, search));
         }
-    }
-    let pairs: Vec<(u32, u8, u32)> = buckets.concat();
-    let mut forest = Vec::new();
-    for class in pairs.chunk_by(|a, b| a.1 == b.1) {
-        let mut corners = Vec::new();
-        let mut list = Vec::with_capacity(class.len());
-        for group in class.chunk_by(|a, b| a.0 == b.0) {
-            let start = list.len() as u32;
-            list.extend(group.iter().map(|g| g.2));
+        if list.len() as u32 > start {
             corners.push(Corner {
-                pos: positions[group[0].0 as usize],
-                class: group[0].1,
+                pos,
+                r2: largest,
                 tris: (start, list.len() as u32),
             });
         }
-        forest.push(CornerTree::new(corners, list));
     }
-    (forest, r_crit)
+    CornerTree::new(corners, list)
 }
 
 /// The labeller's triangle order: each triangle at its first appearance in
-/// the corner trees' lists (class by class, then in tree order). Returns
-/// the new index of each mesh triangle and the mesh index of each new one.
-fn spatial_order(trees: &[CornerTree], num_triangles: usize) -> (Vec<u32>, Vec<u32>) {
+/// the corner tree's lists. Returns the new index of each mesh triangle and
+/// the mesh index of each new one.
+fn spatial_order(tree: &CornerTree, num_triangles: usize) -> (Vec<u32>, Vec<u32>) {
     let mut local_of = vec![u32::MAX; num_triangles];
     let mut mesh_of = Vec::with_capacity(num_triangles);
-    let every_corner = trees
-        .iter()
-        .flat_map(|tree| tree.triangles().iter().copied());
-    // A triangle without a corner in any tree cannot occur (each has three),
-    // but appending all of them makes the map total whatever the input.
-    for t in every_corner.chain(0..num_triangles as u32) {
+    // A triangle without a corner in the tree cannot occur (each has
+    // three), but appending all of them makes the map total whatever the
+    // input.
+    for t in tree.triangles().chain(0..num_triangles as u32) {
         if local_of[t as usize] == u32::MAX {
             local_of[t as usize] = mesh_of.len() as u32;
             mesh_of.push(t);
@@ -220,10 +187,9 @@ fn spatial_order(trees: &[CornerTree], num_triangles: usize) -> (Vec<u32>, Vec<u
 #[derive(Debug)]
 pub struct Labeller<'a> {
     positions: &'a [Point3],
-    /// The mesh's triangles in the labeller's own order: by size class,
-    /// then in the order of the corner trees, so that the triangles near a
-    /// point are near each other in memory. Every triangle index below is
-    /// into this list.
+    /// The mesh's triangles in the labeller's own order, that of the corner
+    /// tree, so that the triangles near a point are near each other in
+    /// memory. Every triangle index below is into this list.
     triangles: Vec<[u32; 3]>,
     /// The mesh's index of each triangle of the labeller's order, and the
     /// inverse.
@@ -231,10 +197,10 @@ pub struct Labeller<'a> {
     /// Triangles incident to each vertex: `vt_tris[vt_start[v]..vt_start[v + 1]]`.
     vt_start: Vec<u32>,
     vt_tris: Vec<u32>,
-    /// The corners of every triangle, one tree per size class.
-    corners: Vec<CornerTree>,
-    /// `R` of each size class.
-    class_r: Vec<f64>,
+    /// The corners of every triangle.
+    corners: CornerTree,
+    /// Each triangle's own `R^2` (see [`own_r2`]), rounded up.
+    tri_r2: Vec<f32>,
     /// For each sample point, once asked for: the triangles with a corner
     /// inside the largest critical sphere any ray to it can have (see
     /// [`Labeller::near_triangles`]). A pole search shoots several rays to
@@ -328,21 +294,16 @@ impl<'a> Labeller<'a> {
                 fill[v as usize] += 1;
             }
         }
-        let mut longest2 = 0.0f64;
-        for t in triangles {
-            let [a, b, c] = t.map(|i| positions[i as usize]);
-            longest2 = longest2
-                .max(geom::dist2(a, b))
-                .max(geom::dist2(b, c))
-                .max(geom::dist2(c, a));
-        }
+        let r2 = own_r2(positions, triangles);
+        let longest2 = 3.0 * r2.iter().fold(0.0f64, |m, &x| m.max(x));
         let (lo, hi) = crate::geom::bounding_box(positions);
-        let (mut corners, class_r) =
-            size_classes(positions, triangles, (&vt_start, &vt_tris), longest2.sqrt());
+        // A triangle's largest critical sphere grown by the slack and by a
+        // margin that covers the rounding of `critical_radius2_for` at any
+        // distance.
+        let grow = (1.0 + slack) * (1.0 + slack) * (1.0 + ROUNDING_MARGIN);
+        let mut corners = corner_tree(positions, (&vt_start, &vt_tris), &r2, grow);
         let (local_of, mesh_of) = spatial_order(&corners, triangles.len());
-        for tree in &mut corners {
-            tree.rename_triangles(&local_of);
-        }
+        corners.rename_triangles(&local_of);
         for t in &mut vt_tris {
             *t = local_of[*t as usize];
         }
@@ -353,7 +314,7 @@ impl<'a> Labeller<'a> {
             vt_start,
             vt_tris,
             corners,
-            class_r,
+            tri_r2: mesh_of.iter().map(|&t| f32_above(r2[t as usize])).collect(),
             near: (0..n).map(|_| OnceLock::new()).collect(),
             r_crit: longest2.sqrt() / 3f64.sqrt(),
             slack,
@@ -393,11 +354,11 @@ impl<'a> Labeller<'a> {
     /// `rho^2 = 2 d (d - sqrt(d^2 - R^2))`, written without cancellation;
     /// otherwise `rho^2 = d^2 + R^2`.
     pub fn critical_radius2(&self, d2: f64) -> f64 {
-        self.critical_radius2_for(d2, self.r_crit)
+        self.critical_radius2_for(d2, self.r_crit * self.r_crit)
     }
 
-    fn critical_radius2_for(&self, d2: f64, r_crit: f64) -> f64 {
-        let r2 = r_crit * r_crit;
+    /// [`critical_radius2`](Self::critical_radius2) for `R^2 = r2`.
+    fn critical_radius2_for(&self, d2: f64, r2: f64) -> f64 {
         let rho2 = if d2 >= r2 {
             let d = d2.sqrt();
             2.0 * d * r2 / (d + (d2 - r2).sqrt())
@@ -429,14 +390,17 @@ impl<'a> Labeller<'a> {
         }
         let pp = self.positions[p as usize];
         let d2 = geom::dist2(u, pp);
-        let mut rho2 = [0.0; CLASSES];
-        for (r, &rk) in rho2.iter_mut().zip(&self.class_r) {
-            *r = self.critical_radius2_for(d2, rk);
-        }
+        let grow = (1.0 + self.slack) * (1.0 + self.slack);
         let near = self.near_triangles(p, &mut s.seen);
+        // A triangle's critical radius^2 lies between R^2 and 2 R^2 (times
+        // the growth), so only those between need the formula.
         let candidates = near
             .iter()
-            .filter(|n| key_distance2(n.key) <= rho2[key_class(n.key)])
+            .filter(move |n| {
+                let (dn, r2) = (f64::from(n.d2), f64::from(n.r2));
+                dn <= r2 * grow
+                    || (dn <= 2.0 * r2 * grow && dn <= self.critical_radius2_for(d2, r2))
+            })
             .map(|n| n.tri);
         self.side_among(u, p, candidates)
     }
@@ -449,41 +413,30 @@ impl<'a> Labeller<'a> {
         self.side_among(u, p, all.into_iter())
     }
 
-    /// Every triangle with a corner inside its class's largest critical
-    /// sphere around `p` (radius `sqrt(2) R`, reached at `|p - u| = R`),
-    /// each once, in the corner trees' order; computed on first use.
+    /// Every triangle with a corner inside its own largest critical sphere
+    /// around `p` (radius `sqrt(2) R`, reached at `|p - u| = R`), each once,
+    /// in the corner tree's order; computed on first use.
     fn near_triangles(&self, p: u32, seen: &mut Vec<u32>) -> &[Near] {
         self.near[p as usize].get_or_init(|| {
             let c = self.positions[p as usize];
-            // The largest critical sphere of class k, 2 R_k^2, grown by the
-            // slack and by a margin that covers the rounding of
-            // `critical_radius2_for` at any distance.
-            let grow = (1.0 + self.slack) * (1.0 + self.slack) * (1.0 + ROUNDING_MARGIN);
-            let mut rho2 = [0.0; CLASSES];
-            for (r, &rk) in rho2.iter_mut().zip(&self.class_r) {
-                *r = 2.0 * rk * rk * grow;
-            }
             if seen.len() != self.triangles.len() {
                 *seen = vec![u32::MAX; self.triangles.len()];
             }
             let mut near: Vec<Near> = Vec::new();
-            for tree in &self.corners {
-                tree.for_each_within(c, &rho2, |d2, class, tris| {
-                    let key = near_key(d2, class);
-                    for &tri in tris {
-                        // A triangle is found once per corner in range:
-                        // keep it once, with its nearest corner.
-                        let slot = &mut seen[tri as usize];
-                        if *slot == u32::MAX {
-                            *slot = near.len() as u32;
-                            near.push(Near { tri, key });
-                        } else {
-                            let e = &mut near[*slot as usize];
-                            e.key = e.key.min(key);
-                        }
-                    }
-                });
-            }
+            self.corners.for_each_within(c, |d2, tri| {
+                let d2 = f32_below(d2);
+                // A triangle is found once per corner in range: keep it
+                // once, with its nearest corner.
+                let slot = &mut seen[tri as usize];
+                if *slot == u32::MAX {
+                    *slot = near.len() as u32;
+                    let r2 = self.tri_r2[tri as usize];
+                    near.push(Near { tri, d2, r2 });
+                } else {
+                    let e = &mut near[*slot as usize];
+                    e.d2 = e.d2.min(d2);
+                }
+            });
             for n in &near {
                 seen[n.tri as usize] = u32::MAX;
             }
