@@ -252,7 +252,10 @@ fn regression_sliver_circumcentres_of_generated_shapes() {
 /// every Voronoi vertex farther than 1e-9 of the box diagonal from the
 /// surface gets the oracle's label, except next to triangles that cross
 /// other triangles (the dragon has some), where inside is ill-defined and
-/// the labeller only ever errs towards outside.
+/// the labeller only ever errs towards outside. The pole search's labels
+/// equal every vertex's own: this caught free-edge components carrying a
+/// label to tets next to the dragon's self-intersections (5 mismatches),
+/// which now join no component.
 #[test]
 fn every_closed_mesh_labels_agree_with_the_oracle() {
     let s = Settings {

@@ -431,8 +431,8 @@ fn candidates(args: CandidatesArgs) -> anyhow::Result<ExitCode> {
         )?;
         writeln!(
             out,
-            "  decided by       bounding box {}, convex hull {}, at the point {}, a hit triangle {}, Lemma 2 {}",
-            s.labels.bounding_box, s.labels.convex_hull, s.labels.at_point, s.labels.hit_triangle, s.labels.lemma2
+            "  decided by       bounding box {}, convex hull {}, at the point {}, a hit triangle {}, Lemma 2 {}, free Voronoi edges {} (of {} such edges)",
+            s.labels.bounding_box, s.labels.convex_hull, s.labels.at_point, s.labels.hit_triangle, s.labels.lemma2, s.labels.free_edges, s.free_edges
         )?;
         writeln!(out, "points w/o pole    {}", s.poleless_points)?;
         writeln!(

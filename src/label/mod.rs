@@ -28,6 +28,7 @@
 //! ray (an exact coordinate comparison).
 
 mod corners;
+mod reach;
 mod sos;
 
 use corners::{Corner, CornerTree};
@@ -56,6 +57,10 @@ pub enum DecidedBy {
     HitTriangle,
     /// Lemma 2: inside the sphere `S'_u` of an already labelled vertex.
     Lemma2,
+    /// Joined to a labelled vertex by Voronoi edges that no triangle can
+    /// meet (far from their nearest sample points compared with the
+    /// triangles near those).
+    FreeEdges,
 }
 
 /// An inside/outside label and how it was decided.
@@ -201,6 +206,11 @@ pub struct Labeller<'a> {
     corners: CornerTree,
     /// Each triangle's own `R^2` (see [`own_r2`]), rounded up.
     tri_r2: Vec<f32>,
+    /// Per sample point, the bound of [`Labeller::triangle_size_bound`].
+    size_bound: Vec<f32>,
+    /// Per sample point (empty when none is): a triangle that crosses
+    /// another one may come within the reach of that bound.
+    near_crossing: Vec<bool>,
     /// For each sample point, once asked for: the triangles with a corner
     /// inside the largest critical sphere any ray to it can have (see
     /// [`Labeller::near_triangles`]). A pole search shoots several rays to
@@ -295,6 +305,8 @@ impl<'a> Labeller<'a> {
             }
         }
         let r2 = own_r2(positions, triangles);
+        let size_bound =
+            reach::triangle_size_bound(positions, triangles, &r2, |_| true, 1.0 + slack);
         let longest2 = 3.0 * r2.iter().fold(0.0f64, |m, &x| m.max(x));
         let (lo, hi) = crate::geom::bounding_box(positions);
         // A triangle's largest critical sphere grown by the slack and by a
@@ -315,6 +327,8 @@ impl<'a> Labeller<'a> {
             vt_tris,
             corners,
             tri_r2: mesh_of.iter().map(|&t| f32_above(r2[t as usize])).collect(),
+            size_bound,
+            near_crossing: Vec::new(),
             near: (0..n).map(|_| OnceLock::new()).collect(),
             r_crit: longest2.sqrt() / 3f64.sqrt(),
             slack,
@@ -339,7 +353,43 @@ impl<'a> Labeller<'a> {
         for &t in triangles {
             self.suspect[self.local_of[t as usize] as usize] = true;
         }
+        if !triangles.is_empty() {
+            let r2: Vec<f64> = self.tri_r2.iter().map(|&x| f64::from(x)).collect();
+            let bound = reach::triangle_size_bound(
+                self.positions,
+                &self.triangles,
+                &r2,
+                |t| self.suspect[t],
+                1.0 + self.slack,
+            );
+            self.near_crossing = bound.iter().map(|&b| b > 0.0).collect();
+        }
         self
+    }
+
+    /// May a triangle that crosses another one contain a point whose
+    /// nearest sample point is `v` (see
+    /// [`triangle_size_bound`](Self::triangle_size_bound))? Never without
+    /// [`with_self_intersections`](Self::with_self_intersections).
+    pub fn near_self_intersection(&self, v: u32) -> bool {
+        self.near_crossing.get(v as usize).copied().unwrap_or(false)
+    }
+
+    /// An upper bound, grown by the slack, on `R_T` (longest edge over
+    /// `sqrt(3)`) over every triangle `T` that contains a point whose
+    /// nearest sample point is `v`: such a point lies within `R_T` of `v`,
+    /// so a point farther than this from its nearest sample points lies on
+    /// no triangle.
+    ///
+    /// ```
+    /// use ballcover::label::Labeller;
+    /// let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
+    /// let lab = Labeller::new(&cube.positions, &cube.triangles, 1e-6);
+    /// // The faces' diagonals are the longest edges.
+    /// assert!(lab.triangle_size_bound(0) >= (2.0f64 / 3.0).sqrt());
+    /// ```
+    pub fn triangle_size_bound(&self, v: u32) -> f64 {
+        f64::from(self.size_bound[v as usize])
     }
 
     /// `R = L / sqrt(3)`, the paper's bound on the radius of the smallest

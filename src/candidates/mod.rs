@@ -15,6 +15,8 @@
 //! when it applies, else by ray shooting. The result does not depend on the
 //! number of threads.
 
+mod free_edges;
+
 use crate::certify::inside::{InsideOracle, Verdict};
 use crate::delaunay::{Delaunay, DelaunayError};
 use crate::geom::{self, Ball, Point3};
@@ -48,6 +50,9 @@ pub struct LabelCounts {
     pub hit_triangle: usize,
     /// By Lemma 2.
     pub lemma2: usize,
+    /// Through Voronoi edges that no triangle can meet, from a vertex
+    /// labelled otherwise.
+    pub free_edges: usize,
 }
 
 /// The comparison of every Voronoi vertex's label with the independent
@@ -114,6 +119,8 @@ pub struct CandidateStats {
     pub lemma2_labels: usize,
     /// Rounds of the pole search.
     pub rounds: usize,
+    /// Voronoi edges that no triangle can meet (their ends share a label).
+    pub free_edges: usize,
     /// Points without a pole (radius-zero balls).
     pub poleless_points: usize,
     /// Candidate balls |B_eps|.
@@ -240,7 +247,14 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     let cells = cells_by_distance(&dt, &centres);
     stats.timings_ms.voronoi = ms(t1);
     let t1 = Instant::now();
-    let search = pole_search(&dt, &labeller, &centres, &cells);
+    let components = free_edges::free_edge_components(
+        &dt,
+        &labeller,
+        &centres,
+        settings.tolerances.critical_slack,
+    );
+    stats.free_edges = components.free_edges;
+    let search = pole_search(&dt, &labeller, &centres, &cells, &components.root);
     stats.timings_ms.label = ms(t1);
     stats.rounds = search.rounds;
     for (&l, &by) in search.labels.iter().zip(&search.by) {
@@ -255,6 +269,7 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
             DecidedBy::AtPoint => stats.labels.at_point += 1,
             DecidedBy::HitTriangle => stats.labels.hit_triangle += 1,
             DecidedBy::Lemma2 => stats.labels.lemma2 += 1,
+            DecidedBy::FreeEdges => stats.labels.free_edges += 1,
         }
     }
 
@@ -314,15 +329,61 @@ fn cells_by_distance(dt: &Delaunay, centres: &[Point3]) -> (Vec<u32>, Vec<u32>) 
     (start, tets)
 }
 
+/// The labels known so far: each Voronoi vertex's own, and each free-edge
+/// component's, which a member takes when it is looked at.
+struct LabelBook<'r> {
+    labels: Vec<u8>,
+    by: Vec<DecidedBy>,
+    /// The label of each component (by its root), once a member has one.
+    component: Vec<u8>,
+    root: &'r [u32],
+}
+
+impl<'r> LabelBook<'r> {
+    fn new(root: &'r [u32]) -> Self {
+        LabelBook {
+            labels: vec![UNKNOWN; root.len()],
+            by: vec![DecidedBy::AtPoint; root.len()],
+            component: vec![UNKNOWN; root.len()],
+            root,
+        }
+    }
+
+    /// `t`'s label, taken from its component when it has none yet.
+    fn label(&mut self, t: usize) -> u8 {
+        if self.labels[t] == UNKNOWN {
+            let c = self.component[self.root[t] as usize];
+            if c != UNKNOWN {
+                self.labels[t] = c;
+                self.by[t] = DecidedBy::FreeEdges;
+            }
+        }
+        self.labels[t]
+    }
+
+    /// Labels `t`, and its component unless the label must not travel.
+    fn set(&mut self, t: usize, label: u8, by: DecidedBy, travels: bool) {
+        self.labels[t] = label;
+        self.by[t] = by;
+        let c = &mut self.component[self.root[t] as usize];
+        if travels && *c == UNKNOWN {
+            *c = label;
+        }
+    }
+}
+
 fn pole_search(
     dt: &Delaunay,
     labeller: &Labeller<'_>,
     centres: &[Point3],
     (start, order): &(Vec<u32>, Vec<u32>),
+    root: &[u32],
 ) -> Search {
     let n = dt.num_vertices();
-    let mut labels = vec![UNKNOWN; dt.num_finite_tets()];
-    let mut by = vec![DecidedBy::AtPoint; dt.num_finite_tets()];
+    let mut book = LabelBook::new(root);
+    // The round in which each component last had a request: one ray per
+    // component and round.
+    let mut asked = vec![u32::MAX; dt.num_finite_tets()];
     let mut pole: Vec<Option<u32>> = vec![None; n];
     // Each open point's place in its row: the farthest vertex not yet known
     // to be outside.
@@ -334,7 +395,8 @@ fn pole_search(
         let mut still_open = Vec::with_capacity(open.len());
         for &p in &open {
             let p = p as usize;
-            while cursor[p] < start[p + 1] && labels[order[cursor[p] as usize] as usize] == OUTSIDE
+            while cursor[p] < start[p + 1]
+                && book.label(order[cursor[p] as usize] as usize) == OUTSIDE
             {
                 cursor[p] += 1;
             }
@@ -342,10 +404,16 @@ fn pole_search(
                 continue; // no vertex inside: a point without a pole
             }
             let t = order[cursor[p] as usize];
-            if labels[t as usize] == INSIDE {
+            if book.labels[t as usize] == INSIDE {
                 pole[p] = Some(t);
             } else {
-                requests.push(t);
+                // When another member of t's component asked this round,
+                // its label will be t's.
+                let r = root[t as usize] as usize;
+                if asked[r] != rounds as u32 {
+                    asked[r] = rounds as u32;
+                    requests.push(t);
+                }
                 still_open.push(p as u32);
             }
         }
@@ -359,29 +427,33 @@ fn pole_search(
         let decided: Vec<Label> = requests
             .par_iter()
             .map_init(Scratch::default, |s, &t| {
-                label_tet(dt, labeller, centres, &labels, t as usize, s)
+                label_tet(dt, labeller, centres, &book.labels, t as usize, s)
             })
             .collect();
+        // An inside label next to a self-intersection is not passed on:
+        // only the four rays of its own tetrahedron vouch for it.
+        let travels = |l: &Label| !(l.inside && l.near_self_intersection);
         for (&t, l) in requests.iter().zip(&decided) {
-            labels[t as usize] = if l.inside { INSIDE } else { OUTSIDE };
-            by[t as usize] = l.by;
+            let label = if l.inside { INSIDE } else { OUTSIDE };
+            book.set(t as usize, label, l.by, travels(l));
         }
         // Lemma 2 forwards: the Voronoi vertices inside S'_u of a vertex u
         // labelled this round take u's label, found by a walk over
         // neighbouring tetrahedra from u's. In request order, so the result
-        // does not depend on threads. Not from an inside label next to a
-        // self-intersection, which only the four rays of its own
-        // tetrahedron vouch for.
+        // does not depend on threads.
         let mut stack = Vec::new();
         for (&t, l) in requests.iter().zip(&decided) {
-            if !(l.inside && l.near_self_intersection) {
-                spread_by_lemma2(dt, labeller, centres, t, &mut labels, &mut by, &mut stack);
+            if travels(l) {
+                spread_by_lemma2(dt, labeller, centres, t, &mut book, &mut stack);
             }
         }
     }
+    for t in 0..book.labels.len() {
+        book.label(t);
+    }
     Search {
-        labels,
-        by,
+        labels: book.labels,
+        by: book.by,
         pole,
         rounds,
     }
@@ -399,8 +471,7 @@ fn spread_by_lemma2(
     labeller: &Labeller<'_>,
     centres: &[Point3],
     t: u32,
-    labels: &mut [u8],
-    by: &mut [DecidedBy],
+    book: &mut LabelBook<'_>,
     stack: &mut Vec<u32>,
 ) {
     let u = centres[t as usize];
@@ -408,18 +479,17 @@ fn spread_by_lemma2(
     let Some(l2) = labeller.lemma2_radius2(r2) else {
         return;
     };
-    let label = labels[t as usize];
+    let label = book.labels[t as usize];
     let mut budget = SPREAD_LIMIT;
     stack.clear();
     stack.push(t);
     while let Some(c) = stack.pop() {
         for nb in dt.tet_neighbors(c as usize) {
             let n = nb as usize;
-            if !dt.is_finite(n) || labels[n] != UNKNOWN || geom::dist2(centres[n], u) >= l2 {
+            if !dt.is_finite(n) || book.labels[n] != UNKNOWN || geom::dist2(centres[n], u) >= l2 {
                 continue;
             }
-            labels[n] = label;
-            by[n] = DecidedBy::Lemma2;
+            book.set(n, label, DecidedBy::Lemma2, true);
             budget -= 1;
             if budget == 0 {
                 return;

@@ -1,0 +1,168 @@
+//! Voronoi edges that no triangle can meet, and the components of the
+//! Voronoi graph they join: every vertex of a component has the same label,
+//! so one ray (or one Lemma-2 label) decides them all.
+//!
+//! The Voronoi edge between the circumcentres of two tetrahedra that share
+//! the face `a, b, c` consists of centres `x` of empty balls through `a, b,
+//! c`: `a` is a nearest sample point of every `x` on it. A triangle `T`
+//! that contains `x` has a corner within `R_T` of `x` (see
+//! `label::reach`), so `|x - a| <= R_T`, and `T` is one of the triangles
+//! that `Labeller::triangle_size_bound(a)` bounds. The edge therefore
+//! meets no triangle when its distance from `a` exceeds that bound (for any
+//! of `a, b, c`: the smallest bound of the three is used), and its two
+//! ends lie on the same side of the surface. Like Lemmas 1 and 2, the test
+//! runs on the constructed (rounded) circumcentres, with the critical
+//! slack as margin: the bound is grown by it and the distance shrunk.
+//!
+//! Near triangles that cross other triangles, rays from different points
+//! can disagree (inside is not well defined there), so a tetrahedron with
+//! a vertex that such a triangle may reach joins no component.
+
+use crate::delaunay::Delaunay;
+use crate::geom::{self, Point3};
+use crate::label::Labeller;
+use rayon::prelude::*;
+
+/// The free-edge components of the finite Voronoi vertices.
+pub(super) struct Components {
+    /// Each tetrahedron's component, named by its smallest tetrahedron.
+    pub root: Vec<u32>,
+    /// Voronoi edges found free.
+    pub free_edges: usize,
+}
+
+/// Finds the free Voronoi edges between finite tetrahedra and joins their
+/// ends.
+pub(super) fn free_edge_components(
+    dt: &Delaunay,
+    labeller: &Labeller<'_>,
+    centres: &[Point3],
+    slack: f64,
+) -> Components {
+    let n = dt.num_finite_tets();
+    // Bit i: the edge across face i (towards a finite tetrahedron of larger
+    // index, so each edge is looked at once) is free.
+    let masks: Vec<u8> = (0..n)
+        .into_par_iter()
+        .map(|t| free_faces(dt, labeller, centres, slack, t))
+        .collect();
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    let mut free_edges = 0;
+    for (t, &mask) in masks.iter().enumerate() {
+        if mask == 0 {
+            continue;
+        }
+        let nbs = dt.tet_neighbors(t);
+        for (i, &nb) in nbs.iter().enumerate() {
+            if mask & (1 << i) != 0 {
+                free_edges += 1;
+                union(&mut parent, t as u32, nb);
+            }
+        }
+    }
+    let root = (0..n as u32).map(|t| find(&mut parent, t)).collect();
+    Components { root, free_edges }
+}
+
+/// The mask of `t`'s free faces (see [`free_edge_components`]).
+fn free_faces(
+    dt: &Delaunay,
+    labeller: &Labeller<'_>,
+    centres: &[Point3],
+    slack: f64,
+    t: usize,
+) -> u8 {
+    let vs = dt.tet_vertices(t);
+    if vs.iter().any(|&v| labeller.near_self_intersection(v)) {
+        return 0;
+    }
+    let pts = dt.points();
+    let u = centres[t];
+    let bound = vs.map(|v| labeller.triangle_size_bound(v));
+    let r = geom::dist2(u, pts[vs[0] as usize]).sqrt() * (1.0 - slack);
+    // The edge's distance from a face vertex is at most its distance from
+    // u, the circumradius: no face can be free unless it beats a bound.
+    if bound.iter().all(|&b| r <= b) {
+        return 0;
+    }
+    let mut mask = 0u8;
+    for (i, &nb) in dt.tet_neighbors(t).iter().enumerate() {
+        if nb as usize <= t || !dt.is_finite(nb as usize) {
+            continue;
+        }
+        // The face opposite vertex i, and the smallest bound on it.
+        let (k, b) = (0..4)
+            .filter(|&k| k != i)
+            .map(|k| (k, bound[k]))
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .expect("three face vertices");
+        if r <= b {
+            continue;
+        }
+        let other = dt.tet_vertices(nb as usize);
+        if other.iter().any(|&v| labeller.near_self_intersection(v)) {
+            continue;
+        }
+        let a = pts[vs[k] as usize];
+        let d = distance_to_segment(a, u, centres[nb as usize]) * (1.0 - slack);
+        if d > b {
+            mask |= 1 << i;
+        }
+    }
+    mask
+}
+
+/// The distance from `a` to the segment from `u` to `v`.
+fn distance_to_segment(a: Point3, u: Point3, v: Point3) -> f64 {
+    let d = geom::sub(v, u);
+    let w = geom::sub(a, u);
+    let dd = geom::dot(d, d);
+    let s = if dd > 0.0 {
+        (geom::dot(w, d) / dd).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let x = [u[0] + s * d[0], u[1] + s * d[1], u[2] + s * d[2]];
+    geom::dist2(a, x).sqrt()
+}
+
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let up = parent[parent[x as usize] as usize];
+        parent[x as usize] = up;
+        x = up;
+    }
+    x
+}
+
+/// Joins the sets of `a` and `b` under the smaller root (deterministic).
+fn union(parent: &mut [u32], a: u32, b: u32) {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    if ra != rb {
+        parent[ra.max(rb) as usize] = ra.min(rb);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distance_to_a_segment() {
+        let (u, v) = ([0.0, 0.0, 0.0], [2.0, 0.0, 0.0]);
+        assert_eq!(distance_to_segment([1.0, 3.0, 0.0], u, v), 3.0);
+        assert_eq!(distance_to_segment([-3.0, 4.0, 0.0], u, v), 5.0);
+        assert_eq!(distance_to_segment([5.0, 0.0, 4.0], u, v), 5.0);
+        assert_eq!(distance_to_segment([1.0, 1.0, 0.0], u, u), 2f64.sqrt());
+    }
+
+    #[test]
+    fn union_find_names_components_by_their_smallest_member() {
+        let mut p: Vec<u32> = (0..6).collect();
+        union(&mut p, 4, 2);
+        union(&mut p, 5, 4);
+        union(&mut p, 1, 3);
+        let roots: Vec<u32> = (0..6).map(|x| find(&mut p, x)).collect();
+        assert_eq!(roots, [0, 1, 2, 1, 2, 2]);
+    }
+}
