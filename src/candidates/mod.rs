@@ -119,6 +119,9 @@ pub struct CandidateStats {
     pub lemma2_labels: usize,
     /// Rounds of the pole search.
     pub rounds: usize,
+    /// Sample points whose Lemma-1 candidate triangles were gathered (the
+    /// targets of rays).
+    pub ray_targets: usize,
     /// Voronoi edges that no triangle can meet (their ends share a label).
     pub free_edges: usize,
     /// Points without a pole (radius-zero balls).
@@ -257,6 +260,7 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     let search = pole_search(&dt, &labeller, &centres, &cells, &components.root);
     stats.timings_ms.label = ms(t1);
     stats.rounds = search.rounds;
+    stats.ray_targets = labeller.candidate_lists();
     for (&l, &by) in search.labels.iter().zip(&search.by) {
         if l == UNKNOWN {
             continue;
@@ -349,16 +353,25 @@ impl<'r> LabelBook<'r> {
         }
     }
 
-    /// `t`'s label, taken from its component when it has none yet.
-    fn label(&mut self, t: usize) -> u8 {
-        if self.labels[t] == UNKNOWN {
-            let c = self.component[self.root[t] as usize];
-            if c != UNKNOWN {
-                self.labels[t] = c;
-                self.by[t] = DecidedBy::FreeEdges;
+    /// `t`'s label, or its component's when it has none yet.
+    fn label(&self, t: usize) -> u8 {
+        match self.labels[t] {
+            UNKNOWN => self.component[self.root[t] as usize],
+            l => l,
+        }
+    }
+
+    /// Gives every vertex without a label its component's.
+    fn take_component_labels(&mut self) {
+        for t in 0..self.labels.len() {
+            if self.labels[t] == UNKNOWN {
+                let c = self.component[self.root[t] as usize];
+                if c != UNKNOWN {
+                    self.labels[t] = c;
+                    self.by[t] = DecidedBy::FreeEdges;
+                }
             }
         }
-        self.labels[t]
     }
 
     /// Labels `t`, and its component unless the label must not travel.
@@ -384,6 +397,8 @@ fn pole_search(
     // The round in which each component last had a request: one ray per
     // component and round.
     let mut asked = vec![u32::MAX; dt.num_finite_tets()];
+    // Sample points that have been the target of a ray.
+    let mut targeted = vec![false; n];
     let mut pole: Vec<Option<u32>> = vec![None; n];
     // Each open point's place in its row: the farthest vertex not yet known
     // to be outside.
@@ -393,18 +408,25 @@ fn pole_search(
     while !open.is_empty() {
         let mut requests: Vec<u32> = Vec::new();
         let mut still_open = Vec::with_capacity(open.len());
-        for &p in &open {
+        // Each open point's next vertex not known to be outside, in parallel.
+        let moved: Vec<u32> = open
+            .par_iter()
+            .map(|&p| {
+                let (mut c, end) = (cursor[p as usize], start[p as usize + 1]);
+                while c < end && book.label(order[c as usize] as usize) == OUTSIDE {
+                    c += 1;
+                }
+                c
+            })
+            .collect();
+        for (&p, &c) in open.iter().zip(&moved) {
             let p = p as usize;
-            while cursor[p] < start[p + 1]
-                && book.label(order[cursor[p] as usize] as usize) == OUTSIDE
-            {
-                cursor[p] += 1;
-            }
-            if cursor[p] == start[p + 1] {
+            cursor[p] = c;
+            if c == start[p + 1] {
                 continue; // no vertex inside: a point without a pole
             }
-            let t = order[cursor[p] as usize];
-            if book.labels[t as usize] == INSIDE {
+            let t = order[c as usize];
+            if book.label(t as usize) == INSIDE {
                 pole[p] = Some(t);
             } else {
                 // When another member of t's component asked this round,
@@ -424,10 +446,27 @@ fn pole_search(
         rounds += 1;
         requests.sort_unstable();
         requests.dedup();
+        // Each ray goes to a vertex of its tetrahedron (all four lie on the
+        // empty sphere around u): one that has been a target before if
+        // any, so that its Lemma-1 list is reused.
+        let targets: Vec<u32> = requests
+            .iter()
+            .map(|&t| {
+                let mut vs = dt.tet_vertices(t as usize);
+                vs.sort_unstable();
+                let p = vs
+                    .into_iter()
+                    .find(|&v| targeted[v as usize])
+                    .unwrap_or(vs[0]);
+                targeted[p as usize] = true;
+                p
+            })
+            .collect();
         let decided: Vec<Label> = requests
             .par_iter()
-            .map_init(Scratch::default, |s, &t| {
-                label_tet(dt, labeller, centres, &book.labels, t as usize, s)
+            .zip(&targets)
+            .map_init(Scratch::default, |s, (&t, &p)| {
+                label_tet(dt, labeller, centres, &book.labels, t as usize, p, s)
             })
             .collect();
         // An inside label next to a self-intersection is not passed on:
@@ -448,9 +487,7 @@ fn pole_search(
             }
         }
     }
-    for t in 0..book.labels.len() {
-        book.label(t);
-    }
+    book.take_component_labels();
     Search {
         labels: book.labels,
         by: book.by,
@@ -501,13 +538,14 @@ fn spread_by_lemma2(
 
 /// The label of tetrahedron `t`'s circumcentre: by Lemma 2 from a neighbour
 /// labelled in an earlier round when it applies, else by ray shooting
-/// towards the tetrahedron's smallest vertex.
+/// towards its vertex `p`.
 fn label_tet(
     dt: &Delaunay,
     labeller: &Labeller<'_>,
     centres: &[Point3],
     labels: &[u8],
     t: usize,
+    p: u32,
     s: &mut Scratch,
 ) -> Label {
     let u = centres[t];
@@ -548,7 +586,6 @@ fn label_tet(
             }
         }
     }
-    let p = *vs.iter().min().expect("four vertices");
     let mut label = labeller.side(u, p, s);
     if label.inside && label.near_self_intersection {
         // Near a self-intersection the rays to different sample points may
@@ -574,7 +611,8 @@ fn check_labels(
     let rows: Vec<(Label, Option<Verdict>)> = (0..dt.num_finite_tets())
         .into_par_iter()
         .map_init(Scratch::default, |s, t| {
-            let ours = label_tet(dt, labeller, centres, &unknown, t, s);
+            let p = *dt.tet_vertices(t).iter().min().expect("four vertices");
+            let ours = label_tet(dt, labeller, centres, &unknown, t, p, s);
             let theirs =
                 (oracle.distance(centres[t]) > margin).then(|| oracle.classify(centres[t]));
             (ours, theirs)

@@ -392,6 +392,12 @@ impl<'a> Labeller<'a> {
         f64::from(self.size_bound[v as usize])
     }
 
+    /// How many sample points have had their Lemma-1 candidate list built
+    /// (the first ray to each builds it).
+    pub fn candidate_lists(&self) -> usize {
+        self.near.iter().filter(|l| l.get().is_some()).count()
+    }
+
     /// `R = L / sqrt(3)`, the paper's bound on the radius of the smallest
     /// disk around any mesh triangle.
     pub fn critical_r(&self) -> f64 {
