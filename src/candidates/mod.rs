@@ -587,9 +587,12 @@ fn label_tet(
         }
     }
     let mut label = labeller.side(u, p, s);
+    // Near a self-intersection the rays to different sample points may
+    // disagree: a ball is only ever centred where all four agree. Whether
+    // any ray from u could come near one does not depend on the ray shot,
+    // so neither does the label.
+    label.near_self_intersection |= vs.iter().any(|&v| labeller.near_self_intersection(v));
     if label.inside && label.near_self_intersection {
-        // Near a self-intersection the rays to different sample points may
-        // disagree: a ball is only ever centred where all four agree.
         label.inside = vs.iter().all(|&q| q == p || labeller.side(u, q, s).inside);
     }
     label
