@@ -462,11 +462,20 @@ fn pole_search(
                 p
             })
             .collect();
+        // Rays to one target one after the other: its list and fan stay in
+        // cache.
+        let mut by_target: Vec<(u32, u32)> = targets
+            .iter()
+            .copied()
+            .zip(requests.iter().copied())
+            .collect();
+        by_target.sort_unstable();
+        let (targets, requests): (Vec<u32>, Vec<u32>) = by_target.into_iter().unzip();
         let decided: Vec<Label> = requests
             .par_iter()
             .zip(&targets)
-            .map_init(Scratch::default, |s, (&t, &p)| {
-                label_tet(dt, labeller, centres, &book.labels, t as usize, p, s)
+            .map(|(&t, &p)| {
+                with_scratch(|s| label_tet(dt, labeller, centres, &book.labels, t as usize, p, s))
             })
             .collect();
         // An inside label next to a self-intersection is not passed on:
@@ -534,6 +543,17 @@ fn spread_by_lemma2(
             stack.push(nb);
         }
     }
+}
+
+thread_local! {
+    /// The labeller's buffers, one per thread for the life of the thread:
+    /// they are as long as the mesh has triangles, too long to set up per
+    /// parallel job.
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
+fn with_scratch<R>(f: impl FnOnce(&mut Scratch) -> R) -> R {
+    SCRATCH.with(|s| f(&mut s.borrow_mut()))
 }
 
 /// The label of tetrahedron `t`'s circumcentre: by Lemma 2 from a neighbour
@@ -613,9 +633,9 @@ fn check_labels(
     let unknown = vec![UNKNOWN; dt.num_finite_tets()];
     let rows: Vec<(Label, Option<Verdict>)> = (0..dt.num_finite_tets())
         .into_par_iter()
-        .map_init(Scratch::default, |s, t| {
+        .map(|t| {
             let p = *dt.tet_vertices(t).iter().min().expect("four vertices");
-            let ours = label_tet(dt, labeller, centres, &unknown, t, p, s);
+            let ours = with_scratch(|s| label_tet(dt, labeller, centres, &unknown, t, p, s));
             let theirs =
                 (oracle.distance(centres[t]) > margin).then(|| oracle.classify(centres[t]));
             (ours, theirs)

@@ -469,14 +469,19 @@ impl<'a> Labeller<'a> {
         self.side_among(u, p, all.into_iter())
     }
 
-    /// Every triangle with a corner inside its own largest critical sphere
-    /// around `p` (radius `sqrt(2) R`, reached at `|p - u| = R`), each once,
-    /// in the corner tree's order; computed on first use.
+    /// Every triangle not incident to `p` (those are the side test's) with
+    /// a corner inside its own largest critical sphere around `p` (radius
+    /// `sqrt(2) R`, reached at `|p - u| = R`), each once, in the corner
+    /// tree's order; computed on first use.
     fn near_triangles(&self, p: u32, seen: &mut Vec<u32>) -> &[Near] {
         self.near[p as usize].get_or_init(|| {
             let c = self.positions[p as usize];
             if seen.len() != self.triangles.len() {
                 *seen = vec![u32::MAX; self.triangles.len()];
+            }
+            const FAN: u32 = u32::MAX - 1;
+            for &t in self.incident(p) {
+                seen[t as usize] = FAN;
             }
             let mut near: Vec<Near> = Vec::new();
             self.corners.for_each_within(c, |d2, tri| {
@@ -484,6 +489,9 @@ impl<'a> Labeller<'a> {
                 // A triangle is found once per corner in range: keep it
                 // once, with its nearest corner.
                 let slot = &mut seen[tri as usize];
+                if *slot == FAN {
+                    return;
+                }
                 if *slot == u32::MAX {
                     *slot = near.len() as u32;
                     let r2 = self.tri_r2[tri as usize];
@@ -493,8 +501,12 @@ impl<'a> Labeller<'a> {
                     e.d2 = e.d2.min(d2);
                 }
             });
-            for n in &near {
-                seen[n.tri as usize] = u32::MAX;
+            for t in near
+                .iter()
+                .map(|n| n.tri)
+                .chain(self.incident(p).iter().copied())
+            {
+                seen[t as usize] = u32::MAX;
             }
             near.into_boxed_slice()
         })

@@ -60,16 +60,22 @@ pub(crate) fn triangle_size_bound(
             grid.enter(&mut levels, *q, r);
         }
     }
+    let level_max: Vec<f64> = levels
+        .iter()
+        .map(|cells| cells.iter().fold(0.0, |m: f64, &x| m.max(x)))
+        .collect();
     positions
         .iter()
-        .map(|&a| f32_above(grid.query(&levels, a)))
+        .map(|&a| f32_above(grid.query(&levels, &level_max, a)))
         .collect()
 }
 
 /// The grid levels: level `k` has cells of size `g 2^k` from `lo`.
 struct Levels {
     lo: Point3,
-    g: f64,
+    /// Per level, the cell size and its inverse.
+    size: Vec<f64>,
+    inv: Vec<f64>,
     dims: Vec<[usize; 3]>,
 }
 
@@ -101,7 +107,16 @@ impl Levels {
                 break;
             }
         }
-        Levels { lo, g, dims }
+        let size: Vec<f64> = (0..dims.len())
+            .map(|k| g * f64::powi(2.0, k as i32))
+            .collect();
+        let inv = size.iter().map(|s| 1.0 / s).collect();
+        Levels {
+            lo,
+            size,
+            inv,
+            dims,
+        }
     }
 
     fn empty_cells(&self) -> Vec<Vec<f64>> {
@@ -111,15 +126,13 @@ impl Levels {
             .collect()
     }
 
-    fn cell_size(&self, level: usize) -> f64 {
-        self.g * f64::powi(2.0, level as i32)
-    }
-
-    /// The cell index of coordinate `x` along axis `k` at `level`, clamped.
+    /// The cell index of coordinate `x` along axis `k` at `level`, clamped
+    /// (monotone in `x`).
+    #[inline]
     fn index(&self, level: usize, k: usize, x: f64) -> usize {
-        let i = ((x - self.lo[k]) / self.cell_size(level)).floor();
-        if i > 0.0 {
-            (i as usize).min(self.dims[level][k] - 1)
+        let f = (x - self.lo[k]) * self.inv[level];
+        if f >= 1.0 {
+            (f as usize).min(self.dims[level][k] - 1)
         } else {
             0
         }
@@ -130,7 +143,7 @@ impl Levels {
     fn enter(&self, levels: &mut [Vec<f64>], q: Point3, rho: f64) {
         let top = self.dims.len() - 1;
         let level = (0..=top)
-            .find(|&k| self.cell_size(k) >= 0.5 * rho)
+            .find(|&k| self.size[k] >= 0.5 * rho)
             .unwrap_or(top);
         let d = self.dims[level];
         let range = |k: usize| {
@@ -154,9 +167,12 @@ impl Levels {
     }
 
     /// The largest value entered in the cells containing `a`.
-    fn query(&self, levels: &[Vec<f64>], a: Point3) -> f64 {
+    fn query(&self, levels: &[Vec<f64>], level_max: &[f64], a: Point3) -> f64 {
         let mut best = 0.0f64;
         for (level, cells) in levels.iter().enumerate() {
+            if level_max[level] <= best {
+                continue;
+            }
             let d = self.dims[level];
             let [i, j, l] = [0, 1, 2].map(|k| self.index(level, k, a[k]));
             best = best.max(cells[(i * d[1] + j) * d[2] + l]);
