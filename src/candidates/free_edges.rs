@@ -73,7 +73,8 @@ fn free_faces(
     t: usize,
 ) -> u8 {
     let vs = dt.tet_vertices(t);
-    if vs.iter().any(|&v| labeller.near_self_intersection(v)) {
+    let crossings = labeller.has_self_intersections();
+    if crossings && vs.iter().any(|&v| labeller.near_self_intersection(v)) {
         return 0;
     }
     let pts = dt.points();
@@ -99,8 +100,8 @@ fn free_faces(
         if r <= b {
             continue;
         }
-        let other = dt.tet_vertices(nb as usize);
-        if other.iter().any(|&v| labeller.near_self_intersection(v)) {
+        let other = || dt.tet_vertices(nb as usize);
+        if crossings && other().iter().any(|&v| labeller.near_self_intersection(v)) {
             continue;
         }
         let a = pts[vs[k] as usize];

@@ -375,6 +375,12 @@ impl<'a> Labeller<'a> {
         self.near_crossing.get(v as usize).copied().unwrap_or(false)
     }
 
+    /// Does any triangle cross another one (as marked by
+    /// [`with_self_intersections`](Self::with_self_intersections))?
+    pub fn has_self_intersections(&self) -> bool {
+        !self.near_crossing.is_empty()
+    }
+
     /// An upper bound, grown by the slack, on `R_T` (longest edge over
     /// `sqrt(3)`) over every triangle `T` that contains a point whose
     /// nearest sample point is `v`: such a point lies within `R_T` of `v`,

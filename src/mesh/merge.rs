@@ -10,8 +10,10 @@
 //!
 //! [`Tolerances::merge_relative`]: crate::settings::Tolerances::merge_relative
 
+use super::read::weld::KeyHasher;
 use super::TriMesh;
 use std::collections::HashMap;
+use std::hash::BuildHasherDefault;
 
 /// Merges every vertex with an earlier one that lies within `relative`
 /// times the longest bounding-box edge in every coordinate (max-norm),
@@ -45,20 +47,24 @@ pub fn merge_close_vertices(mesh: &mut TriMesh, relative: f64) -> usize {
     if tol <= 0.0 || !tol.is_finite() {
         return 0;
     }
-    // Cells of side `tol` relative to the box corner: the cell index stays
-    // below 1/relative, so it fits an i64; a close pair lies in the same or
-    // an adjacent cell.
-    let cell =
-        |p: &[f64; 3]| -> [i64; 3] { [0, 1, 2].map(|k| ((p[k] - lo[k]) / tol).floor() as i64) };
-    let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+    // Cells relative to the box corner, a few vertices to a cell on a
+    // surface and never smaller than `tol`: the index stays below
+    // 2 sqrt(n) + 1/relative, so it fits an i64. The vertices within `tol`
+    // of p lie in the cells that the box p +- 2 tol meets (the cell index is
+    // monotone in the coordinate), usually p's cell alone.
+    let size = tol.max(extent / (2.0 * (n as f64).sqrt()));
+    let cell = |x: f64, k: usize| -> i64 { ((x - lo[k]) / size).floor() as i64 };
+    let mut grid: HashMap<[i64; 3], Vec<u32>, BuildHasherDefault<KeyHasher>> =
+        HashMap::with_capacity_and_hasher(n, Default::default());
     let mut rep: Vec<u32> = (0..n as u32).collect();
     for (v, p) in mesh.positions.iter().enumerate() {
-        let c = cell(p);
+        let c = [0, 1, 2].map(|k| cell(p[k], k));
+        let range = |k: usize| cell(p[k] - 2.0 * tol, k)..=cell(p[k] + 2.0 * tol, k);
         let mut best = u32::MAX;
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    let Some(list) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
+        for x in range(0) {
+            for y in range(1) {
+                for z in range(2) {
+                    let Some(list) = grid.get(&[x, y, z]) else {
                         continue;
                     };
                     for &w in list {
@@ -143,4 +149,61 @@ pub fn snap_tiny_coordinates(mesh: &mut TriMesh, relative: f64) -> usize {
     }
     mesh.provenance.snapped_coordinates += snapped;
     snapped
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The grid against all pairs: each vertex joins the earliest kept
+    /// vertex within the tolerance, on clusters of noisy copies.
+    #[test]
+    fn merging_agrees_with_all_pairs() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
+        let mut merged = 0;
+        for case in 0..40 {
+            let n = 50 + case * 20;
+            let relative = [1e-10, 1e-6, 1e-3, 2e-2][case % 4];
+            let mut positions: Vec<[f64; 3]> = Vec::new();
+            for _ in 0..n {
+                let p = if positions.is_empty() || rng.gen_bool(0.6) {
+                    [0; 3].map(|_| rng.gen_range(-1.0..1.0))
+                } else {
+                    let q = positions[rng.gen_range(0..positions.len())];
+                    let s = relative * 2.0 * rng.gen_range(0.0..1.6);
+                    q.map(|x| x + rng.gen_range(-s..s))
+                };
+                positions.push(p);
+            }
+            let triangles: Vec<[u32; 3]> = (0..n as u32 - 2).map(|i| [i, i + 1, i + 2]).collect();
+            let mut m = TriMesh::from_parts(positions.clone(), triangles.clone(), "test");
+            merged += merge_close_vertices(&mut m, relative);
+            // The reference, by all pairs.
+            let (lo, hi) = crate::geom::bounding_box(&positions);
+            let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+            let tol = relative * extent;
+            let mut rep: Vec<usize> = (0..n).collect();
+            for v in 0..n {
+                rep[v] = (0..v)
+                    .find(|&w| {
+                        rep[w] == w
+                            && (0..3).all(|k| (positions[v][k] - positions[w][k]).abs() <= tol)
+                    })
+                    .unwrap_or(v);
+            }
+            let kept: Vec<usize> = (0..n).filter(|&v| rep[v] == v).collect();
+            let expect: Vec<[f64; 3]> = kept.iter().map(|&v| positions[v]).collect();
+            assert_eq!(m.positions, expect, "case {case}");
+            let index = |v: usize| kept.binary_search(&rep[v]).unwrap() as u32;
+            for (t, tri) in triangles.iter().enumerate() {
+                assert_eq!(
+                    m.triangles[t],
+                    tri.map(|v| index(v as usize)),
+                    "case {case}"
+                );
+            }
+        }
+        assert!(merged > 500, "the test merges ({merged})");
+    }
 }

@@ -30,7 +30,7 @@ mod ply;
 mod stl;
 mod text;
 mod triangulate;
-mod weld;
+pub(crate) mod weld;
 
 use super::TriMesh;
 use crate::settings::Limits;

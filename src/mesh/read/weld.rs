@@ -64,10 +64,10 @@ impl Raw {
     }
 }
 
-/// A small deterministic hasher for position keys (FxHash-style); the map
-/// is used for lookup only, never iterated.
+/// A small deterministic hasher for position keys (FxHash-style); the maps
+/// it serves are used for lookup only, never iterated.
 #[derive(Default)]
-struct KeyHasher(u64);
+pub(crate) struct KeyHasher(u64);
 
 impl Hasher for KeyHasher {
     #[inline]
