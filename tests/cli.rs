@@ -463,3 +463,23 @@ fn render_and_plot_write_pngs() {
     assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn self_intersecting_mesh_gets_a_warning() {
+    let o = ballcover(&[
+        "approx",
+        &data("robots/panda_visual/link2.obj"),
+        "--offset",
+        "1%",
+    ]);
+    assert_eq!(code(&o), 0);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("triangles cross other triangles"),
+        "stderr: {err}"
+    );
+    // A clean mesh gets none.
+    let o = ballcover(&["candidates", &data("organic/bunny_closed_3485v.off")]);
+    assert_eq!(code(&o), 0);
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("cross other triangles"));
+}

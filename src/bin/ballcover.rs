@@ -399,6 +399,22 @@ fn valid_input(
     }
 }
 
+/// Says on standard error when the mesh crosses itself: the paper's
+/// method assumes a solid bounded by the mesh, and near the crossings
+/// inside and outside are ill-defined.
+fn warn_if_self_intersecting(mesh: &mesh::ValidMesh) {
+    let n = mesh.self_intersections().len();
+    if n > 0 {
+        eprintln!(
+            "warning: {n} triangles cross other triangles (first: triangle {}); inside is ill-defined \
+             near them: a ball is centred there only where the rays to all four of its points agree, \
+             and where the surface runs inside itself labels can be wrong (compare with \
+             `ballcover candidates --check-labels`)",
+            mesh.self_intersections()[0]
+        );
+    }
+}
+
 fn candidates(args: CandidatesArgs) -> anyhow::Result<ExitCode> {
     let mut settings = settings_for(&args.input)?;
     settings.offset = args.eps.offset;
@@ -409,6 +425,7 @@ fn candidates(args: CandidatesArgs) -> anyhow::Result<ExitCode> {
         Err(code) => return Ok(code),
     };
     let c = ballcover::candidates::candidates(&mesh, &settings)?;
+    warn_if_self_intersecting(&mesh);
     let s = &c.stats;
     finish_progress();
     let mut out = std::io::stdout().lock();
@@ -558,6 +575,7 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
             (a, Some(s))
         }
     };
+    warn_if_self_intersecting(&mesh);
     if settings.target == ballcover::settings::CoverTarget::Surface {
         let m = mesh.mesh();
         let missed = ballcover::certify::coverage::triangles_not_in_one_ball(
@@ -711,6 +729,7 @@ fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
     let longest = mesh.report().bbox_longest_edge;
     let t0 = std::time::Instant::now();
     let poles = ballcover::candidates::candidates(&mesh, &settings)?;
+    warn_if_self_intersecting(&mesh);
     let pole_seconds = t0.elapsed().as_secs_f64();
     let mut rows = Vec::new();
     for &pct in &args.offsets {
