@@ -408,30 +408,36 @@ fn pole_search(
     while !open.is_empty() {
         let mut requests: Vec<u32> = Vec::new();
         let mut still_open = Vec::with_capacity(open.len());
-        // Each open point's next vertex not known to be outside, in parallel.
-        let moved: Vec<u32> = open
+        // Each open point's next vertex not known to be outside, with its
+        // label and component, in parallel.
+        let moved: Vec<(u32, u8, u32)> = open
             .par_iter()
             .map(|&p| {
                 let (mut c, end) = (cursor[p as usize], start[p as usize + 1]);
-                while c < end && book.label(order[c as usize] as usize) == OUTSIDE {
+                while c < end {
+                    let t = order[c as usize] as usize;
+                    let label = book.label(t);
+                    if label != OUTSIDE {
+                        return (c, label, root[t]);
+                    }
                     c += 1;
                 }
-                c
+                (c, OUTSIDE, 0)
             })
             .collect();
-        for (&p, &c) in open.iter().zip(&moved) {
+        for (&p, &(c, label, r)) in open.iter().zip(&moved) {
             let p = p as usize;
             cursor[p] = c;
             if c == start[p + 1] {
                 continue; // no vertex inside: a point without a pole
             }
             let t = order[c as usize];
-            if book.label(t as usize) == INSIDE {
+            if label == INSIDE {
                 pole[p] = Some(t);
             } else {
                 // When another member of t's component asked this round,
                 // its label will be t's.
-                let r = root[t as usize] as usize;
+                let r = r as usize;
                 if asked[r] != rounds as u32 {
                     asked[r] = rounds as u32;
                     requests.push(t);
@@ -449,11 +455,17 @@ fn pole_search(
         // Each ray goes to a vertex of its tetrahedron (all four lie on the
         // empty sphere around u): one that has been a target before if
         // any, so that its Lemma-1 list is reused.
-        let targets: Vec<u32> = requests
-            .iter()
+        let vertices: Vec<[u32; 4]> = requests
+            .par_iter()
             .map(|&t| {
                 let mut vs = dt.tet_vertices(t as usize);
                 vs.sort_unstable();
+                vs
+            })
+            .collect();
+        let targets: Vec<u32> = vertices
+            .iter()
+            .map(|&vs| {
                 let p = vs
                     .into_iter()
                     .find(|&v| targeted[v as usize])
