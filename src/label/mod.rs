@@ -95,6 +95,60 @@ struct Near {
     r2: f32,
 }
 
+/// The plane of a fan triangle `(p, a, b)` at `p`, for a filtered
+/// orientation test: `n = (a - p) x (b - p)` and the magnitudes of its
+/// terms, so that `orient3d(p, a, b, u) = -n . (u - p)` with Shewchuk's
+/// error bound from the permanent.
+#[derive(Clone, Copy, Debug)]
+struct FanPlane {
+    n: Point3,
+    n_abs: Point3,
+}
+
+/// Shewchuk's `o3derrboundA`, `(7 + 56 eps) eps` with `eps = 2^-53`: the
+/// floating-point orientation of rounded differences is exact in sign when
+/// its magnitude exceeds this times the permanent.
+const ORIENT_ERROR_BOUND: f64 = (7.0 + 56.0 * f64::EPSILON / 2.0) * (f64::EPSILON / 2.0);
+
+impl FanPlane {
+    fn new(p: Point3, a: Point3, b: Point3) -> Self {
+        let (x, y) = (geom::sub(a, p), geom::sub(b, p));
+        FanPlane {
+            n: geom::cross(x, y),
+            n_abs: [
+                (x[1] * y[2]).abs() + (x[2] * y[1]).abs(),
+                (x[2] * y[0]).abs() + (x[0] * y[2]).abs(),
+                (x[0] * y[1]).abs() + (x[1] * y[0]).abs(),
+            ],
+        }
+    }
+
+    /// The sign of `orient3d(p, a, b, u)` for `w = u - p` (rounded) when
+    /// the filter can tell it, else `None`.
+    #[inline]
+    fn orient(&self, w: Point3) -> Option<i8> {
+        let det = -geom::dot(self.n, w);
+        let permanent =
+            self.n_abs[0] * w[0].abs() + self.n_abs[1] * w[1].abs() + self.n_abs[2] * w[2].abs();
+        let bound = ORIENT_ERROR_BOUND * permanent;
+        if det > bound {
+            Some(1)
+        } else if det < -bound {
+            Some(-1)
+        } else {
+            None
+        }
+    }
+}
+
+/// What the labeller keeps for a sample point once a ray has gone to it:
+/// its Lemma-1 candidates and its fan's planes.
+#[derive(Debug)]
+struct PointData {
+    near: Box<[Near]>,
+    fan: Box<[FanPlane]>,
+}
+
 /// `x` rounded down to an `f32`.
 fn f32_below(x: f64) -> f32 {
     let f = x as f32;
@@ -216,7 +270,7 @@ pub struct Labeller<'a> {
     /// [`Labeller::near_triangles`]). A pole search shoots several rays to
     /// the same point (five on average on the dragon), and each then only
     /// filters this list.
-    near: Vec<OnceLock<Box<[Near]>>>,
+    near: Vec<OnceLock<PointData>>,
     /// `R = L / sqrt(3)`, `L` the longest mesh edge.
     r_crit: f64,
     /// Relative growth of the critical sphere's radius.
@@ -453,10 +507,11 @@ impl<'a> Labeller<'a> {
         let pp = self.positions[p as usize];
         let d2 = geom::dist2(u, pp);
         let grow = (1.0 + self.slack) * (1.0 + self.slack);
-        let near = self.near_triangles(p, &mut s.seen);
+        let data = self.point_data(p, &mut s.seen);
         // A triangle's critical radius^2 lies between R^2 and 2 R^2 (times
         // the growth), so only those between need the formula.
-        let candidates = near
+        let candidates = data
+            .near
             .iter()
             .filter(move |n| {
                 let (dn, r2) = (f64::from(n.d2), f64::from(n.r2));
@@ -464,7 +519,7 @@ impl<'a> Labeller<'a> {
                     || (dn <= 2.0 * r2 * grow && dn <= self.critical_radius2_for(d2, r2))
             })
             .map(|n| n.tri);
-        self.side_among(u, p, candidates)
+        self.side_among(u, p, candidates, Some(&data.fan))
     }
 
     /// As [`side`](Self::side), but with every triangle of the mesh as a
@@ -472,14 +527,14 @@ impl<'a> Labeller<'a> {
     /// tests and for checking Lemma 1.
     pub fn side_brute_force(&self, u: Point3, p: u32) -> Label {
         let all: Vec<u32> = (0..self.triangles.len() as u32).collect();
-        self.side_among(u, p, all.into_iter())
+        self.side_among(u, p, all.into_iter(), None)
     }
 
     /// Every triangle not incident to `p` (those are the side test's) with
     /// a corner inside its own largest critical sphere around `p` (radius
     /// `sqrt(2) R`, reached at `|p - u| = R`), each once, in the corner
     /// tree's order; computed on first use.
-    fn near_triangles(&self, p: u32, seen: &mut Vec<u32>) -> &[Near] {
+    fn point_data(&self, p: u32, seen: &mut Vec<u32>) -> &PointData {
         self.near[p as usize].get_or_init(|| {
             let c = self.positions[p as usize];
             if seen.len() != self.triangles.len() {
@@ -514,7 +569,19 @@ impl<'a> Labeller<'a> {
             {
                 seen[t as usize] = u32::MAX;
             }
-            near.into_boxed_slice()
+            let pp = self.positions[p as usize];
+            let fan = self
+                .incident(p)
+                .iter()
+                .map(|&t| {
+                    let (a, b) = self.fan_corners(t, p);
+                    FanPlane::new(pp, a, b)
+                })
+                .collect();
+            PointData {
+                near: near.into_boxed_slice(),
+                fan,
+            }
         })
     }
 
@@ -524,7 +591,13 @@ impl<'a> Labeller<'a> {
 
     /// The label from the side next to `p` and the parity of crossings with
     /// `candidates` (which must include every triangle crossing the segment).
-    fn side_among(&self, u: Point3, p: u32, candidates: impl Iterator<Item = u32>) -> Label {
+    fn side_among(
+        &self,
+        u: Point3,
+        p: u32,
+        candidates: impl Iterator<Item = u32>,
+        fan: Option<&[FanPlane]>,
+    ) -> Label {
         let pp = self.positions[p as usize];
         if u == pp {
             return Label {
@@ -556,7 +629,7 @@ impl<'a> Labeller<'a> {
                 crossings += 1;
             }
         }
-        let inside = self.inside_next_to_vertex(u, p) ^ (crossings % 2 == 1);
+        let inside = self.inside_next_to_vertex(u, p, fan) ^ (crossings % 2 == 1);
         let by = if crossings == 0 {
             DecidedBy::AtPoint
         } else {
@@ -583,10 +656,21 @@ impl<'a> Labeller<'a> {
 
     /// Is the object on the `u` side of vertex `p`, just next to `p` along
     /// the segment from `p` towards `u`?
-    fn inside_next_to_vertex(&self, u: Point3, p: u32) -> bool {
+    /// `planes`, when given, are the fan's (see [`FanPlane`]): a filtered
+    /// first try of each orientation.
+    fn inside_next_to_vertex(&self, u: Point3, p: u32, planes: Option<&[FanPlane]>) -> bool {
         let pp = self.positions[p as usize];
         let fan = self.incident(p);
         let corners = |t: u32| self.fan_corners(t, p);
+        let w = geom::sub(u, pp);
+        let orient = |k: usize, t: u32| {
+            planes
+                .and_then(|planes| planes[k].orient(w))
+                .unwrap_or_else(|| {
+                    let (a, b) = corners(t);
+                    orient_u(pp, a, b, u)
+                })
+        };
         // On the inner side of every fan triangle's plane: inside; on the
         // outer side of all: outside. (A direction outside the cone of the
         // object at p reaches one inside it by crossing some wedge from
@@ -594,9 +678,8 @@ impl<'a> Labeller<'a> {
         // side; symmetrically for the complement.) Decides most rays with
         // one orientation per fan triangle; mixed sides take the walk.
         let (mut all_in, mut all_out) = (true, true);
-        for &t in fan {
-            let (a, b) = corners(t);
-            match orient_u(pp, a, b, u) {
+        for (k, &t) in fan.iter().enumerate() {
+            match orient(k, t) {
                 1 => all_out = false,
                 -1 => all_in = false,
                 _ => (all_in, all_out) = (false, false),
@@ -828,12 +911,50 @@ mod tests {
                         let s = if k == 10 { 2.0 } else { -1.0 };
                         [0, 1, 2].map(|i| pp[i] + s * (q[i] - pp[i]))
                     };
-                    let quick = lab.inside_next_to_vertex(u, p);
+                    let quick = lab.inside_next_to_vertex(u, p, None);
+                    let planes: Vec<FanPlane> = lab
+                        .incident(p)
+                        .iter()
+                        .map(|&t| {
+                            let (a, b) = lab.fan_corners(t, p);
+                            FanPlane::new(pp, a, b)
+                        })
+                        .collect();
+                    let filtered = lab.inside_next_to_vertex(u, p, Some(&planes));
+                    assert_eq!(quick, filtered, "vertex {p}, u {u:?}");
                     let walk = lab.inside_by_walk(u, p);
                     assert_eq!(quick, walk, "vertex {p}, u {u:?}");
                 }
             }
         }
+    }
+
+    #[test]
+    fn filtered_fan_orientation_agrees_with_the_exact_one() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+        let (mut decided, mut undecided) = (0, 0);
+        for i in 0..50_000 {
+            let [p, a, b, mut u] = [0; 4].map(|_| random_point(&mut rng));
+            if i % 3 == 0 {
+                // u (nearly) on the plane of p, a, b.
+                let (s, t): (f64, f64) = (rng.gen(), rng.gen());
+                u = [0, 1, 2].map(|k| p[k] + s * (a[k] - p[k]) + t * (b[k] - p[k]));
+                if i % 6 == 0 {
+                    u[0] += 1e-17;
+                }
+            }
+            match FanPlane::new(p, a, b).orient(geom::sub(u, p)) {
+                Some(sign) => {
+                    assert_eq!(sign, orient_u(p, a, b, u), "{p:?} {a:?} {b:?} {u:?}");
+                    decided += 1;
+                }
+                None => undecided += 1,
+            }
+        }
+        assert!(
+            decided > 30_000 && undecided > 1_000,
+            "{decided} {undecided}"
+        );
     }
 
     #[test]
@@ -871,7 +992,7 @@ mod tests {
             ([0.9, 0.9, 0.9], true),
             ([0.5, 0.5, 0.0], false), // on a face: the perturbation decides, +x then +y: ... (z = 0 face)
         ] {
-            let got = lab.inside_next_to_vertex(u, 0);
+            let got = lab.inside_next_to_vertex(u, 0, None);
             if u[2] != 0.0 {
                 assert_eq!(got, inside, "{u:?}");
             }
