@@ -143,7 +143,7 @@ impl Levels {
     fn enter(&self, levels: &mut [Vec<f64>], q: Point3, rho: f64) {
         let top = self.dims.len() - 1;
         let level = (0..=top)
-            .find(|&k| self.size[k] >= 0.5 * rho)
+            .find(|&k| self.size[k] >= 0.25 * rho)
             .unwrap_or(top);
         let d = self.dims[level];
         let range = |k: usize| {
