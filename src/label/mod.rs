@@ -569,20 +569,23 @@ impl<'a> Labeller<'a> {
             {
                 seen[t as usize] = u32::MAX;
             }
-            let pp = self.positions[p as usize];
-            let fan = self
-                .incident(p)
-                .iter()
-                .map(|&t| {
-                    let (a, b) = self.fan_corners(t, p);
-                    FanPlane::new(pp, a, b)
-                })
-                .collect();
             PointData {
                 near: near.into_boxed_slice(),
-                fan,
+                fan: self.fan_planes(p),
             }
         })
+    }
+
+    /// The planes of `p`'s fan, in [`incident`](Self::incident) order.
+    fn fan_planes(&self, p: u32) -> Box<[FanPlane]> {
+        let pp = self.positions[p as usize];
+        self.incident(p)
+            .iter()
+            .map(|&t| {
+                let (a, b) = self.fan_corners(t, p);
+                FanPlane::new(pp, a, b)
+            })
+            .collect()
     }
 
     fn incident(&self, v: u32) -> &[u32] {
@@ -912,14 +915,7 @@ mod tests {
                         [0, 1, 2].map(|i| pp[i] + s * (q[i] - pp[i]))
                     };
                     let quick = lab.inside_next_to_vertex(u, p, None);
-                    let planes: Vec<FanPlane> = lab
-                        .incident(p)
-                        .iter()
-                        .map(|&t| {
-                            let (a, b) = lab.fan_corners(t, p);
-                            FanPlane::new(pp, a, b)
-                        })
-                        .collect();
+                    let planes = lab.fan_planes(p);
                     let filtered = lab.inside_next_to_vertex(u, p, Some(&planes));
                     assert_eq!(quick, filtered, "vertex {p}, u {u:?}");
                     let walk = lab.inside_by_walk(u, p);
