@@ -2,10 +2,12 @@
 //! the dragon: prints a table. Goals (Poles issue): at most 0.3 s for the
 //! bunny and 0.5 s for the dragon on 2 cores, labelling at most 30% of it.
 //! Columns: `delaunay` (single threaded); `prepare`, the self-intersection
-//! search and corner trees, which run on the other core meanwhile;
+//! search and corner tree, which run on the other core meanwhile;
 //! `voronoi`, circumcentres and each point's Voronoi vertices by distance;
-//! `labels` (ray shooting, Lemma 2, pole search); `balls`; `total`, the
-//! wall time of the stage; `label%` = labels / total.
+//! `labels` (free Voronoi edges, ray shooting, Lemma 2, pole search);
+//! `balls`; `total`, the wall time of the stage; `label%` = labels / total;
+//! then the rays shot, the sample points they went to, and the labels given
+//! by Lemma 2 and along free Voronoi edges.
 //! `BALLCOVER_BENCH_RUNS` sets the runs per mesh (the table shows the
 //! median run by total time).
 
@@ -20,7 +22,7 @@ fn main() {
         .unwrap_or(5);
     let s = Settings::default();
     println!(
-        "{:<34} {:>7} {:>8} {:>6} {:>9} {:>8} {:>8} {:>9} {:>8} {:>9} {:>7} {:>9} {:>7} {:>6}",
+        "{:<34} {:>7} {:>8} {:>6} {:>9} {:>8} {:>8} {:>9} {:>8} {:>9} {:>7} {:>7} {:>8} {:>7} {:>9} {:>6}",
         "mesh",
         "points",
         "voronoi",
@@ -32,8 +34,10 @@ fn main() {
         "balls",
         "total ms",
         "label%",
-        "labelled",
+        "rays",
+        "targets",
         "lemma2",
+        "free-edge",
         "rounds"
     );
     for rel in [
@@ -56,7 +60,7 @@ fn main() {
         let st = &all[all.len() / 2];
         let t = &st.timings_ms;
         println!(
-            "{:<34} {:>7} {:>8} {:>6.2} {:>9.1} {:>8.1} {:>8.1} {:>9.1} {:>8.1} {:>9.1} {:>6.0}% {:>9} {:>7} {:>6}",
+            "{:<34} {:>7} {:>8} {:>6.2} {:>9.1} {:>8.1} {:>8.1} {:>9.1} {:>8.1} {:>9.1} {:>6.0}% {:>7} {:>8} {:>7} {:>9} {:>6}",
             rel,
             st.points,
             st.voronoi_vertices,
@@ -68,8 +72,10 @@ fn main() {
             t.candidates,
             total(st),
             100.0 * t.label / total(st),
-            st.labelled_vertices,
+            st.labels.at_point + st.labels.hit_triangle,
+            st.ray_targets,
             st.lemma2_labels,
+            st.labels.free_edges,
             st.rounds
         );
     }
