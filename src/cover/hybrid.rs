@@ -485,7 +485,6 @@ impl Run<'_> {
             self.chosen.push(c.balls[b]);
             self.picks += 1;
             let (rest, db, dp) = c.without_ball_and_its_points(b);
-            drop(c);
             let rest = self.reduce(rest, Some((db, dp)));
             let mut parts = self.split(rest);
             parts.reverse();

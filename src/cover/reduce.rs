@@ -251,17 +251,12 @@ pub(crate) fn is_subset(small: &[u32], big: &[u32]) -> bool {
         return false;
     }
     if big.len() <= 8 * small.len() {
-        let mut j = 0;
-        for &x in small {
-            while j < big.len() && big[j] < x {
-                j += 1;
-            }
-            if j == big.len() || big[j] != x {
-                return false;
-            }
-            j += 1;
-        }
-        true
+        // One forward scan of `big`: each `x` must be the first entry not
+        // below it (an iterator scan, without index bounds checks).
+        let mut rest = big.iter();
+        small
+            .iter()
+            .all(|&x| rest.by_ref().find(|&&y| y >= x) == Some(&x))
     } else {
         let mut rest = big;
         for &x in small {

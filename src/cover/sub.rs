@@ -3,10 +3,17 @@
 //! order follows global order, so "lowest local index" is "lowest global
 //! index" and every tie-break is deterministic.
 //!
-//! The CSR arrays are copy-on-write: the subproblem of a whole instance
-//! borrows the instance's arrays (at large offsets they hold tens of
-//! millions of entries, and the first reduction removes most of them), every
-//! restriction owns its (smaller) arrays.
+//! Each direction is a list of rows over one entry buffer: row `r` is
+//! `idx[rows[r][0]..rows[r][1]]`, rows in increasing order, possibly with
+//! gaps between them. The buffers are copy-on-write: the subproblem of a
+//! whole instance borrows the instance's arrays (at large offsets they hold
+//! tens of millions of entries, and the first reduction removes most of
+//! them), every restriction owns its arrays. A restriction of an owned
+//! subproblem filters the rows where they are (each row shrinks towards its
+//! start): a side whose entries all stay costs one step per row, not one
+//! per entry, and nothing is allocated or concatenated. The reductions
+//! restrict dozens of times while removing only a few rows each time, so
+//! this halves their cost; the buffer is compacted when it is mostly gaps.
 
 #![allow(clippy::needless_range_loop)] // index loops over parallel arrays
 
@@ -22,39 +29,59 @@ const NONE: u32 = u32::MAX;
 /// parallel (below it the threads cost more than they save).
 const PARALLEL_NNZ: usize = 1 << 18;
 
+/// A row's range `[start, end)` in its entry buffer.
+type Range = [u32; 2];
+
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Sub<'a> {
     /// Global ball index of each local ball, ascending.
     pub balls: Vec<u32>,
     /// Global point index of each local point, ascending.
     pub points: Vec<u32>,
-    b_off: Cow<'a, [u32]>,
+    b_rows: Vec<Range>,
     b_idx: Cow<'a, [u32]>,
-    p_off: Cow<'a, [u32]>,
+    p_rows: Vec<Range>,
     p_idx: Cow<'a, [u32]>,
+    /// Entries of the matrix (the buffers may be longer).
+    nnz: usize,
 }
 
-/// The rows `rows` of the CSR matrix `(off, idx)`, each entry mapped
-/// through `map` and dropped when it maps to `NONE` (`map = None`: every
-/// entry kept as it is, a plain copy): the concatenated entries and the
-/// length of each new row. Large inputs are filtered in parallel chunks of
-/// rows and concatenated in order, so the result does not depend on the
-/// number of threads.
-fn filter_rows(
-    rows: &[u32],
-    off: &[u32],
-    idx: &[u32],
-    map: Option<&[u32]>,
-) -> (Vec<u32>, Vec<u32>) {
-    let row = |r: u32| &idx[off[r as usize] as usize..off[r as usize + 1] as usize];
-    let one = |rows: &[u32]| {
-        let total: usize = rows.iter().map(|&r| row(r).len()).sum();
+fn row_len(r: Range) -> usize {
+    (r[1] - r[0]) as usize
+}
+
+/// The rows of CSR offsets.
+fn ranges_of(off: &[u32]) -> Vec<Range> {
+    off.windows(2).map(|w| [w[0], w[1]]).collect()
+}
+
+/// The consecutive ranges of rows with lengths `lens`.
+fn ranges_of_lens(lens: &[u32]) -> Vec<Range> {
+    let mut at = 0u32;
+    lens.iter()
+        .map(|&l| {
+            at += l;
+            [at - l, at]
+        })
+        .collect()
+}
+
+/// The rows `rows` of `idx`, each entry mapped through `map` and dropped
+/// when it maps to `NONE` (`map = None`: every entry kept as it is, a plain
+/// copy), into a new buffer: the concatenated entries and the length of
+/// each new row. Large inputs are filtered in parallel chunks of rows and
+/// concatenated in order, so the result does not depend on the number of
+/// threads.
+fn filter_rows(rows: &[Range], idx: &[u32], map: Option<&[u32]>) -> (Vec<u32>, Vec<u32>) {
+    let row = |r: Range| &idx[r[0] as usize..r[1] as usize];
+    let one = |rows: &[Range]| {
+        let total: usize = rows.iter().map(|&r| row_len(r)).sum();
         let mut lens = Vec::with_capacity(rows.len());
         let Some(map) = map else {
             let mut out = Vec::with_capacity(total);
             for &r in rows {
                 out.extend_from_slice(row(r));
-                lens.push(row(r).len() as u32);
+                lens.push(row_len(r) as u32);
             }
             return (out, lens);
         };
@@ -74,7 +101,7 @@ fn filter_rows(
         out.truncate(w);
         (out, lens)
     };
-    let nnz: usize = rows.iter().map(|&r| row(r).len()).sum();
+    let nnz: usize = rows.iter().map(|&r| row_len(r)).sum();
     if nnz < PARALLEL_NNZ {
         return one(rows);
     }
@@ -89,6 +116,80 @@ fn filter_rows(
     (out, lens)
 }
 
+/// Maps the entries of the rows `rows` of `idx` through `map` where they
+/// are, dropping those that map to `NONE`: each row keeps its start and
+/// its end moves down. `rows` must be increasing and disjoint. Large inputs
+/// are filtered in parallel chunks of rows (each owns a disjoint slice of
+/// `idx`); every row's result is the same on any number of threads.
+fn filter_rows_in_place(rows: &mut [Range], idx: &mut [u32], map: &[u32]) {
+    // `buf` is `idx` from `base` on.
+    let one = |rows: &mut [Range], buf: &mut [u32], base: usize| {
+        for r in rows.iter_mut() {
+            let row = &mut buf[r[0] as usize - base..r[1] as usize - base];
+            // Branch-free as in `filter_rows`; the cursor never passes the
+            // entry being read.
+            let mut w = 0;
+            for i in 0..row.len() {
+                let y = map[row[i] as usize];
+                row[w] = y;
+                w += (y != NONE) as usize;
+            }
+            r[1] = r[0] + w as u32;
+        }
+    };
+    let nnz: usize = rows.iter().map(|&r| row_len(r)).sum();
+    if nnz < PARALLEL_NNZ {
+        one(rows, idx, 0);
+        return;
+    }
+    let chunk = rows.len().div_ceil(4 * rayon::current_num_threads()).max(1);
+    let mut jobs = Vec::with_capacity(rows.len().div_ceil(chunk));
+    let (mut rest, mut base) = (idx, 0usize);
+    for part in rows.chunks_mut(chunk) {
+        let (lo, hi) = (part[0][0] as usize, part[part.len() - 1][1] as usize);
+        let (_, tail) = std::mem::take(&mut rest).split_at_mut(lo - base);
+        let (mine, tail) = tail.split_at_mut(hi - lo);
+        jobs.push((part, mine, lo));
+        (rest, base) = (tail, hi);
+    }
+    jobs.into_par_iter()
+        .for_each(|(part, buf, lo)| one(part, buf, lo));
+}
+
+/// One side of a restriction: the kept rows `rows` (old ranges, increasing)
+/// of `idx`, entries mapped through `map` as in [`filter_rows`]. A borrowed
+/// buffer is copied (compactly); an owned one is filtered in place, and
+/// compacted when fewer than half its entries are live.
+fn restrict_side(
+    idx: Cow<'_, [u32]>,
+    mut rows: Vec<Range>,
+    map: Option<&[u32]>,
+) -> (Vec<u32>, Vec<Range>) {
+    let mut idx = match idx {
+        Cow::Borrowed(idx) => {
+            let (out, lens) = filter_rows(&rows, idx, map);
+            return (out, ranges_of_lens(&lens));
+        }
+        Cow::Owned(idx) => idx,
+    };
+    if let Some(map) = map {
+        filter_rows_in_place(&mut rows, &mut idx, map);
+    }
+    let live: usize = rows.iter().map(|&r| row_len(r)).sum();
+    if 2 * live < idx.len() {
+        // Rows only move down, in order.
+        let mut w = 0u32;
+        for r in rows.iter_mut() {
+            let len = r[1] - r[0];
+            idx.copy_within(r[0] as usize..r[1] as usize, w as usize);
+            *r = [w, w + len];
+            w += len;
+        }
+        idx.truncate(w as usize);
+    }
+    (idx, rows)
+}
+
 impl<'a> Sub<'a> {
     /// The whole instance, borrowing its arrays (balls without points are
     /// dropped, which needs a copy).
@@ -98,14 +199,16 @@ impl<'a> Sub<'a> {
         let s = Sub {
             balls: (0..inst.num_balls() as u32).collect(),
             points: (0..inst.num_points() as u32).collect(),
-            b_off: Cow::Borrowed(off),
+            b_rows: ranges_of(off),
             b_idx: Cow::Borrowed(idx),
-            p_off: Cow::Borrowed(p_off),
+            p_rows: ranges_of(p_off),
             p_idx: Cow::Borrowed(p_idx),
+            nnz: idx.len(),
         };
         if (0..s.nb()).any(|b| s.ball_len(b) == 0) {
             // Drop empty balls, so that every ball has a point.
-            s.restrict(&vec![true; s.nb()], &vec![true; s.np()])
+            let (nb, np) = (s.nb(), s.np());
+            s.restrict(&vec![true; nb], &vec![true; np])
         } else {
             s
         }
@@ -121,9 +224,10 @@ impl<'a> Sub<'a> {
         Sub {
             balls,
             points,
-            b_off: Cow::Owned(b_off),
+            b_rows: ranges_of(&b_off),
+            nnz: b_idx.len(),
             b_idx: Cow::Owned(b_idx),
-            p_off: Cow::Owned(p_off),
+            p_rows: ranges_of(&p_off),
             p_idx: Cow::Owned(p_idx),
         }
     }
@@ -137,7 +241,7 @@ impl<'a> Sub<'a> {
     }
 
     pub(crate) fn nnz(&self) -> usize {
-        self.b_idx.len()
+        self.nnz
     }
 
     pub(crate) fn is_empty(&self) -> bool {
@@ -147,28 +251,30 @@ impl<'a> Sub<'a> {
     /// Local points of local ball `b`, sorted.
     #[inline]
     pub(crate) fn ball(&self, b: usize) -> &[u32] {
-        &self.b_idx[self.b_off[b] as usize..self.b_off[b + 1] as usize]
+        let [s, e] = self.b_rows[b];
+        &self.b_idx[s as usize..e as usize]
     }
 
     /// Local balls of local point `p`, sorted.
     #[inline]
     pub(crate) fn point(&self, p: usize) -> &[u32] {
-        &self.p_idx[self.p_off[p] as usize..self.p_off[p + 1] as usize]
+        let [s, e] = self.p_rows[p];
+        &self.p_idx[s as usize..e as usize]
     }
 
     #[inline]
     pub(crate) fn ball_len(&self, b: usize) -> usize {
-        (self.b_off[b + 1] - self.b_off[b]) as usize
+        row_len(self.b_rows[b])
     }
 
     #[inline]
     pub(crate) fn point_len(&self, p: usize) -> usize {
-        (self.p_off[p + 1] - self.p_off[p]) as usize
+        row_len(self.p_rows[p])
     }
 
     /// The submatrix of kept balls and kept points; balls left without
     /// points are dropped (an empty ball is dominated by any other).
-    pub(crate) fn restrict(&self, keep_ball: &[bool], keep_point: &[bool]) -> Sub<'static> {
+    pub(crate) fn restrict(self, keep_ball: &[bool], keep_point: &[bool]) -> Sub<'static> {
         self.restrict_impl(keep_ball, keep_point, None).0
     }
 
@@ -176,7 +282,7 @@ impl<'a> Sub<'a> {
     /// survivors and flagging every ball that lost points and every point
     /// that lost balls.
     pub(crate) fn restrict_tracked(
-        &self,
+        self,
         keep_ball: &[bool],
         keep_point: &[bool],
         db: &[bool],
@@ -189,80 +295,82 @@ impl<'a> Sub<'a> {
 
     #[allow(clippy::type_complexity)]
     fn restrict_impl(
-        &self,
+        self,
         keep_ball: &[bool],
         keep_point: &[bool],
         flags: Option<(&[bool], &[bool])>,
     ) -> (Sub<'static>, Option<(Vec<bool>, Vec<bool>)>) {
-        let mut map = vec![NONE; self.np()];
+        let Sub {
+            balls: old_balls,
+            points: old_points,
+            b_rows,
+            b_idx,
+            p_rows,
+            p_idx,
+            nnz: _,
+        } = self;
+        let (nb, np) = (old_balls.len(), old_points.len());
+        let mut map = vec![NONE; np];
         let mut kept_points = Vec::new();
-        for p in 0..self.np() {
+        for p in 0..np {
             if keep_point[p] {
                 map[p] = kept_points.len() as u32;
                 kept_points.push(p as u32);
             }
         }
-        let kept_balls: Vec<u32> = (0..self.nb() as u32)
-            .filter(|&b| keep_ball[b as usize])
-            .collect();
-        // When every point stays, the ball lists are copied, not mapped.
-        let all_points = kept_points.len() == self.np();
-        let (b_idx, b_lens) = filter_rows(
-            &kept_balls,
-            &self.b_off,
-            &self.b_idx,
+        let kept_balls: Vec<u32> = (0..nb as u32).filter(|&b| keep_ball[b as usize]).collect();
+        // When every point stays, the ball lists are kept as they are.
+        let all_points = kept_points.len() == np;
+        let (b_idx, kb_rows) = restrict_side(
+            b_idx,
+            kept_balls.iter().map(|&b| b_rows[b as usize]).collect(),
             (!all_points).then_some(&map[..]),
         );
         // Balls left without points are dropped; they add no entries.
         let mut balls = Vec::with_capacity(kept_balls.len());
-        let mut b_off = Vec::with_capacity(kept_balls.len() + 1);
-        b_off.push(0u32);
+        let mut new_b_rows = Vec::with_capacity(kept_balls.len());
         let mut new_db = Vec::new();
-        let mut bmap = vec![NONE; self.nb()];
-        for (&b, &len) in kept_balls.iter().zip(&b_lens) {
+        let mut bmap = vec![NONE; nb];
+        for (&b, &r) in kept_balls.iter().zip(&kb_rows) {
+            let len = row_len(r);
             if len == 0 {
                 continue;
             }
             let b = b as usize;
             bmap[b] = balls.len() as u32;
-            balls.push(self.balls[b]);
-            b_off.push(b_off.last().unwrap() + len);
+            balls.push(old_balls[b]);
+            new_b_rows.push(r);
             if let Some((db, _)) = flags {
-                new_db.push(db[b] || (len as usize) < self.ball_len(b));
+                new_db.push(db[b] || len < row_len(b_rows[b]));
             }
         }
         // The other direction by filtering (order-preserving), not by
         // transposing.
-        let all_balls = balls.len() == self.nb();
-        let (p_idx, p_lens) = filter_rows(
-            &kept_points,
-            &self.p_off,
-            &self.p_idx,
+        let all_balls = balls.len() == nb;
+        let (p_idx, new_p_rows) = restrict_side(
+            p_idx,
+            kept_points.iter().map(|&p| p_rows[p as usize]).collect(),
             (!all_balls).then_some(&bmap[..]),
         );
-        let mut p_off = Vec::with_capacity(kept_points.len() + 1);
-        p_off.push(0u32);
-        for &len in &p_lens {
-            p_off.push(p_off.last().unwrap() + len);
-        }
         let s = Sub {
             balls,
             points: kept_points
                 .iter()
-                .map(|&p| self.points[p as usize])
+                .map(|&p| old_points[p as usize])
                 .collect(),
-            b_off: Cow::Owned(b_off),
+            nnz: new_b_rows.iter().map(|&r| row_len(r)).sum(),
+            b_rows: new_b_rows,
             b_idx: Cow::Owned(b_idx),
-            p_off: Cow::Owned(p_off),
+            p_rows: new_p_rows,
             p_idx: Cow::Owned(p_idx),
         };
-        debug_assert_eq!(s.p_idx.len(), s.b_idx.len());
+        debug_assert_eq!(s.nnz, s.p_rows.iter().map(|&r| row_len(r)).sum::<usize>());
         debug_assert!((0..s.np()).all(|p| s.point_len(p) > 0));
         let flags = flags.map(|(_, dp)| {
             let new_dp = (0..s.np())
                 .map(|q| {
                     let p = kept_points[q] as usize;
-                    dp[p] || s.point_len(q) < self.point_len(p)
+                    dp[p] || s.point_len(q) < row_len(p_rows[p])
                 })
                 .collect();
             (new_db, new_dp)
@@ -273,7 +381,7 @@ impl<'a> Sub<'a> {
     /// Removes local ball `b` together with every point it covers (a
     /// greedy pick), flagging what changed for the next reduction.
     pub(crate) fn without_ball_and_its_points(
-        &self,
+        self,
         b: usize,
     ) -> (Sub<'static>, Vec<bool>, Vec<bool>) {
         let mut keep_ball = vec![true; self.nb()];
@@ -282,12 +390,8 @@ impl<'a> Sub<'a> {
         for &p in self.ball(b) {
             keep_point[p as usize] = false;
         }
-        self.restrict_tracked(
-            &keep_ball,
-            &keep_point,
-            &vec![false; self.nb()],
-            &vec![false; self.np()],
-        )
+        let (nb, np) = (self.nb(), self.np());
+        self.restrict_tracked(&keep_ball, &keep_point, &vec![false; nb], &vec![false; np])
     }
 
     /// Connected components of the bipartite ball-point graph, each as its
@@ -350,5 +454,71 @@ impl<'a> Sub<'a> {
             .into_iter()
             .map(|(balls, points, off, idx)| Sub::from_parts(balls, points, off, idx))
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Restricting an owned subproblem in place (parallel above
+    /// `PARALLEL_NNZ` entries, with and without compaction) gives the same
+    /// matrix as restricting a borrowed one into fresh arrays, on any number
+    /// of threads.
+    #[test]
+    fn in_place_restriction_is_the_fresh_one() {
+        let (nb, np) = (3000usize, 2000usize);
+        let mut x = 5u64;
+        let mut next = |n: u64| {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 33) % n
+        };
+        let lists: Vec<Vec<u32>> = (0..nb)
+            .map(|_| (0..200).map(|_| next(np as u64) as u32).collect())
+            .chain((0..np as u32).map(|p| vec![p]))
+            .collect();
+        let inst = Instance::from_ball_lists(np, &lists).unwrap();
+        assert!(inst.nonzeros() > 2 * PARALLEL_NNZ);
+        let masks: Vec<(Vec<bool>, Vec<bool>)> = [(50, 1000), (1000, 3), (2, 2)]
+            .iter()
+            .map(|&(kb, kp)| {
+                (
+                    // The singleton balls stay, so every point keeps a ball.
+                    (0..nb + np).map(|b| b >= nb || next(kb) != 0).collect(),
+                    (0..np).map(|_| next(kp) != 0).collect(),
+                )
+            })
+            .collect();
+        let rows = |s: &Sub| -> Vec<Vec<u32>> {
+            (0..s.nb())
+                .map(|b| s.ball(b).to_vec())
+                .chain((0..s.np()).map(|p| s.point(p).to_vec()))
+                .collect()
+        };
+        for threads in [1, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut s =
+                    Sub::from_instance(&inst).restrict(&vec![true; nb + np], &vec![true; np]);
+                for (kb, kp) in &masks {
+                    let (kb, kp) = (&kb[..s.nb()], &kp[..s.np()]);
+                    let fresh = Sub {
+                        b_idx: Cow::Borrowed(&s.b_idx),
+                        p_idx: Cow::Borrowed(&s.p_idx),
+                        ..s.clone()
+                    }
+                    .restrict(kb, kp);
+                    s = s.restrict(kb, kp);
+                    assert_eq!(rows(&s), rows(&fresh), "{threads} threads");
+                    assert_eq!((&s.balls, &s.points), (&fresh.balls, &fresh.points));
+                    assert_eq!(s.nnz(), fresh.nnz());
+                }
+            });
+        }
     }
 }
