@@ -34,11 +34,12 @@ pub(crate) fn check_u32(what: &'static str, value: usize) -> Result<(), CoverErr
     Ok(())
 }
 
-/// Transposes a CSR matrix with `rows` rows over `cols` columns. The result's
-/// lists are sorted because rows are visited in order. Large matrices are
-/// transposed in parallel: each task owns a range of columns (a disjoint
-/// slice of the output) and scans all rows, so the result does not depend on
-/// the number of threads.
+/// Transposes a CSR matrix with `rows` rows over `cols` columns; each row
+/// must be sorted. The result's lists are sorted because rows are visited in
+/// order. Large matrices are transposed in parallel: each task owns a range
+/// of columns (a disjoint slice of the output) and visits all rows, so the
+/// result does not depend on the number of threads. A task finds its part
+/// of a row by binary search, so every entry is read once in all.
 pub(crate) fn transpose(cols: usize, off: &[u32], idx: &[u32]) -> (Vec<u32>, Vec<u32>) {
     use rayon::prelude::*;
     let mut toff = vec![0u32; cols + 1];
@@ -75,12 +76,14 @@ pub(crate) fn transpose(cols: usize, off: &[u32], idx: &[u32]) -> (Vec<u32>, Vec
         let base = toff[lo];
         let mut pos: Vec<u32> = toff[lo..hi].iter().map(|&o| o - base).collect();
         for r in 0..rows {
-            for &c in &idx[off[r] as usize..off[r + 1] as usize] {
-                let c = c as usize;
-                if c >= lo && c < hi {
-                    out[pos[c - lo] as usize] = r as u32;
-                    pos[c - lo] += 1;
-                }
+            let row = &idx[off[r] as usize..off[r + 1] as usize];
+            debug_assert!(row.windows(2).all(|w| w[0] < w[1]));
+            let a = row.partition_point(|&c| (c as usize) < lo);
+            let b = a + row[a..].partition_point(|&c| (c as usize) < hi);
+            for &c in &row[a..b] {
+                let k = c as usize - lo;
+                out[pos[k] as usize] = r as u32;
+                pos[k] += 1;
             }
         }
     };

@@ -121,15 +121,26 @@ fn filter_rows(rows: &[Range], idx: &[u32], map: Option<&[u32]>) -> (Vec<u32>, V
 /// its end moves down. `rows` must be increasing and disjoint. Large inputs
 /// are filtered in parallel chunks of rows (each owns a disjoint slice of
 /// `idx`); every row's result is the same on any number of threads.
+///
+/// `map` is order-preserving (a renumbering of the kept entries), so it is
+/// the identity below its first change: the entries of a row below that are
+/// skipped (found by binary search; a restriction that removes a few
+/// elements changes the numbers of only the higher ones).
 fn filter_rows_in_place(rows: &mut [Range], idx: &mut [u32], map: &[u32]) {
+    let same = map
+        .iter()
+        .enumerate()
+        .position(|(i, &m)| m as usize != i)
+        .unwrap_or(map.len()) as u32;
     // `buf` is `idx` from `base` on.
     let one = |rows: &mut [Range], buf: &mut [u32], base: usize| {
         for r in rows.iter_mut() {
             let row = &mut buf[r[0] as usize - base..r[1] as usize - base];
             // Branch-free as in `filter_rows`; the cursor never passes the
             // entry being read.
-            let mut w = 0;
-            for i in 0..row.len() {
+            let skip = row.partition_point(|&x| x < same);
+            let mut w = skip;
+            for i in skip..row.len() {
                 let y = map[row[i] as usize];
                 row[w] = y;
                 w += (y != NONE) as usize;

@@ -100,9 +100,9 @@ impl KdTree {
             let node = &self.nodes[stack[top] as usize];
             let (mut dmin, mut dmax) = (0.0, 0.0);
             for ((&lo, &hi), &ck) in node.lo.iter().zip(&node.hi).zip(&c) {
-                let d = (lo - ck).max(ck - hi).max(0.0);
+                let d = max(max(lo - ck, ck - hi), 0.0);
                 dmin += d * d;
-                let f = (ck - lo).abs().max((hi - ck).abs());
+                let f = max((ck - lo).abs(), (hi - ck).abs());
                 dmax += f * f;
             }
             if dmin > r2 {
@@ -123,6 +123,19 @@ impl KdTree {
                 top += 2;
             }
         }
+    }
+}
+
+/// The larger of `a` and `b` by one comparison (one instruction, where
+/// `f64::max` also orders NaN). Only for the node bounds of
+/// [`KdTree::within`]: with a NaN centre every bound is NaN or 0 either
+/// way, and the per-point test rejects every point, as before.
+#[inline]
+fn max(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
     }
 }
 
