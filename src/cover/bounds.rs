@@ -52,34 +52,63 @@ pub(crate) fn share_sum(s: &Sub) -> f64 {
 /// on the number of threads.
 pub(crate) fn lagrangian_value(s: &Sub, u: &[f64], x: &mut [bool]) -> f64 {
     const CHUNK: usize = 256;
-    let reduced = |b: usize| 1.0 - s.ball(b).iter().map(|&p| u[p as usize]).sum::<f64>();
     let mut l: f64 = u.iter().sum();
-    if s.nnz() < 100_000 {
-        for b in 0..s.nb() {
-            let r = reduced(b);
-            x[b] = r < 0.0;
-            if r < 0.0 {
-                l += r;
+    // The reduced costs of the balls `first..` of one chunk: their signs in
+    // `xs`, the negative ones added to `part` in order.
+    let chunk = |first: usize, xs: &mut [bool], mut part: f64| {
+        let mut r = [0.0; LANES];
+        for (k, xl) in xs.chunks_mut(LANES).enumerate() {
+            let b = first + k * LANES;
+            reduced_costs(s, u, b, &mut r[..xl.len()]);
+            for (xb, &rb) in xl.iter_mut().zip(&r) {
+                *xb = rb < 0.0;
+                if rb < 0.0 {
+                    part += rb;
+                }
             }
         }
-        return l;
+        part
+    };
+    if s.nnz() < 100_000 {
+        return chunk(0, x, l);
     }
     let parts: Vec<f64> = x
         .par_chunks_mut(CHUNK)
         .enumerate()
-        .map(|(i, xs)| {
-            let mut part = 0.0;
-            for (k, xb) in xs.iter_mut().enumerate() {
-                let r = reduced(i * CHUNK + k);
-                *xb = r < 0.0;
-                if r < 0.0 {
-                    part += r;
-                }
-            }
-            part
-        })
+        .map(|(i, xs)| chunk(i * CHUNK, xs, 0.0))
         .collect();
-    l + parts.iter().sum::<f64>()
+    l += parts.iter().sum::<f64>();
+    l
+}
+
+/// Balls whose sums [`reduced_costs`] interleaves.
+const LANES: usize = 4;
+
+/// `r[k] = 1 - sum_{p in b + k} u_p` for the balls `b..b + r.len()` (at
+/// most [`LANES`]). Each sum runs over its ball's points in order, as a
+/// plain sum would (so the values are bit for bit the same), but the sums
+/// of the balls advance together: the additions of one ball depend on each
+/// other, those of different balls do not, so the processor overlaps them
+/// instead of waiting for each addition in turn.
+fn reduced_costs(s: &Sub, u: &[f64], b: usize, r: &mut [f64]) {
+    let mut lists: [&[u32]; LANES] = [&[]; LANES];
+    for (k, l) in lists.iter_mut().take(r.len()).enumerate() {
+        *l = s.ball(b + k);
+    }
+    let common = lists.iter().map(|l| l.len()).min().unwrap_or(0);
+    // `Sum for f64` starts from -0.0.
+    let mut acc = [-0.0f64; LANES];
+    for i in 0..common {
+        for k in 0..LANES {
+            acc[k] += u[lists[k][i] as usize];
+        }
+    }
+    for (k, rk) in r.iter_mut().enumerate() {
+        for &p in &lists[k][common..] {
+            acc[k] += u[p as usize];
+        }
+        *rk = 1.0 - acc[k];
+    }
 }
 
 /// Rounds a fractional lower bound up, after subtracting a relative
@@ -230,4 +259,50 @@ pub(crate) fn subgradient(
         }
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cover::Instance;
+
+    /// The interleaved sums give `L(u)` and `x` bit for bit as the plain
+    /// per-ball sums do, below and above the parallel threshold.
+    #[test]
+    fn lagrangian_value_is_the_plain_sum() {
+        let mut z = 17u64;
+        let mut next = |n: u64| {
+            z = z
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (z >> 33) % n
+        };
+        for (nb, np, len) in [(37usize, 50usize, 9u64), (1500, 3000, 140)] {
+            let lists: Vec<Vec<u32>> = (0..nb)
+                .map(|_| (0..1 + next(len)).map(|_| next(np as u64) as u32).collect())
+                .chain((0..np as u32).map(|p| vec![p]))
+                .collect();
+            let inst = Instance::from_ball_lists(np, &lists).unwrap();
+            let s = Sub::from_instance(&inst);
+            assert_eq!(s.nnz() >= 100_000, nb > 100, "both paths");
+            let u: Vec<f64> = (0..np).map(|_| next(1000) as f64 / 9973.0).collect();
+            let r: Vec<f64> = (0..s.nb())
+                .map(|b| 1.0 - s.ball(b).iter().map(|&p| u[p as usize]).sum::<f64>())
+                .collect();
+            let want_x: Vec<bool> = r.iter().map(|&r| r < 0.0).collect();
+            let negative_sum =
+                |init: f64, r: &[f64]| r.iter().filter(|&&r| r < 0.0).fold(init, |a, &r| a + r);
+            let l: f64 = u.iter().sum();
+            let want = if s.nnz() < 100_000 {
+                negative_sum(l, &r)
+            } else {
+                // The parallel path adds the partial sums of chunks.
+                l + r.chunks(256).map(|c| negative_sum(0.0, c)).sum::<f64>()
+            };
+            let mut x = vec![false; s.nb()];
+            let got = lagrangian_value(&s, &u, &mut x);
+            assert_eq!(got.to_bits(), want.to_bits(), "{nb} balls");
+            assert_eq!(x, want_x);
+        }
+    }
 }
