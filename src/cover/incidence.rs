@@ -90,6 +90,12 @@ pub fn incidence(
                 let w = bits.sort_dedup(&mut flat[start..]);
                 flat.truncate(start + w);
                 lens.push(w as u32);
+                if k == 0 {
+                    // Balls of nearby indices hold similar numbers of
+                    // points: size the buffer for the chunk at once rather
+                    // than copying it on every doubling.
+                    flat.reserve((w + w / 4) * (part.len() - 1));
+                }
             }
             (flat, lens)
         })
