@@ -302,25 +302,9 @@ fn f32_step(f: f32, upwards: bool) -> f32 {
 
 /// The bounding box of a triangle, rounded outwards to `f32`.
 fn outward_box(a: Point3, b: Point3, c: Point3) -> ([f32; 3], [f32; 3]) {
-    let down = |x: f64| {
-        let f = x as f32;
-        if f64::from(f) > x {
-            f32_step(f, false)
-        } else {
-            f
-        }
-    };
-    let up = |x: f64| {
-        let f = x as f32;
-        if f64::from(f) < x {
-            f32_step(f, true)
-        } else {
-            f
-        }
-    };
     (
-        [0, 1, 2].map(|k| down(a[k].min(b[k]).min(c[k]))),
-        [0, 1, 2].map(|k| up(a[k].max(b[k]).max(c[k]))),
+        [0, 1, 2].map(|k| f32_below(a[k].min(b[k]).min(c[k]))),
+        [0, 1, 2].map(|k| f32_above(a[k].max(b[k]).max(c[k]))),
     )
 }
 
