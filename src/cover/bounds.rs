@@ -270,13 +270,8 @@ mod tests {
     /// per-ball sums do, below and above the parallel threshold.
     #[test]
     fn lagrangian_value_is_the_plain_sum() {
-        let mut z = 17u64;
-        let mut next = |n: u64| {
-            z = z
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (z >> 33) % n
-        };
+        let mut rng = crate::cover::Lcg(17);
+        let mut next = |n: u64| rng.next(n);
         for (nb, np, len) in [(37usize, 50usize, 9u64), (1500, 3000, 140)] {
             let lists: Vec<Vec<u32>> = (0..nb)
                 .map(|_| (0..1 + next(len)).map(|_| next(np as u64) as u32).collect())

@@ -201,13 +201,8 @@ mod tests {
     /// fewer per swap.
     #[test]
     fn random_covers_stay_covers() {
-        let mut x = 1u64;
-        let mut next = |n: u64| {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (x >> 33) % n
-        };
+        let mut rng = crate::cover::Lcg(1);
+        let mut next = |n: u64| rng.next(n);
         for _ in 0..200 {
             let n = 5 + next(40) as u32;
             let m = 3 + next(40) as usize;

@@ -191,17 +191,10 @@ mod tests {
     #[test]
     fn bitsort_sorts_and_dedups() {
         let mut bits = BitSort::new(5000);
-        let mut x = 7u64;
+        let mut rng = crate::cover::Lcg(7);
         for len in [0, 1, 5, 31, 32, 33, 100, 1000, 3000] {
             for spread in [40u64, 5000] {
-                let mut l: Vec<u32> = (0..len)
-                    .map(|_| {
-                        x = x
-                            .wrapping_mul(6364136223846793005)
-                            .wrapping_add(1442695040888963407);
-                        ((x >> 33) % spread) as u32
-                    })
-                    .collect();
+                let mut l: Vec<u32> = (0..len).map(|_| rng.next(spread) as u32).collect();
                 let mut want = l.clone();
                 want.sort_unstable();
                 want.dedup();

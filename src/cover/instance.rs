@@ -271,18 +271,11 @@ mod tests {
     #[test]
     fn parallel_transpose_is_the_sequential_one() {
         let (rows, cols) = (5000usize, 3001usize);
-        let mut x = 99u64;
+        let mut rng = crate::cover::Lcg(99);
         let mut off = vec![0u32];
         let mut idx = Vec::new();
         for _ in 0..rows {
-            let mut row: Vec<u32> = (0..300)
-                .map(|_| {
-                    x = x
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    ((x >> 33) % cols as u64) as u32
-                })
-                .collect();
+            let mut row: Vec<u32> = (0..300).map(|_| rng.next(cols as u64) as u32).collect();
             row.sort_unstable();
             row.dedup();
             idx.extend(row);

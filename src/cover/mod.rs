@@ -70,6 +70,22 @@ mod settings;
 mod sub;
 mod verify;
 
+/// A tiny deterministic generator for the unit tests (no dev-dependency
+/// needed): `next(n)` is uniform enough in `0..n`.
+#[cfg(test)]
+pub(crate) struct Lcg(pub(crate) u64);
+
+#[cfg(test)]
+impl Lcg {
+    pub(crate) fn next(&mut self, n: u64) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 33) % n
+    }
+}
+
 pub use exact::{solve_exact, ExactResult};
 pub use greedy::greedy;
 pub use hybrid::{solve, CoverResult, CoverStats, CoverTimings, OverheadBounds, Status};

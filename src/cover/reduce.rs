@@ -457,17 +457,7 @@ where
 mod tests {
     use super::*;
 
-    /// A tiny deterministic generator (no dev-dependency in unit tests).
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self, n: u64) -> u64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 33) % n
-        }
-    }
+    use crate::cover::Lcg;
 
     fn random_instance(rng: &mut Lcg) -> Instance {
         let n = 5 + rng.next(60) as u32;

@@ -479,13 +479,8 @@ mod tests {
     #[test]
     fn in_place_restriction_is_the_fresh_one() {
         let (nb, np) = (3000usize, 2000usize);
-        let mut x = 5u64;
-        let mut next = |n: u64| {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (x >> 33) % n
-        };
+        let mut rng = crate::cover::Lcg(5);
+        let mut next = |n: u64| rng.next(n);
         let lists: Vec<Vec<u32>> = (0..nb)
             .map(|_| (0..200).map(|_| next(np as u64) as u32).collect())
             .chain((0..np as u32).map(|p| vec![p]))
