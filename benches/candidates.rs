@@ -2,7 +2,7 @@
 //! the dragon: prints a table. Goals (Poles issue): at most 0.3 s for the
 //! bunny and 0.5 s for the dragon on 2 cores, labelling at most 30% of it.
 //! Columns: `delaunay` (single threaded); `prepare`, the self-intersection
-//! search and corner tree, which run on the other core meanwhile;
+//! search and corner index, which run on the other core meanwhile;
 //! `voronoi`, circumcentres and each point's Voronoi vertices by distance;
 //! `labels` (free Voronoi edges, ray shooting, Lemma 2, pole search);
 //! `balls`; `total`, the wall time of the stage; `label%` = labels / total;

@@ -85,7 +85,7 @@ pub struct Timings {
     /// Delaunay tetrahedralization.
     pub delaunay: f64,
     /// The labeller's preparation: the mesh's self-intersection search
-    /// (once per mesh; cached in [`ValidMesh`]) and the corner tree. It
+    /// (once per mesh; cached in [`ValidMesh`]) and the corner index. It
     /// runs on another thread while the Delaunay tetrahedralization (single
     /// threaded) is built, so it adds to `total` only when it takes longer.
     pub prepare: f64,
@@ -399,6 +399,8 @@ fn pole_search(
     let mut asked = vec![u32::MAX; dt.num_finite_tets()];
     // Sample points that have been the target of a ray.
     let mut targeted = vec![false; n];
+    // Per sample point, how many of this round's rays could go to it.
+    let mut shared = vec![0u32; n];
     let mut pole: Vec<Option<u32>> = vec![None; n];
     // Each open point's place in its row: the farthest vertex not yet known
     // to be outside.
@@ -463,17 +465,7 @@ fn pole_search(
                 vs
             })
             .collect();
-        let targets: Vec<u32> = vertices
-            .iter()
-            .map(|&vs| {
-                let p = vs
-                    .into_iter()
-                    .find(|&v| targeted[v as usize])
-                    .unwrap_or(vs[0]);
-                targeted[p as usize] = true;
-                p
-            })
-            .collect();
+        let targets = choose_targets(&vertices, &mut targeted, &mut shared);
         // Rays to one target one after the other: its list and fan stay in
         // cache.
         let mut by_target: Vec<(u32, u32)> = targets
@@ -515,6 +507,40 @@ fn pole_search(
         pole,
         rounds,
     }
+}
+
+/// The target of each ray: a vertex of its tetrahedron (`vertices`, sorted)
+/// that has been a target before if any, so that its Lemma-1 list is
+/// reused; otherwise the vertex the most of this round's new rays could go
+/// to (the smallest on ties), so that few new lists are built. Marks the
+/// targets in `targeted`; `shared` is zero before and after.
+fn choose_targets(vertices: &[[u32; 4]], targeted: &mut [bool], shared: &mut [u32]) -> Vec<u32> {
+    let is_new = |vs: &[u32; 4], targeted: &[bool]| vs.iter().all(|&v| !targeted[v as usize]);
+    for vs in vertices.iter().filter(|vs| is_new(vs, targeted)) {
+        for &v in vs {
+            shared[v as usize] += 1;
+        }
+    }
+    let targets = vertices
+        .iter()
+        .map(|vs| {
+            let p = match vs.iter().find(|&&v| targeted[v as usize]) {
+                Some(&v) => v,
+                // max_by_key keeps the last maximum: scan from the largest.
+                None => *vs
+                    .iter()
+                    .rev()
+                    .max_by_key(|&&v| shared[v as usize])
+                    .unwrap_or(&vs[0]),
+            };
+            targeted[p as usize] = true;
+            p
+        })
+        .collect();
+    for &v in vertices.iter().flatten() {
+        shared[v as usize] = 0;
+    }
+    targets
 }
 
 /// Most Voronoi vertices one Lemma-2 walk labels: the walk is cheap, but

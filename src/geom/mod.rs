@@ -3,6 +3,7 @@
 //! coordinates turn into decisions.
 
 pub mod exact_circumcenter;
+pub(crate) mod hilbert;
 pub mod kdtree;
 pub mod predicates;
 mod wide;
@@ -57,35 +58,6 @@ impl Aabb {
     #[inline]
     pub(crate) fn overlaps(&self, other: &Aabb) -> bool {
         (0..3).all(|k| self.lo[k] <= other.hi[k] && other.lo[k] <= self.hi[k])
-    }
-
-    /// The box of one point.
-    #[inline]
-    pub(crate) fn point(p: Point3) -> Aabb {
-        Aabb { lo: p, hi: p }
-    }
-
-    /// The squared distance from `c` to the box (0 inside).
-    #[inline]
-    pub(crate) fn distance2(&self, c: Point3) -> f64 {
-        let mut d2 = 0.0;
-        for ((&lo, &hi), &ck) in self.lo.iter().zip(&self.hi).zip(&c) {
-            let d = (lo - ck).max(ck - hi).max(0.0);
-            d2 += d * d;
-        }
-        d2
-    }
-
-    /// The axis along which the box is longest (the first of equals).
-    pub(crate) fn longest_axis(&self) -> usize {
-        let ext = [0, 1, 2].map(|k| self.hi[k] - self.lo[k]);
-        if ext[0] >= ext[1] && ext[0] >= ext[2] {
-            0
-        } else if ext[1] >= ext[2] {
-            1
-        } else {
-            2
-        }
     }
 }
 

@@ -4,8 +4,8 @@
 //! To label a Voronoi vertex `u` of the cell of sample point `p`, look at
 //! the segment from `u` to `p`. By Lemma 1 every boundary triangle that
 //! crosses it has a corner inside the critical sphere `S_p`, so the
-//! triangles incident to the points that a kd-tree range query finds in
-//! `S_p` are all the candidates. The label is then
+//! triangles incident to the points that a range query (a grid of levels
+//! over the corners, `corners`) finds in `S_p` are all the candidates. The label is then
 //!
 //! * the side of `A` just next to `p` along the segment, decided from the
 //!   triangles incident to `p` (the paper's "first hit is `p`" case), and
@@ -31,7 +31,7 @@ mod corners;
 mod reach;
 mod sos;
 
-use corners::{Corner, CornerTree};
+use corners::{Corner, Corners};
 
 /// The exact sign (-1, 0, +1) of `orient3d(a, b, c, d)`.
 pub fn orient_sign(a: Point3, b: Point3, c: Point3, d: Point3) -> i8 {
@@ -193,7 +193,7 @@ fn own_r2(positions: &[Point3], triangles: &[[u32; 3]]) -> Vec<f64> {
         .collect()
 }
 
-/// The corner tree: each vertex with its triangles, each triangle searched
+/// The corner index: each vertex with its triangles, each triangle searched
 /// within its largest critical sphere (`2 R^2`, reached at `|p - u| = R`),
 /// grown by `grow`.
 fn corner_tree(
@@ -201,7 +201,7 @@ fn corner_tree(
     (vt_start, vt_tris): (&[u32], &[u32]),
     r2: &[f64],
     grow: f64,
-) -> CornerTree {
+) -> Corners {
     let mut corners = Vec::with_capacity(positions.len());
     let mut list = Vec::with_capacity(vt_tris.len());
     for (v, &pos) in positions.iter().enumerate() {
@@ -220,16 +220,16 @@ fn corner_tree(
             });
         }
     }
-    CornerTree::new(corners, list)
+    Corners::new(corners, list)
 }
 
 /// The labeller's triangle order: each triangle at its first appearance in
-/// the corner tree's lists. Returns the new index of each mesh triangle and
+/// the corner index's lists (a space-filling-curve order). Returns the new index of each mesh triangle and
 /// the mesh index of each new one.
-fn spatial_order(tree: &CornerTree, num_triangles: usize) -> (Vec<u32>, Vec<u32>) {
+fn spatial_order(tree: &Corners, num_triangles: usize) -> (Vec<u32>, Vec<u32>) {
     let mut local_of = vec![u32::MAX; num_triangles];
     let mut mesh_of = Vec::with_capacity(num_triangles);
-    // A triangle without a corner in the tree cannot occur (each has
+    // A triangle without a corner in the index cannot occur (each has
     // three), but appending all of them makes the map total whatever the
     // input.
     for t in tree.triangles().chain(0..num_triangles as u32) {
@@ -257,7 +257,7 @@ pub struct Labeller<'a> {
     vt_start: Vec<u32>,
     vt_tris: Vec<u32>,
     /// The corners of every triangle.
-    corners: CornerTree,
+    corners: Corners,
     /// Each triangle's own `R^2` (see [`own_r2`]), rounded up.
     tri_r2: Vec<f32>,
     /// Per sample point, the bound of [`Labeller::triangle_size_bound`].
@@ -309,8 +309,8 @@ fn outward_box(a: Point3, b: Point3, c: Point3) -> ([f32; 3], [f32; 3]) {
 }
 
 impl<'a> Labeller<'a> {
-    /// Prepares the labeller: the vertex-to-triangle incidence, a kd-tree
-    /// over the vertices, the longest edge `L` and the bounding box.
+    /// Prepares the labeller: the vertex-to-triangle incidence, the corner
+    /// index over the vertices, the longest edge `L` and the bounding box.
     /// `slack` grows the critical sphere's radius by that fraction, so that
     /// round-off in the constructed Voronoi vertex can never drop a
     /// crossing triangle from Lemma 1's candidates.
