@@ -24,6 +24,7 @@ use crate::label::{DecidedBy, Label, Labeller, Scratch};
 use crate::mesh::ValidMesh;
 use crate::settings::Settings;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Instant;
 
 /// Why the candidates could not be computed.
@@ -294,6 +295,17 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     Ok(c)
 }
 
+/// An open point's step in a round of the pole search: its next vertex `t`
+/// not known to be outside (at place `c` of its row), the vertex's
+/// component `r` and label so far.
+struct Advance {
+    p: u32,
+    c: u32,
+    t: u32,
+    r: u32,
+    label: u8,
+}
+
 /// Labels and poles found by the search.
 struct Search {
     labels: Vec<u8>,
@@ -394,65 +406,67 @@ fn pole_search(
 ) -> Search {
     let n = dt.num_vertices();
     let mut book = LabelBook::new(root);
-    // The round in which each component last had a request: one ray per
-    // component and round.
-    let mut asked = vec![u32::MAX; dt.num_finite_tets()];
+    // Per component, the first open point (the smallest: `open` stays
+    // sorted) asking for one of its vertices this round: one ray per
+    // component and round. `u32::MAX` between rounds.
+    let first_asker: Vec<AtomicU32> = (0..dt.num_finite_tets())
+        .map(|_| AtomicU32::new(u32::MAX))
+        .collect();
     // Sample points that have been the target of a ray.
     let mut targeted = vec![false; n];
     // Per sample point, how many of this round's rays could go to it.
     let mut shared = vec![0u32; n];
     let mut pole: Vec<Option<u32>> = vec![None; n];
-    // Each open point's place in its row: the farthest vertex not yet known
-    // to be outside.
-    let mut cursor: Vec<u32> = start[..n].to_vec();
-    let mut open: Vec<u32> = (0..n as u32).collect();
+    // The open points, each with its place in its row: the farthest vertex
+    // not yet known to be outside.
+    let mut open: Vec<(u32, u32)> = (0..n as u32).map(|p| (p, start[p as usize])).collect();
     let mut rounds = 0;
     while !open.is_empty() {
-        let mut requests: Vec<u32> = Vec::new();
-        let mut still_open = Vec::with_capacity(open.len());
         // Each open point's next vertex not known to be outside, with its
         // label and component, in parallel.
-        let moved: Vec<(u32, u8, u32)> = open
+        let moved: Vec<Advance> = open
             .par_iter()
-            .map(|&p| {
-                let (mut c, end) = (cursor[p as usize], start[p as usize + 1]);
+            .map(|&(p, cursor)| {
+                let (mut c, end) = (cursor, start[p as usize + 1]);
                 while c < end {
-                    let t = order[c as usize] as usize;
-                    let label = book.label(t);
+                    let t = order[c as usize];
+                    let label = book.label(t as usize);
                     if label != OUTSIDE {
-                        return (c, label, root[t]);
+                        let r = root[t as usize];
+                        return Advance { p, c, t, r, label };
                     }
                     c += 1;
                 }
-                (c, OUTSIDE, 0)
+                // No vertex inside: a point without a pole.
+                Advance {
+                    p,
+                    c,
+                    t: u32::MAX,
+                    r: 0,
+                    label: OUTSIDE,
+                }
             })
             .collect();
-        for (&p, &(c, label, r)) in open.iter().zip(&moved) {
-            let p = p as usize;
-            cursor[p] = c;
-            if c == start[p + 1] {
-                continue; // no vertex inside: a point without a pole
-            }
-            let t = order[c as usize];
-            if label == INSIDE {
-                pole[p] = Some(t);
-            } else {
-                // When another member of t's component asked this round,
-                // its label will be t's.
-                let r = r as usize;
-                if asked[r] != rounds as u32 {
-                    asked[r] = rounds as u32;
-                    requests.push(t);
-                }
-                still_open.push(p as u32);
-            }
+        for m in moved.iter().filter(|m| m.label == INSIDE) {
+            pole[m.p as usize] = Some(m.t);
         }
-        open = still_open;
+        let waiting = || moved.par_iter().filter(|m| m.label == UNKNOWN);
+        // When another member of t's component asked this round, its label
+        // will be t's.
+        waiting().for_each(|m| {
+            first_asker[m.r as usize].fetch_min(m.p, Ordering::Relaxed);
+        });
+        let mut requests: Vec<u32> = waiting()
+            .filter(|m| first_asker[m.r as usize].load(Ordering::Relaxed) == m.p)
+            .map(|m| m.t)
+            .collect();
+        waiting().for_each(|m| first_asker[m.r as usize].store(u32::MAX, Ordering::Relaxed));
+        open = waiting().map(|m| (m.p, m.c)).collect();
         if requests.is_empty() {
             continue;
         }
         rounds += 1;
-        requests.sort_unstable();
+        requests.par_sort_unstable();
         requests.dedup();
         // Each ray goes to a vertex of its tetrahedron (all four lie on the
         // empty sphere around u): one that has been a target before if
@@ -473,7 +487,7 @@ fn pole_search(
             .copied()
             .zip(requests.iter().copied())
             .collect();
-        by_target.sort_unstable();
+        by_target.par_sort_unstable();
         let (targets, requests): (Vec<u32>, Vec<u32>) = by_target.into_iter().unzip();
         let decided: Vec<Label> = requests
             .par_iter()
