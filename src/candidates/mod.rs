@@ -489,17 +489,23 @@ fn pole_search(
             .collect();
         by_target.par_sort_unstable();
         let (targets, requests): (Vec<u32>, Vec<u32>) = by_target.into_iter().unzip();
-        let decided: Vec<Label> = requests
+        // Each label, with the squared radius of its Lemma-2 sphere when it
+        // has one (found here, in parallel, as most have none).
+        let decided: Vec<(Label, Option<f64>)> = requests
             .par_iter()
             .zip(&targets)
             .map(|(&t, &p)| {
-                with_scratch(|s| label_tet(dt, labeller, centres, &book.labels, t as usize, p, s))
+                let label = with_scratch(|s| {
+                    label_tet(dt, labeller, centres, &book.labels, t as usize, p, s)
+                });
+                let r2 = geom::dist2(centres[t as usize], dt.points()[p as usize]);
+                (label, labeller.lemma2_radius2(r2))
             })
             .collect();
         // An inside label next to a self-intersection is not passed on:
         // only the four rays of its own tetrahedron vouch for it.
         let travels = |l: &Label| !(l.inside && l.near_self_intersection);
-        for (&t, l) in requests.iter().zip(&decided) {
+        for (&t, (l, _)) in requests.iter().zip(&decided) {
             let label = if l.inside { INSIDE } else { OUTSIDE };
             book.set(t as usize, label, l.by, travels(l));
         }
@@ -508,9 +514,9 @@ fn pole_search(
         // neighbouring tetrahedra from u's. In request order, so the result
         // does not depend on threads.
         let mut stack = Vec::new();
-        for (&t, l) in requests.iter().zip(&decided) {
-            if travels(l) {
-                spread_by_lemma2(dt, labeller, centres, t, &mut book, &mut stack);
+        for (&t, (l, lemma2)) in requests.iter().zip(&decided) {
+            if let (true, Some(l2)) = (travels(l), *lemma2) {
+                spread_by_lemma2(dt, centres, t, l2, &mut book, &mut stack);
             }
         }
     }
@@ -563,20 +569,17 @@ fn choose_targets(vertices: &[[u32; 4]], targeted: &mut [bool], shared: &mut [u3
 const SPREAD_LIMIT: usize = 64;
 
 /// Gives `t`'s label to unlabelled Voronoi vertices inside its Lemma-2
-/// sphere that a walk over neighbouring tetrahedra reaches.
+/// sphere (of squared radius `l2`) that a walk over neighbouring
+/// tetrahedra reaches.
 fn spread_by_lemma2(
     dt: &Delaunay,
-    labeller: &Labeller<'_>,
     centres: &[Point3],
     t: u32,
+    l2: f64,
     book: &mut LabelBook<'_>,
     stack: &mut Vec<u32>,
 ) {
     let u = centres[t as usize];
-    let r2 = geom::dist2(u, dt.points()[dt.tet_vertices(t as usize)[0] as usize]);
-    let Some(l2) = labeller.lemma2_radius2(r2) else {
-        return;
-    };
     let label = book.labels[t as usize];
     let mut budget = SPREAD_LIMIT;
     stack.clear();

@@ -82,6 +82,8 @@ pub struct Scratch {
     /// Per triangle, its place in the near list being built (`u32::MAX`:
     /// not in it); reset after each list.
     seen: Vec<u32>,
+    /// The near list being built.
+    near: Vec<Near>,
 }
 
 /// A triangle near a sample point `p`: its index, the squared distance
@@ -491,7 +493,7 @@ impl<'a> Labeller<'a> {
         let pp = self.positions[p as usize];
         let d2 = geom::dist2(u, pp);
         let grow = (1.0 + self.slack) * (1.0 + self.slack);
-        let data = self.point_data(p, &mut s.seen);
+        let data = self.point_data(p, s);
         // A triangle's critical radius^2 lies between R^2 and 2 R^2 (times
         // the growth), so only those between need the formula.
         let candidates = data
@@ -518,8 +520,9 @@ impl<'a> Labeller<'a> {
     /// a corner inside its own largest critical sphere around `p` (radius
     /// `sqrt(2) R`, reached at `|p - u| = R`), each once, in the corner
     /// tree's order; computed on first use.
-    fn point_data(&self, p: u32, seen: &mut Vec<u32>) -> &PointData {
+    fn point_data(&self, p: u32, s: &mut Scratch) -> &PointData {
         self.near[p as usize].get_or_init(|| {
+            let Scratch { seen, near } = s;
             let c = self.positions[p as usize];
             if seen.len() != self.triangles.len() {
                 *seen = vec![u32::MAX; self.triangles.len()];
@@ -528,7 +531,7 @@ impl<'a> Labeller<'a> {
             for &t in self.incident(p) {
                 seen[t as usize] = FAN;
             }
-            let mut near: Vec<Near> = Vec::new();
+            near.clear();
             self.corners.for_each_within(c, |d2, tri| {
                 let d2 = f32_below(d2);
                 // A triangle is found once per corner in range: keep it
@@ -554,7 +557,7 @@ impl<'a> Labeller<'a> {
                 seen[t as usize] = u32::MAX;
             }
             PointData {
-                near: near.into_boxed_slice(),
+                near: Box::from(&near[..]),
                 fan: self.fan_planes(p),
             }
         })
