@@ -42,12 +42,26 @@ pub(super) fn free_edge_components(
 ) -> Components {
     let n = dt.num_finite_tets();
     let parent: Vec<AtomicU32> = (0..n as u32).map(AtomicU32::new).collect();
+    // Tets with a vertex that a self-crossing triangle may reach (none when
+    // the surface does not cross itself).
+    let blocked: Vec<bool> = if labeller.has_self_intersections() {
+        (0..n)
+            .into_par_iter()
+            .map(|t| {
+                dt.tet_vertices(t)
+                    .iter()
+                    .any(|&v| labeller.near_self_intersection(v))
+            })
+            .collect()
+    } else {
+        vec![false; n]
+    };
     // Bit i of a tet's mask: the edge across face i (towards a finite
     // tetrahedron of larger index, so each edge is looked at once) is free.
     let free_edges = (0..n)
         .into_par_iter()
         .map(|t| {
-            let mask = free_faces(dt, labeller, centres, slack, t);
+            let mask = free_faces(dt, labeller, centres, &blocked, slack, t);
             for (i, &nb) in dt.tet_neighbors(t).iter().enumerate() {
                 if mask & (1 << i) != 0 {
                     union(&parent, t as u32, nb);
@@ -63,19 +77,20 @@ pub(super) fn free_edge_components(
     Components { root, free_edges }
 }
 
-/// The mask of `t`'s free faces (see [`free_edge_components`]).
+/// The mask of `t`'s free faces (see [`free_edge_components`]); `blocked`
+/// marks the tets that join no component.
 fn free_faces(
     dt: &Delaunay,
     labeller: &Labeller<'_>,
     centres: &[Point3],
+    blocked: &[bool],
     slack: f64,
     t: usize,
 ) -> u8 {
-    let vs = dt.tet_vertices(t);
-    let crossings = labeller.has_self_intersections();
-    if crossings && vs.iter().any(|&v| labeller.near_self_intersection(v)) {
+    if blocked[t] {
         return 0;
     }
+    let vs = dt.tet_vertices(t);
     let pts = dt.points();
     let u = centres[t];
     let bound = vs.map(|v| labeller.triangle_size_bound(v));
@@ -99,8 +114,7 @@ fn free_faces(
         if r <= b {
             continue;
         }
-        let other = || dt.tet_vertices(nb as usize);
-        if crossings && other().iter().any(|&v| labeller.near_self_intersection(v)) {
+        if blocked[nb as usize] {
             continue;
         }
         let a = pts[vs[k] as usize];

@@ -24,7 +24,7 @@ use crate::label::{DecidedBy, Label, Labeller, Scratch};
 use crate::mesh::ValidMesh;
 use crate::settings::Settings;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 /// Why the candidates could not be computed.
@@ -295,6 +295,13 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     Ok(c)
 }
 
+/// The first-asker key of point `p` in search round `round`: a later
+/// round's keys are all smaller than an earlier one's, so a minimum over a
+/// component's askers needs no reset between rounds.
+fn asker_stamp(round: usize, p: u32) -> u64 {
+    (u64::from(u32::MAX - round as u32) << 32) | u64::from(p)
+}
+
 /// An open point's step in a round of the pole search: its next vertex `t`
 /// not known to be outside (at place `c` of its row), the vertex's
 /// component `r` and label so far.
@@ -407,10 +414,11 @@ fn pole_search(
     let n = dt.num_vertices();
     let mut book = LabelBook::new(root);
     // Per component, the first open point (the smallest: `open` stays
-    // sorted) asking for one of its vertices this round: one ray per
-    // component and round. `u32::MAX` between rounds.
-    let first_asker: Vec<AtomicU32> = (0..dt.num_finite_tets())
-        .map(|_| AtomicU32::new(u32::MAX))
+    // sorted) asking for one of its vertices in the latest round that had
+    // one, under the round's stamp (see [`asker_stamp`]): one ray per
+    // component and round.
+    let first_asker: Vec<AtomicU64> = (0..dt.num_finite_tets())
+        .map(|_| AtomicU64::new(u64::MAX))
         .collect();
     // Sample points that have been the target of a ray.
     let mut targeted = vec![false; n];
@@ -433,6 +441,10 @@ fn pole_search(
                     let label = book.label(t as usize);
                     if label != OUTSIDE {
                         let r = root[t as usize];
+                        if label == UNKNOWN {
+                            first_asker[r as usize]
+                                .fetch_min(asker_stamp(rounds, p), Ordering::Relaxed);
+                        }
                         return Advance { p, c, t, r, label };
                     }
                     c += 1;
@@ -450,18 +462,19 @@ fn pole_search(
         for m in moved.iter().filter(|m| m.label == INSIDE) {
             pole[m.p as usize] = Some(m.t);
         }
-        let waiting = || moved.par_iter().filter(|m| m.label == UNKNOWN);
         // When another member of t's component asked this round, its label
         // will be t's.
-        waiting().for_each(|m| {
-            first_asker[m.r as usize].fetch_min(m.p, Ordering::Relaxed);
-        });
-        let mut requests: Vec<u32> = waiting()
-            .filter(|m| first_asker[m.r as usize].load(Ordering::Relaxed) == m.p)
-            .map(|m| m.t)
-            .collect();
-        waiting().for_each(|m| first_asker[m.r as usize].store(u32::MAX, Ordering::Relaxed));
-        open = waiting().map(|m| (m.p, m.c)).collect();
+        let (still_open, asked): (Vec<(u32, u32)>, Vec<Option<u32>>) = moved
+            .par_iter()
+            .filter(|m| m.label == UNKNOWN)
+            .map(|m| {
+                let first =
+                    first_asker[m.r as usize].load(Ordering::Relaxed) == asker_stamp(rounds, m.p);
+                ((m.p, m.c), first.then_some(m.t))
+            })
+            .unzip();
+        open = still_open;
+        let mut requests: Vec<u32> = asked.into_iter().flatten().collect();
         if requests.is_empty() {
             continue;
         }
