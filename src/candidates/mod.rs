@@ -412,6 +412,7 @@ fn pole_search(
     root: &[u32],
 ) -> Search {
     let n = dt.num_vertices();
+    let voronoi = Voronoi::new(dt, centres, labeller);
     let mut book = LabelBook::new(root);
     // Per component, the first open point (the smallest: `open` stays
     // sorted) asking for one of its vertices in the latest round that had
@@ -502,17 +503,14 @@ fn pole_search(
             .collect();
         by_target.par_sort_unstable();
         let (targets, requests): (Vec<u32>, Vec<u32>) = by_target.into_iter().unzip();
-        // Each label, with the squared radius of its Lemma-2 sphere when it
-        // has one (found here, in parallel, as most have none).
-        let decided: Vec<(Label, Option<f64>)> = requests
+        // Each label, with the squared radius of its Lemma-2 sphere.
+        let decided: Vec<(Label, f64)> = requests
             .par_iter()
             .zip(&targets)
             .map(|(&t, &p)| {
-                let label = with_scratch(|s| {
-                    label_tet(dt, labeller, centres, &book.labels, t as usize, p, s)
-                });
-                let r2 = geom::dist2(centres[t as usize], dt.points()[p as usize]);
-                (label, labeller.lemma2_radius2(r2))
+                let label =
+                    with_scratch(|s| label_tet(&voronoi, labeller, &book.labels, t as usize, p, s));
+                (label, voronoi.lemma2[t as usize])
             })
             .collect();
         // An inside label next to a self-intersection is not passed on:
@@ -527,8 +525,8 @@ fn pole_search(
         // neighbouring tetrahedra from u's. In request order, so the result
         // does not depend on threads.
         let mut stack = Vec::new();
-        for (&t, (l, lemma2)) in requests.iter().zip(&decided) {
-            if let (true, Some(l2)) = (travels(l), *lemma2) {
+        for (&t, &(ref l, l2)) in requests.iter().zip(&decided) {
+            if travels(l) && l2 > 0.0 {
                 spread_by_lemma2(dt, centres, t, l2, &mut book, &mut stack);
             }
         }
@@ -624,18 +622,44 @@ fn with_scratch<R>(f: impl FnOnce(&mut Scratch) -> R) -> R {
     SCRATCH.with(|s| f(&mut s.borrow_mut()))
 }
 
+/// The Voronoi vertices: the tetrahedra, their circumcentres, and the
+/// squared radius of each one's Lemma-2 sphere (0 where the lemma does not
+/// apply, as for most).
+struct Voronoi<'a> {
+    dt: &'a Delaunay,
+    centres: &'a [Point3],
+    lemma2: Vec<f64>,
+}
+
+impl<'a> Voronoi<'a> {
+    fn new(dt: &'a Delaunay, centres: &'a [Point3], labeller: &Labeller<'_>) -> Self {
+        let lemma2 = (0..dt.num_finite_tets())
+            .into_par_iter()
+            .map(|t| {
+                let r2 = geom::dist2(centres[t], dt.points()[dt.tet_vertices(t)[0] as usize]);
+                labeller.lemma2_radius2(r2).unwrap_or(0.0)
+            })
+            .collect();
+        Voronoi {
+            dt,
+            centres,
+            lemma2,
+        }
+    }
+}
+
 /// The label of tetrahedron `t`'s circumcentre: by Lemma 2 from a neighbour
 /// labelled in an earlier round when it applies, else by ray shooting
 /// towards its vertex `p`.
 fn label_tet(
-    dt: &Delaunay,
+    v: &Voronoi<'_>,
     labeller: &Labeller<'_>,
-    centres: &[Point3],
     labels: &[u8],
     t: usize,
     p: u32,
     s: &mut Scratch,
 ) -> Label {
+    let (dt, centres) = (v.dt, v.centres);
     let u = centres[t];
     let vs = dt.tet_vertices(t);
     let nbs = dt.tet_neighbors(t);
@@ -662,16 +686,13 @@ fn label_tet(
         if !dt.is_finite(nb) || labels[nb] == UNKNOWN {
             continue;
         }
-        let v = centres[nb];
-        let r2 = geom::dist2(v, dt.points()[dt.tet_vertices(nb)[0] as usize]);
-        if let Some(l2) = labeller.lemma2_radius2(r2) {
-            if geom::dist2(u, v) < l2 {
-                return Label {
-                    inside: labels[nb] == INSIDE,
-                    by: DecidedBy::Lemma2,
-                    near_self_intersection: false,
-                };
-            }
+        let l2 = v.lemma2[nb];
+        if l2 > 0.0 && geom::dist2(u, centres[nb]) < l2 {
+            return Label {
+                inside: labels[nb] == INSIDE,
+                by: DecidedBy::Lemma2,
+                near_self_intersection: false,
+            };
         }
     }
     let mut label = labeller.side(u, p, s);
@@ -699,11 +720,12 @@ fn check_labels(
     let margin = 1e-9 * oracle.diagonal();
     // Every vertex by ray shooting: no labels to take Lemma 2 from.
     let unknown = vec![UNKNOWN; dt.num_finite_tets()];
+    let voronoi = Voronoi::new(dt, centres, labeller);
     let rows: Vec<(Label, Option<Verdict>)> = (0..dt.num_finite_tets())
         .into_par_iter()
         .map(|t| {
             let p = *dt.tet_vertices(t).iter().min().expect("four vertices");
-            let ours = with_scratch(|s| label_tet(dt, labeller, centres, &unknown, t, p, s));
+            let ours = with_scratch(|s| label_tet(&voronoi, labeller, &unknown, t, p, s));
             let theirs =
                 (oracle.distance(centres[t]) > margin).then(|| oracle.classify(centres[t]));
             (ours, theirs)
