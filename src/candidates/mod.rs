@@ -494,15 +494,17 @@ fn pole_search(
             })
             .collect();
         let targets = choose_targets(&vertices, &mut targeted, &mut shared);
-        // Rays to one target one after the other: its list and fan stay in
-        // cache.
-        let mut by_target: Vec<(u32, u32)> = targets
+        // Rays to one target one after the other, and targets along a
+        // space-filling curve: a list and a fan stay in cache for the next
+        // ray, the memory around a point for the next point's list.
+        let mut by_target: Vec<(u32, u32, u32)> = targets
             .iter()
-            .copied()
-            .zip(requests.iter().copied())
+            .zip(&requests)
+            .map(|(&p, &t)| (labeller.curve_rank(p), p, t))
             .collect();
         by_target.par_sort_unstable();
-        let (targets, requests): (Vec<u32>, Vec<u32>) = by_target.into_iter().unzip();
+        let (targets, requests): (Vec<u32>, Vec<u32>) =
+            by_target.into_iter().map(|(_, p, t)| (p, t)).unzip();
         // Each label, with the squared radius of its Lemma-2 sphere.
         let decided: Vec<(Label, f64)> = requests
             .par_iter()

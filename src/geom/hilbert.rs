@@ -19,6 +19,31 @@ fn spread3(x: u32) -> u64 {
     x
 }
 
+/// The indices of `points` in Morton order over their bounding box (ties,
+/// such as equal points, by index): points near in space come near in the
+/// order.
+pub(crate) fn morton_order(points: &[super::Point3]) -> Vec<u32> {
+    let (lo, hi) = super::bounding_box(points);
+    let scale = [0, 1, 2].map(|k| {
+        let e = hi[k] - lo[k];
+        if e > 0.0 {
+            f64::from((1u32 << BITS) - 1) / e
+        } else {
+            0.0
+        }
+    });
+    let mut keyed: Vec<(u64, u32)> = points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let cell = [0, 1, 2].map(|k| ((p[k] - lo[k]) * scale[k]) as u32);
+            (morton_key(cell), i as u32)
+        })
+        .collect();
+    keyed.sort_unstable();
+    keyed.into_iter().map(|(_, i)| i).collect()
+}
+
 /// Position of the cell `x` (each coordinate below `2^21`) along the
 /// Morton (Z-order) curve: cheaper than the Hilbert key, with jumps.
 #[inline]

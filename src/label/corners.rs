@@ -5,7 +5,7 @@
 //! triangle's radius of `c`, through a hierarchy of grids (see
 //! [`CornerGrid`]): one hashed cell per level, no tree to descend.
 
-use crate::geom::hilbert::{morton_key, BITS};
+use crate::geom::hilbert::morton_order;
 use crate::geom::{self, Point3};
 
 /// A corner: a mesh vertex with its triangles.
@@ -76,30 +76,15 @@ impl Corners {
     }
 }
 
-/// Sorts the corners along a Morton curve over their bounding box (ties,
-/// such as equal positions, by their unique list start), so that corners
-/// near in space are near in memory.
-fn sort_along_curve(corners: &mut [Corner]) {
-    let (lo, hi) = geom::bounding_box(&corners.iter().map(|c| c.pos).collect::<Vec<_>>());
-    let scale = [0, 1, 2].map(|k| {
-        let e = hi[k] - lo[k];
-        if e > 0.0 {
-            f64::from((1u32 << BITS) - 1) / e
-        } else {
-            0.0
-        }
-    });
-    let mut keyed: Vec<(u64, u32, Corner)> = corners
-        .iter()
-        .map(|c| {
-            let cell = [0, 1, 2].map(|k| ((c.pos[k] - lo[k]) * scale[k]) as u32);
-            (morton_key(cell), c.tris.0, *c)
-        })
+/// Sorts the corners along a Morton curve over their bounding box, so
+/// that corners near in space are near in memory.
+fn sort_along_curve(corners: &mut Vec<Corner>) {
+    let positions: Vec<Point3> = corners.iter().map(|c| c.pos).collect();
+    let sorted = morton_order(&positions)
+        .into_iter()
+        .map(|i| corners[i as usize])
         .collect();
-    keyed.sort_unstable_by_key(|&(h, start, _)| (h, start));
-    for (c, (_, _, k)) in corners.iter_mut().zip(keyed) {
-        *c = k;
-    }
+    *corners = sorted;
 }
 
 /// Relative growth of the boxes entered in the grid: covers the rounding of

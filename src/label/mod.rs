@@ -273,6 +273,8 @@ pub struct Labeller<'a> {
     /// the same point (five on average on the dragon), and each then only
     /// filters this list.
     near: Vec<OnceLock<PointData>>,
+    /// Each sample point's place in a Morton order of them all.
+    curve_rank: Vec<u32>,
     /// `R = L / sqrt(3)`, `L` the longest mesh edge.
     r_crit: f64,
     /// Relative growth of the critical sphere's radius.
@@ -370,6 +372,16 @@ impl<'a> Labeller<'a> {
             size_bound,
             near_crossing: Vec::new(),
             near: (0..n).map(|_| OnceLock::new()).collect(),
+            curve_rank: {
+                let mut rank = vec![0u32; n];
+                for (k, v) in crate::geom::hilbert::morton_order(positions)
+                    .into_iter()
+                    .enumerate()
+                {
+                    rank[v as usize] = k as u32;
+                }
+                rank
+            },
             r_crit: longest2.sqrt() / 3f64.sqrt(),
             slack,
             lo,
@@ -436,6 +448,13 @@ impl<'a> Labeller<'a> {
     /// ```
     pub fn triangle_size_bound(&self, v: u32) -> f64 {
         f64::from(self.size_bound[v as usize])
+    }
+
+    /// Sample point `v`'s place along a space-filling curve through them
+    /// all: rays to points in this order find the memory of the last ones'
+    /// lists still in cache.
+    pub fn curve_rank(&self, v: u32) -> u32 {
+        self.curve_rank[v as usize]
     }
 
     /// How many sample points have had their Lemma-1 candidate list built
