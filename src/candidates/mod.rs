@@ -414,10 +414,9 @@ fn pole_search(
     let n = dt.num_vertices();
     let voronoi = Voronoi::new(dt, centres, labeller);
     let mut book = LabelBook::new(root);
-    // Per component, the first open point (the smallest: `open` stays
-    // sorted) asking for one of its vertices in the latest round that had
-    // one, under the round's stamp (see [`asker_stamp`]): one ray per
-    // component and round.
+    // Per component, the smallest open point asking for one of its
+    // vertices in the latest round that had one, under the round's stamp
+    // (see [`asker_stamp`]): one ray per component and round.
     let first_asker: Vec<AtomicU64> = (0..dt.num_finite_tets())
         .map(|_| AtomicU64::new(u64::MAX))
         .collect();
@@ -427,8 +426,10 @@ fn pole_search(
     let mut shared = vec![0u32; n];
     let mut pole: Vec<Option<u32>> = vec![None; n];
     // The open points, each with its place in its row: the farthest vertex
-    // not yet known to be outside.
+    // not yet known to be outside. Along the labeller's curve, so that
+    // points looked at one after another share tetrahedra in cache.
     let mut open: Vec<(u32, u32)> = (0..n as u32).map(|p| (p, start[p as usize])).collect();
+    open.sort_unstable_by_key(|&(p, _)| labeller.curve_rank(p));
     let mut rounds = 0;
     while !open.is_empty() {
         // Each open point's next vertex not known to be outside, with its
