@@ -244,10 +244,10 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     stats.self_intersecting_triangles = mesh.self_intersections().len();
 
     let t1 = Instant::now();
-    let centres: Vec<Point3> = (0..dt.num_finite_tets())
+    let (centres, radii2): (Vec<Point3>, Vec<f64>) = (0..dt.num_finite_tets())
         .into_par_iter()
-        .map(|t| dt.circumcenter(t))
-        .collect();
+        .map(|t| dt.circumsphere(t))
+        .unzip();
     let cells = cells_by_distance(&dt, &centres);
     stats.timings_ms.voronoi = ms(t1);
     let t1 = Instant::now();
@@ -258,7 +258,8 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
         settings.tolerances.critical_slack,
     );
     stats.free_edges = components.free_edges;
-    let search = pole_search(&dt, &labeller, &centres, &cells, &components.root);
+    let voronoi = Voronoi::new(&dt, &centres, &radii2, &labeller);
+    let search = pole_search(&voronoi, &labeller, &cells, &components.root);
     stats.timings_ms.label = ms(t1);
     stats.rounds = search.rounds;
     stats.ray_targets = labeller.candidate_lists();
@@ -281,7 +282,7 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     stats.lemma2_labels = stats.labels.lemma2;
     if settings.check_labels {
         let t3 = Instant::now();
-        stats.label_check = Some(check_labels(m, &dt, &labeller, &centres, &search.labels));
+        stats.label_check = Some(check_labels(m, &voronoi, &labeller, &search.labels));
         stats.timings_ms.check = ms(t3);
     }
 
@@ -405,14 +406,13 @@ impl<'r> LabelBook<'r> {
 }
 
 fn pole_search(
-    dt: &Delaunay,
+    voronoi: &Voronoi<'_>,
     labeller: &Labeller<'_>,
-    centres: &[Point3],
     (start, order): &(Vec<u32>, Vec<u32>),
     root: &[u32],
 ) -> Search {
+    let (dt, centres) = (voronoi.dt, voronoi.centres);
     let n = dt.num_vertices();
-    let voronoi = Voronoi::new(dt, centres, labeller);
     let mut book = LabelBook::new(root);
     // Per component, the smallest open point asking for one of its
     // vertices in the latest round that had one, under the round's stamp
@@ -512,7 +512,7 @@ fn pole_search(
             .zip(&targets)
             .map(|(&t, &p)| {
                 let label =
-                    with_scratch(|s| label_tet(&voronoi, labeller, &book.labels, t as usize, p, s));
+                    with_scratch(|s| label_tet(voronoi, labeller, &book.labels, t as usize, p, s));
                 (label, voronoi.lemma2[t as usize])
             })
             .collect();
@@ -635,13 +635,16 @@ struct Voronoi<'a> {
 }
 
 impl<'a> Voronoi<'a> {
-    fn new(dt: &'a Delaunay, centres: &'a [Point3], labeller: &Labeller<'_>) -> Self {
-        let lemma2 = (0..dt.num_finite_tets())
-            .into_par_iter()
-            .map(|t| {
-                let r2 = geom::dist2(centres[t], dt.points()[dt.tet_vertices(t)[0] as usize]);
-                labeller.lemma2_radius2(r2).unwrap_or(0.0)
-            })
+    /// The Voronoi vertices of `dt`: `centres` and their squared radii.
+    fn new(
+        dt: &'a Delaunay,
+        centres: &'a [Point3],
+        radii2: &[f64],
+        labeller: &Labeller<'_>,
+    ) -> Self {
+        let lemma2 = radii2
+            .par_iter()
+            .map(|&r2| labeller.lemma2_radius2(r2).unwrap_or(0.0))
             .collect();
         Voronoi {
             dt,
@@ -714,21 +717,20 @@ fn label_tet(
 /// oracle and with the pole search's labels.
 fn check_labels(
     m: &crate::mesh::TriMesh,
-    dt: &Delaunay,
+    voronoi: &Voronoi<'_>,
     labeller: &Labeller<'_>,
-    centres: &[Point3],
     search_labels: &[u8],
 ) -> LabelCheck {
+    let (dt, centres) = (voronoi.dt, voronoi.centres);
     let oracle = InsideOracle::new(&m.positions, &m.triangles);
     let margin = 1e-9 * oracle.diagonal();
     // Every vertex by ray shooting: no labels to take Lemma 2 from.
     let unknown = vec![UNKNOWN; dt.num_finite_tets()];
-    let voronoi = Voronoi::new(dt, centres, labeller);
     let rows: Vec<(Label, Option<Verdict>)> = (0..dt.num_finite_tets())
         .into_par_iter()
         .map(|t| {
             let p = *dt.tet_vertices(t).iter().min().expect("four vertices");
-            let ours = with_scratch(|s| label_tet(&voronoi, labeller, &unknown, t, p, s));
+            let ours = with_scratch(|s| label_tet(voronoi, labeller, &unknown, t, p, s));
             let theirs =
                 (oracle.distance(centres[t]) > margin).then(|| oracle.classify(centres[t]));
             (ours, theirs)

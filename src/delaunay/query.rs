@@ -144,6 +144,27 @@ impl Delaunay {
         norm(self.circum_offset(t).1)
     }
 
+    /// [`circumcenter`](Self::circumcenter) and the square of
+    /// [`circumradius`](Self::circumradius) of the finite tetrahedron `t`,
+    /// from one construction.
+    ///
+    /// # Panics
+    /// When `t` is not a finite tetrahedron.
+    ///
+    /// # Example
+    /// ```
+    /// # use ballcover::delaunay::Delaunay;
+    /// let pts = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]];
+    /// let dt = Delaunay::new(&pts).unwrap();
+    /// let (c, r2) = dt.circumsphere(0);
+    /// assert_eq!(c, dt.circumcenter(0));
+    /// assert!((r2 - 3.0).abs() < 1e-14);
+    /// ```
+    pub fn circumsphere(&self, t: usize) -> (Point3, f64) {
+        let (a, off) = self.circum_offset(t);
+        ([a[0] + off[0], a[1] + off[1], a[2] + off[2]], dot(off, off))
+    }
+
     fn circum_offset(&self, t: usize) -> (Point3, Point3) {
         assert!(
             self.is_finite(t),
