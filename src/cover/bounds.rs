@@ -45,69 +45,233 @@ pub(crate) fn share_sum(s: &Sub) -> f64 {
     shares(s).iter().sum()
 }
 
-/// `L(u)` and, through `x`, the balls with negative reduced cost.
-///
-/// Large matrices are evaluated in parallel chunks of balls; each ball's
-/// sum and the final sum run in a fixed order, so the value does not depend
-/// on the number of threads.
+/// `L(u)` and, through `x`, the balls with negative reduced cost (see
+/// [`Packed::value`]; this packs `s` for a single evaluation).
 pub(crate) fn lagrangian_value(s: &Sub, u: &[f64], x: &mut [bool]) -> f64 {
-    const CHUNK: usize = 256;
-    let mut l: f64 = u.iter().sum();
-    // The reduced costs of the balls `first..` of one chunk: their signs in
-    // `xs`, the negative ones added to `part` in order.
-    let chunk = |first: usize, xs: &mut [bool], mut part: f64| {
-        let mut r = [0.0; LANES];
-        for (k, xl) in xs.chunks_mut(LANES).enumerate() {
-            let b = first + k * LANES;
-            reduced_costs(s, u, b, &mut r[..xl.len()]);
-            for (xb, &rb) in xl.iter_mut().zip(&r) {
+    Packed::new(s).value(u, x)
+}
+
+/// Matrices with fewer entries are evaluated on one thread.
+const PARALLEL_NNZ: usize = 100_000;
+
+/// Balls whose sums [`Packed`] interleaves.
+const LANES: usize = 8;
+
+/// The rows of a [`Packed`] matrix in groups of [`LANES`] consecutive
+/// rows. The first `c` entries of the rows of a group (`c` its shortest
+/// row's length) are interleaved, entry `i` of row `k` at `inter[start + i
+/// * LANES + k]`, so one step of the inner loop reads one short run of
+/// indices for all the lanes; the rest of each row (its tail, short since
+/// rows are sorted by length) follows in `tails`. A last group of fewer
+/// than [`LANES`] rows is all tails.
+struct Layout<I> {
+    /// Group `g` is `inter[ioff[g]..ioff[g + 1]]`.
+    inter: Vec<I>,
+    ioff: Vec<u32>,
+    /// The tail of row `k` is `tails[toff[k]..toff[k + 1]]`.
+    tails: Vec<I>,
+    toff: Vec<u32>,
+    /// The rows again in ball order, compact (ball `b` is
+    /// `plain[poff[b]..poff[b + 1]]`), for [`Packed::count`].
+    plain: Vec<I>,
+    poff: Vec<u32>,
+}
+
+impl<I: Index> Layout<I> {
+    /// Lays out the rows of `s` in the order `order` (by length),
+    /// converting indices with `conv`.
+    fn new(s: &Sub, order: &[u32], conv: impl Fn(u32) -> I) -> Layout<I> {
+        let rows: Vec<&[u32]> = order.iter().map(|&b| s.ball(b as usize)).collect();
+        let mut l = Layout {
+            inter: Vec::with_capacity(s.nnz()),
+            ioff: vec![0],
+            tails: Vec::new(),
+            toff: vec![0],
+            plain: Vec::with_capacity(s.nnz()),
+            poff: vec![0],
+        };
+        for b in 0..s.nb() {
+            l.plain.extend(s.ball(b).iter().map(|&p| conv(p)));
+            l.poff.push(l.plain.len() as u32);
+        }
+        for group in rows.chunks(LANES) {
+            let common = if group.len() == LANES {
+                group.iter().map(|r| r.len()).min().unwrap_or(0)
+            } else {
+                0
+            };
+            for i in 0..common {
+                l.inter.extend(group.iter().map(|r| conv(r[i])));
+            }
+            l.ioff.push(l.inter.len() as u32);
+            for r in group {
+                l.tails.extend(r[common..].iter().map(|&p| conv(p)));
+                l.toff.push(l.tails.len() as u32);
+            }
+        }
+        l
+    }
+
+    /// Adds 1 to `cnt[p]` for every point `p` of every ball `b` with `x[b]`.
+    fn count(&self, x: &[bool], cnt: &mut [u32]) {
+        for (b, _) in x.iter().enumerate().filter(|e| *e.1) {
+            for &p in &self.plain[self.poff[b] as usize..self.poff[b + 1] as usize] {
+                cnt[p.at()] += 1;
+            }
+        }
+    }
+
+    /// `r[k] = 1 - sum_{p in row k} u_p` for every row, in parallel chunks
+    /// of groups for large matrices (`parallel`).
+    fn reduced_costs(&self, u: &[f64], r: &mut [f64], parallel: bool) {
+        const GROUPS: usize = 32;
+        let groups = |first: usize, r: &mut [f64]| {
+            for (k, rg) in r.chunks_mut(LANES).enumerate() {
+                self.group(u, first + k, rg);
+            }
+        };
+        if parallel {
+            r.par_chunks_mut(GROUPS * LANES)
+                .enumerate()
+                .for_each(|(i, rs)| groups(i * GROUPS, rs));
+        } else {
+            groups(0, r);
+        }
+    }
+
+    /// The reduced costs of the rows of group `g`. Each sum runs over its
+    /// row in order, but the sums of the group advance together: the
+    /// additions of one row depend on each other, those of different rows
+    /// do not, so the processor overlaps them instead of waiting for each
+    /// addition in turn.
+    #[inline]
+    fn group(&self, u: &[f64], g: usize, r: &mut [f64]) {
+        // `Sum for f64` starts from -0.0.
+        let mut acc = [-0.0f64; LANES];
+        let block = &self.inter[self.ioff[g] as usize..self.ioff[g + 1] as usize];
+        for e in block.chunks_exact(LANES) {
+            for k in 0..LANES {
+                acc[k] += u[e[k].at()];
+            }
+        }
+        let first = g * LANES;
+        for (k, rk) in r.iter_mut().enumerate() {
+            let t = &self.tails[self.toff[first + k] as usize..self.toff[first + k + 1] as usize];
+            for &p in t {
+                acc[k] += u[p.at()];
+            }
+            *rk = 1.0 - acc[k];
+        }
+    }
+}
+
+/// Point indices of a [`Packed`] matrix: `u16` when the points fit (half
+/// the memory traffic of the inner loop), else `u32`.
+enum PackedIdx {
+    U16(Layout<u16>),
+    U32(Layout<u32>),
+}
+
+/// The ball rows of a subproblem packed for the Lagrangian's inner loop.
+/// Rows are stored by increasing length (ties: lowest index), so the sums
+/// that advance together have about equal lengths (see [`Layout`]); each
+/// row keeps its points in their order, so every sum is added in the same
+/// order as a plain per-ball sum and the values are bit for bit the same.
+pub(crate) struct Packed {
+    /// Packed row of each ball.
+    pos: Vec<u32>,
+    nnz: usize,
+    idx: PackedIdx,
+}
+
+impl Packed {
+    /// Packs the ball rows of `s`.
+    pub(crate) fn new(s: &Sub) -> Packed {
+        let mut order: Vec<u32> = (0..s.nb() as u32).collect();
+        order.sort_unstable_by_key(|&b| (s.ball_len(b as usize), b));
+        let mut pos = vec![0u32; s.nb()];
+        for (k, &b) in order.iter().enumerate() {
+            pos[b as usize] = k as u32;
+        }
+        let idx = if s.np() <= 1 << 16 {
+            PackedIdx::U16(Layout::new(s, &order, |p| p as u16))
+        } else {
+            PackedIdx::U32(Layout::new(s, &order, |p| p))
+        };
+        Packed {
+            pos,
+            nnz: s.nnz(),
+            idx,
+        }
+    }
+
+    /// `cnt[p] = #{b ∋ p : x[b]}` for every point (`cnt` is overwritten).
+    pub(crate) fn count(&self, x: &[bool], cnt: &mut [u32]) {
+        cnt.iter_mut().for_each(|c| *c = 0);
+        match &self.idx {
+            PackedIdx::U16(l) => l.count(x, cnt),
+            PackedIdx::U32(l) => l.count(x, cnt),
+        }
+    }
+
+    /// `L(u)` and, through `x`, the balls with negative reduced cost.
+    ///
+    /// The reduced costs `1 - sum_{p in b} u_p` are computed in any order
+    /// (in parallel for large matrices), each sum over its ball's points in
+    /// order; they are then added in ball order: below [`PARALLEL_NNZ`]
+    /// entries the negative ones onto `sum_p u_p`, else in chunks of 256
+    /// balls, each from 0, and the chunk sums onto `sum_p u_p`. The value
+    /// does not depend on the number of threads.
+    pub(crate) fn value(&self, u: &[f64], x: &mut [bool]) -> f64 {
+        const CHUNK: usize = 256;
+        let mut r = vec![0.0; self.pos.len()];
+        let parallel = self.nnz >= PARALLEL_NNZ;
+        match &self.idx {
+            PackedIdx::U16(l) => l.reduced_costs(u, &mut r, parallel),
+            PackedIdx::U32(l) => l.reduced_costs(u, &mut r, parallel),
+        }
+        let mut l: f64 = u.iter().sum();
+        // The balls `first..` of one chunk: their signs in `xs`, the
+        // negative reduced costs added to `part` in order.
+        let chunk = |first: usize, xs: &mut [bool], mut part: f64| {
+            for (k, xb) in xs.iter_mut().enumerate() {
+                let rb = r[self.pos[first + k] as usize];
                 *xb = rb < 0.0;
                 if rb < 0.0 {
                     part += rb;
                 }
             }
+            part
+        };
+        if !parallel {
+            return chunk(0, x, l);
         }
-        part
-    };
-    if s.nnz() < 100_000 {
-        return chunk(0, x, l);
+        let parts: Vec<f64> = x
+            .chunks_mut(CHUNK)
+            .enumerate()
+            .map(|(i, xs)| chunk(i * CHUNK, xs, 0.0))
+            .collect();
+        l += parts.iter().sum::<f64>();
+        l
     }
-    let parts: Vec<f64> = x
-        .par_chunks_mut(CHUNK)
-        .enumerate()
-        .map(|(i, xs)| chunk(i * CHUNK, xs, 0.0))
-        .collect();
-    l += parts.iter().sum::<f64>();
-    l
 }
 
-/// Balls whose sums [`reduced_costs`] interleaves.
-const LANES: usize = 4;
+/// A packed point index.
+trait Index: Copy + Sync {
+    fn at(self) -> usize;
+}
 
-/// `r[k] = 1 - sum_{p in b + k} u_p` for the balls `b..b + r.len()` (at
-/// most [`LANES`]). Each sum runs over its ball's points in order, as a
-/// plain sum would (so the values are bit for bit the same), but the sums
-/// of the balls advance together: the additions of one ball depend on each
-/// other, those of different balls do not, so the processor overlaps them
-/// instead of waiting for each addition in turn.
-fn reduced_costs(s: &Sub, u: &[f64], b: usize, r: &mut [f64]) {
-    let mut lists: [&[u32]; LANES] = [&[]; LANES];
-    for (k, l) in lists.iter_mut().take(r.len()).enumerate() {
-        *l = s.ball(b + k);
+impl Index for u16 {
+    #[inline]
+    fn at(self) -> usize {
+        self as usize
     }
-    let common = lists.iter().map(|l| l.len()).min().unwrap_or(0);
-    // `Sum for f64` starts from -0.0.
-    let mut acc = [-0.0f64; LANES];
-    for i in 0..common {
-        for k in 0..LANES {
-            acc[k] += u[lists[k][i] as usize];
-        }
-    }
-    for (k, rk) in r.iter_mut().enumerate() {
-        for &p in &lists[k][common..] {
-            acc[k] += u[p as usize];
-        }
-        *rk = 1.0 - acc[k];
+}
+
+impl Index for u32 {
+    #[inline]
+    fn at(self) -> usize {
+        self as usize
     }
 }
 
@@ -185,13 +349,15 @@ pub(crate) fn subgradient(
     deadline: Deadline,
     mut xbar: Option<&mut [f64]>,
 ) -> f64 {
+    let packed = Packed::new(s);
     let mut x = vec![false; s.nb()];
-    let mut cur = lagrangian_value(s, u, &mut x);
+    let mut cur = packed.value(u, &mut x);
     let mut best = cur;
     let mut u_best = u.to_vec();
     let mut lambda = 2.0;
     let mut stall = 0;
     let mut g = vec![0.0; s.np()];
+    let mut cnt = vec![0u32; s.np()];
     let mut n_avg = 0usize;
     if let Some(xb) = xbar.as_deref_mut() {
         xb.iter_mut().for_each(|v| *v = 0.0);
@@ -214,13 +380,10 @@ pub(crate) fn subgradient(
         }
         // Subgradient g_p = 1 - sum_{b ∋ p} x_b (for the x computed above).
         // Only the balls with x_b = 1 (usually few) are visited.
-        g.iter_mut().for_each(|v| *v = 1.0);
-        for b in 0..s.nb() {
-            if x[b] {
-                for &p in s.ball(b) {
-                    g[p as usize] -= 1.0;
-                }
-            }
+        // (Small integers: the same values as subtracting 1.0 per ball.)
+        packed.count(&x, &mut cnt);
+        for (gp, &c) in g.iter_mut().zip(&cnt) {
+            *gp = 1.0 - c as f64;
         }
         let mut norm = 0.0;
         for p in 0..s.np() {
@@ -236,7 +399,7 @@ pub(crate) fn subgradient(
         for p in 0..s.np() {
             u[p] = (u[p] + step * g[p]).max(0.0);
         }
-        cur = lagrangian_value(s, u, &mut x);
+        cur = packed.value(u, &mut x);
         if cur > best + 1e-9 {
             best = cur;
             u_best.copy_from_slice(u);
@@ -266,13 +429,19 @@ mod tests {
     use super::*;
     use crate::cover::Instance;
 
-    /// The interleaved sums give `L(u)` and `x` bit for bit as the plain
-    /// per-ball sums do, below and above the parallel threshold.
+    /// The packed, interleaved sums give `L(u)` and `x` bit for bit as the
+    /// plain per-ball sums do, below and above the parallel threshold, with
+    /// `u16` and `u32` indices; the packed cover counts are those of the
+    /// point lists.
     #[test]
     fn lagrangian_value_is_the_plain_sum() {
         let mut rng = crate::cover::Lcg(17);
         let mut next = |n: u64| rng.next(n);
-        for (nb, np, len) in [(37usize, 50usize, 9u64), (1500, 3000, 140)] {
+        for (nb, np, len) in [
+            (37usize, 50usize, 9u64),
+            (1500, 3000, 140),
+            (300, 70_000, 400),
+        ] {
             let lists: Vec<Vec<u32>> = (0..nb)
                 .map(|_| (0..1 + next(len)).map(|_| next(np as u64) as u32).collect())
                 .chain((0..np as u32).map(|p| vec![p]))
@@ -298,6 +467,13 @@ mod tests {
             let got = lagrangian_value(&s, &u, &mut x);
             assert_eq!(got.to_bits(), want.to_bits(), "{nb} balls");
             assert_eq!(x, want_x);
+            // The cover counts of the packed rows, against the point lists.
+            let want_cnt: Vec<u32> = (0..s.np())
+                .map(|p| s.point(p).iter().filter(|&&b| x[b as usize]).count() as u32)
+                .collect();
+            let mut cnt = vec![7u32; s.np()];
+            Packed::new(&s).count(&x, &mut cnt);
+            assert_eq!(cnt, want_cnt, "{nb} balls");
         }
     }
 }
