@@ -231,13 +231,18 @@ enum Direction {
     RemoveContaining,
 }
 
+/// A hash of a sorted list, only used to bring identical lists together
+/// (equal lists are then compared in full, so the hash decides nothing).
+/// The sum of a mix of each member: the members' terms do not depend on
+/// each other, so the processor computes several at once (a chain of
+/// multiplications through the list was the cost of the first pass).
 fn hash_list(l: &[u32]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325 ^ l.len() as u64;
-    for &x in l {
-        h = (h ^ x as u64).wrapping_mul(0x1000_0000_01b3);
-        h ^= h >> 29;
-    }
-    h
+    let mix = |x: u32| {
+        let h = (x as u64 ^ 0x9e37_79b9_7f4a_7c15).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        h ^ (h >> 31)
+    };
+    let sum = l.iter().fold(0u64, |a, &x| a.wrapping_add(mix(x)));
+    mix(l.len() as u32).wrapping_mul(0x94d0_49bb_1331_11eb) ^ sum
 }
 
 /// `small ⊆ big` for sorted lists: a linear merge when the sizes are
@@ -335,17 +340,19 @@ where
         if l.is_empty() {
             return None;
         }
-        // The rarest member of each of PIVOTS equal slices of the list.
-        let mut top = [(usize::MAX, u32::MAX); PIVOTS];
+        // The rarest member of each of PIVOTS equal slices of the list, as
+        // the smallest key `(length << 32) | member` (one branch-free
+        // minimum per member; lengths and members fit in 32 bits).
+        let mut top = [u64::MAX; PIVOTS];
         for (k, t) in top.iter_mut().enumerate() {
             let lo = (k * l.len() / PIVOTS).min(l.len() - 1);
             let seg = &l[lo..((k + 1) * l.len() / PIVOTS).max(lo + 1)];
             for &x in seg {
-                *t = (*t).min((other_len(x as usize), x));
+                *t = (*t).min((other_len(x as usize) as u64) << 32 | x as u64);
             }
         }
         top.sort_unstable();
-        Some(top.map(|t| other(t.1 as usize)))
+        Some(top.map(|t| other(t as u32 as usize)))
     };
     // Whether candidate `c` (taken in increasing order from the first
     // pivot list) is in all the other pivot lists; `cur` holds the merge
@@ -503,6 +510,36 @@ mod tests {
                 s = reduce_sub(rest, &mut forced, &mut stats, Some((db, dp)));
                 nothing_fires(s.clone());
             }
+        }
+    }
+
+    /// The first pass finds exactly the duplicate balls (lists equal to
+    /// one of a lower index), whatever the hash.
+    #[test]
+    fn hashing_finds_every_duplicate() {
+        let mut rng = Lcg(777);
+        for _ in 0..200 {
+            let n = 3 + rng.next(12) as u32;
+            let lists: Vec<Vec<u32>> = (0..2 + rng.next(40))
+                .map(|_| {
+                    let mut l: Vec<u32> = (0..1 + rng.next(4))
+                        .map(|_| rng.next(n as u64) as u32)
+                        .collect();
+                    l.sort_unstable();
+                    l.dedup();
+                    l
+                })
+                .chain((0..n).map(|p| vec![p]))
+                .collect();
+            let inst = Instance::from_ball_lists(n as usize, &lists).unwrap();
+            let dups = |rows: Vec<&[u32]>| {
+                (0..rows.len())
+                    .filter(|&i| rows[..i].contains(&rows[i]))
+                    .count()
+            };
+            let balls = dups((0..inst.num_balls()).map(|b| inst.ball_points(b)).collect());
+            let r = reduce(&inst);
+            assert_eq!(r.stats.identical_balls, balls);
         }
     }
 
