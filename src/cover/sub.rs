@@ -69,51 +69,95 @@ fn ranges_of_lens(lens: &[u32]) -> Vec<Range> {
 /// The rows `rows` of `idx`, each entry mapped through `map` and dropped
 /// when it maps to `NONE` (`map = None`: every entry kept as it is, a plain
 /// copy), into a new buffer: the concatenated entries and the length of
-/// each new row. Large inputs are filtered in parallel chunks of rows and
-/// concatenated in order, so the result does not depend on the number of
-/// threads.
+/// each new row. Large inputs are filtered in parallel chunks of rows, each
+/// writing its own part of the one output buffer (found by counting the
+/// kept entries first: at large offsets the buffers are tens of megabytes,
+/// and filling fresh memory twice, once per chunk and once to concatenate,
+/// cost more in page faults than the count), so the result does not depend
+/// on the number of threads.
 fn filter_rows(rows: &[Range], idx: &[u32], map: Option<&[u32]>) -> (Vec<u32>, Vec<u32>) {
-    let row = |r: Range| &idx[r[0] as usize..r[1] as usize];
-    let one = |rows: &[Range]| {
-        let total: usize = rows.iter().map(|&r| row_len(r)).sum();
-        let mut lens = Vec::with_capacity(rows.len());
-        let Some(map) = map else {
-            let mut out = Vec::with_capacity(total);
-            for &r in rows {
-                out.extend_from_slice(row(r));
-                lens.push(row_len(r) as u32);
-            }
-            return (out, lens);
-        };
-        // Written branch-free into a buffer sized for every entry: each
-        // entry is stored, and the cursor only advances over kept ones.
-        let mut out = vec![0u32; total];
-        let mut w = 0;
-        for &r in rows {
-            let start = w;
-            for &x in row(r) {
-                let y = map[x as usize];
-                out[w] = y;
-                w += (y != NONE) as usize;
-            }
-            lens.push((w - start) as u32);
-        }
-        out.truncate(w);
-        (out, lens)
-    };
     let nnz: usize = rows.iter().map(|&r| row_len(r)).sum();
     if nnz < PARALLEL_NNZ {
-        return one(rows);
+        let (mut out, mut lens) = (vec![0u32; nnz], vec![0u32; rows.len()]);
+        let w = fill_rows(rows, idx, map, &mut out, &mut lens);
+        out.truncate(w);
+        return (out, lens);
     }
     let chunk = rows.len().div_ceil(4 * rayon::current_num_threads()).max(1);
-    let parts: Vec<(Vec<u32>, Vec<u32>)> = rows.par_chunks(chunk).map(one).collect();
-    let mut out = Vec::with_capacity(parts.iter().map(|p| p.0.len()).sum());
-    let mut lens = Vec::with_capacity(rows.len());
-    for (o, l) in parts {
-        out.extend_from_slice(&o);
-        lens.extend_from_slice(&l);
+    let parts: Vec<&[Range]> = rows.chunks(chunk).collect();
+    let kept: Vec<usize> = parts
+        .par_iter()
+        .map(|part| kept_entries(part, idx, map))
+        .collect();
+    let mut out = vec![0u32; kept.iter().sum()];
+    let mut lens = vec![0u32; rows.len()];
+    let mut jobs = Vec::with_capacity(parts.len());
+    let (mut o, mut l): (&mut [u32], &mut [u32]) = (&mut out, &mut lens);
+    for (&part, &k) in parts.iter().zip(&kept) {
+        let (po, ro) = std::mem::take(&mut o).split_at_mut(k);
+        let (pl, rl) = std::mem::take(&mut l).split_at_mut(part.len());
+        jobs.push((part, po, pl));
+        (o, l) = (ro, rl);
     }
+    jobs.into_par_iter().for_each(|(part, po, pl)| {
+        let w = fill_rows(part, idx, map, po, pl);
+        debug_assert_eq!(w, po.len());
+    });
     (out, lens)
+}
+
+/// The number of entries of the rows `rows` of `idx` that [`fill_rows`]
+/// keeps.
+fn kept_entries(rows: &[Range], idx: &[u32], map: Option<&[u32]>) -> usize {
+    match map {
+        None => rows.iter().map(|&r| row_len(r)).sum(),
+        Some(map) => rows
+            .iter()
+            .map(|&r| {
+                idx[r[0] as usize..r[1] as usize]
+                    .iter()
+                    .filter(|&&x| map[x as usize] != NONE)
+                    .count()
+            })
+            .sum(),
+    }
+}
+
+/// Writes the kept, mapped entries of the rows `rows` of `idx` to the
+/// start of `out` (which has room for at least all kept entries) and each
+/// row's new length to `lens`; returns the number of entries written.
+fn fill_rows(
+    rows: &[Range],
+    idx: &[u32],
+    map: Option<&[u32]>,
+    out: &mut [u32],
+    lens: &mut [u32],
+) -> usize {
+    let mut w = 0;
+    for (&r, len) in rows.iter().zip(lens.iter_mut()) {
+        let row = &idx[r[0] as usize..r[1] as usize];
+        let start = w;
+        match map {
+            None => {
+                out[w..w + row.len()].copy_from_slice(row);
+                w += row.len();
+            }
+            Some(map) => {
+                // Branch-free: each entry is stored, and the cursor only
+                // advances over kept ones (a dropped entry's store is
+                // overwritten by the next kept one, or lies past the end).
+                for &x in row {
+                    let y = map[x as usize];
+                    if w < out.len() {
+                        out[w] = y;
+                    }
+                    w += (y != NONE) as usize;
+                }
+            }
+        }
+        *len = (w - start) as u32;
+    }
+    w
 }
 
 /// Maps the entries of the rows `rows` of `idx` through `map` where they
