@@ -112,13 +112,31 @@ impl<I: Index> Layout<I> {
         l
     }
 
-    /// Adds 1 to `cnt[p]` for every point `p` of every ball `b` with `x[b]`.
-    fn count(&self, x: &[bool], cnt: &mut [u32]) {
-        for (b, _) in x.iter().enumerate().filter(|e| *e.1) {
+    /// Adds 1 to `cnt[p]` for every point `p` of every ball `first + k`
+    /// with `x[k]`.
+    fn count(&self, first: usize, x: &[bool], cnt: &mut [u32]) {
+        for (k, _) in x.iter().enumerate().filter(|e| *e.1) {
+            let b = first + k;
             for &p in &self.plain[self.poff[b] as usize..self.poff[b + 1] as usize] {
                 cnt[p.at()] += 1;
             }
         }
+    }
+
+    /// As [`count`](Self::count) from ball 0, for large matrices
+    /// (`parallel`) in two halves of the balls at once, the second into its
+    /// own counts, then added (integers: the same result).
+    fn count_all(&self, x: &[bool], cnt: &mut [u32], parallel: bool) {
+        if !parallel {
+            return self.count(0, x, cnt);
+        }
+        let h = x.len() / 2;
+        let mut second = vec![0u32; cnt.len()];
+        rayon::join(
+            || self.count(0, &x[..h], cnt),
+            || self.count(h, &x[h..], &mut second),
+        );
+        cnt.iter_mut().zip(&second).for_each(|(c, &d)| *c += d);
     }
 
     /// `r[k] = 1 - sum_{p in row k} u_p` for every row, in parallel chunks
@@ -208,9 +226,10 @@ impl Packed {
     /// `cnt[p] = #{b ∋ p : x[b]}` for every point (`cnt` is overwritten).
     pub(crate) fn count(&self, x: &[bool], cnt: &mut [u32]) {
         cnt.iter_mut().for_each(|c| *c = 0);
+        let parallel = self.nnz >= PARALLEL_NNZ;
         match &self.idx {
-            PackedIdx::U16(l) => l.count(x, cnt),
-            PackedIdx::U32(l) => l.count(x, cnt),
+            PackedIdx::U16(l) => l.count_all(x, cnt, parallel),
+            PackedIdx::U32(l) => l.count_all(x, cnt, parallel),
         }
     }
 
