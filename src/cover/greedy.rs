@@ -70,11 +70,15 @@ pub(crate) fn best_ball(s: &Sub) -> usize {
     best
 }
 
-/// Greedy cover of a subproblem, as local ball indices.
+/// Greedy cover of a subproblem, as local ball indices, in pick order
+/// (exact counts as in [`greedy`]).
 pub(crate) fn greedy_sub(s: &Sub) -> Vec<u32> {
     let mut covered = vec![false; s.np()];
-    let mut heap: BinaryHeap<(u32, Reverse<u32>)> = (0..s.nb())
-        .map(|b| (s.ball_len(b) as u32, Reverse(b as u32)))
+    let mut count: Vec<u32> = (0..s.nb()).map(|b| s.ball_len(b) as u32).collect();
+    let mut heap: BinaryHeap<(u32, Reverse<u32>)> = count
+        .iter()
+        .enumerate()
+        .map(|(b, &c)| (c, Reverse(b as u32)))
         .collect();
     let mut left = s.np();
     let mut chosen = Vec::new();
@@ -82,17 +86,16 @@ pub(crate) fn greedy_sub(s: &Sub) -> Vec<u32> {
         let Some((c, Reverse(b))) = heap.pop() else {
             break;
         };
-        let now = s
-            .ball(b as usize)
-            .iter()
-            .filter(|&&p| !covered[p as usize])
-            .count() as u32;
+        let now = count[b as usize];
         if now == c {
             chosen.push(b);
             for &p in s.ball(b as usize) {
                 if !covered[p as usize] {
                     covered[p as usize] = true;
                     left -= 1;
+                    for &d in s.point(p as usize) {
+                        count[d as usize] -= 1;
+                    }
                 }
             }
         } else if now > 0 {
@@ -131,7 +134,7 @@ mod tests {
     }
 
     /// Exact counts pick the same balls as recounting, on random instances
-    /// with many ties.
+    /// with many ties, for instances and subproblems.
     #[test]
     fn counts_pick_as_recounting() {
         let mut rng = crate::cover::Lcg(4242);
@@ -146,7 +149,18 @@ mod tests {
                 .chain((0..n).map(|p| vec![p]))
                 .collect();
             let inst = Instance::from_ball_lists(n as usize, &lists).unwrap();
-            assert_eq!(greedy(&inst), greedy_recount(&inst));
+            let want = greedy_recount(&inst);
+            assert_eq!(greedy(&inst), want);
+            // The subproblem of the whole instance picks the same balls
+            // (its local indices are the global ones of the non-empty
+            // balls).
+            let s = Sub::from_instance(&inst);
+            let mut sub: Vec<u32> = greedy_sub(&s)
+                .iter()
+                .map(|&b| s.balls[b as usize])
+                .collect();
+            sub.sort_unstable();
+            assert_eq!(sub, want);
         }
     }
 }
