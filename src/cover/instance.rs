@@ -42,13 +42,7 @@ pub(crate) fn check_u32(what: &'static str, value: usize) -> Result<(), CoverErr
 /// of a row by binary search, so every entry is read once in all.
 pub(crate) fn transpose(cols: usize, off: &[u32], idx: &[u32]) -> (Vec<u32>, Vec<u32>) {
     use rayon::prelude::*;
-    let mut toff = vec![0u32; cols + 1];
-    for &c in idx {
-        toff[c as usize + 1] += 1;
-    }
-    for i in 0..cols {
-        toff[i + 1] += toff[i];
-    }
+    let toff = column_offsets(cols, idx);
     let mut tidx = vec![0u32; idx.len()];
     let rows = off.len() - 1;
     let parts = if idx.len() >= 1 << 20 {
@@ -93,6 +87,31 @@ pub(crate) fn transpose(cols: usize, off: &[u32], idx: &[u32]) -> (Vec<u32>, Vec
         slices.into_par_iter().for_each(fill);
     }
     (toff, tidx)
+}
+
+/// The CSR offsets of the transpose: entries per column, summed. Large
+/// inputs are counted in two halves at once (integer counts, the same
+/// result).
+fn column_offsets(cols: usize, idx: &[u32]) -> Vec<u32> {
+    let count = |part: &[u32]| {
+        let mut c = vec![0u32; cols + 1];
+        for &x in part {
+            c[x as usize + 1] += 1;
+        }
+        c
+    };
+    let mut toff = if idx.len() >= 1 << 20 {
+        let (a, b) = idx.split_at(idx.len() / 2);
+        let (mut ca, cb) = rayon::join(|| count(a), || count(b));
+        ca.iter_mut().zip(&cb).for_each(|(x, &y)| *x += y);
+        ca
+    } else {
+        count(idx)
+    };
+    for i in 0..cols {
+        toff[i + 1] += toff[i];
+    }
+    toff
 }
 
 impl Instance {
