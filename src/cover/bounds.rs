@@ -20,6 +20,8 @@
 
 #![allow(clippy::needless_range_loop)] // index loops over parallel arrays
 
+use std::sync::Mutex;
+
 use rayon::prelude::*;
 
 use super::hybrid::Deadline;
@@ -47,6 +49,7 @@ pub(crate) fn share_sum(s: &Sub) -> f64 {
 
 /// `L(u)` and, through `x`, the balls with negative reduced cost (see
 /// [`Packed::value`]; this packs `s` for a single evaluation).
+#[cfg(any(test, feature = "highs"))]
 pub(crate) fn lagrangian_value(s: &Sub, u: &[f64], x: &mut [bool]) -> f64 {
     Packed::new(s).value(u, x)
 }
@@ -200,6 +203,44 @@ pub(crate) struct Packed {
     pos: Vec<u32>,
     nnz: usize,
     idx: PackedIdx,
+    /// Packed number of each point (see [`point_order`]).
+    perm: Vec<u32>,
+    /// `u` and the cover counts by packed point number.
+    scratch: Mutex<(Vec<f64>, Vec<u32>)>,
+}
+
+/// A numbering of the points of `s` in which each ball's points are close
+/// together: balls are visited breadth first (a ball's neighbours share a
+/// point with it), and points are numbered as they are first met. The
+/// Lagrangian reads `u` at the points of each ball; with this numbering
+/// they lie in a few cache lines instead of spread over all of `u`.
+fn point_order(s: &Sub) -> Vec<u32> {
+    let (mut perm, mut next) = (vec![u32::MAX; s.np()], 0u32);
+    let mut seen = vec![false; s.nb()];
+    let mut queue = std::collections::VecDeque::new();
+    for start in 0..s.nb() {
+        if seen[start] {
+            continue;
+        }
+        seen[start] = true;
+        queue.push_back(start);
+        while let Some(b) = queue.pop_front() {
+            for &p in s.ball(b) {
+                if perm[p as usize] != u32::MAX {
+                    continue;
+                }
+                perm[p as usize] = next;
+                next += 1;
+                for &c in s.point(p as usize) {
+                    if !seen[c as usize] {
+                        seen[c as usize] = true;
+                        queue.push_back(c as usize);
+                    }
+                }
+            }
+        }
+    }
+    perm
 }
 
 impl Packed {
@@ -211,25 +252,33 @@ impl Packed {
         for (k, &b) in order.iter().enumerate() {
             pos[b as usize] = k as u32;
         }
+        let perm = point_order(s);
         let idx = if s.np() <= 1 << 16 {
-            PackedIdx::U16(Layout::new(s, &order, |p| p as u16))
+            PackedIdx::U16(Layout::new(s, &order, |p| perm[p as usize] as u16))
         } else {
-            PackedIdx::U32(Layout::new(s, &order, |p| p))
+            PackedIdx::U32(Layout::new(s, &order, |p| perm[p as usize]))
         };
         Packed {
             pos,
             nnz: s.nnz(),
             idx,
+            scratch: Mutex::new((vec![0.0; s.np()], vec![0; s.np()])),
+            perm,
         }
     }
 
     /// `cnt[p] = #{b ∋ p : x[b]}` for every point (`cnt` is overwritten).
     pub(crate) fn count(&self, x: &[bool], cnt: &mut [u32]) {
-        cnt.iter_mut().for_each(|c| *c = 0);
+        let mut scratch = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
+        let packed_cnt = &mut scratch.1;
+        packed_cnt.iter_mut().for_each(|c| *c = 0);
         let parallel = self.nnz >= PARALLEL_NNZ;
         match &self.idx {
-            PackedIdx::U16(l) => l.count_all(x, cnt, parallel),
-            PackedIdx::U32(l) => l.count_all(x, cnt, parallel),
+            PackedIdx::U16(l) => l.count_all(x, packed_cnt, parallel),
+            PackedIdx::U32(l) => l.count_all(x, packed_cnt, parallel),
+        }
+        for (c, &q) in cnt.iter_mut().zip(&self.perm) {
+            *c = packed_cnt[q as usize];
         }
     }
 
@@ -245,9 +294,16 @@ impl Packed {
         const CHUNK: usize = 256;
         let mut r = vec![0.0; self.pos.len()];
         let parallel = self.nnz >= PARALLEL_NNZ;
-        match &self.idx {
-            PackedIdx::U16(l) => l.reduced_costs(u, &mut r, parallel),
-            PackedIdx::U32(l) => l.reduced_costs(u, &mut r, parallel),
+        {
+            let mut scratch = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
+            let pu = &mut scratch.0;
+            for (&v, &q) in u.iter().zip(&self.perm) {
+                pu[q as usize] = v;
+            }
+            match &self.idx {
+                PackedIdx::U16(l) => l.reduced_costs(pu, &mut r, parallel),
+                PackedIdx::U32(l) => l.reduced_costs(pu, &mut r, parallel),
+            }
         }
         let mut l: f64 = u.iter().sum();
         // The balls `first..` of one chunk: their signs in `xs`, the
@@ -315,8 +371,10 @@ pub(crate) fn ceil_bound(l: f64, tol: f64) -> usize {
 /// the bound is valid whether or not the ascent converged.
 pub(crate) fn lagrangian_bound(s: &Sub, ub: f64, iters: usize, deadline: Deadline) -> f64 {
     let mut u = shares(s);
-    let best = subgradient(s, &mut u, ub, iters, deadline, None);
-    best.max(dual_repair(s, &mut u))
+    // One packed copy for the ascent and the repair.
+    let packed = Packed::new(s);
+    let best = subgradient_packed(s, &packed, &mut u, ub, iters, deadline, None);
+    best.max(dual_repair(s, &packed, &mut u))
 }
 
 /// Makes `u >= 0` dual feasible (`sum_{p in b} u_p <= 1` for every ball)
@@ -325,7 +383,7 @@ pub(crate) fn lagrangian_bound(s: &Sub, ub: f64, iters: usize, deadline: Deadlin
 /// largest load `sum_{q in b} u_q` over the balls `b` containing `p` (when
 /// above 1); then, points with the fewest balls first (ties: lowest
 /// index), each `u_p` is raised by the smallest slack of its balls.
-pub(crate) fn dual_repair(s: &Sub, u: &mut [f64]) -> f64 {
+pub(crate) fn dual_repair(s: &Sub, packed: &Packed, u: &mut [f64]) -> f64 {
     let load = |u: &[f64], b: usize| s.ball(b).iter().map(|&p| u[p as usize]).sum::<f64>();
     let loads: Vec<f64> = (0..s.nb()).map(|b| load(u, b)).collect();
     for p in 0..s.np() {
@@ -354,7 +412,7 @@ pub(crate) fn dual_repair(s: &Sub, u: &mut [f64]) -> f64 {
         }
     }
     let mut x = vec![false; s.nb()];
-    lagrangian_value(s, u, &mut x)
+    packed.value(u, &mut x)
 }
 
 /// Subgradient ascent from `u` (left at the best multipliers found);
@@ -366,9 +424,21 @@ pub(crate) fn subgradient(
     ub: f64,
     iters: usize,
     deadline: Deadline,
+    xbar: Option<&mut [f64]>,
+) -> f64 {
+    subgradient_packed(s, &Packed::new(s), u, ub, iters, deadline, xbar)
+}
+
+/// [`subgradient`] over the packed rows `packed` of `s`.
+fn subgradient_packed(
+    s: &Sub,
+    packed: &Packed,
+    u: &mut [f64],
+    ub: f64,
+    iters: usize,
+    deadline: Deadline,
     mut xbar: Option<&mut [f64]>,
 ) -> f64 {
-    let packed = Packed::new(s);
     let mut x = vec![false; s.nb()];
     let mut cur = packed.value(u, &mut x);
     let mut best = cur;
@@ -448,10 +518,10 @@ mod tests {
     use super::*;
     use crate::cover::Instance;
 
-    /// The packed, interleaved sums give `L(u)` and `x` bit for bit as the
-    /// plain per-ball sums do, below and above the parallel threshold, with
-    /// `u16` and `u32` indices; the packed cover counts are those of the
-    /// point lists.
+    /// The packed, interleaved, renumbered sums give `L(u)` and `x` bit for
+    /// bit as the plain per-ball sums do, below and above the parallel
+    /// threshold, with `u16` and `u32` indices; the packed cover counts are
+    /// those of the point lists.
     #[test]
     fn lagrangian_value_is_the_plain_sum() {
         let mut rng = crate::cover::Lcg(17);
@@ -490,9 +560,14 @@ mod tests {
             let want_cnt: Vec<u32> = (0..s.np())
                 .map(|p| s.point(p).iter().filter(|&&b| x[b as usize]).count() as u32)
                 .collect();
+            let packed = Packed::new(&s);
             let mut cnt = vec![7u32; s.np()];
-            Packed::new(&s).count(&x, &mut cnt);
+            packed.count(&x, &mut cnt);
             assert_eq!(cnt, want_cnt, "{nb} balls");
+            // The packed numbering is a permutation of the points.
+            let mut perm = packed.perm.clone();
+            perm.sort_unstable();
+            assert!(perm.iter().enumerate().all(|(i, &q)| q as usize == i));
         }
     }
 }
