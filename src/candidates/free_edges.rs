@@ -22,7 +22,6 @@ use crate::delaunay::Delaunay;
 use crate::geom::{self, Point3};
 use crate::label::Labeller;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU32, Ordering};
 
 /// The free-edge components of the finite Voronoi vertices.
 pub(super) struct Components {
@@ -41,7 +40,6 @@ pub(super) fn free_edge_components(
     slack: f64,
 ) -> Components {
     let n = dt.num_finite_tets();
-    let parent: Vec<AtomicU32> = (0..n as u32).map(AtomicU32::new).collect();
     // Tets with a vertex that a self-crossing triangle may reach (none when
     // the surface does not cross itself).
     let blocked: Vec<bool> = if labeller.has_self_intersections() {
@@ -58,22 +56,29 @@ pub(super) fn free_edge_components(
     };
     // Bit i of a tet's mask: the edge across face i (towards a finite
     // tetrahedron of larger index, so each edge is looked at once) is free.
-    let free_edges = (0..n)
+    let masks: Vec<u8> = (0..n)
         .into_par_iter()
-        .map(|t| {
-            let mask = free_faces(dt, labeller, centres, &blocked, slack, t);
-            for (i, &nb) in dt.tet_neighbors(t).iter().enumerate() {
-                if mask & (1 << i) != 0 {
-                    union(&parent, t as u32, nb);
-                }
-            }
-            mask.count_ones() as usize
-        })
-        .sum();
-    let root = (0..n as u32)
-        .into_par_iter()
-        .map(|t| find(&parent, t))
+        .map(|t| free_faces(dt, labeller, centres, &blocked, slack, t))
         .collect();
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    let mut free_edges = 0;
+    for (t, &mask) in masks.iter().enumerate() {
+        if mask == 0 {
+            continue;
+        }
+        for (i, &nb) in dt.tet_neighbors(t).iter().enumerate() {
+            if mask & (1 << i) != 0 {
+                free_edges += 1;
+                union(&mut parent, t as u32, nb);
+            }
+        }
+    }
+    // A parent is never larger than its child (see `union`), so one pass in
+    // increasing order finds every root from its parent's.
+    let mut root = parent;
+    for t in 0..n {
+        root[t] = root[root[t] as usize];
+    }
     Components { root, free_edges }
 }
 
@@ -140,43 +145,22 @@ fn distance_to_segment(a: Point3, u: Point3, v: Point3) -> f64 {
     geom::dist2(a, x).sqrt()
 }
 
-/// The root of `x`'s set, halving the path on the way. Safe to run
-/// alongside [`union`]: a parent only ever moves to a smaller index, towards
-/// the root.
-fn find(parent: &[AtomicU32], mut x: u32) -> u32 {
-    loop {
-        let up = parent[x as usize].load(Ordering::Acquire);
-        if up == x {
-            return x;
-        }
-        let above = parent[up as usize].load(Ordering::Acquire);
-        if above != up {
-            // Another thread may have moved it meanwhile: then keep theirs.
-            let _ =
-                parent[x as usize].compare_exchange(up, above, Ordering::AcqRel, Ordering::Acquire);
-        }
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let up = parent[parent[x as usize] as usize];
+        parent[x as usize] = up;
         x = up;
     }
+    x
 }
 
-/// Joins the sets of `a` and `b`, the larger root under the smaller, from
-/// any number of threads at once (a lock-free union-find: the link is a
-/// compare-and-swap on a root, retried when another link got there
-/// first). Every set's root is its smallest member whatever the order of
-/// the unions, so the result is deterministic.
-fn union(parent: &[AtomicU32], a: u32, b: u32) {
-    loop {
-        let (ra, rb) = (find(parent, a), find(parent, b));
-        if ra == rb {
-            return;
-        }
-        let (lo, hi) = (ra.min(rb), ra.max(rb));
-        if parent[hi as usize]
-            .compare_exchange(hi, lo, Ordering::AcqRel, Ordering::Acquire)
-            .is_ok()
-        {
-            return;
-        }
+/// Joins the sets of `a` and `b` under the smaller root (deterministic:
+/// every set's root is its smallest member, and every parent is smaller
+/// than its child).
+fn union(parent: &mut [u32], a: u32, b: u32) {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    if ra != rb {
+        parent[ra.max(rb) as usize] = ra.min(rb);
     }
 }
 
@@ -193,54 +177,14 @@ mod tests {
         assert_eq!(distance_to_segment([1.0, 1.0, 0.0], u, u), 2f64.sqrt());
     }
 
-    fn atomics(n: u32) -> Vec<AtomicU32> {
-        (0..n).map(AtomicU32::new).collect()
-    }
-
     #[test]
     fn union_find_names_components_by_their_smallest_member() {
-        let p = atomics(6);
-        union(&p, 4, 2);
-        union(&p, 5, 4);
-        union(&p, 1, 3);
-        let roots: Vec<u32> = (0..6).map(|x| find(&p, x)).collect();
+        let mut p: Vec<u32> = (0..6).collect();
+        union(&mut p, 4, 2);
+        union(&mut p, 5, 4);
+        union(&mut p, 1, 3);
+        let roots: Vec<u32> = (0..6).map(|x| find(&mut p, x)).collect();
         assert_eq!(roots, [0, 1, 2, 1, 2, 2]);
-    }
-
-    /// Unions from many threads give the components of a sequential
-    /// breadth-first search, each named by its smallest member.
-    #[test]
-    fn concurrent_unions_find_the_components() {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(41);
-        let n = 20_000u32;
-        let edges: Vec<(u32, u32)> = (0..15_000)
-            .map(|_| (rng.gen_range(0..n), rng.gen_range(0..n)))
-            .collect();
-        let p = atomics(n);
-        edges.par_iter().for_each(|&(a, b)| union(&p, a, b));
-        let roots: Vec<u32> = (0..n).into_par_iter().map(|x| find(&p, x)).collect();
-        let mut adjacent = vec![Vec::new(); n as usize];
-        for &(a, b) in &edges {
-            adjacent[a as usize].push(b);
-            adjacent[b as usize].push(a);
-        }
-        let mut want = vec![u32::MAX; n as usize];
-        for s in 0..n {
-            if want[s as usize] != u32::MAX {
-                continue;
-            }
-            let mut stack = vec![s];
-            want[s as usize] = s;
-            while let Some(x) = stack.pop() {
-                for &y in &adjacent[x as usize] {
-                    if want[y as usize] == u32::MAX {
-                        want[y as usize] = s;
-                        stack.push(y);
-                    }
-                }
-            }
-        }
-        assert_eq!(roots, want);
+        assert!(p.iter().enumerate().all(|(x, &up)| up as usize <= x));
     }
 }

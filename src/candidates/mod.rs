@@ -296,6 +296,20 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     Ok(c)
 }
 
+/// Fewest items of a round's bookkeeping (a few nanoseconds each) that a
+/// thread takes on: splitting the late rounds' short lists costs more than
+/// it saves.
+const BOOKKEEPING_CHUNK: usize = 4096;
+
+/// Sorts `v`, on all threads when it is long enough to pay.
+fn sort_in_parallel_if_long<T: Ord + Send>(v: &mut [T]) {
+    if v.len() > 4 * BOOKKEEPING_CHUNK {
+        v.par_sort_unstable();
+    } else {
+        v.sort_unstable();
+    }
+}
+
 /// The first-asker key of point `p` in search round `round`: a later
 /// round's keys are all smaller than an earlier one's, so a minimum over a
 /// component's askers needs no reset between rounds.
@@ -436,6 +450,7 @@ fn pole_search(
         // label and component, in parallel.
         let moved: Vec<Advance> = open
             .par_iter()
+            .with_min_len(BOOKKEEPING_CHUNK)
             .map(|&(p, cursor)| {
                 let (mut c, end) = (cursor, start[p as usize + 1]);
                 while c < end {
@@ -468,6 +483,7 @@ fn pole_search(
         // will be t's.
         let (still_open, asked): (Vec<(u32, u32)>, Vec<Option<u32>>) = moved
             .par_iter()
+            .with_min_len(BOOKKEEPING_CHUNK)
             .filter(|m| m.label == UNKNOWN)
             .map(|m| {
                 let first =
@@ -481,13 +497,14 @@ fn pole_search(
             continue;
         }
         rounds += 1;
-        requests.par_sort_unstable();
+        sort_in_parallel_if_long(&mut requests);
         requests.dedup();
         // Each ray goes to a vertex of its tetrahedron (all four lie on the
         // empty sphere around u): one that has been a target before if
         // any, so that its Lemma-1 list is reused.
         let vertices: Vec<[u32; 4]> = requests
             .par_iter()
+            .with_min_len(BOOKKEEPING_CHUNK)
             .map(|&t| {
                 let mut vs = dt.tet_vertices(t as usize);
                 vs.sort_unstable();
@@ -503,7 +520,7 @@ fn pole_search(
             .zip(&requests)
             .map(|(&p, &t)| (labeller.curve_rank(p), p, t))
             .collect();
-        by_target.par_sort_unstable();
+        sort_in_parallel_if_long(&mut by_target);
         let (targets, requests): (Vec<u32>, Vec<u32>) =
             by_target.into_iter().map(|(_, p, t)| (p, t)).unzip();
         // Each label, with the squared radius of its Lemma-2 sphere.
