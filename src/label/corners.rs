@@ -5,7 +5,6 @@
 //! triangle's radius of `c`, through a hierarchy of grids (see
 //! [`CornerGrid`]): one hashed cell per level, no tree to descend.
 
-use crate::geom::hilbert::morton_order;
 use crate::geom::{self, Point3};
 
 /// A corner: a mesh vertex with its triangles.
@@ -18,8 +17,7 @@ pub(crate) struct Corner {
     pub tris: (u32, u32),
 }
 
-/// The corners in space-filling-curve order, their triangle lists in the
-/// same order, and the grid over them.
+/// The corners, their triangle lists, and the grid over them.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Corners {
     corners: Vec<Corner>,
@@ -28,26 +26,19 @@ pub(crate) struct Corners {
 }
 
 impl Corners {
-    /// `corners` with their ranges in `tris`.
-    pub(crate) fn new(mut corners: Vec<Corner>, tris: Vec<(u32, f64)>) -> Self {
-        sort_along_curve(&mut corners);
-        // The triangle lists in the corners' order, so that a query reads
-        // them from a few runs of memory.
-        let mut in_order = Vec::with_capacity(tris.len());
-        for c in &mut corners {
-            let start = in_order.len() as u32;
-            in_order.extend_from_slice(&tris[c.tris.0 as usize..c.tris.1 as usize]);
-            c.tris = (start, in_order.len() as u32);
-        }
+    /// `corners` with their ranges in `tris`. Queries read memory in runs
+    /// when corners near in space are near in the list, and so are their
+    /// ranges (the caller's order is kept).
+    pub(crate) fn new(corners: Vec<Corner>, tris: Vec<(u32, f64)>) -> Self {
         let grid = CornerGrid::new(&corners);
         Corners {
             corners,
-            tris: in_order,
+            tris,
             grid,
         }
     }
 
-    /// Every corner's triangles, corner after corner in curve order.
+    /// Every corner's triangles, in the order of the list.
     pub(crate) fn triangles(&self) -> impl Iterator<Item = u32> + '_ {
         self.tris.iter().map(|&(t, _)| t)
     }
@@ -74,17 +65,6 @@ impl Corners {
             }
         });
     }
-}
-
-/// Sorts the corners along a Morton curve over their bounding box, so
-/// that corners near in space are near in memory.
-fn sort_along_curve(corners: &mut Vec<Corner>) {
-    let positions: Vec<Point3> = corners.iter().map(|c| c.pos).collect();
-    let sorted = morton_order(&positions)
-        .into_iter()
-        .map(|i| corners[i as usize])
-        .collect();
-    *corners = sorted;
 }
 
 /// Relative growth of the boxes entered in the grid: covers the rounding of

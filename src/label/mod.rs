@@ -195,18 +195,21 @@ fn own_r2(positions: &[Point3], triangles: &[[u32; 3]]) -> Vec<f64> {
         .collect()
 }
 
-/// The corner index: each vertex with its triangles, each triangle searched
+/// The corner index: each vertex with its triangles, in the order `curve`
+/// (a space-filling curve through the vertices), each triangle searched
 /// within its largest critical sphere (`2 R^2`, reached at `|p - u| = R`),
 /// grown by `grow`.
-fn corner_tree(
+fn corner_index(
     positions: &[Point3],
+    curve: &[u32],
     (vt_start, vt_tris): (&[u32], &[u32]),
     r2: &[f64],
     grow: f64,
 ) -> Corners {
     let mut corners = Vec::with_capacity(positions.len());
     let mut list = Vec::with_capacity(vt_tris.len());
-    for (v, &pos) in positions.iter().enumerate() {
+    for &v in curve {
+        let (v, pos) = (v as usize, positions[v as usize]);
         let start = list.len() as u32;
         let mut largest = 0.0f64;
         for &t in &vt_tris[vt_start[v] as usize..vt_start[v + 1] as usize] {
@@ -226,8 +229,8 @@ fn corner_tree(
 }
 
 /// The labeller's triangle order: each triangle at its first appearance in
-/// the corner index's lists (a space-filling-curve order). Returns the new index of each mesh triangle and
-/// the mesh index of each new one.
+/// the corner index's lists (a space-filling-curve order). Returns the new
+/// index of each mesh triangle and the mesh index of each new one.
 fn spatial_order(tree: &Corners, num_triangles: usize) -> (Vec<u32>, Vec<u32>) {
     let mut local_of = vec![u32::MAX; num_triangles];
     let mut mesh_of = Vec::with_capacity(num_triangles);
@@ -355,7 +358,8 @@ impl<'a> Labeller<'a> {
         // margin that covers the rounding of `critical_radius2_for` at any
         // distance.
         let grow = (1.0 + slack) * (1.0 + slack) * (1.0 + ROUNDING_MARGIN);
-        let mut corners = corner_tree(positions, (&vt_start, &vt_tris), &r2, grow);
+        let curve = crate::geom::hilbert::morton_order(positions);
+        let mut corners = corner_index(positions, &curve, (&vt_start, &vt_tris), &r2, grow);
         let (local_of, mesh_of) = spatial_order(&corners, triangles.len());
         corners.rename_triangles(&local_of);
         for t in &mut vt_tris {
@@ -374,10 +378,7 @@ impl<'a> Labeller<'a> {
             near: (0..n).map(|_| OnceLock::new()).collect(),
             curve_rank: {
                 let mut rank = vec![0u32; n];
-                for (k, v) in crate::geom::hilbert::morton_order(positions)
-                    .into_iter()
-                    .enumerate()
-                {
+                for (k, &v) in curve.iter().enumerate() {
                     rank[v as usize] = k as u32;
                 }
                 rank
