@@ -483,3 +483,35 @@ fn self_intersecting_mesh_gets_a_warning() {
     assert_eq!(code(&o), 0);
     assert!(!String::from_utf8_lossy(&o.stderr).contains("cross other triangles"));
 }
+
+#[test]
+fn solver_options_select_the_engine_or_explain_why_not() {
+    let mesh = data("organic/bunny_closed_453v.obj");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["approx", mesh.as_str(), "--offset", "2%", "--json"];
+        args.extend_from_slice(extra);
+        ballcover(&args)
+    };
+    let plain = run(&["--engine", "rust", "--time-limit", "30"]);
+    assert_eq!(code(&plain), 0, "{}", String::from_utf8_lossy(&plain.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&plain.stdout).unwrap();
+    assert!(report["balls"].as_u64().unwrap() >= report["lower_bound"].as_u64().unwrap());
+
+    let unknown = run(&["--engine", "fast"]);
+    assert_eq!(code(&unknown), 2);
+    assert!(String::from_utf8_lossy(&unknown.stderr).contains("expected `rust` or `highs`"));
+
+    let highs = run(&["--engine", "highs", "--highs-time-limit", "10"]);
+    if cfg!(feature = "highs") {
+        assert_eq!(code(&highs), 0, "{}", String::from_utf8_lossy(&highs.stderr));
+        let r: serde_json::Value = serde_json::from_slice(&highs.stdout).unwrap();
+        assert!(r["balls"].as_u64().unwrap() >= r["lower_bound"].as_u64().unwrap());
+    } else {
+        assert_eq!(code(&highs), 2);
+        assert!(String::from_utf8_lossy(&highs.stderr).contains("--features highs"));
+    }
+
+    let negative = run(&["--time-limit=-1"]);
+    assert_eq!(code(&negative), 2);
+    assert!(String::from_utf8_lossy(&negative.stderr).contains("time_limit"));
+}

@@ -164,6 +164,53 @@ struct OffsetArg {
     offset: ballcover::settings::Offset,
 }
 
+/// The set-cover engine and its time budgets, shared by `approx` and
+/// `table`.
+#[derive(Args, Debug)]
+struct SolverArgs {
+    /// The exact and LP engine: `rust` (branch and bound with Lagrangian
+    /// bounds, always built) or `highs` (the HiGHS integer program and LP:
+    /// stronger bounds, slower; needs a build with `--features highs`).
+    #[arg(long, default_value = "rust", value_name = "rust|highs", value_parser = parse_engine)]
+    engine: ballcover::cover::Engine,
+    /// With `--engine highs`: wall-clock limit of each HiGHS solve, in
+    /// seconds (reaching it is reported, never an error).
+    #[arg(long, value_name = "SECONDS",
+          default_value_t = ballcover::cover::CoverSettings::default().highs_time_limit_s)]
+    highs_time_limit: f64,
+    /// Wall-clock limit of the whole set-cover stage, in seconds: when it is
+    /// reached the rest is finished greedily, and the report says so.
+    #[arg(long, value_name = "SECONDS",
+          default_value_t = ballcover::cover::CoverSettings::default().time_limit_s)]
+    time_limit: f64,
+}
+
+fn parse_engine(s: &str) -> Result<ballcover::cover::Engine, String> {
+    use ballcover::cover::Engine;
+    let engine = match s {
+        "rust" => Engine::BranchAndBound,
+        "highs" => Engine::Highs,
+        _ => return Err(format!("unknown engine `{s}`: expected `rust` or `highs`")),
+    };
+    if !engine.available() {
+        return Err(
+            "this build has no HiGHS: rebuild with `cargo install ballcover --features highs` \
+             (needs cmake and libclang)"
+                .to_string(),
+        );
+    }
+    Ok(engine)
+}
+
+impl SolverArgs {
+    /// Puts the engine and its budgets into `settings`.
+    fn apply(&self, settings: &mut Settings) {
+        settings.cover.engine = self.engine;
+        settings.cover.highs_time_limit_s = self.highs_time_limit;
+        settings.cover.time_limit_s = self.time_limit;
+    }
+}
+
 #[derive(Args, Debug)]
 struct CandidatesArgs {
     #[command(flatten)]
@@ -209,6 +256,8 @@ struct ApproxArgs {
     /// common ball; triangles no candidate contains get a ball of their own).
     #[arg(long, default_value = "vertices", value_name = "vertices|surface")]
     cover: ballcover::settings::CoverTarget,
+    #[command(flatten)]
+    solver: SolverArgs,
     /// Print the report as JSON on standard output instead of text.
     #[arg(long)]
     json: bool,
@@ -229,6 +278,8 @@ struct TableArgs {
     /// against the offset, on a log axis, to this PNG.
     #[arg(long, value_name = "PNG")]
     plot: Option<PathBuf>,
+    #[command(flatten)]
+    solver: SolverArgs,
     /// Print the rows as JSON on standard output instead of a table.
     #[arg(long)]
     json: bool,
@@ -563,6 +614,7 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
     let mut settings = settings_for(&args.input)?;
     settings.offset = args.eps.offset;
     settings.target = args.cover;
+    args.solver.apply(&mut settings);
     settings.validate()?;
     let mesh = match valid_input(&args.input, &settings)? {
         Ok(m) => m,
@@ -716,7 +768,9 @@ struct TableRow {
 }
 
 fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
-    let settings = settings_for(&args.input)?;
+    let mut settings = settings_for(&args.input)?;
+    args.solver.apply(&mut settings);
+    settings.validate()?;
     for &o in &args.offsets {
         ballcover::settings::Offset::Percent(o)
             .to_string()
