@@ -493,7 +493,12 @@ fn solver_options_select_the_engine_or_explain_why_not() {
         ballcover(&args)
     };
     let plain = run(&["--engine", "rust", "--time-limit", "30"]);
-    assert_eq!(code(&plain), 0, "{}", String::from_utf8_lossy(&plain.stderr));
+    assert_eq!(
+        code(&plain),
+        0,
+        "{}",
+        String::from_utf8_lossy(&plain.stderr)
+    );
     let report: serde_json::Value = serde_json::from_slice(&plain.stdout).unwrap();
     assert!(report["balls"].as_u64().unwrap() >= report["lower_bound"].as_u64().unwrap());
 
@@ -503,7 +508,12 @@ fn solver_options_select_the_engine_or_explain_why_not() {
 
     let highs = run(&["--engine", "highs", "--highs-time-limit", "10"]);
     if cfg!(feature = "highs") {
-        assert_eq!(code(&highs), 0, "{}", String::from_utf8_lossy(&highs.stderr));
+        assert_eq!(
+            code(&highs),
+            0,
+            "{}",
+            String::from_utf8_lossy(&highs.stderr)
+        );
         let r: serde_json::Value = serde_json::from_slice(&highs.stdout).unwrap();
         assert!(r["balls"].as_u64().unwrap() >= r["lower_bound"].as_u64().unwrap());
     } else {

@@ -350,8 +350,6 @@ impl<'a> Labeller<'a> {
             }
         }
         let r2 = own_r2(positions, triangles);
-        let size_bound =
-            reach::triangle_size_bound(positions, triangles, &r2, |_| true, 1.0 + slack);
         let longest2 = 3.0 * r2.iter().fold(0.0f64, |m, &x| m.max(x));
         let (lo, hi) = crate::geom::bounding_box(positions);
         // A triangle's largest critical sphere grown by the slack and by a
@@ -366,6 +364,11 @@ impl<'a> Labeller<'a> {
             *t = local_of[*t as usize];
         }
         let triangles: Vec<[u32; 3]> = mesh_of.iter().map(|&t| triangles[t as usize]).collect();
+        // Triangles in the space-filling order: the points near one are
+        // near the last one's in the grid.
+        let local_r2: Vec<f64> = mesh_of.iter().map(|&t| r2[t as usize]).collect();
+        let size_bound =
+            reach::cell_reach_bound(positions, &triangles, &local_r2, 1.0 + slack, slack);
         Labeller {
             positions,
             local_of,
