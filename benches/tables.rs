@@ -27,6 +27,24 @@ fn list(var: &str, default: &str) -> Vec<String> {
         .collect()
 }
 
+/// FNV-1a over the chosen indices and the bits of the chosen balls.
+fn fingerprint(chosen: &[u32], balls: &[ballcover::geom::Ball]) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    let mut eat = |x: u64| {
+        for b in x.to_le_bytes() {
+            h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for &c in chosen {
+        eat(c as u64);
+    }
+    for b in balls {
+        b.center.iter().for_each(|x| eat(x.to_bits()));
+        eat(b.radius.to_bits());
+    }
+    h
+}
+
 fn main() {
     let meshes = list(
         "BALLCOVER_BENCH_MESHES",
@@ -116,6 +134,13 @@ fn main() {
                 cover_s,
                 cover_s + pole_s
             );
+            if std::env::var_os("BALLCOVER_BENCH_FINGERPRINT").is_some() {
+                println!(
+                    "          chosen {} balls, fingerprint {:016x}",
+                    a.cover.chosen.len(),
+                    fingerprint(&a.cover.chosen, &a.balls)
+                );
+            }
             if std::env::var_os("BALLCOVER_BENCH_DETAIL").is_some() {
                 let ct = &a.cover.timings;
                 let st = &a.cover.stats;
