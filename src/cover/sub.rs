@@ -68,59 +68,47 @@ fn ranges_of_lens(lens: &[u32]) -> Vec<Range> {
 
 /// The rows `rows` of `idx`, each entry mapped through `map` and dropped
 /// when it maps to `NONE` (`map = None`: every entry kept as it is, a plain
-/// copy), into a new buffer: the concatenated entries and the length of
-/// each new row. Large inputs are filtered in parallel chunks of rows, each
-/// writing its own part of the one output buffer (found by counting the
-/// kept entries first: at large offsets the buffers are tens of megabytes,
-/// and filling fresh memory twice, once per chunk and once to concatenate,
-/// cost more in page faults than the count), so the result does not depend
-/// on the number of threads.
-fn filter_rows(rows: &[Range], idx: &[u32], map: Option<&[u32]>) -> (Vec<u32>, Vec<u32>) {
+/// copy), into a new buffer: the buffer and the new rows' ranges in it.
+/// Large inputs are filtered in parallel chunks of rows, each writing to
+/// the start of its own part of the one output buffer, a part as long as
+/// the chunk's input (known from the row lengths alone), so the rows are in
+/// order with a gap after each chunk's entries. This reads every entry
+/// once: counting the kept entries first, to place the chunks without
+/// gaps, read them all twice (at large offsets the first restriction reads
+/// tens of millions of them through `map` at random). The gaps cost
+/// nothing: the buffer is zeroed lazily by the system, so memory that is
+/// never written is never touched, and a later restriction of the owned
+/// buffer compacts it. The result does not depend on the number of
+/// threads.
+fn filter_rows(rows: &[Range], idx: &[u32], map: Option<&[u32]>) -> (Vec<u32>, Vec<Range>) {
     let nnz: usize = rows.iter().map(|&r| row_len(r)).sum();
     if nnz < PARALLEL_NNZ {
         let (mut out, mut lens) = (vec![0u32; nnz], vec![0u32; rows.len()]);
         let w = fill_rows(rows, idx, map, &mut out, &mut lens);
         out.truncate(w);
-        return (out, lens);
+        return (out, ranges_of_lens(&lens));
     }
     let chunk = rows.len().div_ceil(4 * rayon::current_num_threads()).max(1);
-    let parts: Vec<&[Range]> = rows.chunks(chunk).collect();
-    let kept: Vec<usize> = parts
-        .par_iter()
-        .map(|part| kept_entries(part, idx, map))
+    let mut out = vec![0u32; nnz];
+    let mut jobs = Vec::with_capacity(rows.len().div_ceil(chunk));
+    let (mut o, mut base) = (&mut out[..], 0u32);
+    for part in rows.chunks(chunk) {
+        let n: usize = part.iter().map(|&r| row_len(r)).sum();
+        let (po, ro) = std::mem::take(&mut o).split_at_mut(n);
+        jobs.push((part, po, base));
+        (o, base) = (ro, base + n as u32);
+    }
+    let ranges: Vec<Vec<Range>> = jobs
+        .into_par_iter()
+        .map(|(part, po, base)| {
+            let mut lens = vec![0u32; part.len()];
+            fill_rows(part, idx, map, po, &mut lens);
+            let mut r = ranges_of_lens(&lens);
+            r.iter_mut().for_each(|r| *r = [r[0] + base, r[1] + base]);
+            r
+        })
         .collect();
-    let mut out = vec![0u32; kept.iter().sum()];
-    let mut lens = vec![0u32; rows.len()];
-    let mut jobs = Vec::with_capacity(parts.len());
-    let (mut o, mut l): (&mut [u32], &mut [u32]) = (&mut out, &mut lens);
-    for (&part, &k) in parts.iter().zip(&kept) {
-        let (po, ro) = std::mem::take(&mut o).split_at_mut(k);
-        let (pl, rl) = std::mem::take(&mut l).split_at_mut(part.len());
-        jobs.push((part, po, pl));
-        (o, l) = (ro, rl);
-    }
-    jobs.into_par_iter().for_each(|(part, po, pl)| {
-        let w = fill_rows(part, idx, map, po, pl);
-        debug_assert_eq!(w, po.len());
-    });
-    (out, lens)
-}
-
-/// The number of entries of the rows `rows` of `idx` that [`fill_rows`]
-/// keeps.
-fn kept_entries(rows: &[Range], idx: &[u32], map: Option<&[u32]>) -> usize {
-    match map {
-        None => rows.iter().map(|&r| row_len(r)).sum(),
-        Some(map) => rows
-            .iter()
-            .map(|&r| {
-                idx[r[0] as usize..r[1] as usize]
-                    .iter()
-                    .filter(|&&x| map[x as usize] != NONE)
-                    .count()
-            })
-            .sum(),
-    }
+    (out, ranges.concat())
 }
 
 /// Writes the kept, mapped entries of the rows `rows` of `idx` to the
@@ -213,8 +201,9 @@ fn filter_rows_in_place(rows: &mut [Range], idx: &mut [u32], map: &[u32]) {
 
 /// One side of a restriction: the kept rows `rows` (old ranges, increasing)
 /// of `idx`, entries mapped through `map` as in [`filter_rows`]. A borrowed
-/// buffer is copied (compactly); an owned one is filtered in place, and
-/// compacted when fewer than half its entries are live.
+/// buffer is copied (into a new buffer, with a gap after each parallel
+/// chunk); an owned one is filtered in place, and compacted when fewer than
+/// half its entries are live.
 fn restrict_side(
     idx: Cow<'_, [u32]>,
     mut rows: Vec<Range>,
@@ -222,8 +211,7 @@ fn restrict_side(
 ) -> (Vec<u32>, Vec<Range>) {
     let mut idx = match idx {
         Cow::Borrowed(idx) => {
-            let (out, lens) = filter_rows(&rows, idx, map);
-            return (out, ranges_of_lens(&lens));
+            return filter_rows(&rows, idx, map);
         }
         Cow::Owned(idx) => idx,
     };
@@ -515,6 +503,70 @@ impl<'a> Sub<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The parallel filter (above `PARALLEL_NNZ` entries, rows in chunks
+    /// with gaps between them) gives every row the entries of a plain
+    /// per-row filter, in order, on any number of threads.
+    #[test]
+    fn filtered_rows_are_the_plain_filter() {
+        let mut rng = crate::cover::Lcg(31);
+        let (cols, nrows) = (4000u32, 6000usize);
+        let mut idx = Vec::new();
+        let mut rows = Vec::new();
+        for _ in 0..nrows {
+            let mut row: Vec<u32> = (0..rng.next(400))
+                .map(|_| rng.next(cols as u64) as u32)
+                .collect();
+            row.sort_unstable();
+            row.dedup();
+            let at = idx.len() as u32;
+            idx.extend(&row);
+            // Every third row is left out, so the kept rows have gaps.
+            if rng.next(3) != 0 {
+                rows.push([at, idx.len() as u32]);
+            }
+        }
+        assert!(rows.iter().map(|&r| row_len(r)).sum::<usize>() > 2 * PARALLEL_NNZ);
+        let mut next = 0u32;
+        let map: Vec<u32> = (0..cols)
+            .map(|_| {
+                if rng.next(4) == 0 {
+                    NONE
+                } else {
+                    next += 1;
+                    next - 1
+                }
+            })
+            .collect();
+        for m in [None, Some(&map[..])] {
+            let want: Vec<Vec<u32>> = rows
+                .iter()
+                .map(|&r| {
+                    idx[r[0] as usize..r[1] as usize]
+                        .iter()
+                        .map(|&x| m.map_or(x, |m| m[x as usize]))
+                        .filter(|&y| y != NONE)
+                        .collect()
+                })
+                .collect();
+            for threads in [1, 3] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                let (out, got) = pool.install(|| filter_rows(&rows, &idx, m));
+                assert_eq!(got.len(), rows.len());
+                assert!(got.windows(2).all(|w| w[0][1] <= w[1][0]), "rows in order");
+                for (r, w) in got.iter().zip(&want) {
+                    assert_eq!(
+                        &out[r[0] as usize..r[1] as usize],
+                        &w[..],
+                        "{threads} threads"
+                    );
+                }
+            }
+        }
+    }
 
     /// Restricting an owned subproblem in place (parallel above
     /// `PARALLEL_NNZ` entries, with and without compaction) gives the same
