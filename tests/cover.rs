@@ -677,3 +677,42 @@ fn highs_engine_is_rejected_without_the_feature() {
     assert_eq!(r.count, 2);
     assert!(r.optimal);
 }
+
+/// On a real mesh at a large offset (the parallel, bucketed transpose with
+/// many buckets), the incidence matrix equals the one built from its ball
+/// lists by the plain constructor.
+#[test]
+fn incidence_on_a_mesh_matches_the_plain_construction() {
+    use ballcover::mesh::{self, ValidMesh};
+    use ballcover::settings::Offset;
+    use ballcover::{testdata, Settings};
+    let s = Settings::default();
+    let m = mesh::load(
+        &testdata::mesh_path("organic/bunny_closed_34834v.obj"),
+        None,
+        &s,
+    )
+    .unwrap();
+    let v = ValidMesh::new(m, &s).unwrap();
+    let c = ballcover::candidates::candidates(&v, &s).unwrap();
+    let eps = Offset::Percent(2.0).length(v.report().bbox_longest_edge);
+    let balls: Vec<Ball> = c
+        .balls
+        .iter()
+        .zip(&c.pole_radius)
+        .map(|(b, &r)| Ball {
+            center: b.center,
+            radius: r,
+        })
+        .collect();
+    let gens: Vec<Vec<u32>> = (0..balls.len())
+        .map(|b| c.generators_of(b).to_vec())
+        .collect();
+    let inst = incidence(&v.mesh().positions, &balls, eps, &gens).unwrap();
+    assert!(inst.nonzeros() > 1 << 22, "{}", inst.nonzeros());
+    let lists: Vec<Vec<u32>> = (0..inst.num_balls())
+        .map(|b| inst.ball_points(b).to_vec())
+        .collect();
+    let plain = Instance::from_ball_lists(inst.num_points(), &lists).unwrap();
+    assert!(inst == plain);
+}

@@ -68,8 +68,8 @@ pub fn incidence(
     }
     let tree = KdTree::new(points);
     // Balls in chunks: each chunk fills one flat buffer (no per-ball
-    // allocation), then the chunks are copied into place in parallel.
-    const CHUNK: usize = 128;
+    // allocation), then the chunks are transposed and copied into place in
+    // parallel.
     let chunks: Vec<(Vec<u32>, Vec<u32>)> = balls
         .par_chunks(CHUNK)
         .enumerate()
@@ -111,7 +111,10 @@ pub fn incidence(
             off.push(acc);
         }
     }
+    // `idx` first holds the chunks' entries by bucket, for the transpose,
+    // then the ball lists.
     let mut idx = vec![0u32; total];
+    let (point_off, point_idx) = transpose_chunks(points.len(), &chunks, &mut idx);
     let mut slices = Vec::with_capacity(chunks.len());
     let mut rest: &mut [u32] = &mut idx;
     for (flat, _) in &chunks {
@@ -123,7 +126,118 @@ pub fn incidence(
         .into_par_iter()
         .for_each(|(dst, src)| dst.copy_from_slice(src));
     drop(chunks);
-    Instance::from_sorted_csr(points.len(), off, idx)
+    Instance::from_sorted_csr_both(points.len(), off, idx, point_off, point_idx)
+}
+
+/// Balls per chunk of the incidence queries.
+const CHUNK: usize = 128;
+
+/// Bits of a ball's number within its chunk (`CHUNK <= 1 << ROW_BITS`).
+const ROW_BITS: u32 = 7;
+
+/// The transpose works on buckets of `1 << BUCKET_BITS` consecutive points:
+/// a bucket's point lists, the only memory its second pass writes, span a
+/// few megabytes at large offsets, so the writes stay within the cache and
+/// the address translation buffer (scattering into the lists of all the
+/// points at once, tens of megabytes, missed both on most writes).
+const BUCKET_BITS: u32 = 11;
+
+const _: () = assert!(CHUNK <= 1 << ROW_BITS && ROW_BITS + BUCKET_BITS <= 32);
+
+/// The point-to-ball CSR of the balls in `chunks` (chunk `k` holds balls
+/// `k * CHUNK ..`, as its concatenated sorted point lists and their
+/// lengths) over `cols` points; `scratch` has room for all the entries.
+/// Two passes, both parallel: each chunk writes its entries to its own part
+/// of `scratch`, grouped by bucket of points (each entry packed as its
+/// point within the bucket and its ball within the chunk); then each bucket
+/// reads its groups, chunk by chunk, counts its points' balls and places
+/// them. Balls are met in increasing order, so every list is sorted, and
+/// the result does not depend on the number of threads. The same result
+/// as `instance::transpose` of the concatenated chunks.
+fn transpose_chunks(
+    cols: usize,
+    chunks: &[(Vec<u32>, Vec<u32>)],
+    scratch: &mut [u32],
+) -> (Vec<u32>, Vec<u32>) {
+    let buckets = (cols >> BUCKET_BITS) + 1;
+    let low = (1u32 << BUCKET_BITS) - 1;
+    // Pass 1: each chunk's entries by bucket, and where each bucket's group
+    // starts in the chunk's part.
+    let mut parts = Vec::with_capacity(chunks.len());
+    let mut rest: &mut [u32] = scratch;
+    for (flat, lens) in chunks {
+        let (head, tail) = rest.split_at_mut(flat.len());
+        parts.push((flat, lens, head));
+        rest = tail;
+    }
+    let groups: Vec<Vec<u32>> = parts
+        .into_par_iter()
+        .map(|(flat, lens, part)| {
+            let mut start = vec![0u32; buckets + 1];
+            for &p in flat {
+                start[(p >> BUCKET_BITS) as usize + 1] += 1;
+            }
+            for k in 0..buckets {
+                start[k + 1] += start[k];
+            }
+            let mut at = start.clone();
+            let mut entries = flat.iter();
+            for (row, &len) in lens.iter().enumerate() {
+                for &p in entries.by_ref().take(len as usize) {
+                    let k = (p >> BUCKET_BITS) as usize;
+                    part[at[k] as usize] = (p & low) << ROW_BITS | row as u32;
+                    at[k] += 1;
+                }
+            }
+            start
+        })
+        .collect();
+    let chunk_start: Vec<usize> = std::iter::once(0)
+        .chain(chunks.iter().scan(0, |a, c| {
+            *a += c.0.len();
+            Some(*a)
+        }))
+        .collect();
+    let scratch = &*scratch;
+    let group = |c: usize, k: usize| {
+        &scratch[chunk_start[c] + groups[c][k] as usize..chunk_start[c] + groups[c][k + 1] as usize]
+    };
+    // Pass 2: each bucket's lists, in its own part of the output.
+    let sizes: Vec<usize> = (0..buckets)
+        .map(|k| (0..chunks.len()).map(|c| group(c, k).len()).sum())
+        .collect();
+    let mut toff = vec![0u32; cols + 1];
+    let mut tidx = vec![0u32; chunk_start[chunks.len()]];
+    let mut jobs = Vec::with_capacity(buckets);
+    let (mut out, mut offs, mut base) = (&mut tidx[..], &mut toff[1..], 0usize);
+    for (k, &size) in sizes.iter().enumerate() {
+        let width = ((k + 1) << BUCKET_BITS).min(cols) - (k << BUCKET_BITS).min(cols);
+        let (o, ro) = std::mem::take(&mut out).split_at_mut(size);
+        let (f, rf) = std::mem::take(&mut offs).split_at_mut(width);
+        jobs.push((k, o, f, base));
+        (out, offs, base) = (ro, rf, base + size);
+    }
+    jobs.into_par_iter().for_each(|(k, out, offs, base)| {
+        let mut pos = vec![0u32; offs.len() + 1];
+        for c in 0..chunks.len() {
+            for &e in group(c, k) {
+                pos[(e >> ROW_BITS) as usize + 1] += 1;
+            }
+        }
+        for i in 0..offs.len() {
+            pos[i + 1] += pos[i];
+            offs[i] = (base + pos[i + 1] as usize) as u32;
+        }
+        for c in 0..chunks.len() {
+            let first = (c * CHUNK) as u32;
+            for &e in group(c, k) {
+                let q = (e >> ROW_BITS) as usize;
+                out[pos[q] as usize] = first + (e & ((1 << ROW_BITS) - 1));
+                pos[q] += 1;
+            }
+        }
+    });
+    (toff, tidx)
 }
 
 /// Sorts and deduplicates lists of point indices below a fixed bound.
@@ -185,7 +299,47 @@ impl BitSort {
 
 #[cfg(test)]
 mod tests {
-    use super::BitSort;
+    use super::{transpose_chunks, BitSort, CHUNK};
+    use crate::cover::instance::transpose;
+
+    /// The bucketed transpose of the chunks equals the plain transpose of
+    /// their concatenation, with empty rows, a last partial chunk and a
+    /// last partial bucket, on any number of threads.
+    #[test]
+    fn chunk_transpose_is_the_transpose() {
+        let mut rng = crate::cover::Lcg(2024);
+        for (cols, rows, len) in [(1usize, 3usize, 2u64), (5000, 1000, 300), (9000, 777, 40)] {
+            let lists: Vec<Vec<u32>> = (0..rows)
+                .map(|_| {
+                    let mut l: Vec<u32> = (0..rng.next(len))
+                        .map(|_| rng.next(cols as u64) as u32)
+                        .collect();
+                    l.sort_unstable();
+                    l.dedup();
+                    l
+                })
+                .collect();
+            let chunks: Vec<(Vec<u32>, Vec<u32>)> = lists
+                .chunks(CHUNK)
+                .map(|c| (c.concat(), c.iter().map(|l| l.len() as u32).collect()))
+                .collect();
+            let idx = lists.concat();
+            let mut off = vec![0u32];
+            for l in &lists {
+                off.push(off.last().unwrap() + l.len() as u32);
+            }
+            let want = transpose(cols, &off, &idx);
+            for threads in [1, 3] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                let mut scratch = vec![0u32; idx.len()];
+                let got = pool.install(|| transpose_chunks(cols, &chunks, &mut scratch));
+                assert_eq!(got, want, "{cols} columns, {threads} threads");
+            }
+        }
+    }
 
     /// Both paths of the bitmap sort give the sorted distinct values.
     #[test]

@@ -185,6 +185,40 @@ impl Instance {
         off: Vec<u32>,
         idx: Vec<u32>,
     ) -> Result<Self, CoverError> {
+        Self::check_rows(num_points, &off, &idx)?;
+        let (point_off, point_idx) = transpose(num_points, &off, &idx);
+        Self::from_sorted_csr_both(num_points, off, idx, point_off, point_idx)
+    }
+
+    /// As [`from_sorted_csr`](Self::from_sorted_csr), with the transpose
+    /// `point_off`/`point_idx` of `off`/`idx` already computed.
+    pub(crate) fn from_sorted_csr_both(
+        num_points: usize,
+        off: Vec<u32>,
+        idx: Vec<u32>,
+        point_off: Vec<u32>,
+        point_idx: Vec<u32>,
+    ) -> Result<Self, CoverError> {
+        Self::check_rows(num_points, &off, &idx)?;
+        debug_assert_eq!(
+            (point_off.len(), point_idx.len()),
+            (num_points + 1, idx.len())
+        );
+        if let Some(p) = (0..num_points).find(|&p| point_off[p] == point_off[p + 1]) {
+            return Err(CoverError::Uncovered { point: p });
+        }
+        Ok(Instance {
+            num_points,
+            ball_off: off,
+            ball_idx: idx,
+            point_off,
+            point_idx,
+        })
+    }
+
+    /// The sizes fit in `u32` and every (sorted) row's points are below
+    /// `num_points`.
+    fn check_rows(num_points: usize, off: &[u32], idx: &[u32]) -> Result<(), CoverError> {
         check_u32("points", num_points)?;
         check_u32("balls", off.len() - 1)?;
         check_u32("nonzeros", idx.len())?;
@@ -199,17 +233,7 @@ impl Instance {
                 }
             }
         }
-        let (point_off, point_idx) = transpose(num_points, &off, &idx);
-        if let Some(p) = (0..num_points).find(|&p| point_off[p] == point_off[p + 1]) {
-            return Err(CoverError::Uncovered { point: p });
-        }
-        Ok(Instance {
-            num_points,
-            ball_off: off,
-            ball_idx: idx,
-            point_off,
-            point_idx,
-        })
+        Ok(())
     }
 
     /// Number of points.
