@@ -8,7 +8,8 @@
 //! gaps between them. The buffers are copy-on-write: the subproblem of a
 //! whole instance borrows the instance's arrays (at large offsets they hold
 //! tens of millions of entries, and the first reduction removes most of
-//! them), every restriction owns its arrays. A restriction of an owned
+//! them); a restriction keeps borrowing a side none of whose entries
+//! changes (only rows go) and owns the others. A restriction of an owned
 //! subproblem filters the rows where they are (each row shrinks towards its
 //! start): a side whose entries all stay costs one step per row, not one
 //! per entry, and nothing is allocated or concatenated. The reductions
@@ -201,19 +202,24 @@ fn filter_rows_in_place(rows: &mut [Range], idx: &mut [u32], map: &[u32]) {
 
 /// One side of a restriction: the kept rows `rows` (old ranges, increasing)
 /// of `idx`, entries mapped through `map` as in [`filter_rows`]. A borrowed
-/// buffer is copied (into a new buffer, with a gap after each parallel
-/// chunk); an owned one is filtered in place, and compacted when fewer than
-/// half its entries are live.
-fn restrict_side(
-    idx: Cow<'_, [u32]>,
+/// buffer stays borrowed when no entry changes (`map = None`: only the kept
+/// rows' ranges are taken; after the first reduction pass removes most
+/// balls but no point, this saves copying the kept balls' lists, tens of
+/// megabytes at large offsets) and is copied otherwise (into a new buffer,
+/// with a gap after each parallel chunk); an owned one is filtered in
+/// place, and compacted when fewer than half its entries are live.
+fn restrict_side<'a>(
+    idx: Cow<'a, [u32]>,
     mut rows: Vec<Range>,
     map: Option<&[u32]>,
-) -> (Vec<u32>, Vec<Range>) {
-    let mut idx = match idx {
-        Cow::Borrowed(idx) => {
-            return filter_rows(&rows, idx, map);
+) -> (Cow<'a, [u32]>, Vec<Range>) {
+    let mut idx = match (idx, map) {
+        (Cow::Borrowed(idx), None) => return (Cow::Borrowed(idx), rows),
+        (Cow::Borrowed(idx), Some(map)) => {
+            let (out, rows) = filter_rows(&rows, idx, Some(map));
+            return (Cow::Owned(out), rows);
         }
-        Cow::Owned(idx) => idx,
+        (Cow::Owned(idx), _) => idx,
     };
     if let Some(map) = map {
         filter_rows_in_place(&mut rows, &mut idx, map);
@@ -230,7 +236,7 @@ fn restrict_side(
         }
         idx.truncate(w as usize);
     }
-    (idx, rows)
+    (Cow::Owned(idx), rows)
 }
 
 impl<'a> Sub<'a> {
@@ -317,7 +323,7 @@ impl<'a> Sub<'a> {
 
     /// The submatrix of kept balls and kept points; balls left without
     /// points are dropped (an empty ball is dominated by any other).
-    pub(crate) fn restrict(self, keep_ball: &[bool], keep_point: &[bool]) -> Sub<'static> {
+    pub(crate) fn restrict(self, keep_ball: &[bool], keep_point: &[bool]) -> Sub<'a> {
         self.restrict_impl(keep_ball, keep_point, None).0
     }
 
@@ -330,7 +336,7 @@ impl<'a> Sub<'a> {
         keep_point: &[bool],
         db: &[bool],
         dp: &[bool],
-    ) -> (Sub<'static>, Vec<bool>, Vec<bool>) {
+    ) -> (Sub<'a>, Vec<bool>, Vec<bool>) {
         let (s, d) = self.restrict_impl(keep_ball, keep_point, Some((db, dp)));
         let (db, dp) = d.expect("tracked");
         (s, db, dp)
@@ -342,7 +348,7 @@ impl<'a> Sub<'a> {
         keep_ball: &[bool],
         keep_point: &[bool],
         flags: Option<(&[bool], &[bool])>,
-    ) -> (Sub<'static>, Option<(Vec<bool>, Vec<bool>)>) {
+    ) -> (Sub<'a>, Option<(Vec<bool>, Vec<bool>)>) {
         let Sub {
             balls: old_balls,
             points: old_points,
@@ -403,9 +409,9 @@ impl<'a> Sub<'a> {
                 .collect(),
             nnz: new_b_rows.iter().map(|&r| row_len(r)).sum(),
             b_rows: new_b_rows,
-            b_idx: Cow::Owned(b_idx),
+            b_idx,
             p_rows: new_p_rows,
-            p_idx: Cow::Owned(p_idx),
+            p_idx,
         };
         debug_assert_eq!(s.nnz, s.p_rows.iter().map(|&r| row_len(r)).sum::<usize>());
         debug_assert!((0..s.np()).all(|p| s.point_len(p) > 0));
@@ -423,10 +429,7 @@ impl<'a> Sub<'a> {
 
     /// Removes local ball `b` together with every point it covers (a
     /// greedy pick), flagging what changed for the next reduction.
-    pub(crate) fn without_ball_and_its_points(
-        self,
-        b: usize,
-    ) -> (Sub<'static>, Vec<bool>, Vec<bool>) {
+    pub(crate) fn without_ball_and_its_points(self, b: usize) -> (Sub<'a>, Vec<bool>, Vec<bool>) {
         let mut keep_ball = vec![true; self.nb()];
         keep_ball[b] = false;
         let mut keep_point = vec![true; self.np()];
@@ -615,10 +618,11 @@ mod tests {
                         ..s.clone()
                     }
                     .restrict(kb, kp);
+                    let want = (rows(&fresh), fresh.balls, fresh.points, fresh.nnz);
                     s = s.restrict(kb, kp);
-                    assert_eq!(rows(&s), rows(&fresh), "{threads} threads");
-                    assert_eq!((&s.balls, &s.points), (&fresh.balls, &fresh.points));
-                    assert_eq!(s.nnz(), fresh.nnz());
+                    assert_eq!(rows(&s), want.0, "{threads} threads");
+                    assert_eq!((&s.balls, &s.points), (&want.1, &want.2));
+                    assert_eq!(s.nnz(), want.3);
                 }
             });
         }
