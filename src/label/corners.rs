@@ -166,11 +166,13 @@ impl CornerGrid {
     }
 
     /// The level of a corner: the finest whose cells are at least its
-    /// radius `rho` wide.
+    /// diameter `2 rho` wide (fewer cells to enter than at `rho`, for a few
+    /// more corners per query: with the tight free-edge bound, lists are
+    /// built for a small share of the points).
     fn level_of(&self, c: &Corner) -> u32 {
-        let r = c.r2.sqrt();
+        let d = 2.0 * c.r2.sqrt();
         let mut k = 0u32;
-        while self.base * f64::powi(2.0, k as i32) < r && k < 60 {
+        while self.base * f64::powi(2.0, k as i32) < d && k < 60 {
             k += 1;
         }
         k
@@ -181,7 +183,8 @@ impl CornerGrid {
     }
 
     /// Calls `f` with the key of every cell of the corner's level that
-    /// meets the box of half-width `rho` around it (at most 27).
+    /// meets the box of half-width `rho` around it (8, or up to 27 when the
+    /// rounding pad crosses a cell boundary).
     fn for_each_cell(&mut self, c: &Corner, mut f: impl FnMut(&mut Self, u64)) {
         let (r, k) = (c.r2.sqrt(), self.level_of(c));
         let inv = self.inverse_size(k);

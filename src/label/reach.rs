@@ -113,10 +113,9 @@ struct PointGrid {
     points: Vec<u32>,
     /// The position of each of `points`: read in runs, not scattered.
     pos: Vec<Point3>,
-    /// Per cell, the smallest bound its points start with (as `f32` bits):
-    /// a triangle whose own is not larger cannot raise any of them.
-    least: Vec<u32>,
-    /// The bound each of `points` starts with (as `f32` bits).
+    /// The bound each of `points` starts with (as `f32` bits). A cell's
+    /// points are in increasing order of it: a triangle can only raise a
+    /// bound below its own `R_T`, so a scan stops at the first that is not.
     start_bound: Vec<u32>,
 }
 
@@ -147,16 +146,14 @@ impl PointGrid {
             start: vec![0; dims[0] * dims[1] * dims[2] + 1],
             points: vec![0; positions.len()],
             pos: Vec::new(),
-            least: vec![u32::MAX; dims[0] * dims[1] * dims[2]],
             start_bound: Vec::new(),
         };
         let cell_of: Vec<usize> = positions
             .iter()
             .map(|&x| grid.cell([0, 1, 2].map(|k| grid.index(k, x[k]))))
             .collect();
-        for (v, &c) in cell_of.iter().enumerate() {
+        for &c in &cell_of {
             grid.start[c + 1] += 1;
-            grid.least[c] = grid.least[c].min(own[v].to_bits());
         }
         for c in 0..grid.start.len() - 1 {
             grid.start[c + 1] += grid.start[c];
@@ -165,6 +162,10 @@ impl PointGrid {
         for (v, &c) in cell_of.iter().enumerate() {
             grid.points[fill[c] as usize] = v as u32;
             fill[c] += 1;
+        }
+        for c in 0..grid.start.len() - 1 {
+            let cell = &mut grid.points[grid.start[c] as usize..grid.start[c + 1] as usize];
+            cell.sort_unstable_by_key(|&v| (own[v as usize].to_bits(), v));
         }
         grid.pos = grid.points.iter().map(|&v| positions[v as usize]).collect();
         grid.start_bound = grid
@@ -213,14 +214,12 @@ impl PointGrid {
             for j in y.0..=y.1 {
                 let row = self.cell([i, j, z.0]);
                 for c in row..=row + z.1 - z.0 {
-                    if self.least[c] >= bits {
-                        continue;
-                    }
                     for i in self.start[c] as usize..self.start[c + 1] as usize {
+                        if self.start_bound[i] >= bits {
+                            break;
+                        }
                         let a = self.pos[i];
-                        if self.start_bound[i] < bits
-                            && (0..3).all(|k| a[k] >= lo[k] && a[k] <= hi[k])
-                        {
+                        if (0..3).all(|k| a[k] >= lo[k] && a[k] <= hi[k]) {
                             f(i, a);
                         }
                     }
