@@ -6,7 +6,8 @@
 //! `voronoi`, circumcentres and each point's Voronoi vertices by distance;
 //! `labels` (free Voronoi edges, ray shooting, Lemma 2, pole search);
 //! `balls`; `total`, the wall time of the stage; `label%` = labels / total;
-//! then the rays shot, the sample points they went to, and the labels given
+//! `+prep%` also counts the time `prepare` outlasts Delaunay (the
+//! labeller's preparation then delays the stage); then the rays shot, the sample points they went to, and the labels given
 //! by Lemma 2 and along free Voronoi edges.
 //! `BALLCOVER_BENCH_RUNS` sets the runs per mesh (the table shows the
 //! median run by total time).
@@ -22,7 +23,7 @@ fn main() {
         .unwrap_or(5);
     let s = Settings::default();
     println!(
-        "{:<34} {:>7} {:>8} {:>6} {:>9} {:>8} {:>8} {:>9} {:>8} {:>9} {:>7} {:>7} {:>8} {:>7} {:>9} {:>6}",
+        "{:<34} {:>7} {:>8} {:>6} {:>9} {:>8} {:>8} {:>9} {:>8} {:>9} {:>7} {:>7} {:>7} {:>8} {:>7} {:>9} {:>6}",
         "mesh",
         "points",
         "voronoi",
@@ -34,6 +35,7 @@ fn main() {
         "balls",
         "total ms",
         "label%",
+        "+prep%",
         "rays",
         "targets",
         "lemma2",
@@ -60,7 +62,7 @@ fn main() {
         let st = &all[all.len() / 2];
         let t = &st.timings_ms;
         println!(
-            "{:<34} {:>7} {:>8} {:>6.2} {:>9.1} {:>8.1} {:>8.1} {:>9.1} {:>8.1} {:>9.1} {:>6.0}% {:>7} {:>8} {:>7} {:>9} {:>6}",
+            "{:<34} {:>7} {:>8} {:>6.2} {:>9.1} {:>8.1} {:>8.1} {:>9.1} {:>8.1} {:>9.1} {:>6.0}% {:>6.0}% {:>7} {:>8} {:>7} {:>9} {:>6}",
             rel,
             st.points,
             st.voronoi_vertices,
@@ -72,6 +74,7 @@ fn main() {
             t.candidates,
             total(st),
             100.0 * t.label / total(st),
+            100.0 * (t.label + (t.prepare - t.delaunay).max(0.0)) / total(st),
             st.labels.at_point + st.labels.hit_triangle,
             st.ray_targets,
             st.lemma2_labels,
