@@ -117,7 +117,14 @@ struct PointGrid {
     /// points are in increasing order of it: a triangle can only raise a
     /// bound below its own `R_T`, so a scan stops at the first that is not.
     start_bound: Vec<u32>,
+    /// The smallest starting bound in each block of `BLOCK^3` cells: a
+    /// triangle none of whose blocks holds a smaller one is skipped whole.
+    block_least: Vec<u32>,
+    block_dims: [usize; 3],
 }
+
+/// Cells per block side of [`PointGrid::block_least`].
+const BLOCK: usize = 4;
 
 impl PointGrid {
     /// Cells about as wide as the mean edge, or larger when that makes more
@@ -147,6 +154,8 @@ impl PointGrid {
             points: vec![0; positions.len()],
             pos: Vec::new(),
             start_bound: Vec::new(),
+            block_least: Vec::new(),
+            block_dims: dims.map(|d| d.div_ceil(BLOCK)),
         };
         let cell_of: Vec<usize> = positions
             .iter()
@@ -173,6 +182,14 @@ impl PointGrid {
             .iter()
             .map(|&v| own[v as usize].to_bits())
             .collect();
+        let bd = grid.block_dims;
+        grid.block_least = vec![u32::MAX; bd[0] * bd[1] * bd[2]];
+        for (&c, &b) in cell_of.iter().zip(own) {
+            let (l, rest) = (c % dims[2], c / dims[2]);
+            let (j, i) = (rest % dims[1], rest / dims[1]);
+            let k = ((i / BLOCK) * bd[1] + j / BLOCK) * bd[2] + l / BLOCK;
+            grid.block_least[k] = grid.block_least[k].min(b.to_bits());
+        }
         grid
     }
 
@@ -210,6 +227,16 @@ impl PointGrid {
             [0, 1, 2].map(|k| bounds(k).1),
         );
         let [x, y, z] = [0, 1, 2].map(|k| (self.index(k, lo[k]), self.index(k, hi[k])));
+        let bd = self.block_dims;
+        let any_below = (x.0 / BLOCK..=x.1 / BLOCK).any(|bi| {
+            (y.0 / BLOCK..=y.1 / BLOCK).any(|bj| {
+                (z.0 / BLOCK..=z.1 / BLOCK)
+                    .any(|bl| self.block_least[(bi * bd[1] + bj) * bd[2] + bl] < bits)
+            })
+        });
+        if !any_below {
+            return;
+        }
         for i in x.0..=x.1 {
             for j in y.0..=y.1 {
                 let row = self.cell([i, j, z.0]);
