@@ -60,6 +60,18 @@ pub(super) fn free_edge_components(
         .into_par_iter()
         .map(|t| free_faces(dt, labeller, centres, &blocked, slack, t))
         .collect();
+    // The union-find is sequential: the other core builds the rays' index
+    // meanwhile.
+    let ((root, free_edges), ()) =
+        rayon::join(|| join_free_edges(dt, &masks), || labeller.build_index());
+    Components { root, free_edges }
+}
+
+/// Joins the ends of every free edge (`masks`, see [`free_faces`]): each
+/// tet's component, named by its smallest member, and the number of free
+/// edges.
+fn join_free_edges(dt: &Delaunay, masks: &[u8]) -> (Vec<u32>, usize) {
+    let n = masks.len();
     let mut parent: Vec<u32> = (0..n as u32).collect();
     let mut free_edges = 0;
     for (t, &mask) in masks.iter().enumerate() {
@@ -79,7 +91,7 @@ pub(super) fn free_edge_components(
     for t in 0..n {
         root[t] = root[root[t] as usize];
     }
-    Components { root, free_edges }
+    (root, free_edges)
 }
 
 /// The mask of `t`'s free faces (see [`free_edge_components`]); `blocked`

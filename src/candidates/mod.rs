@@ -228,15 +228,15 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
         },
         || {
             let t = Instant::now();
-            // The sequential search first: the labeller's last step runs in
-            // parallel, and can take the other core once Delaunay is done.
-            let crossing = mesh.self_intersections();
+            // The self-intersection search last: most of it is a parallel
+            // self-join, which takes the other core too once Delaunay is
+            // done.
             let labeller = Labeller::new(
                 &m.positions,
                 &m.triangles,
                 settings.tolerances.critical_slack,
-            )
-            .with_self_intersections(crossing);
+            );
+            let labeller = labeller.with_self_intersections(mesh.self_intersections());
             (labeller, ms(t))
         },
     );

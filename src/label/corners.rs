@@ -17,12 +17,13 @@ pub(crate) struct Corner {
     pub tris: (u32, u32),
 }
 
-/// The corners, their triangle lists, and the grid over them.
-#[derive(Clone, Debug, Default)]
+/// The corners, their triangle lists, and the grid over them, built on
+/// first use (or by [`build_grid`](Self::build_grid)).
+#[derive(Debug, Default)]
 pub(crate) struct Corners {
     corners: Vec<Corner>,
     tris: Vec<(u32, f64)>,
-    grid: CornerGrid,
+    grid: std::sync::OnceLock<CornerGrid>,
 }
 
 impl Corners {
@@ -30,12 +31,20 @@ impl Corners {
     /// when corners near in space are near in the list, and so are their
     /// ranges (the caller's order is kept).
     pub(crate) fn new(corners: Vec<Corner>, tris: Vec<(u32, f64)>) -> Self {
-        let grid = CornerGrid::new(&corners);
         Corners {
             corners,
             tris,
-            grid,
+            grid: std::sync::OnceLock::new(),
         }
+    }
+
+    /// Builds the grid now rather than at the first query.
+    pub(crate) fn build_grid(&self) {
+        self.grid();
+    }
+
+    fn grid(&self) -> &CornerGrid {
+        self.grid.get_or_init(|| CornerGrid::new(&self.corners))
     }
 
     /// Every corner's triangles, in the order of the list.
@@ -53,7 +62,7 @@ impl Corners {
     /// Calls `f` with `|q - c|^2` and the triangle for every (corner `q`,
     /// triangle) pair with `|q - c|^2` at most the pair's squared radius.
     pub(crate) fn for_each_within(&self, c: Point3, mut f: impl FnMut(f64, u32)) {
-        self.grid.for_each_corner(c, |i| {
+        self.grid().for_each_corner(c, |i| {
             let e = &self.corners[i as usize];
             let d2 = geom::dist2(e.pos, c);
             if d2 <= e.r2 {

@@ -461,6 +461,12 @@ impl<'a> Labeller<'a> {
         self.curve_rank[v as usize]
     }
 
+    /// Builds the index of Lemma 1's range search now (otherwise the first
+    /// ray builds it): for a caller with a core to spare before the rays.
+    pub fn build_index(&self) {
+        self.corners.build_grid();
+    }
+
     /// How many sample points have had their Lemma-1 candidate list built
     /// (the first ray to each builds it).
     pub fn candidate_lists(&self) -> usize {
