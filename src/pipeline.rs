@@ -131,18 +131,7 @@ pub fn cover_candidates(
 ) -> Result<Approximation, PipelineError> {
     let eps = c.stats.eps;
     let t0 = Instant::now();
-    let unshifted: Vec<Ball> = c
-        .balls
-        .iter()
-        .zip(&c.pole_radius)
-        .map(|(b, &r)| Ball {
-            center: b.center,
-            radius: r,
-        })
-        .collect();
-    let generators: Vec<Vec<u32>> = (0..c.balls.len())
-        .map(|b| c.generators_of(b).to_vec())
-        .collect();
+    let (unshifted, generators) = c.pole_balls();
     let mut all_balls = c.balls.clone();
     let (inst, extra) = match settings.target {
         CoverTarget::Vertices => (

@@ -696,18 +696,7 @@ fn incidence_on_a_mesh_matches_the_plain_construction() {
     let v = ValidMesh::new(m, &s).unwrap();
     let c = ballcover::candidates::candidates(&v, &s).unwrap();
     let eps = Offset::Percent(2.0).length(v.report().bbox_longest_edge);
-    let balls: Vec<Ball> = c
-        .balls
-        .iter()
-        .zip(&c.pole_radius)
-        .map(|(b, &r)| Ball {
-            center: b.center,
-            radius: r,
-        })
-        .collect();
-    let gens: Vec<Vec<u32>> = (0..balls.len())
-        .map(|b| c.generators_of(b).to_vec())
-        .collect();
+    let (balls, gens) = c.pole_balls();
     let inst = incidence(&v.mesh().positions, &balls, eps, &gens).unwrap();
     assert!(inst.nonzeros() > 1 << 22, "{}", inst.nonzeros());
     let lists: Vec<Vec<u32>> = (0..inst.num_balls())

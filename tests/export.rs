@@ -699,19 +699,8 @@ fn covered(rel: &str, percent: f64) -> (TriMesh, Vec<Ball>, Vec<Ball>) {
     let m = mesh::load(&testdata::mesh_path(rel), None, &s).unwrap();
     let v = ValidMesh::new(m, &s).unwrap();
     let c = candidates::candidates(&v, &s).unwrap();
-    let gens: Vec<Vec<u32>> = (0..c.balls.len())
-        .map(|b| c.generators_of(b).to_vec())
-        .collect();
     // The candidates are already grown by eps: the incidence grows the pole balls.
-    let poles: Vec<Ball> = c
-        .balls
-        .iter()
-        .zip(&c.pole_radius)
-        .map(|(b, &r)| Ball {
-            center: b.center,
-            radius: r,
-        })
-        .collect();
+    let (poles, gens) = c.pole_balls();
     let inst = cover::incidence(&v.mesh().positions, &poles, c.stats.eps, &gens).unwrap();
     let r = cover::solve(&inst, &cover::CoverSettings::default());
     let chosen = r.chosen.iter().map(|&i| c.balls[i as usize]).collect();

@@ -181,6 +181,34 @@ impl Candidates {
     pub fn generators_of(&self, b: usize) -> &[u32] {
         &self.generators[self.generators_start[b] as usize..self.generators_start[b + 1] as usize]
     }
+
+    /// Every ball before the offset (its centre and pole radius), and each
+    /// one's generating points: what [`crate::cover::incidence`] takes,
+    /// growing the radii by the offset itself.
+    ///
+    /// ```
+    /// use ballcover::{candidates::candidates, mesh::ValidMesh, shapes, Settings};
+    /// let s = Settings::default();
+    /// let c = candidates(&ValidMesh::new(shapes::torus(2.0, 0.5, 24, 12), &s).unwrap(), &s).unwrap();
+    /// let (poles, generators) = c.pole_balls();
+    /// assert_eq!(poles.len(), generators.len());
+    /// assert!(poles.iter().zip(&c.balls).all(|(p, b)| p.radius + c.stats.eps == b.radius));
+    /// ```
+    pub fn pole_balls(&self) -> (Vec<Ball>, Vec<Vec<u32>>) {
+        let poles = self
+            .balls
+            .iter()
+            .zip(&self.pole_radius)
+            .map(|(b, &r)| Ball {
+                center: b.center,
+                radius: r,
+            })
+            .collect();
+        let generators = (0..self.balls.len())
+            .map(|b| self.generators_of(b).to_vec())
+            .collect();
+        (poles, generators)
+    }
 }
 
 const UNKNOWN: u8 = 0;
