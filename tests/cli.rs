@@ -521,6 +521,28 @@ fn solver_options_select_the_engine_or_explain_why_not() {
         assert!(String::from_utf8_lossy(&highs.stderr).contains("--features highs"));
     }
 
+    // A zero budget is a status in the report, not an error: the cover is
+    // still whole.
+    let larger = data("organic/bunny_closed_3485v.off");
+    let rushed = ballcover(&[
+        "approx",
+        &larger,
+        "--offset",
+        "3%",
+        "--time-limit",
+        "0",
+        "--json",
+    ]);
+    assert_eq!(
+        code(&rushed),
+        0,
+        "{}",
+        String::from_utf8_lossy(&rushed.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&rushed.stdout).unwrap();
+    assert!(r["balls"].as_u64().unwrap() >= r["lower_bound"].as_u64().unwrap());
+    assert!(r["status"].is_string(), "{r}");
+
     let negative = run(&["--time-limit=-1"]);
     assert_eq!(code(&negative), 2);
     assert!(String::from_utf8_lossy(&negative.stderr).contains("time_limit"));

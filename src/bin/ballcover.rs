@@ -739,6 +739,17 @@ fn approx_text(r: &ballcover::pipeline::ApproxReport) -> String {
         b(o.thm3),
         b(o.thm4)
     );
+    use ballcover::cover::Status;
+    let limit = match r.status {
+        Status::Optimal | Status::Feasible => None,
+        Status::NodeLimit => {
+            Some("a node or HiGHS time limit cut a component short (greedy picks there)")
+        }
+        Status::TimeLimit => Some("the time limit passed; the rest was finished greedily"),
+    };
+    if let Some(why) = limit {
+        s += &format!("limit reached      {why}; the cover is valid\n");
+    }
     s += &format!(
         "greedy picks       {} ({} balls forced before the first)\n",
         r.greedy_picks, r.forced_before_greedy
