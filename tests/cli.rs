@@ -484,6 +484,18 @@ fn self_intersecting_mesh_gets_a_warning() {
     assert!(!String::from_utf8_lossy(&o.stderr).contains("cross other triangles"));
 }
 
+/// The JSON report of a successful `approx --json`, after checking that its
+/// ball count is at least its proven lower bound.
+fn covered_within_bounds(o: &Output) -> serde_json::Value {
+    assert_eq!(code(o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(
+        r["balls"].as_u64().unwrap() >= r["lower_bound"].as_u64().unwrap(),
+        "{r}"
+    );
+    r
+}
+
 #[test]
 fn solver_options_select_the_engine_or_explain_why_not() {
     let mesh = data("organic/bunny_closed_453v.obj");
@@ -492,15 +504,7 @@ fn solver_options_select_the_engine_or_explain_why_not() {
         args.extend_from_slice(extra);
         ballcover(&args)
     };
-    let plain = run(&["--engine", "rust", "--time-limit", "30"]);
-    assert_eq!(
-        code(&plain),
-        0,
-        "{}",
-        String::from_utf8_lossy(&plain.stderr)
-    );
-    let report: serde_json::Value = serde_json::from_slice(&plain.stdout).unwrap();
-    assert!(report["balls"].as_u64().unwrap() >= report["lower_bound"].as_u64().unwrap());
+    covered_within_bounds(&run(&["--engine", "rust", "--time-limit", "30"]));
 
     let unknown = run(&["--engine", "fast"]);
     assert_eq!(code(&unknown), 2);
@@ -508,14 +512,7 @@ fn solver_options_select_the_engine_or_explain_why_not() {
 
     let highs = run(&["--engine", "highs", "--highs-time-limit", "10"]);
     if cfg!(feature = "highs") {
-        assert_eq!(
-            code(&highs),
-            0,
-            "{}",
-            String::from_utf8_lossy(&highs.stderr)
-        );
-        let r: serde_json::Value = serde_json::from_slice(&highs.stdout).unwrap();
-        assert!(r["balls"].as_u64().unwrap() >= r["lower_bound"].as_u64().unwrap());
+        covered_within_bounds(&highs);
     } else {
         assert_eq!(code(&highs), 2);
         assert!(String::from_utf8_lossy(&highs.stderr).contains("--features highs"));
@@ -533,14 +530,7 @@ fn solver_options_select_the_engine_or_explain_why_not() {
         "0",
         "--json",
     ]);
-    assert_eq!(
-        code(&rushed),
-        0,
-        "{}",
-        String::from_utf8_lossy(&rushed.stderr)
-    );
-    let r: serde_json::Value = serde_json::from_slice(&rushed.stdout).unwrap();
-    assert!(r["balls"].as_u64().unwrap() >= r["lower_bound"].as_u64().unwrap());
+    let r = covered_within_bounds(&rushed);
     assert!(r["status"].is_string(), "{r}");
 
     let negative = run(&["--time-limit=-1"]);

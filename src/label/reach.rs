@@ -510,13 +510,7 @@ mod tests {
             let l2 = geom::dist2(a, b)
                 .max(geom::dist2(b, c))
                 .max(geom::dist2(c, a));
-            let (s, t): (f64, f64) = (rng.gen(), rng.gen());
-            let (s, t) = if s + t > 1.0 {
-                (1.0 - s, 1.0 - t)
-            } else {
-                (s, t)
-            };
-            let x = [0, 1, 2].map(|k| a[k] + s * (b[k] - a[k]) + t * (c[k] - a[k]));
+            let x = point_in_triangle(&mut rng, [a, b, c]);
             let nearest = geom::dist2(x, a)
                 .min(geom::dist2(x, b))
                 .min(geom::dist2(x, c));
@@ -525,6 +519,17 @@ mod tests {
                 "{a:?} {b:?} {c:?} {x:?}"
             );
         }
+    }
+
+    /// A uniformly random point of the triangle.
+    fn point_in_triangle(rng: &mut impl Rng, [a, b, c]: [Point3; 3]) -> Point3 {
+        let (s, t): (f64, f64) = (rng.gen(), rng.gen());
+        let (s, t) = if s + t > 1.0 {
+            (1.0 - s, 1.0 - t)
+        } else {
+            (s, t)
+        };
+        [0, 1, 2].map(|k| a[k] + s * (b[k] - a[k]) + t * (c[k] - a[k]))
     }
 
     fn random_point(rng: &mut impl Rng) -> Point3 {
@@ -650,13 +655,7 @@ mod tests {
             for _ in 0..20_000 {
                 let t = rng.gen_range(0..m.triangles.len());
                 let [a, b, c] = m.triangles[t].map(|v| m.positions[v as usize]);
-                let (s, u): (f64, f64) = (rng.gen(), rng.gen());
-                let (s, u) = if s + u > 1.0 {
-                    (1.0 - s, 1.0 - u)
-                } else {
-                    (s, u)
-                };
-                let x = [0, 1, 2].map(|k| a[k] + s * (b[k] - a[k]) + u * (c[k] - a[k]));
+                let x = point_in_triangle(&mut rng, [a, b, c]);
                 // A corner lies within R_T, so the nearest sample does.
                 let mut found = Vec::new();
                 tree.within(x, r2[t] * (1.0 + 1e-9), &mut found);
