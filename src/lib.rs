@@ -16,6 +16,7 @@ pub mod geom;
 pub mod label;
 pub mod mesh;
 pub mod pipeline;
+pub mod refine;
 pub mod settings;
 pub mod shapes;
 #[doc(hidden)]

@@ -37,22 +37,26 @@ pub(super) fn free_edge_components(
     dt: &Delaunay,
     labeller: &Labeller<'_>,
     centres: &[Point3],
+    far: &[bool],
     slack: f64,
 ) -> Components {
     let n = dt.num_finite_tets();
     // Tets with a vertex that a self-crossing triangle may reach (none when
-    // the surface does not cross itself).
+    // the surface does not cross itself), and tets whose centre is only an
+    // estimate (`far`: certainly outside the bounding box).
     let blocked: Vec<bool> = if labeller.has_self_intersections() {
         (0..n)
             .into_par_iter()
             .map(|t| {
-                dt.tet_vertices(t)
-                    .iter()
-                    .any(|&v| labeller.near_self_intersection(v))
+                far[t]
+                    || dt
+                        .tet_vertices(t)
+                        .iter()
+                        .any(|&v| labeller.near_self_intersection(v))
             })
             .collect()
     } else {
-        vec![false; n]
+        far.to_vec()
     };
     // Bit i of a tet's mask: the edge across face i (towards a finite
     // tetrahedron of larger index, so each edge is looked at once) is free.
@@ -135,13 +139,27 @@ fn free_faces(
             continue;
         }
         let a = pts[vs[k] as usize];
-        let d = distance_to_segment(a, u, centres[nb as usize]) * (1.0 - slack);
-        if d > b {
+        let v = centres[nb as usize];
+        let d = distance_to_segment(a, u, v);
+        // The computed distance is off by round-off relative to the
+        // farther end, not to the distance itself: an edge to a faraway
+        // Voronoi vertex (a nearly flat tetrahedron's, tens of orders of
+        // magnitude beyond the mesh) can be computed far from a triangle it
+        // crosses. Such an edge is free only when the slack outweighs that
+        // error too.
+        let reach = geom::dist2(a, u).max(geom::dist2(a, v)).sqrt();
+        if d * (1.0 - slack) > b && d * slack > SEGMENT_DISTANCE_ROUNDING * reach {
             mask |= 1 << i;
         }
     }
     mask
 }
+
+/// A bound on the round-off of [`distance_to_segment`] relative to the
+/// distance of the segment's farther end from `a`: a dozen roundings of
+/// quantities of that size, each within `2^-53`, with room to spare. A
+/// fixed property of the arithmetic, not a tolerance.
+const SEGMENT_DISTANCE_ROUNDING: f64 = 64.0 * f64::EPSILON;
 
 /// The distance from `a` to the segment from `u` to `v`.
 fn distance_to_segment(a: Point3, u: Point3, v: Point3) -> f64 {

@@ -275,9 +275,24 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     stats.self_intersecting_triangles = mesh.self_intersections().len();
 
     let t1 = Instant::now();
-    let (centres, radii2): (Vec<Point3>, Vec<f64>) = (0..dt.num_finite_tets())
+    // A Voronoi vertex outside the points' bounding box is outside the
+    // object. Those that certainly are (many, far beyond the mesh, where
+    // flat regions give nearly flat tetrahedra) keep their floating-point
+    // estimate, which only orders the cells; they are labelled outside
+    // before the search, join no free-edge component and pass nothing on by
+    // Lemma 2, so no decision depends on where exactly they are.
+    let (centres, (radii2, far)): (Vec<Point3>, (Vec<f64>, Vec<bool>)) = (0..dt.num_finite_tets())
         .into_par_iter()
-        .map(|t| dt.circumsphere(t))
+        .map(|t| match dt.circumsphere_near(t) {
+            Ok((c, r2)) => (c, (r2, false)),
+            Err(c) => (
+                c,
+                (
+                    geom::dist2(c, dt.points()[dt.tet_vertices(t)[0] as usize]),
+                    true,
+                ),
+            ),
+        })
         .unzip();
     let cells = cells_by_distance(&dt, &centres);
     stats.timings_ms.voronoi = ms(t1);
@@ -286,10 +301,11 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
         &dt,
         &labeller,
         &centres,
+        &far,
         settings.tolerances.critical_slack,
     );
     stats.free_edges = components.free_edges;
-    let voronoi = Voronoi::new(&dt, &centres, &radii2, &labeller);
+    let voronoi = Voronoi::new(&dt, &centres, &radii2, &far, &labeller);
     let search = pole_search(&voronoi, &labeller, &cells, &components.root);
     stats.timings_ms.label = ms(t1);
     stats.rounds = search.rounds;
@@ -409,10 +425,24 @@ struct LabelBook<'r> {
 }
 
 impl<'r> LabelBook<'r> {
-    fn new(root: &'r [u32]) -> Self {
+    /// No labels yet but the vertices certainly outside the bounding box
+    /// (`far`), which are outside; they are alone in their components.
+    fn new(root: &'r [u32], far: &[bool]) -> Self {
         LabelBook {
-            labels: vec![UNKNOWN; root.len()],
-            by: vec![DecidedBy::AtPoint; root.len()],
+            labels: far
+                .iter()
+                .map(|&f| if f { OUTSIDE } else { UNKNOWN })
+                .collect(),
+            by: far
+                .iter()
+                .map(|&f| {
+                    if f {
+                        DecidedBy::BoundingBox
+                    } else {
+                        DecidedBy::AtPoint
+                    }
+                })
+                .collect(),
             component: vec![UNKNOWN; root.len()],
             root,
         }
@@ -458,7 +488,7 @@ fn pole_search(
 ) -> Search {
     let (dt, centres) = (voronoi.dt, voronoi.centres);
     let n = dt.num_vertices();
-    let mut book = LabelBook::new(root);
+    let mut book = LabelBook::new(root, &voronoi.far);
     // Per component, the smallest open point asking for one of its
     // vertices in the latest round that had one, under the round's stamp
     // (see [`asker_stamp`]): one ray per component and round.
@@ -680,6 +710,9 @@ struct Voronoi<'a> {
     dt: &'a Delaunay,
     centres: &'a [Point3],
     lemma2: Vec<f64>,
+    /// Vertices certainly outside the bounding box, whose centres are
+    /// estimates only (see `Delaunay::circumsphere_in_box`).
+    far: &'a [bool],
 }
 
 impl<'a> Voronoi<'a> {
@@ -688,16 +721,25 @@ impl<'a> Voronoi<'a> {
         dt: &'a Delaunay,
         centres: &'a [Point3],
         radii2: &[f64],
+        far: &'a [bool],
         labeller: &Labeller<'_>,
     ) -> Self {
         let lemma2 = radii2
             .par_iter()
-            .map(|&r2| labeller.lemma2_radius2(r2).unwrap_or(0.0))
+            .zip(far)
+            .map(|(&r2, &f)| {
+                if f {
+                    0.0
+                } else {
+                    labeller.lemma2_radius2(r2).unwrap_or(0.0)
+                }
+            })
             .collect();
         Voronoi {
             dt,
             centres,
             lemma2,
+            far,
         }
     }
 }

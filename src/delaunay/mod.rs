@@ -134,6 +134,8 @@ pub struct Delaunay {
     tets: Vec<tds::Tet>,
     n_finite: usize,
     star: OnceLock<query::Star>,
+    /// The points' bounding box (see [`Delaunay::circumsphere_near`]).
+    bbox: (Point3, Point3),
 }
 
 impl std::fmt::Debug for Delaunay {
@@ -173,6 +175,7 @@ impl Delaunay {
             tets: tds.tets,
             n_finite,
             star: OnceLock::new(),
+            bbox: crate::geom::bounding_box(points),
         })
     }
 

@@ -3,7 +3,6 @@
 //! circumcentres.
 
 use super::Delaunay;
-use crate::geom::predicates::signed_volume6;
 use crate::geom::{cross, dot, norm, Point3};
 
 /// Finite tetrahedra incident to each vertex, in compressed rows.
@@ -53,10 +52,19 @@ impl Star {
     }
 }
 
-/// Relative disagreement of the squared distances from a computed
-/// circumcentre to the four vertices above which it is recomputed exactly
-/// (round-off on a well-shaped tetrahedron stays near 1e-15).
-const CIRCUMCENTER_CHECK: f64 = 1e-10;
+/// The accuracy every circumcentre is delivered with, relative to its
+/// circumradius: when the floating-point construction cannot be shown to
+/// be this close (its a-priori error bound, see `Delaunay::circumsphere`),
+/// the circumcentre is computed exactly and rounded once. Far below the
+/// labeller's `critical_slack` (1e-6 by default), which is the margin that
+/// Lemmas 1 and 2 and the free Voronoi edges leave for a constructed centre:
+/// a fixed property of the construction, not a tolerance of the input.
+pub const CIRCUMCENTER_ACCURACY: f64 = 1e-10;
+
+/// A bound, in units of `f64::EPSILON`, on the round-off of each term of
+/// the circumcentre formula relative to its magnitude (a handful of
+/// products and sums each; twice that for room).
+const CIRCUMCENTER_ROUNDINGS: f64 = 16.0;
 
 impl Delaunay {
     /// The finite tetrahedra incident to vertex `v`, in increasing order:
@@ -165,7 +173,75 @@ impl Delaunay {
         ([a[0] + off[0], a[1] + off[1], a[2] + off[2]], dot(off, off))
     }
 
+    /// [`circumsphere`](Self::circumsphere), unless the circumcentre lies
+    /// certainly outside the points' bounding box, as far as the
+    /// floating-point construction's error bound can tell: then `Err` with
+    /// that estimate, which may be far from the true centre. Such a centre
+    /// is never computed exactly, so a caller that only needs to know it is
+    /// outside (a Voronoi vertex outside the bounding box of the sample
+    /// points is outside the object) is spared the exact construction that
+    /// nearly flat tetrahedra, with centres far beyond the points, would
+    /// otherwise need.
+    ///
+    /// # Panics
+    /// When `t` is not a finite tetrahedron.
+    ///
+    /// # Example
+    /// ```
+    /// # use ballcover::delaunay::Delaunay;
+    /// // A nearly flat tetrahedron on top of a regular one: its
+    /// // circumcentre lies far below the points.
+    /// let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.5, 0.5, 1e-9]];
+    /// let dt = Delaunay::new(&pts).unwrap();
+    /// assert!(dt.circumsphere_near(0).is_err());
+    /// let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    /// let dt = Delaunay::new(&pts).unwrap();
+    /// assert_eq!(dt.circumsphere_near(0), Ok(dt.circumsphere(0)));
+    /// ```
+    pub fn circumsphere_near(&self, t: usize) -> Result<(Point3, f64), Point3> {
+        let (a, off, (num_error, den_error, den)) = self.circum_estimate(t);
+        let c = [a[0] + off[0], a[1] + off[1], a[2] + off[2]];
+        let r = dot(off, off).sqrt();
+        let (lo, hi) = self.bbox;
+        // A ball centred in the box whose radius exceeds the box diagonal
+        // holds every point inside: an empty circumsphere that large is
+        // centred outside the box. The radius is |num| / |den|, bounded
+        // below by the error bounds of both (the denominator's dominates
+        // for nearly flat tetrahedra, where the centre itself is unknown).
+        let r_low = (r * den.abs() - num_error) / (den.abs() + den_error);
+        if r_low > crate::geom::dist2(lo, hi).sqrt() {
+            return Err(c);
+        }
+        // Otherwise: outside the box even by the centre's error bound (and
+        // the rounding of a + off).
+        let error = (num_error + r * den_error) / den.abs();
+        let slop = |k: usize| error + f64::EPSILON * c[k].abs();
+        if (0..3).any(|k| c[k] + slop(k) < lo[k] || c[k] - slop(k) > hi[k]) {
+            return Err(c);
+        }
+        Ok(self.circumsphere(t))
+    }
+
     fn circum_offset(&self, t: usize) -> (Point3, Point3) {
+        let (a, off, (num_error, den_error, den)) = self.circum_estimate(t);
+        let r = dot(off, off).sqrt();
+        let error = (num_error + r * den_error) / den.abs();
+        if !(r.is_finite() && error <= CIRCUMCENTER_ACCURACY * r) {
+            let v = self.tets[t].v.map(|k| self.points[k as usize]);
+            if let Some(exact) =
+                crate::geom::exact_circumcenter::circumcenter_offset_exact(v[0], v[1], v[2], v[3])
+            {
+                return (a, exact);
+            }
+        }
+        (a, off)
+    }
+
+    /// The floating-point circumcentre of `t` as an offset `num / den` from
+    /// its first vertex `a`, with a priori bounds on the round-off of the
+    /// numerator's length and of the denominator: `(a, offset, (num_error,
+    /// den_error, den))`.
+    fn circum_estimate(&self, t: usize) -> (Point3, Point3, (f64, f64, f64)) {
         assert!(
             self.is_finite(t),
             "circumcenter of tetrahedron {t}, which is not finite"
@@ -176,9 +252,12 @@ impl Delaunay {
         let u = crate::geom::sub(b, a);
         let w1 = crate::geom::sub(c, a);
         let w2 = crate::geom::sub(d, a);
-        let den = 2.0 * signed_volume6(a, b, c, d);
         let (lu, l1, l2) = (dot(u, u), dot(w1, w1), dot(w2, w2));
         let c12 = cross(w1, w2);
+        // The volume from the same differences as the numerator, so that
+        // its round-off is bounded by theirs (an adaptive orientation
+        // returns a value accurate in sign only).
+        let den = 2.0 * dot(u, c12);
         let c2u = cross(w2, u);
         let cu1 = cross(u, w1);
         let off = [
@@ -187,20 +266,20 @@ impl Delaunay {
             (lu * c12[2] + l1 * c2u[2] + l2 * cu1[2]) / den,
         ];
         // A nearly flat tetrahedron's floating-point circumcentre can be
-        // wrong in every digit: when the four distances from it disagree
-        // beyond round-off, compute it exactly and round once.
-        let r2 = dot(off, off);
-        let spread = [u, w1, w2]
-            .iter()
-            .map(|e| (dot(crate::geom::sub(off, *e), crate::geom::sub(off, *e)) - r2).abs())
-            .fold(0.0, f64::max);
-        if spread > CIRCUMCENTER_CHECK * r2 || spread.is_nan() {
-            if let Some(exact) =
-                crate::geom::exact_circumcenter::circumcenter_offset_exact(a, b, c, d)
-            {
-                return (a, exact);
-            }
-        }
-        (a, off)
+        // wrong in every digit, and then no residual shows it (moving the
+        // centre along the normal of a flat tetrahedron changes its four
+        // distances alike). So bound the error a priori: the numerator is
+        // off by at most a few roundings of its terms' magnitudes, the
+        // denominator by a few of the volume's (the offset's error is then
+        // at most `(num_error + |offset| den_error) / |den|`; infinite or
+        // NaN for a zero computed volume).
+        let (nu, n1, n2) = (lu.sqrt(), l1.sqrt(), l2.sqrt());
+        let terms = lu * n1 * n2 + l1 * n2 * nu + l2 * nu * n1;
+        let rounding = CIRCUMCENTER_ROUNDINGS * f64::EPSILON;
+        (
+            a,
+            off,
+            (rounding * terms, rounding * 2.0 * nu * n1 * n2, den),
+        )
     }
 }
