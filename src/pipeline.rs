@@ -4,6 +4,7 @@
 
 use crate::candidates::{candidates, CandidateStats, Candidates, CandidatesError};
 use crate::certify::metrics::{quality, Quality};
+use crate::certify::verify::{verify_cover, CoverVerdict, VerifySettings};
 use crate::cover::{self, CoverError, CoverResult, OverheadBounds, Status};
 use crate::geom::Ball;
 use crate::mesh::ValidMesh;
@@ -22,6 +23,15 @@ pub enum PipelineError {
     /// Invalid settings.
     #[error(transparent)]
     Settings(#[from] crate::settings::SettingsError),
+    /// The chosen balls failed the independent check (an internal error:
+    /// never the input's fault). No ball is returned.
+    #[error("internal error: the chosen balls failed the independent check: {reason}")]
+    Unverified {
+        /// What failed.
+        reason: String,
+        /// The whole verdict.
+        verdict: Box<CoverVerdict>,
+    },
 }
 
 /// Time per stage, in milliseconds.
@@ -46,6 +56,8 @@ pub struct PipelineTimings {
     pub total: f64,
     /// The quality metrics (not part of `total`).
     pub quality: f64,
+    /// The independent check of the chosen balls (not part of `total`).
+    pub verify: f64,
 }
 
 /// What `ballcover approx` reports.
@@ -119,7 +131,40 @@ fn ms(t: Instant) -> f64 {
 pub fn approx(mesh: &ValidMesh, settings: &Settings) -> Result<Approximation, PipelineError> {
     settings.validate()?;
     let c = candidates(mesh, settings)?;
-    cover_candidates(mesh, &c, settings)
+    verified(mesh, settings, cover_candidates(mesh, &c, settings)?)
+}
+
+/// `a` if its balls pass the independent check ([`verify_cover`]: every
+/// sample point covered, every centre inside or on the surface, no radius
+/// above the box diagonal plus the offset, and with the surface target
+/// every triangle in one ball), else [`PipelineError::Unverified`]. Every
+/// function here that returns balls ends with it, so a wrong ball is never
+/// returned, and so never written.
+fn verified(
+    mesh: &ValidMesh,
+    settings: &Settings,
+    mut a: Approximation,
+) -> Result<Approximation, PipelineError> {
+    let t = Instant::now();
+    let m = mesh.mesh();
+    let r = mesh.report();
+    let diagonal = crate::geom::dist2(r.bbox_min, r.bbox_max).sqrt();
+    let check = VerifySettings {
+        on_surface_relative: settings.tolerances.on_surface_relative,
+        surface: settings.target == CoverTarget::Surface,
+        // A pole ball before the offset is empty of sample points, so no
+        // larger than the diagonal; the margin is for its rounding.
+        max_radius: Some((diagonal + a.report.eps) * (1.0 + 1e-9)),
+    };
+    let verdict = verify_cover(&m.positions, &m.triangles, &a.balls, &check);
+    a.report.timings_ms.verify = ms(t);
+    match verdict.failure() {
+        None => Ok(a),
+        Some(reason) => Err(PipelineError::Unverified {
+            reason,
+            verdict: Box::new(verdict),
+        }),
+    }
 }
 
 /// The set-cover stage over computed candidates (the offset is the one the
@@ -168,6 +213,7 @@ pub fn cover_candidates(
         cover: cover_ms,
         total: t.total + incidence_ms + cover_ms,
         quality: quality_ms,
+        verify: 0.0,
     };
     let report = ApproxReport {
         points: c.stats.points,
@@ -396,7 +442,7 @@ fn finish(
         offset: crate::settings::Offset::Percent(pct),
         ..settings.clone()
     };
-    let a = cover_candidates(mesh, &c, &row)?;
+    let a = verified(mesh, settings, cover_candidates(mesh, &c, &row)?)?;
     Ok((
         a,
         CountSearch {

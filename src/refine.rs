@@ -34,10 +34,12 @@ pub fn midpoint_split(mesh: &TriMesh) -> TriMesh {
 /// ```
 /// let c = ballcover::shapes::cuboid([0.0; 3], [4.0, 1.0, 1.0]);
 /// let s = ballcover::refine::split_long_edges(&c, 1.0);
-/// let longest = s.triangles.iter().flat_map(|t| {
-///     (0..3).map(move |k| ballcover::geom::dist2(s.positions[t[k] as usize],
-///                                                 s.positions[t[(k + 1) % 3] as usize]))
-/// }).fold(0.0f64, f64::max);
+/// let p = &s.positions;
+/// let longest = s
+///     .triangles
+///     .iter()
+///     .flat_map(|t| (0..3).map(move |k| ballcover::geom::dist2(p[t[k] as usize], p[t[(k + 1) % 3] as usize])))
+///     .fold(0.0f64, f64::max);
 /// assert!(longest <= 1.0);
 /// assert!(ballcover::mesh::validate(&s).valid);
 /// ```

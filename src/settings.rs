@@ -80,6 +80,13 @@ pub struct Tolerances {
     /// vertex never drops a crossing triangle or stretches a label too far.
     /// Default `1e-6`: more candidate triangles, never fewer.
     pub critical_slack: f64,
+    /// A ball centre within this fraction of the bounding-box diagonal from
+    /// the surface counts as on it when balls are verified (the radius-zero
+    /// ball of a point without a pole is centred on its vertex; a
+    /// surface-cover ball of a lone triangle on that triangle), and a
+    /// Voronoi vertex that near is not compared by `--check-labels`.
+    /// Default `1e-9`.
+    pub on_surface_relative: f64,
 }
 
 impl Default for Tolerances {
@@ -89,6 +96,7 @@ impl Default for Tolerances {
             merge_relative: 1e-10,
             snap_relative: 1e-20,
             critical_slack: 1e-6,
+            on_surface_relative: 1e-9,
         }
     }
 }
@@ -276,6 +284,7 @@ impl Settings {
             ("tolerances.merge_relative", t.merge_relative),
             ("tolerances.snap_relative", t.snap_relative),
             ("tolerances.critical_slack", t.critical_slack),
+            ("tolerances.on_surface_relative", t.on_surface_relative),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(SettingsError::BadTolerance { name, value });

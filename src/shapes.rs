@@ -298,3 +298,98 @@ pub(crate) fn unit_icosphere(subdivisions: u32) -> (Vec<Point3>, Vec<[u32; 3]>) 
     }
     (pos, tris)
 }
+
+/// A sphere of radius `radius` around the origin with its vertices on
+/// `rings` circles of latitude, `segments` equally spaced on each, plus the
+/// two poles: every ring is cocircular and all vertices cospherical, the
+/// degenerate input that Delaunay perturbation and the labels must survive.
+///
+/// ```
+/// let s = ballcover::shapes::uv_sphere(1.0, 5, 12);
+/// assert_eq!(s.positions.len(), 5 * 12 + 2);
+/// let r = ballcover::mesh::validate(&s);
+/// assert!(r.valid, "{:?}", r.defects);
+/// ```
+pub fn uv_sphere(radius: f64, rings: usize, segments: usize) -> TriMesh {
+    assert!(
+        rings >= 1 && segments >= 3,
+        "uv_sphere needs a ring and 3 segments"
+    );
+    let mut pos = vec![[0.0, 0.0, -radius]];
+    for i in 0..rings {
+        let theta = std::f64::consts::PI * (i + 1) as f64 / (rings + 1) as f64;
+        let (s, c) = theta.sin_cos();
+        for j in 0..segments {
+            let phi = TAU * j as f64 / segments as f64;
+            pos.push([radius * s * phi.cos(), radius * s * phi.sin(), -radius * c]);
+        }
+    }
+    pos.push([0.0, 0.0, radius]);
+    let ring = |i: usize, j: usize| (1 + i * segments + j % segments) as u32;
+    let top = (pos.len() - 1) as u32;
+    let mut tris = Vec::new();
+    for j in 0..segments {
+        tris.push([0, ring(0, j + 1), ring(0, j)]);
+        tris.push([top, ring(rings - 1, j), ring(rings - 1, j + 1)]);
+    }
+    for i in 0..rings - 1 {
+        for j in 0..segments {
+            let (a, b, c, d) = (
+                ring(i, j),
+                ring(i, j + 1),
+                ring(i + 1, j + 1),
+                ring(i + 1, j),
+            );
+            tris.push([a, b, c]);
+            tris.push([a, c, d]);
+        }
+    }
+    TriMesh::from_parts(pos, tris, "uv sphere")
+}
+
+/// A closed cylinder around the z axis, radius `radius`, from `z = 0` to
+/// `height`, with `segments` vertices on each of `rings + 1` equally spaced
+/// circles and each cap a fan around its centre: cocircular rings, coplanar
+/// caps, and side quads whose four corners are cocircular.
+///
+/// ```
+/// let c = ballcover::shapes::cylinder(1.0, 3.0, 16, 6);
+/// let r = ballcover::mesh::validate(&c);
+/// assert!(r.valid, "{:?}", r.defects);
+/// assert_eq!(c.positions.len(), 16 * 7 + 2);
+/// ```
+pub fn cylinder(radius: f64, height: f64, segments: usize, rings: usize) -> TriMesh {
+    assert!(
+        rings >= 1 && segments >= 3,
+        "cylinder needs a ring and 3 segments"
+    );
+    let mut pos = vec![[0.0, 0.0, 0.0]];
+    for i in 0..=rings {
+        let z = height * i as f64 / rings as f64;
+        for j in 0..segments {
+            let phi = TAU * j as f64 / segments as f64;
+            pos.push([radius * phi.cos(), radius * phi.sin(), z]);
+        }
+    }
+    pos.push([0.0, 0.0, height]);
+    let ring = |i: usize, j: usize| (1 + i * segments + j % segments) as u32;
+    let top = (pos.len() - 1) as u32;
+    let mut tris = Vec::new();
+    for j in 0..segments {
+        tris.push([0, ring(0, j + 1), ring(0, j)]);
+        tris.push([top, ring(rings, j), ring(rings, j + 1)]);
+    }
+    for i in 0..rings {
+        for j in 0..segments {
+            let (a, b, c, d) = (
+                ring(i, j),
+                ring(i, j + 1),
+                ring(i + 1, j + 1),
+                ring(i + 1, j),
+            );
+            tris.push([a, b, c]);
+            tris.push([a, c, d]);
+        }
+    }
+    TriMesh::from_parts(pos, tris, "cylinder")
+}

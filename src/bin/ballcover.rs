@@ -14,7 +14,9 @@ Exit codes:
   0  success (for `check`: the mesh meets the preconditions)
   1  the mesh does not meet the preconditions (closed, manifold, one shell,
      consistently and outwardly oriented, no degenerate faces)
-  2  the file could not be read, or the command line is wrong";
+  2  the file could not be read, or the command line is wrong
+  3  internal error: the balls failed their own independent check (nothing
+     is written; please report it with the mesh)";
 
 /// Cover a closed triangle mesh with a near-minimal set of balls.
 ///
@@ -217,8 +219,10 @@ struct CandidatesArgs {
     input: InputArgs,
     #[command(flatten)]
     eps: OffsetArg,
-    /// Also label every Voronoi vertex and compare each label with an
-    /// independent inside test (ray parity over a BVH); slower.
+    /// Also label every Voronoi vertex by ray shooting and compare each
+    /// label with an independent inside test (ray parity over a BVH) and
+    /// with the label the pole search used; slower. Any disagreement or
+    /// mismatch fails the check: exit 1.
     #[arg(long)]
     check_labels: bool,
     /// Print the statistics as JSON on standard output instead of text.
@@ -289,8 +293,13 @@ struct TableArgs {
 struct VerifyArgs {
     #[command(flatten)]
     input: InputArgs,
-    /// The ball file (JSON with a `balls` list, as `approx -o` writes).
+    /// The ball file: any format `approx -o` writes that can be read back
+    /// (json, sph, txt, csv).
     balls: PathBuf,
+    /// What must be covered: `vertices`, or `surface` (every triangle
+    /// inside one ball, checked by its three corners: enough by convexity).
+    #[arg(long, default_value = "vertices", value_name = "TARGET")]
+    cover: ballcover::settings::CoverTarget,
     /// Print the result as JSON on standard output instead of text.
     #[arg(long)]
     json: bool,
@@ -340,8 +349,10 @@ struct DemoArgs {
 
 const VERIFY_EXIT_CODES: &str = "\
 Exit codes:
-  0  every vertex is covered and every centre is inside the mesh
-  1  a vertex is uncovered, a centre is outside, or the mesh is invalid
+  0  every vertex is covered (with --cover surface: every triangle lies in one
+     ball) and every centre is inside the mesh
+  1  a vertex or triangle is uncovered, a centre is outside, or the mesh is
+     invalid
   2  a file could not be read, or the command line is wrong";
 
 fn main() -> ExitCode {
@@ -358,7 +369,13 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(2)
+            let internal = e.chain().any(|c| {
+                matches!(
+                    c.downcast_ref::<ballcover::pipeline::PipelineError>(),
+                    Some(ballcover::pipeline::PipelineError::Unverified { .. })
+                )
+            });
+            ExitCode::from(if internal { 3 } else { 2 })
         }
     }
 }
@@ -515,6 +532,15 @@ fn candidates(args: CandidatesArgs) -> anyhow::Result<ExitCode> {
                 "label check        {} compared, {} disagree ({} we call inside; {} next to a self-intersection), {} near the surface, {} undecided, {} search mismatches",
                 ch.compared, ch.disagreements, ch.inside_but_oracle_outside, ch.near_self_intersection, ch.near_surface, ch.undecided, ch.search_mismatches
             )?;
+            if ch.passed {
+                writeln!(out, "label check passed (the search's labels are the full labelling's, and the oracle agrees)")?;
+            } else {
+                writeln!(
+                    out,
+                    "label check FAILED: {} disagreements with the oracle, {} labels where the pole search differs from the full labelling (exit 1)",
+                    ch.disagreements, ch.search_mismatches
+                )?;
+            }
         }
         let t = &s.timings_ms;
         writeln!(
@@ -523,10 +549,7 @@ fn candidates(args: CandidatesArgs) -> anyhow::Result<ExitCode> {
             t.total, t.delaunay, t.prepare, t.voronoi, t.label, t.candidates, t.check
         )?;
     }
-    let disagree = s
-        .label_check
-        .as_ref()
-        .is_some_and(|c| c.disagreements > 0 || c.search_mismatches > 0);
+    let disagree = s.label_check.as_ref().is_some_and(|c| !c.passed);
     Ok(ExitCode::from(if disagree { 1 } else { 0 }))
 }
 
@@ -539,8 +562,19 @@ fn demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::from(1));
         }
     };
+    // The pipeline checks its balls before it returns them; the demo shows
+    // that check's verdict, computed again here as a user would.
     let a = ballcover::pipeline::approx(&mesh, &settings)?;
-    let check = ballcover::certify::coverage::coverage(&mesh.mesh().positions, &a.balls);
+    let m = mesh.mesh();
+    let check = ballcover::certify::verify::verify_cover(
+        &m.positions,
+        &m.triangles,
+        &a.balls,
+        &ballcover::certify::verify::VerifySettings {
+            on_surface_relative: settings.tolerances.on_surface_relative,
+            ..Default::default()
+        },
+    );
     let img = ballcover::export::render(
         mesh.mesh(),
         &a.balls,
@@ -549,11 +583,19 @@ fn demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
     ballcover::export::write_png(&args.picture, &img, &[])?;
     finish_progress();
     if args.json {
-        finish_progress();
         let mut out = std::io::stdout().lock();
         serde_json::to_writer_pretty(
             &mut out,
-            &serde_json::json!({ "check": mesh.report(), "approx": &a.report, "coverage": check }),
+            &serde_json::json!({
+                "check": mesh.report(),
+                "approx": &a.report,
+                "coverage": {
+                    "points": check.vertices,
+                    "uncovered": check.uncovered_vertices,
+                    "worst_margin": check.worst_margin,
+                },
+                "verdict": &check,
+            }),
         )?;
         writeln!(out)?;
     } else {
@@ -561,14 +603,17 @@ fn demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
         println!();
         print!("{}", approx_text(&a.report));
         println!(
-            "verified           {} of {} vertices covered (worst margin {:.3e})",
-            check.points - check.uncovered,
-            check.points,
-            check.worst_margin
+            "verified           {} of {} vertices covered (worst margin {:.3e}), {} of {} centres inside (ray parity){}",
+            check.vertices - check.uncovered_vertices,
+            check.vertices,
+            check.worst_margin,
+            check.balls - check.centres_outside - check.centres_undecided,
+            check.balls,
+            check.failure().map(|w| format!(": INVALID: {w}")).unwrap_or_default()
         );
         println!("picture            {}", args.picture.display());
     }
-    Ok(ExitCode::from(if check.uncovered == 0 { 0 } else { 1 }))
+    Ok(ExitCode::from(if check.valid { 0 } else { 1 }))
 }
 
 fn render(args: RenderArgs) -> anyhow::Result<ExitCode> {
@@ -628,20 +673,6 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
         }
     };
     warn_if_self_intersecting(&mesh);
-    if settings.target == ballcover::settings::CoverTarget::Surface {
-        let m = mesh.mesh();
-        let missed = ballcover::certify::coverage::triangles_not_in_one_ball(
-            &m.positions,
-            &m.triangles,
-            &a.balls,
-        );
-        if let Some(t) = missed.first() {
-            bail!(
-                "internal error: the surface cover misses {} triangles (first: {t})",
-                missed.len()
-            );
-        }
-    }
     if let Some(path) = &args.output {
         let opts = ballcover::export::ExportOptions {
             link: args.link.clone(),
@@ -870,52 +901,25 @@ fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-#[derive(serde::Deserialize)]
-struct BallFile {
-    balls: Vec<ballcover::geom::Ball>,
-}
-
 fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     let settings = settings_for(&args.input)?;
     let mesh = match valid_input(&args.input, &settings)? {
         Ok(m) => m,
         Err(code) => return Ok(code),
     };
-    let text = std::fs::read_to_string(&args.balls)
-        .with_context(|| format!("cannot read {}", args.balls.display()))?;
-    let file: BallFile = serde_json::from_str(&text).with_context(|| {
-        format!(
-            "{}: not a ball file (JSON with a `balls` list)",
-            args.balls.display()
-        )
-    })?;
-    if let Some((i, b)) = file.balls.iter().enumerate().find(|(_, b)| {
-        !(b.radius >= 0.0 && b.radius.is_finite() && b.center.iter().all(|c| c.is_finite()))
-    }) {
-        bail!(
-            "{}: ball {i} is not a finite ball with a radius >= 0: {b:?}",
-            args.balls.display()
-        );
-    }
+    let balls = ballcover::export::read_balls(&args.balls)?;
     let m = mesh.mesh();
-    let cov = ballcover::certify::coverage::coverage(&m.positions, &file.balls);
-    let oracle = ballcover::certify::inside::InsideOracle::new(&m.positions, &m.triangles);
-    // A radius-zero ball of a point without a pole is centred on its vertex,
-    // and a `--cover surface` ball of a lone triangle on that triangle: a
-    // centre within 1e-9 of the box diagonal from the surface counts as on it.
-    let on_surface = |c: [f64; 3]| oracle.distance(c) <= 1e-9 * oracle.diagonal();
-    let outside: Vec<usize> = (0..file.balls.len())
-        .filter(|&i| {
-            let c = file.balls[i].center;
-            !on_surface(c) && oracle.classify(c) != ballcover::certify::inside::Verdict::Inside
-        })
-        .collect();
-    let ok = cov.uncovered == 0 && outside.is_empty();
+    let check = ballcover::certify::verify::VerifySettings {
+        on_surface_relative: settings.tolerances.on_surface_relative,
+        surface: args.cover == ballcover::settings::CoverTarget::Surface,
+        max_radius: None,
+    };
+    let v = ballcover::certify::verify::verify_cover(&m.positions, &m.triangles, &balls, &check);
     let q = ballcover::certify::metrics::quality(
         &m.positions,
         &m.triangles,
         mesh.report().volume,
-        &file.balls,
+        &balls,
         &ballcover::certify::metrics::MetricSettings::default(),
     );
     finish_progress();
@@ -924,43 +928,56 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
         serde_json::to_writer_pretty(
             &mut out,
             &serde_json::json!({
-                "balls": file.balls.len(),
-                "coverage": cov,
-                "centres_outside": outside.len(),
-            "quality": q,
-                "first_centre_outside": outside.first(),
-                "valid": ok,
+                "balls": v.balls,
+                "coverage": {
+                    "points": v.vertices,
+                    "uncovered": v.uncovered_vertices,
+                    "first_uncovered": v.first_uncovered_vertex,
+                    "worst_margin": v.worst_margin,
+                },
+                "centres_outside": v.centres_outside,
+                "first_centre_outside": v.first_centre_outside,
+                "verdict": &v,
+                "quality": q,
+                "valid": v.valid,
             }),
         )?;
         writeln!(out)?;
     } else {
-        writeln!(out, "balls              {}", file.balls.len())?;
+        writeln!(out, "balls              {}", v.balls)?;
         writeln!(
             out,
             "vertices covered   {} of {}",
-            cov.points - cov.uncovered,
-            cov.points
+            v.vertices - v.uncovered_vertices,
+            v.vertices
         )?;
-        writeln!(out, "worst margin       {:.6e} (distance beyond the nearest ball's surface; <= 0 is covered)", cov.worst_margin)?;
-        if let Some(p) = cov.first_uncovered {
+        writeln!(out, "worst margin       {:.6e} (distance beyond the nearest ball's surface; <= 0 is covered)", v.worst_margin)?;
+        if let Some(p) = v.first_uncovered_vertex {
             writeln!(out, "first uncovered    vertex {p} at {:?}", m.positions[p])?;
         }
-        writeln!(out, "centres outside    {}", outside.len())?;
-        if let Some(&i) = outside.first() {
+        if let Some(n) = v.uncovered_triangles {
+            writeln!(
+                out,
+                "triangles covered  {} of {} (each in one ball by its corners)",
+                m.triangles.len() - n,
+                m.triangles.len()
+            )?;
+        }
+        writeln!(out, "centres outside    {}", v.centres_outside)?;
+        if let Some(i) = v.first_centre_outside {
             writeln!(
                 out,
                 "first outside      ball {i} centred at {:?}",
-                file.balls[i].center
+                balls[i].center
             )?;
         }
         out.write_all(quality_text(&q).as_bytes())?;
-        writeln!(
-            out,
-            "verdict            {}",
-            if ok { "valid cover" } else { "INVALID" }
-        )?;
+        match v.failure() {
+            None => writeln!(out, "verdict            valid cover")?,
+            Some(why) => writeln!(out, "verdict            INVALID: {why}")?,
+        }
     }
-    Ok(ExitCode::from(if ok { 0 } else { 1 }))
+    Ok(ExitCode::from(if v.valid { 0 } else { 1 }))
 }
 
 fn verdict_code(report: &CheckReport) -> ExitCode {

@@ -62,7 +62,8 @@ pub struct LabelCounts {
 pub struct LabelCheck {
     /// Vertices compared (farther than the margin from the surface).
     pub compared: usize,
-    /// Vertices within `1e-9` of the box diagonal from the surface, skipped.
+    /// Vertices within `Tolerances::on_surface_relative` of the box
+    /// diagonal from the surface, skipped.
     pub near_surface: usize,
     /// Vertices the oracle could not decide (every ray nearly degenerate).
     pub undecided: usize,
@@ -78,6 +79,9 @@ pub struct LabelCheck {
     pub first_disagreement: Option<(usize, Point3, bool)>,
     /// Vertices where the pole search's label differs from the full one.
     pub search_mismatches: usize,
+    /// No disagreement with the oracle and no search mismatch: the check
+    /// passed (`ballcover candidates --check-labels` exits 1 otherwise).
+    pub passed: bool,
 }
 
 /// Time spent per stage, in milliseconds.
@@ -329,7 +333,13 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     stats.lemma2_labels = stats.labels.lemma2;
     if settings.check_labels {
         let t3 = Instant::now();
-        stats.label_check = Some(check_labels(m, &voronoi, &labeller, &search.labels));
+        stats.label_check = Some(check_labels(
+            m,
+            &voronoi,
+            &labeller,
+            &search.labels,
+            settings.tolerances.on_surface_relative,
+        ));
         stats.timings_ms.check = ms(t3);
     }
 
@@ -488,7 +498,7 @@ fn pole_search(
 ) -> Search {
     let (dt, centres) = (voronoi.dt, voronoi.centres);
     let n = dt.num_vertices();
-    let mut book = LabelBook::new(root, &voronoi.far);
+    let mut book = LabelBook::new(root, voronoi.far);
     // Per component, the smallest open point asking for one of its
     // vertices in the latest round that had one, under the round's stamp
     // (see [`asker_stamp`]): one ray per component and round.
@@ -810,10 +820,11 @@ fn check_labels(
     voronoi: &Voronoi<'_>,
     labeller: &Labeller<'_>,
     search_labels: &[u8],
+    on_surface_relative: f64,
 ) -> LabelCheck {
     let (dt, centres) = (voronoi.dt, voronoi.centres);
     let oracle = InsideOracle::new(&m.positions, &m.triangles);
-    let margin = 1e-9 * oracle.diagonal();
+    let margin = on_surface_relative * oracle.diagonal();
     // Every vertex by ray shooting: no labels to take Lemma 2 from.
     let unknown = vec![UNKNOWN; dt.num_finite_tets()];
     let rows: Vec<(Label, Option<Verdict>)> = (0..dt.num_finite_tets())
@@ -849,6 +860,7 @@ fn check_labels(
             }
         }
     }
+    check.passed = check.disagreements == 0 && check.search_mismatches == 0;
     check
 }
 

@@ -9,3 +9,4 @@
 pub mod coverage;
 pub mod inside;
 pub mod metrics;
+pub mod verify;

@@ -1,0 +1,440 @@
+//! The independent verdict on a set of balls against a mesh: every vertex
+//! covered, every centre inside (or on the surface), every ball finite, and
+//! with the surface target every triangle inside one ball. Shared by the
+//! pipeline's last check (no ball is returned that fails it), `ballcover
+//! verify` and the library.
+//!
+//! Nothing here comes from the pipeline: coverage uses its own uniform grid
+//! over the balls (exact in the same sense as the brute force of
+//! [`super::coverage`]: a point is covered when its squared distance to a
+//! centre is at most the squared radius), centres go to the ray-parity
+//! [`InsideOracle`].
+
+use super::inside::{InsideOracle, Verdict};
+use crate::geom::{self, Ball, Point3};
+use rayon::prelude::*;
+
+/// What to check.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct VerifySettings {
+    /// A centre within this fraction of the mesh's bounding-box diagonal
+    /// from the surface counts as on it, and so as allowed: the
+    /// radius-zero ball of a point without a pole is centred on its vertex,
+    /// a surface-cover ball of a lone triangle on that triangle. The
+    /// pipeline passes `Tolerances::on_surface_relative`.
+    pub on_surface_relative: f64,
+    /// Check that every triangle lies in one ball (by its corners), not
+    /// only every vertex.
+    pub surface: bool,
+    /// A ball with a larger radius fails. The pipeline's balls never exceed
+    /// the box diagonal plus the offset (a pole ball before the offset is
+    /// empty of sample points, so no larger than the diagonal); `None`
+    /// checks no radius.
+    pub max_radius: Option<f64>,
+}
+
+impl Default for VerifySettings {
+    fn default() -> Self {
+        VerifySettings {
+            on_surface_relative: 1e-9,
+            surface: false,
+            max_radius: None,
+        }
+    }
+}
+
+/// The verdict, with the first offender of each kind.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct CoverVerdict {
+    /// Balls checked.
+    pub balls: usize,
+    /// Mesh vertices.
+    pub vertices: usize,
+    /// Vertices inside no ball.
+    pub uncovered_vertices: usize,
+    /// The first uncovered vertex.
+    pub first_uncovered_vertex: Option<usize>,
+    /// Over all vertices, the largest distance beyond the nearest ball's
+    /// sphere (`<= 0`: every vertex covered; for covered vertices, among the
+    /// balls near them); infinite without balls.
+    pub worst_margin: f64,
+    /// Balls whose centre or radius is not a finite number (radius >= 0).
+    pub not_finite: usize,
+    /// The first of those.
+    pub first_not_finite: Option<usize>,
+    /// Balls centred outside the mesh (and not on its surface).
+    pub centres_outside: usize,
+    /// The first of those.
+    pub first_centre_outside: Option<usize>,
+    /// Balls whose centre the oracle could not decide (every ray nearly
+    /// degenerate): not verified either way, so counted as failures.
+    pub centres_undecided: usize,
+    /// Balls above `max_radius`.
+    pub oversized: usize,
+    /// The first of those.
+    pub first_oversized: Option<usize>,
+    /// With `surface`: triangles whose three corners share no ball.
+    pub uncovered_triangles: Option<usize>,
+    /// The first of those.
+    pub first_uncovered_triangle: Option<usize>,
+    /// Everything holds.
+    pub valid: bool,
+}
+
+impl CoverVerdict {
+    /// What failed, in words, or `None` when the balls are valid.
+    pub fn failure(&self) -> Option<String> {
+        let mut why = Vec::new();
+        if let Some(b) = self.first_not_finite {
+            why.push(format!(
+                "{} balls are not finite (first: ball {b})",
+                self.not_finite
+            ));
+        }
+        if let Some(v) = self.first_uncovered_vertex {
+            why.push(format!(
+                "{} of {} vertices are in no ball (first: vertex {v}, {:.3e} beyond the nearest sphere)",
+                self.uncovered_vertices, self.vertices, self.worst_margin
+            ));
+        }
+        if let Some(b) = self.first_centre_outside {
+            why.push(format!(
+                "{} balls are centred outside the mesh (first: ball {b})",
+                self.centres_outside
+            ));
+        }
+        if self.centres_undecided > 0 {
+            why.push(format!(
+                "{} centres could not be decided inside or outside",
+                self.centres_undecided
+            ));
+        }
+        if let Some(b) = self.first_oversized {
+            why.push(format!(
+                "{} balls have a radius above the bounding-box diagonal plus the offset (first: ball {b})",
+                self.oversized
+            ));
+        }
+        if let (Some(n), Some(t)) = (self.uncovered_triangles, self.first_uncovered_triangle) {
+            why.push(format!(
+                "{n} triangles lie in no single ball (first: triangle {t})"
+            ));
+        }
+        (!why.is_empty()).then(|| why.join("; "))
+    }
+}
+
+/// Checks `balls` against the mesh `positions`, `triangles`.
+///
+/// ```
+/// use ballcover::certify::verify::{verify_cover, VerifySettings};
+/// use ballcover::geom::Ball;
+/// let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
+/// let s = VerifySettings::default();
+/// let whole = [Ball { center: [0.5; 3], radius: 0.9 }];
+/// assert!(verify_cover(&cube.positions, &cube.triangles, &whole, &s).valid);
+/// let outside = [Ball { center: [2.0, 0.5, 0.5], radius: 3.0 }];
+/// let v = verify_cover(&cube.positions, &cube.triangles, &outside, &s);
+/// assert_eq!((v.valid, v.first_centre_outside), (false, Some(0)));
+/// ```
+pub fn verify_cover(
+    positions: &[Point3],
+    triangles: &[[u32; 3]],
+    balls: &[Ball],
+    settings: &VerifySettings,
+) -> CoverVerdict {
+    let finite = |b: &Ball| {
+        b.radius >= 0.0 && b.radius.is_finite() && b.center.iter().all(|c| c.is_finite())
+    };
+    let not_finite: Vec<usize> = (0..balls.len()).filter(|&i| !finite(&balls[i])).collect();
+    let good: Vec<Ball> = balls.iter().copied().filter(finite).collect();
+    let grid = BallGrid::new(&good);
+    let covered: Vec<bool> = positions.par_iter().map(|&p| grid.covers(p)).collect();
+    let uncovered: Vec<usize> = (0..positions.len()).filter(|&i| !covered[i]).collect();
+    // The margin of the worst point: over every ball for the (few)
+    // uncovered points, else over the covered ones' grid neighbours.
+    let beyond = |p: Point3, among: &mut dyn Iterator<Item = &Ball>| {
+        among
+            .map(|b| geom::dist2(p, b.center).sqrt() - b.radius)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let worst_margin = if uncovered.is_empty() {
+        positions
+            .par_iter()
+            .map(|&p| beyond(p, &mut grid.near(p)).min(0.0))
+            .reduce(|| f64::NEG_INFINITY, f64::max)
+    } else {
+        uncovered
+            .par_iter()
+            .map(|&i| beyond(positions[i], &mut good.iter()))
+            .reduce(|| f64::NEG_INFINITY, f64::max)
+    };
+
+    let oracle = InsideOracle::new(positions, triangles);
+    let near = settings.on_surface_relative * oracle.diagonal();
+    let verdicts: Vec<Option<Verdict>> = balls
+        .par_iter()
+        .map(|b| (finite(b) && oracle.distance(b.center) > near).then(|| oracle.classify(b.center)))
+        .collect();
+    let outside: Vec<usize> = (0..balls.len())
+        .filter(|&i| verdicts[i] == Some(Verdict::Outside))
+        .collect();
+    let undecided = verdicts
+        .iter()
+        .filter(|v| **v == Some(Verdict::Undecided))
+        .count();
+    let oversized: Vec<usize> = match settings.max_radius {
+        Some(r) => (0..balls.len()).filter(|&i| balls[i].radius > r).collect(),
+        None => Vec::new(),
+    };
+    let uncovered_triangles: Option<Vec<usize>> = settings.surface.then(|| {
+        (0..triangles.len())
+            .into_par_iter()
+            .filter(|&t| !grid.holds_triangle(triangles[t].map(|i| positions[i as usize])))
+            .collect()
+    });
+    let valid = not_finite.is_empty()
+        && uncovered.is_empty()
+        && outside.is_empty()
+        && undecided == 0
+        && oversized.is_empty()
+        && uncovered_triangles.as_ref().is_none_or(|t| t.is_empty());
+    CoverVerdict {
+        balls: balls.len(),
+        vertices: positions.len(),
+        uncovered_vertices: uncovered.len(),
+        first_uncovered_vertex: uncovered.first().copied(),
+        worst_margin: if positions.is_empty() {
+            0.0
+        } else {
+            worst_margin
+        },
+        not_finite: not_finite.len(),
+        first_not_finite: not_finite.first().copied(),
+        centres_outside: outside.len(),
+        first_centre_outside: outside.first().copied(),
+        centres_undecided: undecided,
+        oversized: oversized.len(),
+        first_oversized: oversized.first().copied(),
+        uncovered_triangles: uncovered_triangles.as_ref().map(Vec::len),
+        first_uncovered_triangle: uncovered_triangles.and_then(|t| t.first().copied()),
+        valid,
+    }
+}
+
+/// Most cells along one axis of [`BallGrid`].
+const GRID_CELLS_PER_AXIS: usize = 64;
+
+/// Balls binned by the cells their bounding boxes overlap, so that a point
+/// meets only the balls of its cell. A ball that would fill more than an
+/// eighth of the cells goes to a list every query reads.
+struct BallGrid<'a> {
+    balls: &'a [Ball],
+    lo: Point3,
+    cell: f64,
+    dims: [usize; 3],
+    start: Vec<u32>,
+    members: Vec<u32>,
+    big: Vec<u32>,
+}
+
+impl<'a> BallGrid<'a> {
+    fn new(balls: &'a [Ball]) -> Self {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for b in balls {
+            for k in 0..3 {
+                lo[k] = lo[k].min(b.center[k] - b.radius);
+                hi[k] = hi[k].max(b.center[k] + b.radius);
+            }
+        }
+        let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
+        // About one ball per cell, within the cap.
+        let per_axis = ((balls.len() as f64).cbrt().ceil() as usize).clamp(1, GRID_CELLS_PER_AXIS);
+        let cell = if extent > 0.0 {
+            extent / per_axis as f64
+        } else {
+            1.0
+        };
+        let dims = [0, 1, 2].map(|k| {
+            if balls.is_empty() {
+                1
+            } else {
+                (((hi[k] - lo[k]) / cell).floor() as usize + 1).min(per_axis)
+            }
+        });
+        let total = dims[0] * dims[1] * dims[2];
+        let mut grid = BallGrid {
+            balls,
+            lo,
+            cell,
+            dims,
+            start: vec![0; total + 1],
+            members: Vec::new(),
+            big: Vec::new(),
+        };
+        let ranges: Vec<Option<[(usize, usize); 3]>> = balls
+            .iter()
+            .map(|b| {
+                let r = [0, 1, 2].map(|k| {
+                    (
+                        grid.index(b.center[k] - b.radius, k),
+                        grid.index(b.center[k] + b.radius, k),
+                    )
+                });
+                let cells: usize = r.iter().map(|(a, z)| z - a + 1).product();
+                (cells <= total.div_ceil(8).max(8)).then_some(r)
+            })
+            .collect();
+        let each = |r: &[(usize, usize); 3], f: &mut dyn FnMut(usize)| {
+            for i in r[0].0..=r[0].1 {
+                for j in r[1].0..=r[1].1 {
+                    for k in r[2].0..=r[2].1 {
+                        f((i * dims[1] + j) * dims[2] + k);
+                    }
+                }
+            }
+        };
+        for (b, r) in ranges.iter().enumerate() {
+            match r {
+                Some(r) => each(r, &mut |c| grid.start[c + 1] += 1),
+                None => grid.big.push(b as u32),
+            }
+        }
+        for c in 0..total {
+            grid.start[c + 1] += grid.start[c];
+        }
+        let mut fill = grid.start.clone();
+        grid.members = vec![0; grid.start[total] as usize];
+        for (b, r) in ranges.iter().enumerate() {
+            if let Some(r) = r {
+                each(r, &mut |c| {
+                    grid.members[fill[c] as usize] = b as u32;
+                    fill[c] += 1;
+                });
+            }
+        }
+        grid
+    }
+
+    /// The cell along axis `k` of coordinate `x`, clamped into the grid.
+    fn index(&self, x: f64, k: usize) -> usize {
+        let i = ((x - self.lo[k]) / self.cell).floor();
+        if i.is_nan() || i < 0.0 {
+            0
+        } else {
+            (i as usize).min(self.dims[k] - 1)
+        }
+    }
+
+    /// The balls that may hold `p`: its cell's and the big ones; none when
+    /// `p` lies outside every ball's bounding box.
+    fn near(&self, p: Point3) -> impl Iterator<Item = &Ball> + '_ {
+        let inside = (0..3)
+            .all(|k| p[k] >= self.lo[k] && p[k] <= self.lo[k] + self.cell * self.dims[k] as f64);
+        let cell = if inside && !self.balls.is_empty() {
+            let [i, j, k] = [0, 1, 2].map(|a| self.index(p[a], a));
+            (i * self.dims[1] + j) * self.dims[2] + k
+        } else {
+            0
+        };
+        let own: &[u32] = if inside && !self.balls.is_empty() {
+            &self.members[self.start[cell] as usize..self.start[cell + 1] as usize]
+        } else {
+            &[]
+        };
+        own.iter()
+            .chain(&self.big)
+            .map(move |&b| &self.balls[b as usize])
+    }
+
+    /// Is `p` in a ball (squared distance at most the squared radius)?
+    fn covers(&self, p: Point3) -> bool {
+        self.near(p)
+            .any(|b| geom::dist2(p, b.center) <= b.radius * b.radius)
+    }
+
+    /// Does one ball hold all three corners?
+    fn holds_triangle(&self, corners: [Point3; 3]) -> bool {
+        self.near(corners[0]).any(|b| {
+            corners
+                .iter()
+                .all(|&c| geom::dist2(c, b.center) <= b.radius * b.radius)
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The grid finds exactly the points the brute force finds, on balls
+    /// of mixed sizes (some large enough to go to the big list).
+    #[test]
+    fn grid_coverage_is_the_brute_force_coverage() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(14);
+        for round in 0..20 {
+            let balls: Vec<Ball> = (0..rng.gen_range(1..300))
+                .map(|_| Ball {
+                    center: [rng.gen(), rng.gen(), rng.gen()],
+                    radius: if rng.gen_bool(0.05) {
+                        rng.gen_range(0.3..2.0)
+                    } else {
+                        rng.gen_range(0.0..0.08)
+                    },
+                })
+                .collect();
+            let grid = BallGrid::new(&balls);
+            for _ in 0..2000 {
+                let p: Point3 = [0, 1, 2].map(|_| rng.gen_range(-0.2..1.2));
+                let brute = balls
+                    .iter()
+                    .any(|b| geom::dist2(p, b.center) <= b.radius * b.radius);
+                assert_eq!(grid.covers(p), brute, "round {round}, point {p:?}");
+                let tri = [p, [p[0] + 0.01, p[1], p[2]], [p[0], p[1] + 0.01, p[2]]];
+                let brute = balls.iter().any(|b| {
+                    tri.iter()
+                        .all(|&c| geom::dist2(c, b.center) <= b.radius * b.radius)
+                });
+                assert_eq!(grid.holds_triangle(tri), brute);
+            }
+        }
+    }
+
+    #[test]
+    fn every_failure_is_named() {
+        let cube = crate::shapes::cuboid([0.0; 3], [1.0; 3]);
+        let (p, t) = (&cube.positions, &cube.triangles);
+        let s = VerifySettings {
+            surface: true,
+            max_radius: Some(1.0),
+            ..VerifySettings::default()
+        };
+        let at_corner = |i: usize| Ball {
+            center: p[i],
+            radius: 0.1,
+        };
+        let corners: Vec<Ball> = (0..8).map(at_corner).collect();
+        let v = verify_cover(p, t, &corners, &s);
+        // On the surface, every vertex covered, but no triangle in one ball.
+        assert_eq!((v.centres_outside, v.uncovered_vertices), (0, 0));
+        assert_eq!(v.uncovered_triangles, Some(12));
+        assert!(!v.valid && v.failure().unwrap().contains("12 triangles"));
+        let nan = [Ball {
+            center: [f64::NAN, 0.0, 0.0],
+            radius: 1.0,
+        }];
+        let v = verify_cover(p, t, &nan, &s);
+        assert_eq!((v.first_not_finite, v.uncovered_vertices), (Some(0), 8));
+        let huge = [Ball {
+            center: [0.5; 3],
+            radius: 1e16,
+        }];
+        let v = verify_cover(p, t, &huge, &s);
+        assert_eq!((v.first_oversized, v.uncovered_vertices), (Some(0), 0));
+        assert!(v.failure().unwrap().contains("radius"));
+        let empty = verify_cover(p, t, &[], &VerifySettings::default());
+        assert_eq!((empty.uncovered_vertices, empty.valid), (8, false));
+    }
+}
