@@ -10,7 +10,7 @@ secs=${FUZZ_SECONDS:-600}
 logs=${FUZZ_LOGS:-/tmp/ballcover-fuzz-logs}
 mkdir -p "$logs"
 [ -d corpus ] || python3 seeds.py
-targets=${*:-read_obj read_stl read_ply read_off validate delaunay cover label}
+targets=${*:-read_obj read_stl read_ply read_off validate delaunay cover label refine}
 for t in $targets; do
     case $t in read_*) len=16384 ;; *) len=4096 ;; esac
     echo "== $t start $(date -u +%H:%M:%S)" >>"$logs/summary.txt"

@@ -142,14 +142,21 @@ fn shared_robot_links_split_to_four_percent() {
     }
 }
 
-/// The smallest fixture found: the box turned by 0.1 rad and split once
-/// (26 vertices). Before the fix, the pole search labelled 5 Voronoi
-/// vertices unlike the full labelling.
+/// Small fixtures that failed before the fix: the box turned by 0.1 rad and
+/// split once (26 vertices; the old pole search labelled 5 Voronoi vertices
+/// unlike the full labelling) and turned by 0.3 rad and split twice (98
+/// vertices; 127 such labels and 22 points without a pole).
 #[test]
 fn regression_issue14_coplanar_search_mismatch_rotated_box() {
     let m = rotated_box(0.1, 1);
     assert_eq!(m.positions.len(), 26);
-    assert_sound("rotated box split once", m);
+    assert_sound("box turned by 0.1, split once", m);
+    let m = rotated_box(0.3, 2);
+    assert_eq!(m.positions.len(), 98);
+    let s = Settings::default();
+    let c = candidates(&ValidMesh::new(m.clone(), &s).unwrap(), &s).unwrap();
+    assert_eq!(c.stats.poleless_points, 0);
+    assert_sound("box turned by 0.3, split twice", m);
 }
 
 /// The report of issue 14: the 3,485-vertex bunny split once gave one ball
@@ -172,4 +179,24 @@ fn regression_issue14_one_huge_ball_on_the_split_bunny() {
     assert!(a.balls.iter().all(|b| b.radius < diagonal));
     let c = candidates(&v, &s).unwrap();
     assert_eq!(c.stats.poleless_points, 0);
+}
+
+#[path = "../fuzz/fuzz_targets/checks/refine.rs"]
+mod refine_check;
+
+/// The `refine` fuzz target's check on seeded random inputs: every shape
+/// kind, with and without rotation, split or refined to a length.
+#[test]
+fn refine_fuzz_check_on_seeded_inputs() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(14);
+    let mut checked = 0;
+    for round in 0..60u8 {
+        let mut data: Vec<u8> = (0..12).map(|_| rng.gen()).collect();
+        data[0] = round % 5;
+        checked += usize::from(refine_check::check(&data));
+    }
+    // Invalid voxel shapes and meshes over the size cap are skipped: most
+    // inputs must still be checked.
+    assert!(checked >= 40, "only {checked} of 60 inputs made a mesh");
 }
