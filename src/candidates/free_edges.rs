@@ -19,6 +19,7 @@
 //! a vertex that such a triangle may reach joins no component.
 
 use crate::delaunay::Delaunay;
+use crate::geom::predicates::{orientation, Sign};
 use crate::geom::{self, Point3};
 use crate::label::Labeller;
 use rayon::prelude::*;
@@ -42,27 +43,24 @@ pub(super) fn free_edge_components(
 ) -> Components {
     let n = dt.num_finite_tets();
     // Tets with a vertex that a self-crossing triangle may reach (none when
-    // the surface does not cross itself), and tets whose centre is only an
-    // estimate (`far`: certainly outside the bounding box).
+    // the surface does not cross itself).
     let blocked: Vec<bool> = if labeller.has_self_intersections() {
         (0..n)
             .into_par_iter()
             .map(|t| {
-                far[t]
-                    || dt
-                        .tet_vertices(t)
-                        .iter()
-                        .any(|&v| labeller.near_self_intersection(v))
+                dt.tet_vertices(t)
+                    .iter()
+                    .any(|&v| labeller.near_self_intersection(v))
             })
             .collect()
     } else {
-        far.to_vec()
+        vec![false; n]
     };
     // Bit i of a tet's mask: the edge across face i (towards a finite
     // tetrahedron of larger index, so each edge is looked at once) is free.
     let masks: Vec<u8> = (0..n)
         .into_par_iter()
-        .map(|t| free_faces(dt, labeller, centres, &blocked, slack, t))
+        .map(|t| free_faces(dt, labeller, centres, (far, &blocked), slack, t))
         .collect();
     // The union-find is sequential: the other core builds the rays' index
     // meanwhile.
@@ -99,12 +97,13 @@ fn join_free_edges(dt: &Delaunay, masks: &[u8]) -> (Vec<u32>, usize) {
 }
 
 /// The mask of `t`'s free faces (see [`free_edge_components`]); `blocked`
-/// marks the tets that join no component.
+/// marks the tets that join no component, `far` those certainly outside
+/// the bounding box, whose centres are estimates only.
 fn free_faces(
     dt: &Delaunay,
     labeller: &Labeller<'_>,
     centres: &[Point3],
-    blocked: &[bool],
+    (far, blocked): (&[bool], &[bool]),
     slack: f64,
     t: usize,
 ) -> u8 {
@@ -115,15 +114,23 @@ fn free_faces(
     let pts = dt.points();
     let u = centres[t];
     let bound = vs.map(|v| labeller.triangle_size_bound(v));
-    let r = geom::dist2(u, pts[vs[0] as usize]).sqrt() * (1.0 - slack);
     // The edge's distance from a face vertex is at most its distance from
-    // u, the circumradius: no face can be free unless it beats a bound.
-    if bound.iter().all(|&b| r <= b) {
+    // u, the circumradius: no face can be free unless it beats a bound (a
+    // far centre's circumradius is beyond the box, so this never skips).
+    let r = geom::dist2(u, pts[vs[0] as usize]).sqrt() * (1.0 - slack);
+    if !far[t] && bound.iter().all(|&b| r <= b) {
         return 0;
     }
     let mut mask = 0u8;
     for (i, &nb) in dt.tet_neighbors(t).iter().enumerate() {
-        if nb as usize <= t || !dt.is_finite(nb as usize) {
+        let n = nb as usize;
+        if n <= t || !dt.is_finite(n) || blocked[n] {
+            continue;
+        }
+        if far[t] && far[n] {
+            // Both ends are outside the box, so outside: they share a label
+            // whatever the edge meets.
+            mask |= 1 << i;
             continue;
         }
         // The face opposite vertex i, and the smallest bound on it.
@@ -132,27 +139,84 @@ fn free_faces(
             .map(|k| (k, bound[k]))
             .min_by(|x, y| x.1.total_cmp(&y.1))
             .expect("three face vertices");
-        if r <= b {
-            continue;
-        }
-        if blocked[nb as usize] {
+        if !far[t] && r <= b {
             continue;
         }
         let a = pts[vs[k] as usize];
-        let v = centres[nb as usize];
-        let d = distance_to_segment(a, u, v);
-        // The computed distance is off by round-off relative to the
-        // farther end, not to the distance itself: an edge to a faraway
-        // Voronoi vertex (a nearly flat tetrahedron's, tens of orders of
-        // magnitude beyond the mesh) can be computed far from a triangle it
-        // crosses. Such an edge is free only when the slack outweighs that
-        // error too.
-        let reach = geom::dist2(a, u).max(geom::dist2(a, v)).sqrt();
-        if d * (1.0 - slack) > b && d * slack > SEGMENT_DISTANCE_ROUNDING * reach {
+        let (d, error) = if far[t] || far[n] {
+            // The far end is known only roughly, but the edge runs from the
+            // near centre along the face's normal towards the far
+            // tetrahedron's apex (the empty spheres through the face sweep
+            // from one centre to the other): the ray from the near centre
+            // holds the edge.
+            let face: Vec<Point3> = (0..4)
+                .filter(|&m| m != i)
+                .map(|m| pts[vs[m] as usize])
+                .collect();
+            let (near, apex) = if far[t] {
+                (centres[n], pts[vs[i] as usize])
+            } else {
+                let w = dt.tet_vertices(n);
+                let apex = *w
+                    .iter()
+                    .find(|v| !vs.contains(v))
+                    .expect("an opposite vertex");
+                (u, pts[apex as usize])
+            };
+            match distance_to_ray_along_normal(a, near, [face[0], face[1], face[2]], apex) {
+                Some(x) => x,
+                None => continue,
+            }
+        } else {
+            let v = centres[n];
+            // The computed distance is off by round-off relative to the
+            // farther end, not to the distance itself.
+            let reach = geom::dist2(a, u).max(geom::dist2(a, v)).sqrt();
+            (
+                distance_to_segment(a, u, v),
+                SEGMENT_DISTANCE_ROUNDING * reach,
+            )
+        };
+        // Free only when the slack outweighs the round-off too.
+        if d * (1.0 - slack) > b && d * slack > error {
             mask |= 1 << i;
         }
     }
     mask
+}
+
+/// The distance from `a` to the ray from `c` along the normal of the
+/// triangle `face` that points to the side of `apex`, and a bound on its
+/// round-off; `None` when the side is not decided (`apex` on the plane).
+fn distance_to_ray_along_normal(
+    a: Point3,
+    c: Point3,
+    face: [Point3; 3],
+    apex: Point3,
+) -> Option<(f64, f64)> {
+    let side = match orientation(face[0], face[1], face[2], apex) {
+        Sign::Positive => 1.0,
+        Sign::Negative => -1.0,
+        Sign::Zero => return None,
+    };
+    let (e1, e2) = (geom::sub(face[1], face[0]), geom::sub(face[2], face[0]));
+    let n = geom::cross(e1, e2);
+    let len = geom::norm(n);
+    // sin of the face's angle at face[0]: the normal's direction is off by
+    // about epsilon over it.
+    let sine = len / (geom::norm(e1) * geom::norm(e2));
+    if !(sine > 0.0) {
+        return None;
+    }
+    let nu = n.map(|x| side * x / len);
+    let w = geom::sub(a, c);
+    let s = geom::dot(w, nu).max(0.0);
+    let x = [w[0] - s * nu[0], w[1] - s * nu[1], w[2] - s * nu[2]];
+    let reach = geom::norm(w);
+    Some((
+        geom::norm(x),
+        SEGMENT_DISTANCE_ROUNDING * reach * (1.0 + 1.0 / sine),
+    ))
 }
 
 /// A bound on the round-off of [`distance_to_segment`] relative to the

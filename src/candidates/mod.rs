@@ -436,26 +436,18 @@ struct LabelBook<'r> {
 
 impl<'r> LabelBook<'r> {
     /// No labels yet but the vertices certainly outside the bounding box
-    /// (`far`), which are outside; they are alone in their components.
+    /// (`far`), which are outside, and so are their components.
     fn new(root: &'r [u32], far: &[bool]) -> Self {
-        LabelBook {
-            labels: far
-                .iter()
-                .map(|&f| if f { OUTSIDE } else { UNKNOWN })
-                .collect(),
-            by: far
-                .iter()
-                .map(|&f| {
-                    if f {
-                        DecidedBy::BoundingBox
-                    } else {
-                        DecidedBy::AtPoint
-                    }
-                })
-                .collect(),
+        let mut book = LabelBook {
+            labels: vec![UNKNOWN; root.len()],
+            by: vec![DecidedBy::AtPoint; root.len()],
             component: vec![UNKNOWN; root.len()],
             root,
+        };
+        for t in (0..far.len()).filter(|&t| far[t]) {
+            book.set(t, OUTSIDE, DecidedBy::BoundingBox, true);
         }
+        book
     }
 
     /// `t`'s label, or its component's when it has none yet.
