@@ -205,7 +205,7 @@ fn distance_to_ray_along_normal(
     // sin of the face's angle at face[0]: the normal's direction is off by
     // about epsilon over it.
     let sine = len / (geom::norm(e1) * geom::norm(e2));
-    if !(sine > 0.0) {
+    if sine.is_nan() || sine <= 0.0 {
         return None;
     }
     let nu = n.map(|x| side * x / len);
