@@ -537,3 +537,96 @@ fn solver_options_select_the_engine_or_explain_why_not() {
     assert_eq!(code(&negative), 2);
     assert!(String::from_utf8_lossy(&negative.stderr).contains("time_limit"));
 }
+
+/// Issue 14: `verify --cover surface` catches a vertex cover that leaves
+/// triangles bare, reads the `.sph` that `approx` writes, and `candidates
+/// --check-labels` says whether the check passed, on a refined mesh with
+/// coplanar vertices (the bunny split at its midpoints).
+#[test]
+fn verify_surface_and_label_check_on_a_refined_mesh() {
+    let dir = std::env::temp_dir().join(format!("ballcover-issue14-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let m = ballcover::refine::midpoint_split(
+        &ballcover::mesh::read_path(
+            std::path::Path::new(&data("organic/bunny_closed_453v.obj")),
+            None,
+            &ballcover::Settings::default().limits,
+        )
+        .unwrap(),
+    );
+    let mesh = dir.join("bunny_split.off");
+    let mut text = format!("OFF\n{} {} 0\n", m.positions.len(), m.triangles.len());
+    for p in &m.positions {
+        text += &format!("{:?} {:?} {:?}\n", p[0], p[1], p[2]);
+    }
+    for t in &m.triangles {
+        text += &format!("3 {} {} {}\n", t[0], t[1], t[2]);
+    }
+    std::fs::write(&mesh, text).unwrap();
+    let mesh = mesh.to_string_lossy().into_owned();
+
+    let o = ballcover(&["candidates", &mesh, "--check-labels"]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("label check passed"));
+    let o = ballcover(&["candidates", &mesh, "--check-labels", "--json"]);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["label_check"]["passed"], true);
+    assert_eq!(j["label_check"]["search_mismatches"], 0);
+
+    // A vertex cover at a small offset: every vertex, not every triangle.
+    let sph = dir.join("vertices.sph");
+    let o = ballcover(&[
+        "approx",
+        &mesh,
+        "--offset",
+        "0.5%",
+        "-o",
+        &sph.to_string_lossy(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let v = ballcover(&["verify", &mesh, &sph.to_string_lossy(), "--json"]);
+    assert_eq!(code(&v), 0, "{}", String::from_utf8_lossy(&v.stdout));
+    let v = ballcover(&[
+        "verify",
+        &mesh,
+        &sph.to_string_lossy(),
+        "--cover",
+        "surface",
+        "--json",
+    ]);
+    assert_eq!(code(&v), 1);
+    let j: serde_json::Value = serde_json::from_slice(&v.stdout).unwrap();
+    assert!(j["verdict"]["uncovered_triangles"].as_u64().unwrap() > 0);
+    assert_eq!(j["valid"], false);
+    let t = ballcover(&[
+        "verify",
+        &mesh,
+        &sph.to_string_lossy(),
+        "--cover",
+        "surface",
+    ]);
+    assert!(String::from_utf8_lossy(&t.stdout).contains("INVALID: "));
+
+    // A surface cover passes both.
+    let json = dir.join("surface.json");
+    let o = ballcover(&[
+        "approx",
+        &mesh,
+        "--offset",
+        "2%",
+        "--cover",
+        "surface",
+        "-o",
+        &json.to_string_lossy(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let v = ballcover(&[
+        "verify",
+        &mesh,
+        &json.to_string_lossy(),
+        "--cover",
+        "surface",
+    ]);
+    assert_eq!(code(&v), 0, "{}", String::from_utf8_lossy(&v.stdout));
+    std::fs::remove_dir_all(&dir).ok();
+}
