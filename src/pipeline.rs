@@ -280,14 +280,7 @@ fn smallest_enclosing_ball(
             (p[2] + q[2]) / 2.0,
         ]
     });
-    let radius = [a, b, c]
-        .iter()
-        .map(|&x| dist2(x, centre).sqrt())
-        .fold(0.0, f64::max);
-    Ball {
-        center: centre,
-        radius,
-    }
+    Ball::around(centre, [a, b, c].into_iter())
 }
 
 /// The set-cover instance whose elements are the triangles: a ball covers a

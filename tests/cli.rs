@@ -630,3 +630,34 @@ fn verify_surface_and_label_check_on_a_refined_mesh() {
     assert_eq!(code(&v), 0, "{}", String::from_utf8_lossy(&v.stdout));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// One definition of covered (`Ball::contains`) for the report, `verify`
+/// and the pipeline's own check: at an offset of 1e-20 the report said 96.71%
+/// of the vertices were covered while `verify` said all (issue 16, item 8),
+/// because a pole ball's radius, a square root, can square to just below a
+/// generator's squared distance.
+#[test]
+fn report_and_verify_agree_on_coverage_at_a_tiny_offset() {
+    let dir = std::env::temp_dir().join(format!("ballcover-tiny-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("balls.json");
+    let mesh = data("robots/panda_collision/link1.stl");
+    let o = ballcover(&[
+        "approx",
+        &mesh,
+        "--offset",
+        "1e-20",
+        "-o",
+        &out.to_string_lossy(),
+        "--json",
+    ]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["quality"]["vertex_coverage"], 1.0);
+    let v = ballcover(&["verify", &mesh, &out.to_string_lossy(), "--json"]);
+    assert_eq!(code(&v), 0);
+    let j: serde_json::Value = serde_json::from_slice(&v.stdout).unwrap();
+    assert_eq!(j["coverage"]["uncovered"], 0);
+    assert_eq!(j["quality"]["vertex_coverage"], 1.0);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -876,12 +876,9 @@ fn build_balls(
                 let mut gens = dt.tet_vertices(*t as usize);
                 gens.sort_unstable();
                 let c = centres[*t as usize];
-                // The largest computed distance, so that every generator is
-                // within the radius as computed.
-                let r = gens
-                    .iter()
-                    .map(|&g| geom::dist2(c, positions[g as usize]).sqrt())
-                    .fold(0.0, f64::max);
+                // Every generator inside by the one definition every check
+                // uses (see `Ball::contains`), also once grown by `eps`.
+                let r = Ball::around(c, gens.iter().map(|&g| positions[g as usize])).radius;
                 balls.push(Ball {
                     center: c,
                     radius: r + eps,

@@ -32,18 +32,20 @@ pub struct Coverage {
 /// assert_eq!(c.worst_margin, 1.0);
 /// ```
 pub fn coverage(points: &[Point3], balls: &[Ball]) -> Coverage {
-    let margins: Vec<f64> = points
+    // Covered in the one sense every check uses (`Ball::contains`); the
+    // margin is reported beside it, and never says covered alone (a square
+    // root can round a point just outside onto the sphere).
+    let (margins, covered): (Vec<f64>, Vec<bool>) = points
         .par_iter()
         .map(|&p| {
-            balls
+            let margin = balls
                 .iter()
                 .map(|b| geom::dist2(p, b.center).sqrt() - b.radius)
-                .fold(f64::INFINITY, f64::min)
+                .fold(f64::INFINITY, f64::min);
+            (margin, balls.iter().any(|b| b.contains(p)))
         })
-        .collect();
-    let uncovered: Vec<usize> = (0..points.len())
-        .filter(|&i| margins[i] > 0.0 || margins[i].is_nan())
-        .collect();
+        .unzip();
+    let uncovered: Vec<usize> = (0..points.len()).filter(|&i| !covered[i]).collect();
     let worst =
         (0..points.len()).max_by(|&a, &b| margins[a].total_cmp(&margins[b]).then(b.cmp(&a)));
     Coverage {
@@ -77,11 +79,7 @@ pub fn triangles_not_in_one_ball(
         .into_par_iter()
         .filter(|&t| {
             let corners = triangles[t as usize].map(|i| positions[i as usize]);
-            !balls.iter().any(|b| {
-                corners
-                    .iter()
-                    .all(|&c| geom::dist2(c, b.center) <= b.radius * b.radius)
-            })
+            !balls.iter().any(|b| corners.iter().all(|&c| b.contains(c)))
         })
         .collect()
 }

@@ -82,12 +82,8 @@ impl<'a> BallIndex<'a> {
     fn covers(&self, x: Point3, skip: Option<usize>, buf: &mut Vec<u32>) -> bool {
         buf.clear();
         self.tree.within(x, self.max_r * self.max_r, buf);
-        buf.iter().any(|&b| {
-            Some(b as usize) != skip && {
-                let ball = &self.balls[b as usize];
-                geom::dist2(x, ball.center) <= ball.radius * ball.radius
-            }
-        })
+        buf.iter()
+            .any(|&b| Some(b as usize) != skip && self.balls[b as usize].contains(x))
     }
 }
 

@@ -350,17 +350,13 @@ impl<'a> BallGrid<'a> {
 
     /// Is `p` in a ball (squared distance at most the squared radius)?
     fn covers(&self, p: Point3) -> bool {
-        self.near(p)
-            .any(|b| geom::dist2(p, b.center) <= b.radius * b.radius)
+        self.near(p).any(|b| b.contains(p))
     }
 
     /// Does one ball hold all three corners?
     fn holds_triangle(&self, corners: [Point3; 3]) -> bool {
-        self.near(corners[0]).any(|b| {
-            corners
-                .iter()
-                .all(|&c| geom::dist2(c, b.center) <= b.radius * b.radius)
-        })
+        self.near(corners[0])
+            .any(|b| corners.iter().all(|&c| b.contains(c)))
     }
 }
 
@@ -388,15 +384,10 @@ mod tests {
             let grid = BallGrid::new(&balls);
             for _ in 0..2000 {
                 let p: Point3 = [0, 1, 2].map(|_| rng.gen_range(-0.2..1.2));
-                let brute = balls
-                    .iter()
-                    .any(|b| geom::dist2(p, b.center) <= b.radius * b.radius);
+                let brute = balls.iter().any(|b| b.contains(p));
                 assert_eq!(grid.covers(p), brute, "round {round}, point {p:?}");
                 let tri = [p, [p[0] + 0.01, p[1], p[2]], [p[0], p[1] + 0.01, p[2]]];
-                let brute = balls.iter().any(|b| {
-                    tri.iter()
-                        .all(|&c| geom::dist2(c, b.center) <= b.radius * b.radius)
-                });
+                let brute = balls.iter().any(|b| tri.iter().all(|&c| b.contains(c)));
                 assert_eq!(grid.holds_triangle(tri), brute);
             }
         }

@@ -12,12 +12,50 @@ mod wide;
 pub type Point3 = [f64; 3];
 
 /// A closed ball: every point `q` with `|q - center| <= radius`.
+///
+/// Contains, in the one sense every stage and check uses: `dist2(q,
+/// center) <= radius * radius`, evaluated in `f64` ([`Ball::contains`]).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Ball {
     /// Centre of the ball.
     pub center: Point3,
     /// Radius of the ball, in mesh units (never negative).
     pub radius: f64,
+}
+
+impl Ball {
+    /// Does the ball contain `q` (`dist2(q, center) <= radius^2` in f64)?
+    ///
+    /// ```
+    /// let b = ballcover::geom::Ball { center: [0.0; 3], radius: 1.0 };
+    /// assert!(b.contains([1.0, 0.0, 0.0]) && !b.contains([1.0, 1e-7, 0.0]));
+    /// ```
+    #[inline]
+    pub fn contains(&self, q: Point3) -> bool {
+        dist2(q, self.center) <= self.radius * self.radius
+    }
+
+    /// The smallest ball around `center` that [`contains`](Self::contains)
+    /// every point of `points`: the largest distance, raised by an ulp or
+    /// two where its square rounds below the squared distance. Rounding is
+    /// monotone, so the ball grown by any offset still contains them.
+    ///
+    /// ```
+    /// use ballcover::geom::Ball;
+    /// let pts = [[0.1, 0.2, 0.3], [-0.7, 0.11, 0.05]];
+    /// let b = Ball::around([0.013, -0.02, 0.4], pts.iter().copied());
+    /// assert!(pts.iter().all(|&p| b.contains(p)));
+    /// let grown = Ball { radius: b.radius + 1e-20, ..b };
+    /// assert!(pts.iter().all(|&p| grown.contains(p)));
+    /// ```
+    pub fn around(center: Point3, points: impl Iterator<Item = Point3>) -> Ball {
+        let d2 = points.map(|p| dist2(p, center)).fold(0.0, f64::max);
+        let mut radius = d2.sqrt();
+        while radius * radius < d2 {
+            radius = f64::from_bits(radius.to_bits() + 1);
+        }
+        Ball { center, radius }
+    }
 }
 
 /// An integer with the order of `f64::total_cmp` on `x` (cheap integer
