@@ -24,6 +24,9 @@ pub enum SettingsError {
     /// A sphere count of zero.
     #[error("the sphere count must be at least 1")]
     BadCount,
+    /// A `--count` search precision that is not a finite number > 0.
+    #[error("setting `count_precision` must be a finite number > 0, got {0}")]
+    BadCountPrecision(f64),
     /// A tolerance is negative, NaN or infinite.
     #[error("tolerance `{name}` must be a finite number >= 0, got {value}")]
     BadTolerance {
@@ -168,7 +171,7 @@ impl std::str::FromStr for Offset {
 }
 
 impl Offset {
-    fn check(self) -> Result<(), SettingsError> {
+    pub(crate) fn check(self) -> Result<(), SettingsError> {
         let v = self.value();
         if v.is_finite() && v > 0.0 {
             Ok(())
@@ -233,6 +236,16 @@ pub struct Settings {
     /// volume) by flipping every triangle. Default `false`: such a mesh is
     /// rejected unless the user asks for the fix.
     pub fix_orientation: bool,
+    /// `--count N` ([`approx_count`](crate::pipeline::approx_count)): the
+    /// offset search stops when its bracket's upper end is within a factor
+    /// `1 +` this of its lower end. Default `0.01` (1%); must be a finite
+    /// number > 0.
+    #[serde(default = "default_count_precision")]
+    pub count_precision: f64,
+}
+
+fn default_count_precision() -> f64 {
+    0.01
 }
 
 impl Default for Settings {
@@ -246,6 +259,7 @@ impl Default for Settings {
             limits: Limits::default(),
             tolerances: Tolerances::default(),
             fix_orientation: false,
+            count_precision: default_count_precision(),
         }
     }
 }
@@ -280,6 +294,9 @@ impl Settings {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(SettingsError::BadTolerance { name, value });
             }
+        }
+        if !(self.count_precision.is_finite() && self.count_precision > 0.0) {
+            return Err(SettingsError::BadCountPrecision(self.count_precision));
         }
         Ok(())
     }

@@ -173,7 +173,7 @@ fn sphere_count_is_reached_on_a_bunny_and_a_robot_link() {
             quality: None,
             ..Settings::default()
         };
-        let (a, search) = approx_count(&v, &s, n, 0.01).unwrap();
+        let (a, search) = approx_count(&v, &s, n).unwrap();
         assert!(a.report.balls <= n, "{rel}: {} balls", a.report.balls);
         assert_certified(rel, v.mesh(), &a);
         let below = search

@@ -14,7 +14,9 @@ Exit codes:
   0  success (for `check`: the mesh meets the preconditions)
   1  the mesh does not meet the preconditions (closed, manifold, one shell,
      consistently and outwardly oriented, no degenerate faces)
-  2  the file could not be read, or the command line is wrong";
+  2  the file could not be read, or the command line is wrong
+  3  internal error: a proven lower bound exceeds the cover found (a bug;
+     the report says which bound, and no ball file is written)";
 
 /// Cover a closed triangle mesh with a near-minimal set of balls.
 ///
@@ -178,8 +180,10 @@ struct SolverArgs {
     #[arg(long, value_name = "SECONDS",
           default_value_t = ballcover::cover::CoverSettings::default().highs_time_limit_s)]
     highs_time_limit: f64,
-    /// Wall-clock limit of the whole set-cover stage, in seconds: when it is
-    /// reached the rest is finished greedily, and the report says so.
+    /// Wall-clock limit of all the set covers of the command together, in
+    /// seconds (every `--count` step and every `table` row gets what is
+    /// left): when it is reached the rest is finished greedily, and the
+    /// report says so.
     #[arg(long, value_name = "SECONDS",
           default_value_t = ballcover::cover::CoverSettings::default().time_limit_s)]
     time_limit: f64,
@@ -358,7 +362,11 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(2)
+            let internal = matches!(
+                e.downcast_ref::<ballcover::pipeline::PipelineError>(),
+                Some(ballcover::pipeline::PipelineError::Internal(_))
+            );
+            ExitCode::from(if internal { 3 } else { 2 })
         }
     }
 }
@@ -623,26 +631,13 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
     let (a, search) = match args.count {
         None => (ballcover::pipeline::approx(&mesh, &settings)?, None),
         Some(n) => {
-            let (a, s) = ballcover::pipeline::approx_count(&mesh, &settings, n, 0.01)?;
+            let (a, s) = ballcover::pipeline::approx_count(&mesh, &settings, n)?;
             (a, Some(s))
         }
     };
     warn_if_self_intersecting(&mesh);
-    if settings.target == ballcover::settings::CoverTarget::Surface {
-        let m = mesh.mesh();
-        let missed = ballcover::certify::coverage::triangles_not_in_one_ball(
-            &m.positions,
-            &m.triangles,
-            &a.balls,
-        );
-        if let Some(t) = missed.first() {
-            bail!(
-                "internal error: the surface cover misses {} triangles (first: {t})",
-                missed.len()
-            );
-        }
-    }
-    if let Some(path) = &args.output {
+    let internal = a.report.error.clone();
+    if let (Some(path), None) = (&args.output, &internal) {
         let opts = ballcover::export::ExportOptions {
             link: args.link.clone(),
             extra: Some(serde_json::json!({
@@ -681,9 +676,13 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
             )?;
         }
         out.write_all(approx_text(&a.report).as_bytes())?;
-        if let Some(path) = &args.output {
+        if let (Some(path), None) = (&args.output, &internal) {
             writeln!(out, "balls written to   {}", path.display())?;
         }
+    }
+    if let Some(e) = internal {
+        eprintln!("error: {e}");
+        return Ok(ExitCode::from(3));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -716,12 +715,6 @@ fn approx_text(r: &ballcover::pipeline::ApproxReport) -> String {
             r.surface_extra_candidates
         );
     }
-    if r.target == ballcover::settings::CoverTarget::Surface {
-        s += &format!(
-            "cover target       surface: every triangle inside one ball ({} candidates added for triangles no pole ball contains)\n",
-            r.surface_extra_candidates
-        );
-    }
     s += &format!(
         "balls |B_f|        {} (pure greedy: {})\n",
         r.balls,
@@ -746,7 +739,11 @@ fn approx_text(r: &ballcover::pipeline::ApproxReport) -> String {
             Some("a node or HiGHS time limit cut a component short (greedy picks there)")
         }
         Status::TimeLimit => Some("the time limit passed; the rest was finished greedily"),
+        Status::InternalError => None,
     };
+    if let Some(e) = &r.error {
+        s += &format!("bounds             NOT TRUSTED: {e}\n");
+    }
     if let Some(why) = limit {
         s += &format!("limit reached      {why}; the cover is valid\n");
     }
@@ -764,20 +761,6 @@ fn approx_text(r: &ballcover::pipeline::ApproxReport) -> String {
     s
 }
 
-#[derive(serde::Serialize)]
-struct TableRow {
-    offset_percent: f64,
-    greedy: Option<usize>,
-    hybrid: usize,
-    lp: Option<usize>,
-    thm3: Option<usize>,
-    thm4: Option<usize>,
-    lower_bound: usize,
-    candidates: usize,
-    optimal: bool,
-    seconds: f64,
-}
-
 fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
     let mut settings = settings_for(&args.input)?;
     args.solver.apply(&mut settings);
@@ -791,36 +774,9 @@ fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
         Ok(m) => m,
         Err(code) => return Ok(code),
     };
-    let longest = mesh.report().bbox_longest_edge;
-    let t0 = std::time::Instant::now();
-    let poles = ballcover::candidates::candidates(&mesh, &settings)?;
+    let t = ballcover::pipeline::table(&mesh, &settings, &args.offsets)?;
     warn_if_self_intersecting(&mesh);
-    let pole_seconds = t0.elapsed().as_secs_f64();
-    let mut rows = Vec::new();
-    for &pct in &args.offsets {
-        let t = std::time::Instant::now();
-        let eps = ballcover::settings::Offset::Percent(pct).length(longest);
-        let c = poles.with_offset(eps, pct);
-        let row_settings = Settings {
-            offset: ballcover::settings::Offset::Percent(pct),
-            ..settings.clone()
-        };
-        let a = ballcover::pipeline::cover_candidates(&mesh, &c, &row_settings)?;
-        let r = &a.report;
-        rows.push(TableRow {
-            offset_percent: pct,
-            greedy: r.greedy_balls,
-            hybrid: r.balls,
-            lp: r.overhead_bounds.lp,
-            thm3: r.overhead_bounds.thm3,
-            thm4: r.overhead_bounds.thm4,
-            lower_bound: r.lower_bound,
-            candidates: r.candidates,
-            optimal: r.optimal,
-            // Each row pays for the poles as if computed alone.
-            seconds: t.elapsed().as_secs_f64() + pole_seconds,
-        });
-    }
+    let rows = &t.rows;
     if let Some(plot) = &args.plot {
         let points: Vec<ballcover::export::CountRow> = rows
             .iter()
@@ -836,22 +792,17 @@ fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
     finish_progress();
     let mut out = std::io::stdout().lock();
     if args.json {
-        serde_json::to_writer_pretty(&mut out, &rows)?;
+        serde_json::to_writer_pretty(&mut out, rows)?;
         writeln!(out)?;
     } else {
         let b = |x: Option<usize>| x.map_or("•".to_string(), |v| v.to_string());
-        writeln!(
-            out,
-            "{}: |B_eps| = {}",
-            mesh.report().source,
-            poles.balls.len()
-        )?;
+        writeln!(out, "{}: |B_eps| = {}", mesh.report().source, t.candidates)?;
         writeln!(
             out,
             "{:>9} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>8} {:>8}",
             "Offset %", "Greedy", "Hybrid", "LP", "Thm 3", "Thm 4", "LB", "optimal", "seconds"
         )?;
-        for r in &rows {
+        for r in rows {
             writeln!(
                 out,
                 "{:>9} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>8} {:>8.2}",
@@ -867,7 +818,14 @@ fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
             )?;
         }
     }
-    Ok(ExitCode::SUCCESS)
+    let mut internal = false;
+    for r in rows {
+        if let Some(e) = &r.error {
+            eprintln!("error: at offset {}%: {e}", r.offset_percent);
+            internal = true;
+        }
+    }
+    Ok(ExitCode::from(if internal { 3 } else { 0 }))
 }
 
 #[derive(serde::Deserialize)]

@@ -100,6 +100,12 @@ pub enum Status {
     NodeLimit,
     /// The time limit passed; the rest was finished greedily. Valid cover.
     TimeLimit,
+    /// A proven lower bound exceeds the size of the cover found: a bug, not
+    /// a property of the input. The cover itself is valid (every point is
+    /// covered), but no bound of this result can be trusted;
+    /// [`CoverResult::error`] says which bound failed. Checked in every
+    /// build, never clamped.
+    InternalError,
 }
 
 /// Overheads `|B_f| - OPT` proven by each method of Section 3 (`None` where
@@ -206,6 +212,9 @@ pub struct CoverResult {
     pub optimal: bool,
     /// How the solve ended.
     pub status: Status,
+    /// With [`Status::InternalError`]: which proven bound contradicted the
+    /// cover, and by how much.
+    pub error: Option<String>,
     /// Nonzeros of the incidence matrix.
     pub nonzeros: usize,
     /// Counters.
@@ -646,23 +655,17 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
     }
     let count = run.chosen.len();
     let lb4 = forced_before_greedy + ceil_bound(share_total, settings.bound_tolerance);
-    let lb_lp = settings.lp_bound.then_some(lp_total);
-    let lower_bound = lb3.max(lb4).max(combined);
-    debug_assert!(
-        lower_bound <= count,
-        "lower bound {lower_bound} > count {count}"
+    let verdict = judge(
+        count,
+        &LowerBounds {
+            thm3: lb3,
+            thm4: lb4,
+            lp: settings.lp_bound.then_some(lp_total),
+            combined,
+        },
+        run.time_hit,
+        run.stats.node_limit_hits > 0,
     );
-    let lower_bound = lower_bound.min(count);
-    let optimal = picks == 0 || count == lower_bound;
-    let status = if optimal {
-        Status::Optimal
-    } else if run.time_hit {
-        Status::TimeLimit
-    } else if run.stats.node_limit_hits > 0 {
-        Status::NodeLimit
-    } else {
-        Status::Feasible
-    };
     timings.reduce_ms = ms(run.t_reduce);
     timings.components_ms = ms(run.t_split);
     timings.exact_ms = ms(run.t_exact);
@@ -675,17 +678,94 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
         greedy_count,
         greedy_picks: picks,
         forced_before_greedy,
-        lower_bound,
-        overhead_bounds: OverheadBounds {
-            lp: lb_lp.map(|l| count.saturating_sub(l)),
-            thm3: Some(count.saturating_sub(lb3)),
-            thm4: Some(count.saturating_sub(lb4)),
-        },
-        optimal,
-        status,
+        lower_bound: verdict.lower_bound,
+        overhead_bounds: verdict.overhead_bounds,
+        optimal: verdict.optimal,
+        status: verdict.status,
+        error: verdict.error,
         nonzeros: inst.nonzeros(),
         stats: run.stats,
         timings,
+    }
+}
+
+/// The lower bounds on the optimum that one solve proved, each claimed
+/// valid on its own.
+#[derive(Clone, Debug)]
+struct LowerBounds {
+    /// Theorem 3 on the cover as the hybrid built it: `|B_f| - k`.
+    thm3: usize,
+    /// Theorem 4: `|B̂|` plus the rounded share sum.
+    thm4: usize,
+    /// The LP bound, when computed.
+    lp: Option<usize>,
+    /// Per component of R the best of its bounds, summed, plus `|B̂|`.
+    combined: usize,
+}
+
+/// What the bounds prove about a cover of `count` balls.
+#[derive(Clone, Debug, PartialEq)]
+struct Verdict {
+    lower_bound: usize,
+    overhead_bounds: OverheadBounds,
+    optimal: bool,
+    status: Status,
+    error: Option<String>,
+}
+
+/// Checks every lower bound against the cover it bounds, in every build: a
+/// bound above `count` is a bug, reported as [`Status::InternalError`] with
+/// a message (its overhead is `None`, nothing is clamped, and the result is
+/// not optimal). Otherwise the cover is optimal exactly when the best bound
+/// equals its size.
+fn judge(count: usize, b: &LowerBounds, time_hit: bool, node_limit_hit: bool) -> Verdict {
+    let named = [
+        ("Theorem 3", Some(b.thm3)),
+        ("Theorem 4", Some(b.thm4)),
+        ("LP", b.lp),
+        ("combined per-component", Some(b.combined)),
+    ];
+    let broken: Vec<String> = named
+        .iter()
+        .filter_map(|&(name, l)| {
+            l.filter(|&l| l > count)
+                .map(|l| format!("the {name} lower bound {l}"))
+        })
+        .collect();
+    let lower_bound = b.thm3.max(b.thm4).max(b.combined);
+    let overhead_bounds = OverheadBounds {
+        lp: b.lp.and_then(|l| count.checked_sub(l)),
+        thm3: count.checked_sub(b.thm3),
+        thm4: count.checked_sub(b.thm4),
+    };
+    if !broken.is_empty() {
+        return Verdict {
+            lower_bound,
+            overhead_bounds,
+            optimal: false,
+            status: Status::InternalError,
+            error: Some(format!(
+                "internal error: {} exceeds the {count} balls of a valid cover",
+                broken.join(" and ")
+            )),
+        };
+    }
+    let optimal = count == lower_bound;
+    let status = if optimal {
+        Status::Optimal
+    } else if time_hit {
+        Status::TimeLimit
+    } else if node_limit_hit {
+        Status::NodeLimit
+    } else {
+        Status::Feasible
+    };
+    Verdict {
+        lower_bound,
+        overhead_bounds,
+        optimal,
+        status,
+        error: None,
     }
 }
 
@@ -714,4 +794,58 @@ fn remove_redundant(inst: &Instance, chosen: &[u32]) -> Vec<u32> {
     }
     keep.sort_unstable();
     keep
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bounds(thm3: usize, thm4: usize, lp: Option<usize>, combined: usize) -> LowerBounds {
+        LowerBounds {
+            thm3,
+            thm4,
+            lp,
+            combined,
+        }
+    }
+
+    #[test]
+    fn a_bound_above_the_count_is_an_internal_error_never_clamped() {
+        for (b, culprit) in [
+            (bounds(11, 3, Some(4), 5), "Theorem 3 lower bound 11"),
+            (bounds(3, 12, Some(4), 5), "Theorem 4 lower bound 12"),
+            (bounds(3, 4, Some(13), 5), "LP lower bound 13"),
+            (bounds(3, 4, None, 14), "combined per-component lower bound 14"),
+        ] {
+            let v = judge(10, &b, false, false);
+            assert_eq!(v.status, Status::InternalError, "{b:?}");
+            assert!(!v.optimal, "{b:?}");
+            let msg = v.error.clone().expect("a message");
+            assert!(msg.contains(culprit), "{msg}");
+            assert!(msg.contains("10 balls"), "{msg}");
+            // Reported as found, not clamped to the count.
+            assert!(v.lower_bound > 10 || b.lp == Some(13), "{v:?}");
+        }
+        let v = judge(10, &bounds(11, 3, Some(13), 5), false, false);
+        assert_eq!(v.overhead_bounds.thm3, None);
+        assert_eq!(v.overhead_bounds.lp, None);
+        assert_eq!(v.overhead_bounds.thm4, Some(7));
+    }
+
+    #[test]
+    fn optimal_only_when_the_best_bound_equals_the_count() {
+        let v = judge(10, &bounds(10, 3, Some(4), 5), true, true);
+        assert_eq!((v.optimal, v.status, v.error), (true, Status::Optimal, None));
+        assert_eq!(v.overhead_bounds.thm3, Some(0));
+        for (time, node, status) in [
+            (true, true, Status::TimeLimit),
+            (false, true, Status::NodeLimit),
+            (false, false, Status::Feasible),
+        ] {
+            let v = judge(10, &bounds(9, 3, Some(4), 8), time, node);
+            assert_eq!((v.optimal, v.status), (false, status));
+            assert_eq!(v.lower_bound, 9);
+            assert_eq!(v.overhead_bounds.lp, Some(6));
+        }
+    }
 }

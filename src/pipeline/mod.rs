@@ -1,0 +1,358 @@
+//! The whole pipeline: a valid mesh in, the chosen balls and a report out
+//! (mesh -> Delaunay -> labels -> candidates -> incidence -> cover), with
+//! the time of every stage.
+//!
+//! This module orchestrates ([`approx`], [`cover_candidates`], [`table`]);
+//! `surface` builds the instance of `--cover surface`, and `count` is the
+//! offset search of `--count` ([`approx_count`]).
+//!
+//! Time budget: [`CoverSettings::time_limit_s`](crate::cover::CoverSettings::time_limit_s)
+//! caps all set covers of one call together: every step of
+//! [`approx_count`] and every row of [`table`] gets what is left of it.
+
+mod count;
+mod surface;
+
+pub use count::{approx_count, CountSearch};
+
+use crate::candidates::{candidates, CandidateStats, Candidates, CandidatesError};
+use crate::certify::coverage::triangles_not_in_one_ball;
+use crate::certify::metrics::{quality, Quality};
+use crate::cover::{self, CoverError, CoverResult, OverheadBounds, Status};
+use crate::geom::Ball;
+use crate::mesh::ValidMesh;
+use crate::settings::{CoverTarget, Offset, Settings};
+use std::time::Instant;
+
+/// Why the pipeline could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum PipelineError {
+    /// The candidate stage failed.
+    #[error(transparent)]
+    Candidates(#[from] CandidatesError),
+    /// The set-cover instance could not be built.
+    #[error("set-cover instance: {0}")]
+    Cover(#[from] CoverError),
+    /// Invalid settings.
+    #[error(transparent)]
+    Settings(#[from] crate::settings::SettingsError),
+    /// A result failed the pipeline's own final check (a bug, not a
+    /// property of the input).
+    #[error("internal error: {0}")]
+    Internal(String),
+}
+
+/// Time per stage, in milliseconds.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct PipelineTimings {
+    /// Delaunay tetrahedralization.
+    pub delaunay: f64,
+    /// Self-intersection search and labeller set-up, concurrent with the
+    /// Delaunay tetrahedralization.
+    pub prepare: f64,
+    /// Circumcentres and distance-sorted Voronoi cells.
+    pub voronoi: f64,
+    /// Labels and the pole search.
+    pub label: f64,
+    /// Building the candidate balls.
+    pub candidates: f64,
+    /// The incidence matrix.
+    pub incidence: f64,
+    /// The set cover (hybrid, greedy baseline and bounds).
+    pub cover: f64,
+    /// Everything above.
+    pub total: f64,
+    /// The quality metrics (not part of `total`).
+    pub quality: f64,
+}
+
+/// What `ballcover approx` reports.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ApproxReport {
+    /// Sample points |P|.
+    pub points: usize,
+    /// Candidate balls |B_eps|.
+    pub candidates: usize,
+    /// Balls chosen |B_f|.
+    pub balls: usize,
+    /// Balls of the pure greedy algorithm (the paper's Greedy column).
+    pub greedy_balls: Option<usize>,
+    /// Greedy picks of the hybrid (Theorem 3's k).
+    pub greedy_picks: usize,
+    /// Balls forced before the first greedy pick (|B̂|).
+    pub forced_before_greedy: usize,
+    /// Best proven lower bound on the optimal number of balls.
+    pub lower_bound: usize,
+    /// Proven bounds on the overhead |B_f| - OPT (LP, Theorem 3, Theorem 4).
+    pub overhead_bounds: OverheadBounds,
+    /// Whether |B_f| is proven optimal.
+    pub optimal: bool,
+    /// How the set-cover solve ended.
+    pub status: Status,
+    /// With [`Status::InternalError`]: which proven bound contradicted the
+    /// cover (a bug; no bound of this report can be trusted).
+    pub error: Option<String>,
+    /// The offset, in mesh units.
+    pub eps: f64,
+    /// The offset, in percent of the longest bounding-box edge.
+    pub offset_percent: f64,
+    /// Nonzeros of the incidence matrix.
+    pub nonzeros: usize,
+    /// What was covered.
+    pub target: CoverTarget,
+    /// With `--cover surface`: balls added for triangles that no candidate
+    /// contains (included in `candidates`).
+    pub surface_extra_candidates: usize,
+    /// Quality of the chosen balls (surface coverage, protrusion, volume
+    /// ratio), when `Settings::quality` asks for it.
+    pub quality: Option<Quality>,
+    /// Statistics of the candidate stage.
+    pub candidate_stats: CandidateStats,
+    /// Time per stage.
+    pub timings_ms: PipelineTimings,
+}
+
+/// The result of the pipeline.
+#[derive(Clone, Debug)]
+pub struct Approximation {
+    /// The chosen balls (radius including the offset), in candidate order.
+    pub balls: Vec<Ball>,
+    /// The report.
+    pub report: ApproxReport,
+    /// The full set-cover result (indices into the candidates).
+    pub cover: CoverResult,
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// Runs the whole pipeline on a valid mesh.
+///
+/// ```
+/// use ballcover::{mesh::ValidMesh, pipeline::approx, shapes, Settings};
+/// let s = Settings { offset: "5%".parse().unwrap(), ..Settings::default() };
+/// let torus = ValidMesh::new(shapes::torus(2.0, 0.5, 24, 12), &s).unwrap();
+/// let a = approx(&torus, &s).unwrap();
+/// assert!(a.report.balls >= a.report.lower_bound);
+/// assert!(a.report.balls < 288);
+/// ```
+pub fn approx(mesh: &ValidMesh, settings: &Settings) -> Result<Approximation, PipelineError> {
+    settings.validate()?;
+    let c = candidates(mesh, settings)?;
+    cover_candidates(mesh, &c, settings)
+}
+
+/// The set-cover instance of `target` over computed candidates, and the
+/// balls its columns stand for (radius including the offset): the
+/// candidates, then with [`CoverTarget::Surface`] one ball for each triangle
+/// that no candidate contains. [`cover_candidates`] solves this instance.
+pub fn cover_instance(
+    mesh: &ValidMesh,
+    c: &Candidates,
+    target: CoverTarget,
+) -> Result<(cover::Instance, Vec<Ball>), PipelineError> {
+    let eps = c.stats.eps;
+    let (unshifted, generators) = c.pole_balls();
+    let mut all_balls = c.balls.clone();
+    let inst = match target {
+        CoverTarget::Vertices => {
+            cover::incidence(&mesh.mesh().positions, &unshifted, eps, &generators)?
+        }
+        CoverTarget::Surface => {
+            let (inst, added) = surface::triangle_instance(mesh, unshifted, generators, eps)?;
+            all_balls.extend(added);
+            inst
+        }
+    };
+    Ok((inst, all_balls))
+}
+
+/// The set-cover stage over computed candidates (the offset is the one the
+/// candidates were built with).
+pub fn cover_candidates(
+    mesh: &ValidMesh,
+    c: &Candidates,
+    settings: &Settings,
+) -> Result<Approximation, PipelineError> {
+    let eps = c.stats.eps;
+    let t0 = Instant::now();
+    let (inst, all_balls) = cover_instance(mesh, c, settings.target)?;
+    let extra = all_balls.len() - c.balls.len();
+    let incidence_ms = ms(t0);
+    let t1 = Instant::now();
+    let res = cover::solve(&inst, &settings.cover);
+    let cover_ms = ms(t1);
+    let balls: Vec<Ball> = res.chosen.iter().map(|&b| all_balls[b as usize]).collect();
+    if settings.target == CoverTarget::Surface {
+        let m = mesh.mesh();
+        let missed = triangles_not_in_one_ball(&m.positions, &m.triangles, &balls);
+        if let Some(t) = missed.first() {
+            return Err(PipelineError::Internal(format!(
+                "the surface cover misses {} triangles (first: {t})",
+                missed.len()
+            )));
+        }
+    }
+    let t2 = Instant::now();
+    let m = mesh.mesh();
+    let quality = settings
+        .quality
+        .as_ref()
+        .map(|q| quality(&m.positions, &m.triangles, mesh.report().volume, &balls, q));
+    let quality_ms = ms(t2);
+    let t = &c.stats.timings_ms;
+    let timings_ms = PipelineTimings {
+        delaunay: t.delaunay,
+        prepare: t.prepare,
+        voronoi: t.voronoi,
+        label: t.label,
+        candidates: t.candidates,
+        incidence: incidence_ms,
+        cover: cover_ms,
+        total: t.total + incidence_ms + cover_ms,
+        quality: quality_ms,
+    };
+    let report = ApproxReport {
+        points: c.stats.points,
+        candidates: all_balls.len(),
+        balls: res.count,
+        greedy_balls: res.greedy_count,
+        greedy_picks: res.greedy_picks,
+        forced_before_greedy: res.forced_before_greedy,
+        lower_bound: res.lower_bound,
+        overhead_bounds: res.overhead_bounds.clone(),
+        optimal: res.optimal,
+        status: res.status,
+        error: res.error.clone(),
+        eps,
+        offset_percent: c.stats.offset_percent,
+        nonzeros: res.nonzeros,
+        target: settings.target,
+        surface_extra_candidates: extra,
+        quality,
+        candidate_stats: c.stats.clone(),
+        timings_ms,
+    };
+    Ok(Approximation {
+        balls,
+        report,
+        cover: res,
+    })
+}
+
+
+/// What is left of a time budget of `limit_s` seconds that started at
+/// `start` (never negative).
+pub(crate) fn remaining_s(start: Instant, limit_s: f64) -> f64 {
+    (limit_s - start.elapsed().as_secs_f64()).max(0.0)
+}
+
+/// One row of [`table`]: the paper's Tables 1 and 2 at one offset.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct TableRow {
+    /// The offset, in percent of the longest bounding-box edge.
+    pub offset_percent: f64,
+    /// The pure greedy count (the paper's Greedy column).
+    pub greedy: Option<usize>,
+    /// The hybrid's count |B_f|.
+    pub hybrid: usize,
+    /// Overhead bound from the LP relaxation.
+    pub lp: Option<usize>,
+    /// Overhead bound of Theorem 3.
+    pub thm3: Option<usize>,
+    /// Overhead bound of Theorem 4.
+    pub thm4: Option<usize>,
+    /// Best proven lower bound on the optimum.
+    pub lower_bound: usize,
+    /// Candidate balls |B_eps|.
+    pub candidates: usize,
+    /// Whether the count is proven optimal.
+    pub optimal: bool,
+    /// How the set cover ended.
+    pub status: Status,
+    /// With [`Status::InternalError`]: which bound failed.
+    pub error: Option<String>,
+    /// Seconds of this row's set cover (incidence, solve, quality).
+    pub cover_seconds: f64,
+    /// The whole pipeline for this row alone: `cover_seconds` plus the
+    /// candidate stage (computed once, added to every row).
+    pub seconds: f64,
+    /// The full result of the row.
+    #[serde(skip)]
+    pub result: Approximation,
+}
+
+/// The rows of [`table`] and what they share.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Table {
+    /// Candidate balls (one per point), before any offset.
+    pub candidates: usize,
+    /// Seconds of the candidate stage (once for all rows).
+    pub candidate_seconds: f64,
+    /// One row per offset, in the order asked.
+    pub rows: Vec<TableRow>,
+}
+
+/// The paper's table: the candidate stage once, then one set cover per
+/// offset (`offsets_percent`, in percent of the longest bounding-box edge).
+/// The rows share one time budget, `settings.cover.time_limit_s`.
+///
+/// ```
+/// use ballcover::{mesh::ValidMesh, pipeline::table, shapes, Settings};
+/// let s = Settings { quality: None, ..Settings::default() };
+/// let torus = ValidMesh::new(shapes::torus(2.0, 0.5, 24, 12), &s).unwrap();
+/// let t = table(&torus, &s, &[1.0, 10.0]).unwrap();
+/// assert_eq!(t.rows.len(), 2);
+/// assert!(t.rows[1].hybrid <= t.rows[0].hybrid);
+/// assert!(t.rows.iter().all(|r| r.lower_bound <= r.hybrid));
+/// ```
+pub fn table(
+    mesh: &ValidMesh,
+    settings: &Settings,
+    offsets_percent: &[f64],
+) -> Result<Table, PipelineError> {
+    for &pct in offsets_percent {
+        Offset::Percent(pct).check()?;
+    }
+    settings.validate()?;
+    let longest = mesh.report().bbox_longest_edge;
+    let t0 = Instant::now();
+    let poles = candidates(mesh, settings)?;
+    let candidate_seconds = t0.elapsed().as_secs_f64();
+    let budget = Instant::now();
+    let mut rows = Vec::with_capacity(offsets_percent.len());
+    for &pct in offsets_percent {
+        let t = Instant::now();
+        let c = poles.with_offset(Offset::Percent(pct).length(longest), pct);
+        let mut row_settings = Settings {
+            offset: Offset::Percent(pct),
+            ..settings.clone()
+        };
+        row_settings.cover.time_limit_s = remaining_s(budget, settings.cover.time_limit_s);
+        let a = cover_candidates(mesh, &c, &row_settings)?;
+        let cover_seconds = t.elapsed().as_secs_f64();
+        let r = &a.report;
+        rows.push(TableRow {
+            offset_percent: pct,
+            greedy: r.greedy_balls,
+            hybrid: r.balls,
+            lp: r.overhead_bounds.lp,
+            thm3: r.overhead_bounds.thm3,
+            thm4: r.overhead_bounds.thm4,
+            lower_bound: r.lower_bound,
+            candidates: r.candidates,
+            optimal: r.optimal,
+            status: r.status,
+            error: r.error.clone(),
+            cover_seconds,
+            seconds: cover_seconds + candidate_seconds,
+            result: a,
+        });
+    }
+    Ok(Table {
+        candidates: poles.balls.len(),
+        candidate_seconds,
+        rows,
+    })
+}
