@@ -71,21 +71,48 @@ pub fn mesh_files() -> Vec<PathBuf> {
     files
 }
 
+/// Fewer closed meshes than this in the data folder means files went
+/// missing or stopped loading: [`closed_meshes`] panics rather than let the
+/// tests that loop over it pass on fewer.
+pub const MIN_CLOSED_MESHES: usize = 40;
+
+/// Folders of the data folder whose meshes are meant to fail `check` (or to
+/// fail reading): their rejects are expected.
+pub const REJECT_FOLDERS: [&str; 2] = ["broken", "multibody"];
+
 /// Every mesh of the data folder that passes `check` (the closed ones),
 /// with its name relative to the folder, in file order.
 ///
 /// # Panics
-/// As [`data_dir`].
+/// As [`data_dir`]; when a mesh outside [`REJECT_FOLDERS`] cannot be read or
+/// fails `check` (naming the file and the error), and when fewer than
+/// [`MIN_CLOSED_MESHES`] pass: a reader or checker regression must fail the
+/// tests, not shrink what they loop over.
 pub fn closed_meshes() -> Vec<(String, crate::mesh::ValidMesh)> {
     let s = crate::Settings::default();
     let dir = data_dir();
-    mesh_files()
-        .into_iter()
-        .filter_map(|p| {
-            let m = crate::mesh::load(&p, None, &s).ok()?;
-            let v = crate::mesh::ValidMesh::new(m, &s).ok()?;
-            let name = p.strip_prefix(&dir).unwrap_or(&p).display().to_string();
-            Some((name, v))
-        })
-        .collect()
+    let mut out = Vec::new();
+    for p in mesh_files() {
+        let name = p.strip_prefix(&dir).unwrap_or(&p).display().to_string();
+        let expected_reject = REJECT_FOLDERS
+            .iter()
+            .any(|f| p.strip_prefix(dir.join(f)).is_ok());
+        let checked = crate::mesh::load(&p, None, &s)
+            .map_err(|e| e.to_string())
+            .and_then(|m| crate::mesh::ValidMesh::new(m, &s).map_err(|e| e.to_string()));
+        match checked {
+            Ok(v) => out.push((name, v)),
+            Err(e) if !expected_reject => {
+                panic!("test mesh {name} (outside {REJECT_FOLDERS:?}) is rejected: {e}")
+            }
+            Err(_) => {}
+        }
+    }
+    assert!(
+        out.len() >= MIN_CLOSED_MESHES,
+        "only {} closed meshes under {} (at least {MIN_CLOSED_MESHES} expected)",
+        out.len(),
+        dir.display()
+    );
+    out
 }

@@ -10,6 +10,8 @@ use ballcover::geom::{dist2, Ball, Point3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod common;
+
 fn cases() -> usize {
     std::env::var("BALLCOVER_CASES")
         .ok()
@@ -130,6 +132,8 @@ fn random_geometric(rng: &mut ChaCha8Rng, m: usize, n: usize, patch: bool) -> Ge
 
 fn check_result(inst: &Instance, r: &CoverResult, opt: usize, what: &str) {
     verify(inst, &r.chosen).unwrap_or_else(|e| panic!("{what}: not a cover: {e}"));
+    assert_ne!(r.status, Status::InternalError, "{what}: {:?}", r.error);
+    assert_eq!(r.error, None, "{what}");
     assert_eq!(r.count, r.chosen.len());
     assert!(
         r.chosen.windows(2).all(|w| w[0] < w[1]),
@@ -270,6 +274,7 @@ fn hybrid_versus_greedy_report() {
     // Larger random instances: report (do not assert) where hybrid loses.
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let mut worse = Vec::new();
+    let mut checked = 0;
     let n_cases = cases() / 4 + 1;
     for case in 0..n_cases {
         let n = rng.gen_range(50..300);
@@ -289,12 +294,21 @@ fn hybrid_versus_greedy_report() {
         let inst = Instance::from_ball_lists(n as usize, &lists).unwrap();
         let r = solve(&inst, &picky());
         verify(&inst, &r.chosen).unwrap();
-        assert!(r.lower_bound <= r.count);
+        // The bounds against an independent exact solve, where its
+        // components are small enough.
+        if let Some(opt) = common::optimum(&inst, 22) {
+            check_result(&inst, &r, opt, &format!("larger case {case}"));
+            checked += 1;
+        }
         let g = r.greedy_count.unwrap();
         if r.count > g {
             worse.push((case, r.count, g));
         }
     }
+    assert!(
+        checked * 4 >= n_cases,
+        "only {checked} of {n_cases} bounds checked against the optimum"
+    );
     println!("hybrid worse than greedy (case, hybrid, greedy): {worse:?} of {n_cases}");
 }
 
@@ -489,25 +503,102 @@ fn settings_validate() {
     assert!(bad.validate().is_err());
 }
 
+/// Real instances whose components are small enough for the independent
+/// exact solve: a node limit of 1 cuts branch and bound short there, so the
+/// status must say so; a zero time budget likewise. The cover stays valid
+/// and the bounds sound.
 #[test]
 fn limits_are_a_status_not_an_error() {
-    let mut rng = ChaCha8Rng::seed_from_u64(6);
-    let g = random_geometric(&mut rng, 300, 900, false);
-    let inst = incidence(&g.points, &g.balls, 0.05, &g.generators).unwrap();
-    let tight = CoverSettings {
-        exact_node_limit: 1,
-        ..CoverSettings::default()
-    };
-    let r = solve(&inst, &tight);
-    verify(&inst, &r.chosen).unwrap();
-    assert!(r.lower_bound <= r.count);
-    let zero = CoverSettings {
-        time_limit_s: 0.0,
-        ..CoverSettings::default()
-    };
-    let r = solve(&inst, &zero);
-    verify(&inst, &r.chosen).unwrap();
-    assert!(matches!(r.status, Status::TimeLimit | Status::Optimal));
+    use ballcover::settings::CoverTarget;
+    use ballcover::{candidates::candidates, pipeline::cover_instance, testdata, Settings};
+    for rel in [
+        "robots/panda_collision/link2.stl",
+        "robots/panda_collision/link5.stl",
+    ] {
+        let s = Settings {
+            offset: "0.1%".parse().unwrap(),
+            ..Settings::default()
+        };
+        let m = ballcover::mesh::load(&testdata::mesh_path(rel), None, &s).unwrap();
+        let v = ballcover::mesh::ValidMesh::new(m, &s).unwrap();
+        let c = candidates(&v, &s).unwrap();
+        let (inst, _) = cover_instance(&v, &c, CoverTarget::Vertices).unwrap();
+        let opt =
+            common::optimum(&inst, 22).expect("components small enough to solve exhaustively");
+        let tight = CoverSettings {
+            exact_node_limit: 1,
+            ..CoverSettings::default()
+        };
+        let r = solve(&inst, &tight);
+        check_result(&inst, &r, opt, &format!("{rel}, node limit 1"));
+        assert_eq!(r.status, Status::NodeLimit, "{rel}: {:?}", r.stats);
+        assert!(r.stats.node_limit_hits > 0, "{rel}");
+        assert!(!r.optimal, "{rel}");
+        let zero = CoverSettings {
+            time_limit_s: 0.0,
+            ..CoverSettings::default()
+        };
+        let r = solve(&inst, &zero);
+        check_result(&inst, &r, opt, &format!("{rel}, time limit 0"));
+        assert!(
+            matches!(r.status, Status::TimeLimit | Status::Optimal),
+            "{rel}: {:?}",
+            r.status
+        );
+    }
+}
+
+/// Real instances: the candidate balls of shared meshes at several offsets.
+/// Every component the independent reductions leave with at most 20 balls
+/// is solved alone with greedy picks forced, and its bounds are checked
+/// against its exhaustive optimum; where every component is that small, the
+/// whole instance is checked against the independent optimum too.
+#[test]
+fn bounds_hold_on_real_mesh_components() {
+    use ballcover::settings::CoverTarget;
+    use ballcover::{candidates::candidates, pipeline::cover_instance, testdata, Settings};
+    let (mut components, mut whole) = (0, 0);
+    for (name, v) in testdata::closed_meshes() {
+        if v.mesh().positions.len() > 4000 {
+            continue;
+        }
+        for off in ["0.1%", "1%", "3%"] {
+            let s = Settings {
+                offset: off.parse().unwrap(),
+                quality: None,
+                ..Settings::default()
+            };
+            let c = candidates(&v, &s).unwrap();
+            for target in [CoverTarget::Vertices, CoverTarget::Surface] {
+                let what = format!("{name} at {off} ({target:?})");
+                let (inst, _) = cover_instance(&v, &c, target).unwrap();
+                let split = common::reduce_and_split(&inst);
+                let mut opt = Some(split.forced);
+                for (k, comp) in split.components.iter().enumerate() {
+                    let o = common::exhaustive(comp.points.len(), &comp.lists, 20);
+                    opt = opt.zip(o).map(|(a, b)| a + b);
+                    let (Some(o), true) = (o, comp.balls.len() >= 3) else {
+                        continue;
+                    };
+                    let ci = comp.instance();
+                    for settings in [picky(), picky_lagrangian()] {
+                        let r = solve(&ci, &settings);
+                        check_result(&ci, &r, o, &format!("{what}, component {k}"));
+                    }
+                    components += 1;
+                }
+                if let Some(opt) = opt {
+                    for settings in [CoverSettings::default(), picky()] {
+                        check_result(&inst, &solve(&inst, &settings), opt, &what);
+                    }
+                    whole += 1;
+                }
+            }
+        }
+    }
+    println!("{components} components and {whole} whole instances checked");
+    assert!(components >= 50, "only {components} components checked");
+    assert!(whole >= 40, "only {whole} whole instances checked");
 }
 
 #[test]

@@ -152,7 +152,10 @@ fn small_degenerate_matches_brute_force() {
     cube_c.push([0.5, 0.5, 0.5]);
     compare_with_brute_force(&cube_c, "cube corners and centre");
     compare_with_brute_force(&planes(6, 1), "points on four planes");
-    // Random subsets of a tiny integer grid: degenerate everywhere.
+    // Random subsets of a tiny integer grid: degenerate everywhere. A
+    // subset may only be refused when it really is flat (all in one plane,
+    // checked with the exact orientation test); every refusal is counted.
+    let (mut built, mut flat) = (0, 0);
     for seed in 0..15 {
         let mut rng = ChaCha8Rng::seed_from_u64(100 + seed);
         let mut set = BTreeSet::new();
@@ -165,10 +168,33 @@ fn small_degenerate_matches_brute_force() {
             ]);
         }
         let pts: Vec<Point3> = set.into_iter().map(|p| p.map(|x| x as f64)).collect();
-        if Delaunay::new(&pts).is_ok() {
-            compare_with_brute_force(&pts, "random integer subset");
+        match Delaunay::new(&pts) {
+            Ok(_) => {
+                compare_with_brute_force(&pts, "random integer subset");
+                built += 1;
+            }
+            Err(e) => {
+                let solid = (0..pts.len()).any(|i| {
+                    (0..i).any(|j| {
+                        (0..j).any(|k| {
+                            (0..k)
+                                .any(|l| orientation(pts[i], pts[j], pts[k], pts[l]) != Sign::Zero)
+                        })
+                    })
+                });
+                assert!(
+                    !solid,
+                    "seed {seed}: refused ({e}) though not flat: {pts:?}"
+                );
+                flat += 1;
+            }
         }
     }
+    assert_eq!(built + flat, 15);
+    assert!(
+        built >= 12,
+        "only {built} of 15 integer subsets built ({flat} flat)"
+    );
     // Same points, shuffled: different indices, still equal to brute force.
     let mut pts = grid(3);
     let mut rng = ChaCha8Rng::seed_from_u64(7);

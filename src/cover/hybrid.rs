@@ -815,7 +815,10 @@ mod tests {
             (bounds(11, 3, Some(4), 5), "Theorem 3 lower bound 11"),
             (bounds(3, 12, Some(4), 5), "Theorem 4 lower bound 12"),
             (bounds(3, 4, Some(13), 5), "LP lower bound 13"),
-            (bounds(3, 4, None, 14), "combined per-component lower bound 14"),
+            (
+                bounds(3, 4, None, 14),
+                "combined per-component lower bound 14",
+            ),
         ] {
             let v = judge(10, &b, false, false);
             assert_eq!(v.status, Status::InternalError, "{b:?}");
@@ -835,7 +838,10 @@ mod tests {
     #[test]
     fn optimal_only_when_the_best_bound_equals_the_count() {
         let v = judge(10, &bounds(10, 3, Some(4), 5), true, true);
-        assert_eq!((v.optimal, v.status, v.error), (true, Status::Optimal, None));
+        assert_eq!(
+            (v.optimal, v.status, v.error),
+            (true, Status::Optimal, None)
+        );
         assert_eq!(v.overhead_bounds.thm3, Some(0));
         for (time, node, status) in [
             (true, true, Status::TimeLimit),

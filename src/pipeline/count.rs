@@ -65,7 +65,15 @@ pub fn approx_count(
     // A bracket: `lo` too small (more than n balls), `hi` small enough.
     let mut lo = 1e-6;
     if count_at(lo, &mut steps)? <= n {
-        return finish(mesh, &poles, settings, remaining_s(budget, limit), lo, n, steps);
+        return finish(
+            mesh,
+            &poles,
+            settings,
+            remaining_s(budget, limit),
+            lo,
+            n,
+            steps,
+        );
     }
     let mut hi = 1.0;
     // A ball grown by the box diagonal covers every point: at most 200%.

@@ -241,7 +241,6 @@ pub fn cover_candidates(
     })
 }
 
-
 /// What is left of a time budget of `limit_s` seconds that started at
 /// `start` (never negative).
 pub(crate) fn remaining_s(start: Instant, limit_s: f64) -> f64 {
