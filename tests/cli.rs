@@ -2,6 +2,8 @@
 
 use ballcover::testdata;
 use std::io::Write;
+
+mod common;
 use std::process::{Command, Output, Stdio};
 
 fn ballcover(args: &[&str]) -> Output {
@@ -484,27 +486,56 @@ fn self_intersecting_mesh_gets_a_warning() {
     assert!(!String::from_utf8_lossy(&o.stderr).contains("cross other triangles"));
 }
 
-/// The JSON report of a successful `approx --json`, after checking that its
-/// ball count is at least its proven lower bound.
-fn covered_within_bounds(o: &Output) -> serde_json::Value {
+/// The optimum of the vertex cover of `rel` at `offset`, found by the
+/// independent solver of `tests/common` on the instance the library builds.
+fn independent_optimum(rel: &str, offset: &str) -> usize {
+    use ballcover::{mesh, Settings};
+    let s = Settings {
+        offset: offset.parse().unwrap(),
+        ..Settings::default()
+    };
+    let v =
+        mesh::ValidMesh::new(mesh::load(&testdata::mesh_path(rel), None, &s).unwrap(), &s).unwrap();
+    let c = ballcover::candidates::candidates(&v, &s).unwrap();
+    let (inst, _) = ballcover::pipeline::cover_instance(&v, &c, s.target).unwrap();
+    common::optimum(&inst, 20).expect("components small enough to solve exhaustively")
+}
+
+/// The JSON report of a successful `approx --json`, after checking its
+/// bounds against the optimum `opt` found independently: lower bound <= opt
+/// <= balls, every overhead bound at least balls - opt, `optimal` only if
+/// balls = opt.
+fn covered_within_bounds(o: &Output, opt: usize) -> serde_json::Value {
     assert_eq!(code(o), 0, "{}", String::from_utf8_lossy(&o.stderr));
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert!(
-        r["balls"].as_u64().unwrap() >= r["lower_bound"].as_u64().unwrap(),
-        "{r}"
-    );
+    let balls = r["balls"].as_u64().unwrap() as usize;
+    let lower = r["lower_bound"].as_u64().unwrap() as usize;
+    assert!(lower <= opt && opt <= balls, "optimum {opt}: {r}");
+    for key in ["lp", "thm3", "thm4"] {
+        if let Some(b) = r["overhead_bounds"][key].as_u64() {
+            assert!(balls - b as usize <= opt, "{key}, optimum {opt}: {r}");
+        }
+    }
+    assert_eq!(r["optimal"], balls == lower, "{r}");
+    if r["optimal"] == true {
+        assert_eq!(balls, opt, "{r}");
+    }
+    assert!(r["error"].is_null(), "{r}");
     r
 }
 
 #[test]
 fn solver_options_select_the_engine_or_explain_why_not() {
-    let mesh = data("organic/bunny_closed_453v.obj");
+    let rel = "organic/bunny_closed_453v.obj";
+    let mesh = data(rel);
+    let opt = independent_optimum(rel, "2%");
     let run = |extra: &[&str]| {
         let mut args = vec!["approx", mesh.as_str(), "--offset", "2%", "--json"];
         args.extend_from_slice(extra);
         ballcover(&args)
     };
-    covered_within_bounds(&run(&["--engine", "rust", "--time-limit", "30"]));
+    let r = covered_within_bounds(&run(&["--engine", "rust", "--time-limit", "30"]), opt);
+    assert_eq!(r["status"], "Optimal", "{r}");
 
     let unknown = run(&["--engine", "fast"]);
     assert_eq!(code(&unknown), 2);
@@ -512,26 +543,40 @@ fn solver_options_select_the_engine_or_explain_why_not() {
 
     let highs = run(&["--engine", "highs", "--highs-time-limit", "10"]);
     if cfg!(feature = "highs") {
-        covered_within_bounds(&highs);
+        covered_within_bounds(&highs, opt);
     } else {
         assert_eq!(code(&highs), 2);
         assert!(String::from_utf8_lossy(&highs.stderr).contains("--features highs"));
     }
 
     // A zero budget is a status in the report, not an error: the cover is
-    // still whole.
-    let larger = data("organic/bunny_closed_3485v.off");
+    // still whole, nothing was solved exactly, and the status says why.
+    let rel = "robots/panda_collision/link2.stl";
+    let opt = independent_optimum(rel, "0.1%");
     let rushed = ballcover(&[
         "approx",
-        &larger,
+        &data(rel),
         "--offset",
-        "3%",
+        "0.1%",
         "--time-limit",
         "0",
         "--json",
     ]);
-    let r = covered_within_bounds(&rushed);
-    assert!(r["status"].is_string(), "{r}");
+    let r = covered_within_bounds(&rushed, opt);
+    assert_eq!(r["status"], "TimeLimit", "{r}");
+    let text = ballcover(&[
+        "approx",
+        &data(rel),
+        "--offset",
+        "0.1%",
+        "--time-limit",
+        "0",
+    ]);
+    assert!(
+        String::from_utf8_lossy(&text.stdout).contains("the time limit passed"),
+        "{}",
+        String::from_utf8_lossy(&text.stdout)
+    );
 
     let negative = run(&["--time-limit=-1"]);
     assert_eq!(code(&negative), 2);

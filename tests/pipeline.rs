@@ -2,11 +2,15 @@
 //! inside (checked by brute force and the independent oracle), bounds are
 //! consistent, output is deterministic.
 
+use ballcover::candidates::candidates;
 use ballcover::certify::coverage::coverage;
 use ballcover::certify::inside::{InsideOracle, Verdict};
+use ballcover::cover::Status;
 use ballcover::mesh::{self, TriMesh, ValidMesh};
-use ballcover::pipeline::{approx, Approximation};
+use ballcover::pipeline::{approx, cover_candidates, cover_instance, Approximation};
 use ballcover::{testdata, Settings};
+
+mod common;
 
 fn settings(offset: &str) -> Settings {
     Settings {
@@ -44,28 +48,73 @@ fn assert_certified(name: &str, m: &TriMesh, a: &Approximation) {
     }
     let r = &a.report;
     assert_eq!(r.balls, a.balls.len());
+    assert_eq!(r.error, None, "{name}");
+    assert_ne!(r.status, Status::InternalError, "{name}");
     assert!(r.lower_bound <= r.balls, "{name}: {r:?}");
     if let Some(g) = r.greedy_balls {
         assert!(r.lower_bound <= g);
     }
-    for bound in [
-        r.overhead_bounds.lp,
-        r.overhead_bounds.thm3,
-        r.overhead_bounds.thm4,
-    ]
-    .into_iter()
-    .flatten()
-    {
-        assert!(r.balls - bound <= r.balls, "{name}");
+    // Each method's bound is at most the best one.
+    let o = &r.overhead_bounds;
+    for bound in [o.lp, o.thm3, o.thm4].into_iter().flatten() {
+        assert!(r.balls - bound <= r.lower_bound, "{name}: {r:?}");
     }
-    if r.optimal {
-        assert_eq!(r.lower_bound, r.balls, "{name}");
+    assert_eq!(r.optimal, r.lower_bound == r.balls, "{name}");
+}
+
+/// The pipeline on `v` at `s`, certified; on meshes of at most 4000
+/// vertices its bounds are also checked against the optimum of the same
+/// instance found independently of the solver (`tests/common`), when its
+/// components are small enough. Returns whether that check ran.
+fn approx_checked(name: &str, v: &ValidMesh, s: &Settings) -> (Approximation, bool) {
+    if v.mesh().positions.len() > 4000 {
+        let a = approx(v, s).unwrap();
+        assert_certified(name, v.mesh(), &a);
+        return (a, false);
     }
+    let c = candidates(v, s).unwrap();
+    let a = cover_candidates(v, &c, s).unwrap();
+    assert_certified(name, v.mesh(), &a);
+    let (inst, _) = cover_instance(v, &c, s.target).unwrap();
+    let Some(opt) = common::optimum(&inst, 20) else {
+        return (a, false);
+    };
+    // As given, and with greedy picks forced on every component (exact
+    // solving only below 3 balls), so that Theorems 3 and 4 and the LP
+    // bound decide the reported bounds.
+    let mut picky = s.clone();
+    picky.cover.exact_max_balls = 2;
+    let p = cover_candidates(v, &c, &picky).unwrap();
+    assert_certified(&format!("{name} (picky)"), v.mesh(), &p);
+    for (how, r) in [("", &a.report), (" (picky)", &p.report)] {
+        assert!(
+            r.lower_bound <= opt,
+            "{name}{how}: lower bound above the optimum {opt}: {r:?}"
+        );
+        assert!(
+            opt <= r.balls,
+            "{name}{how}: fewer balls than the optimum {opt}"
+        );
+        let o = &r.overhead_bounds;
+        for bound in [o.lp, o.thm3, o.thm4].into_iter().flatten() {
+            assert!(
+                r.balls - bound <= opt,
+                "{name}{how}: overhead {bound} claims too much (optimum {opt}): {r:?}"
+            );
+        }
+        if r.optimal {
+            assert_eq!(r.balls, opt, "{name}{how}: claimed optimal");
+        }
+        if let Some(g) = r.greedy_balls {
+            assert!(g >= opt, "{name}{how}");
+        }
+    }
+    (a, true)
 }
 
 #[test]
 fn every_closed_mesh_at_several_offsets_is_certified() {
-    let mut runs = 0;
+    let (mut runs, mut against_optimum) = (0, 0);
     for (name, v) in testdata::closed_meshes() {
         let offsets: &[&str] = if v.mesh().positions.len() > 20_000 {
             &["1%", "3%"]
@@ -73,12 +122,16 @@ fn every_closed_mesh_at_several_offsets_is_certified() {
             &["0.1%", "1%", "3%"]
         };
         for off in offsets {
-            let a = approx(&v, &settings(off)).unwrap();
-            assert_certified(&format!("{name} at {off}"), v.mesh(), &a);
+            let (_, checked) = approx_checked(&format!("{name} at {off}"), &v, &settings(off));
             runs += 1;
+            against_optimum += checked as usize;
         }
     }
     assert!(runs >= 100, "ran {runs}");
+    assert!(
+        against_optimum >= 40,
+        "only {against_optimum} of {runs} runs checked against the optimum"
+    );
 }
 
 /// The reference: an independent exact integer program over inner
@@ -128,7 +181,7 @@ fn deterministic_across_thread_counts() {
 fn surface_cover_verifies_on_every_closed_mesh() {
     use ballcover::certify::coverage::triangles_not_in_one_ball;
     use ballcover::settings::CoverTarget;
-    let mut lines = Vec::new();
+    let (mut lines, mut against_optimum) = (Vec::new(), 0);
     for (name, v) in testdata::closed_meshes() {
         let vert = Settings {
             quality: None,
@@ -139,13 +192,13 @@ fn surface_cover_verifies_on_every_closed_mesh() {
             quality: None,
             ..settings("1%")
         };
-        let a = approx(&v, &surf).unwrap();
+        let (a, checked) = approx_checked(&name, &v, &surf);
+        against_optimum += checked as usize;
         let m = v.mesh();
         assert!(
             triangles_not_in_one_ball(&m.positions, &m.triangles, &a.balls).is_empty(),
             "{name}"
         );
-        assert_certified(&name, m, &a);
         let b = approx(&v, &vert).unwrap();
         lines.push(format!(
             "{name}: vertices {} balls, surface {} balls (+{}), {} extra candidates",
@@ -156,6 +209,10 @@ fn surface_cover_verifies_on_every_closed_mesh() {
         ));
     }
     eprintln!("{}", lines.join("\n"));
+    assert!(
+        against_optimum >= 15,
+        "only {against_optimum} surface covers checked against the optimum"
+    );
 }
 
 /// `--count N`: the result has at most N balls, and the search saw a
@@ -191,8 +248,40 @@ fn sphere_count_is_reached_on_a_bunny_and_a_robot_link() {
     assert!(approx_count(
         &load_valid("robots/ur5e_collision/upperarm.obj"),
         &Settings::default(),
-        0,
-        0.01
+        0
     )
     .is_err());
+}
+
+/// `--time-limit` caps the command: the rows of `table` share one budget.
+/// The first row (1%, a large component) spends more than the whole tiny
+/// budget, so the second (0.1%, whose small components branch and bound
+/// solves in milliseconds with any budget of its own) has none left and
+/// solves nothing exactly.
+#[test]
+fn table_rows_share_one_time_budget() {
+    use ballcover::pipeline::table;
+    let v = load_valid("organic/bunny_closed_3485v.off");
+    let mut s = Settings {
+        quality: None,
+        ..Settings::default()
+    };
+    let alone = table(&v, &s, &[0.1]).unwrap();
+    assert!(alone.rows[0].result.cover.stats.exact_solved > 0);
+    s.cover.time_limit_s = 0.05;
+    let t = table(&v, &s, &[1.0, 0.1]).unwrap();
+    assert!(
+        t.rows[0].cover_seconds > 0.05,
+        "{}",
+        t.rows[0].cover_seconds
+    );
+    assert_eq!(t.rows[0].status, Status::TimeLimit);
+    let second = &t.rows[1].result.cover;
+    assert_eq!(
+        second.stats.exact_solved, 0,
+        "the second row got a budget of its own: {:?}",
+        second.stats
+    );
+    assert_eq!(second.count, t.rows[1].hybrid);
+    assert_eq!(t.rows[1].error, None);
 }
