@@ -24,7 +24,7 @@ use std::sync::Mutex;
 
 use rayon::prelude::*;
 
-use super::hybrid::Deadline;
+use super::deadline::Deadline;
 use super::sub::Sub;
 
 /// `share(p)` for every local point, w.r.t. the balls of `s`.

@@ -19,8 +19,8 @@
 use std::time::Instant;
 
 use super::bounds::{ceil_bound, shares, subgradient};
+use super::deadline::Deadline;
 use super::greedy::greedy_sub;
-use super::hybrid::Deadline;
 use super::instance::Instance;
 use super::reduce::{reduce_sub, ReductionStats};
 use super::settings::CoverSettings;

@@ -52,6 +52,7 @@
 use std::time::{Duration, Instant};
 
 use super::bounds::{ceil_bound, lagrangian_bound, share_sum, shares, subgradient};
+use super::deadline::Deadline;
 use super::exact::bnb;
 use super::greedy::{best_ball, greedy, greedy_sub};
 use super::improve::two_for_one;
@@ -59,32 +60,6 @@ use super::instance::Instance;
 use super::reduce::{reduce_sub, Dirty, ReductionStats};
 use super::settings::{CoverSettings, Engine, PickRule};
 use super::sub::Sub;
-
-/// An optional wall-clock deadline.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Deadline(Option<Instant>);
-
-impl Deadline {
-    pub(crate) fn after(start: Instant, seconds: f64) -> Deadline {
-        Deadline(
-            Duration::try_from_secs_f64(seconds)
-                .ok()
-                .and_then(|d| start.checked_add(d)),
-        )
-    }
-
-    pub(crate) fn passed(&self) -> bool {
-        self.0.is_some_and(|d| Instant::now() >= d)
-    }
-
-    /// Seconds left (infinite without a deadline).
-    #[cfg_attr(not(feature = "highs"), allow(dead_code))]
-    pub(crate) fn remaining_s(&self) -> f64 {
-        self.0.map_or(f64::INFINITY, |d| {
-            d.saturating_duration_since(Instant::now()).as_secs_f64()
-        })
-    }
-}
 
 /// How a solve ended. Solving never fails; a limit is a status.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -341,7 +316,7 @@ impl Run<'_> {
             &mut u,
             ub,
             self.settings.pick_lp_iterations,
-            Deadline(None),
+            Deadline::none(),
             Some(&mut xbar),
         );
         for (&g, &v) in c.points.iter().zip(&u) {

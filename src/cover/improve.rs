@@ -8,7 +8,7 @@
 //! step runs after the hybrid (the lower bounds are untouched: they bound
 //! the optimum, not the cover).
 
-use super::hybrid::Deadline;
+use super::deadline::Deadline;
 use super::instance::Instance;
 use super::reduce::is_subset;
 

@@ -57,6 +57,7 @@
 //! ```
 
 mod bounds;
+mod deadline;
 mod exact;
 mod greedy;
 #[cfg(feature = "highs")]
