@@ -550,11 +550,15 @@ fn limits_are_a_status_not_an_error() {
 
 /// Real instances: the candidate balls of shared meshes at several offsets.
 /// Every component the independent reductions leave with at most 20 balls
-/// is solved alone with greedy picks forced, and its bounds are checked
-/// against its exhaustive optimum; where every component is that small, the
-/// whole instance is checked against the independent optimum too.
-#[test]
-fn bounds_hold_on_real_mesh_components() {
+/// (and at least 3) is solved alone with each of `component_settings`, and
+/// its bounds are checked against its exhaustive optimum; where every
+/// component is that small, the whole instance is solved with each of
+/// `whole_settings` and checked against the independent optimum too.
+/// Returns the numbers of components and whole instances checked.
+fn bounds_on_real_meshes(
+    component_settings: &[CoverSettings],
+    whole_settings: &[CoverSettings],
+) -> (usize, usize) {
     use ballcover::settings::CoverTarget;
     use ballcover::{candidates::candidates, pipeline::cover_instance, testdata, Settings};
     let (mut components, mut whole) = (0, 0);
@@ -581,15 +585,15 @@ fn bounds_hold_on_real_mesh_components() {
                         continue;
                     };
                     let ci = comp.instance();
-                    for settings in [picky(), picky_lagrangian()] {
-                        let r = solve(&ci, &settings);
+                    for settings in component_settings {
+                        let r = solve(&ci, settings);
                         check_result(&ci, &r, o, &format!("{what}, component {k}"));
                     }
                     components += 1;
                 }
                 if let Some(opt) = opt {
-                    for settings in [CoverSettings::default(), picky()] {
-                        check_result(&inst, &solve(&inst, &settings), opt, &what);
+                    for settings in whole_settings {
+                        check_result(&inst, &solve(&inst, settings), opt, &what);
                     }
                     whole += 1;
                 }
@@ -597,6 +601,35 @@ fn bounds_hold_on_real_mesh_components() {
         }
     }
     println!("{components} components and {whole} whole instances checked");
+    (components, whole)
+}
+
+#[test]
+fn bounds_hold_on_real_mesh_components() {
+    let (components, whole) = bounds_on_real_meshes(
+        &[picky(), picky_lagrangian()],
+        &[CoverSettings::default(), picky()],
+    );
+    assert!(components >= 50, "only {components} components checked");
+    assert!(whole >= 40, "only {whole} whole instances checked");
+}
+
+/// The same with the HiGHS engine: exact on the components, and with
+/// greedy picks forced (`highs_max_balls: 2`) its LP bound from the duals.
+#[cfg(feature = "highs")]
+#[test]
+fn highs_bounds_hold_on_real_mesh_components() {
+    use ballcover::cover::Engine;
+    let hs = CoverSettings {
+        engine: Engine::Highs,
+        ..CoverSettings::default()
+    };
+    let picky_hs = CoverSettings {
+        highs_max_balls: 2,
+        ..hs.clone()
+    };
+    let (components, whole) =
+        bounds_on_real_meshes(&[hs.clone(), picky_hs.clone()], &[hs, picky_hs]);
     assert!(components >= 50, "only {components} components checked");
     assert!(whole >= 40, "only {whole} whole instances checked");
 }
