@@ -124,9 +124,13 @@ fn sphere_poles_are_near_the_centre() {
     let c = candidates(&v, &s).unwrap();
     assert_sound("icosphere", &v, &c);
     assert_eq!(c.stats.poleless_points, 0);
-    for b in &c.balls {
+    for (i, b) in c.balls.iter().enumerate() {
         assert!(geom::norm(b.center) < 0.1, "{b:?}");
-        assert!((c.pole_radius[0] - 1.0).abs() < 0.1);
+        assert!(
+            (c.pole_radius[i] - 1.0).abs() < 0.1,
+            "ball {i}: {}",
+            c.pole_radius[i]
+        );
     }
 }
 
@@ -148,11 +152,26 @@ fn box_poles_lie_on_the_medial_axis() {
             "ball {b} at {:?} is off the medial axis",
             ball.center
         );
-        // The pole ball is the largest ball inside touching its points.
-        assert!(
-            (c.pole_radius[b] - d[0]).abs() < 1e-9 || c.pole_radius[b] >= d[0] - 1e-9,
-            "ball {b}"
-        );
+        // The pole ball passes through its generating points (the vertices
+        // of its Delaunay tetrahedron), and no vertex lies inside it: an
+        // empty ball through surface points, so at least as large as the
+        // largest ball inside the box at that centre.
+        let pos = &v.mesh().positions;
+        let r = c.pole_radius[b];
+        for &g in c.generators_of(b) {
+            let dg = geom::dist2(ball.center, pos[g as usize]).sqrt();
+            assert!(
+                (dg - r).abs() < 1e-9,
+                "ball {b}: generator {g} at {dg}, radius {r}"
+            );
+        }
+        for (i, &p) in pos.iter().enumerate() {
+            assert!(
+                geom::dist2(ball.center, p).sqrt() >= r - 1e-9,
+                "ball {b}: vertex {i} inside its pole ball"
+            );
+        }
+        assert!(r >= d[0] - 1e-9, "ball {b}: radius {r} below {}", d[0]);
     }
 }
 
