@@ -5,7 +5,12 @@
 //!
 //! Minimised inputs are inline when they are short and printable, else
 //! under `tests/fixtures/fuzz/<target>/`; every file there is also replayed
-//! by `every_fuzz_fixture_passes_its_check`.
+//! by `every_fuzz_fixture_passes_its_check`, which fails when a target's
+//! folder is missing or empty. The fixtures there now are small edge cases
+//! written by hand (out-of-range and relative indices, truncated binary
+//! files, non-finite coordinates, inward and degenerate meshes, flat,
+//! collinear and cospherical point sets, tiny cover instances, voxel
+//! shapes); fuzzing finds are added beside them.
 
 #[path = "../fuzz/fuzz_targets/checks/cover.rs"]
 #[allow(dead_code)]
@@ -26,29 +31,22 @@ mod validate_check;
 use ballcover::mesh::MeshFormat;
 use std::path::PathBuf;
 
+/// Every fixture of `target`, sorted. The folder must exist and hold at
+/// least one input: a missing or empty folder fails, never replays nothing.
 fn fixtures(target: &str) -> Vec<(PathBuf, Vec<u8>)> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures/fuzz")
         .join(target);
+    let rd = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
     let mut out = Vec::new();
-    if let Ok(rd) = std::fs::read_dir(&dir) {
-        for e in rd.flatten() {
-            let p = e.path();
-            let bytes = std::fs::read(&p).unwrap();
-            out.push((p, bytes));
-        }
+    for e in rd {
+        let p = e.unwrap().path();
+        let bytes = std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        out.push((p, bytes));
     }
     out.sort();
+    assert!(!out.is_empty(), "no fuzz fixtures in {}", dir.display());
     out
-}
-
-#[allow(dead_code)] // used by the named tests of binary fixtures
-fn fixture(target: &str, name: &str) -> Vec<u8> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures/fuzz")
-        .join(target)
-        .join(name);
-    std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
 fn replay(target: &str, data: &[u8]) {
@@ -67,14 +65,17 @@ fn replay(target: &str, data: &[u8]) {
 
 #[test]
 fn every_fuzz_fixture_passes_its_check() {
+    let mut replayed = 0;
     for t in [
         "read_obj", "read_stl", "read_ply", "read_off", "validate", "delaunay", "cover", "label",
     ] {
         for (p, data) in fixtures(t) {
             eprintln!("replaying {}", p.display());
             replay(t, &data);
+            replayed += 1;
         }
     }
+    assert!(replayed >= 30, "replayed only {replayed} fixtures");
 }
 
 /// The checks themselves accept well-formed inputs of every target (so a
