@@ -4,7 +4,10 @@
 //! for that row alone (the candidate stage, computed once per mesh, is
 //! added to every row). Goals (Cover issue): hybrid within 1% of the best
 //! lower bound or proven optimal; at most 1 s per row on the bunny and
-//! 1.5 s on the dragon (2 cores, release).
+//! 1.5 s on the dragon (2 cores, release). Each row ends with whether it
+//! meets them (`gap ok`/`gap MISSED`, `time ok`/`time MISSED`; no time goal
+//! for other meshes), and a summary line counts the misses. The rows come
+//! from `pipeline::table`, as in `ballcover table`.
 //!
 //! `BALLCOVER_BENCH_MESHES` (comma separated, relative to the data folder)
 //! and `BALLCOVER_BENCH_OFFSETS` (percent, comma separated) override the
@@ -12,12 +15,26 @@
 //! counters per row; `BALLCOVER_BENCH_ENGINE=highs` (built with
 //! `--features highs`) selects the HiGHS engine.
 
-use ballcover::candidates::candidates;
 use ballcover::mesh::{self, ValidMesh};
-use ballcover::pipeline::cover_candidates;
-use ballcover::settings::Offset;
+use ballcover::pipeline::table;
 use ballcover::{testdata, Settings};
-use std::time::Instant;
+
+/// The goal on a row's seconds for the paper's two meshes.
+fn time_goal(rel: &str) -> Option<f64> {
+    if rel.contains("bunny_closed_34834v") {
+        Some(1.0)
+    } else if rel.contains("dragon_closed_50000v") {
+        Some(1.5)
+    } else {
+        None
+    }
+}
+
+/// Whether a row meets the gap goal: proven optimal, or at most 1% above
+/// the best lower bound.
+fn gap_ok(balls: usize, lower_bound: usize, optimal: bool) -> bool {
+    optimal || (balls as f64) <= 1.01 * lower_bound as f64
+}
 
 fn list(var: &str, default: &str) -> Vec<String> {
     std::env::var(var)
@@ -80,20 +97,20 @@ fn main() {
         "engine: {:?}, HiGHS limit per solve {} s",
         s.cover.engine, s.cover.highs_time_limit_s
     );
+    let (mut rows_total, mut gap_missed, mut time_missed) = (0, 0, 0);
     for rel in &meshes {
         let m = mesh::load(&testdata::mesh_path(rel), None, &s).expect("readable");
         let v = ValidMesh::new(m, &s).expect("valid");
-        let t = Instant::now();
-        let poles = candidates(&v, &s).expect("candidates");
-        let pole_s = t.elapsed().as_secs_f64();
+        let t = table(&v, &s, &offsets).expect("table");
+        let pole_s = t.candidate_seconds;
         println!(
             "{rel}: |P| = {}, |B_eps| = {}, candidate stage {:.3} s",
             v.mesh().positions.len(),
-            poles.balls.len(),
+            t.candidates,
             pole_s
         );
         println!(
-            "{:>9} {:>7} {:>7} {:>5} {:>6} {:>6} {:>7} {:>7} {:>8} {:>10} {:>9} {:>8}",
+            "{:>9} {:>7} {:>7} {:>5} {:>6} {:>6} {:>7} {:>7} {:>8} {:>10} {:>9} {:>8}  goals",
             "Offset %",
             "Greedy",
             "Hybrid",
@@ -107,32 +124,36 @@ fn main() {
             "cover s",
             "seconds"
         );
-        for &pct in &offsets {
-            let eps = Offset::Percent(pct).length(v.report().bbox_longest_edge);
-            let c = poles.with_offset(eps, pct);
-            let row = Settings {
-                offset: Offset::Percent(pct),
-                ..s.clone()
-            };
-            let t = Instant::now();
-            let a = cover_candidates(&v, &c, &row).expect("cover");
-            let cover_s = t.elapsed().as_secs_f64();
+        for row in &t.rows {
+            let a = &row.result;
             let r = &a.report;
             let b = |x: Option<usize>| x.map_or("•".to_string(), |v| v.to_string());
+            let gap = gap_ok(r.balls, r.lower_bound, r.optimal);
+            let time = time_goal(rel).map(|g| row.seconds <= g);
+            rows_total += 1;
+            gap_missed += usize::from(!gap);
+            time_missed += usize::from(time == Some(false));
             println!(
-                "{:>9} {:>7} {:>7} {:>5} {:>6} {:>6} {:>7} {:>7.2} {:>8} {:>10} {:>9.3} {:>8.3}",
-                pct,
+                "{:>9} {:>7} {:>7} {:>5} {:>6} {:>6} {:>7} {:>7.2} {:>8} {:>10} {:>9.3} {:>8.3}  gap {}, time {}{}",
+                row.offset_percent,
                 b(r.greedy_balls),
                 r.balls,
                 b(r.overhead_bounds.lp),
                 b(r.overhead_bounds.thm3),
                 b(r.overhead_bounds.thm4),
                 r.lower_bound,
-                100.0 * (r.balls - r.lower_bound) as f64 / r.lower_bound.max(1) as f64,
+                100.0 * r.balls.saturating_sub(r.lower_bound) as f64 / r.lower_bound.max(1) as f64,
                 if r.optimal { "yes" } else { "no" },
                 r.nonzeros,
-                cover_s,
-                cover_s + pole_s
+                row.cover_seconds,
+                row.seconds,
+                if gap { "ok" } else { "MISSED" },
+                match time {
+                    Some(true) => "ok",
+                    Some(false) => "MISSED",
+                    None => "(no goal)",
+                },
+                r.error.as_ref().map_or(String::new(), |e| format!("; {e}"))
             );
             if std::env::var_os("BALLCOVER_BENCH_FINGERPRINT").is_some() {
                 println!(
@@ -156,5 +177,8 @@ fn main() {
         }
         println!();
     }
+    println!(
+        "goals: {rows_total} rows, gap goal missed in {gap_missed}, time goal missed in {time_missed}"
+    );
     println!("threads: {}", rayon::current_num_threads());
 }
