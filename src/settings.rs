@@ -83,6 +83,18 @@ pub struct Tolerances {
     /// vertex never drops a crossing triangle or stretches a label too far.
     /// Default `1e-6`: more candidate triangles, never fewer.
     pub critical_slack: f64,
+    /// A point within this fraction of the bounding-box diagonal of the
+    /// surface counts as on it: the independent inside oracle
+    /// (`certify::inside`) decides nothing there, so checks of ball centres
+    /// and of labels skip such points (radius-zero balls sit on their
+    /// vertex). Default `1e-9`, far above the round-off of a distance to a
+    /// triangle and far below any mesh feature.
+    #[serde(default = "default_on_surface_relative")]
+    pub on_surface_relative: f64,
+}
+
+fn default_on_surface_relative() -> f64 {
+    1e-9
 }
 
 impl Default for Tolerances {
@@ -92,6 +104,7 @@ impl Default for Tolerances {
             merge_relative: 1e-10,
             snap_relative: 1e-20,
             critical_slack: 1e-6,
+            on_surface_relative: default_on_surface_relative(),
         }
     }
 }
@@ -290,6 +303,7 @@ impl Settings {
             ("tolerances.merge_relative", t.merge_relative),
             ("tolerances.snap_relative", t.snap_relative),
             ("tolerances.critical_slack", t.critical_slack),
+            ("tolerances.on_surface_relative", t.on_surface_relative),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(SettingsError::BadTolerance { name, value });

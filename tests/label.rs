@@ -22,12 +22,17 @@ fn load(rel: &str) -> TriMesh {
 }
 
 /// Compares the labeller (with every triangle as a candidate, so any `u`
-/// works) with the oracle on the given queries, skipping points within
-/// `1e-9` of the box diagonal from the surface. Returns how many compared.
+/// works) with the oracle on the given queries, skipping points on the
+/// surface (`Tolerances::on_surface_relative` of the box diagonal). Returns
+/// how many compared.
 fn agree(m: &TriMesh, queries: &[(ballcover::geom::Point3, u32)]) -> usize {
-    let lab = Labeller::new(&m.positions, &m.triangles, 1e-6);
+    let lab = Labeller::new(
+        &m.positions,
+        &m.triangles,
+        Settings::default().tolerances.critical_slack,
+    );
     let oracle = InsideOracle::new(&m.positions, &m.triangles);
-    let near = 1e-9 * oracle.diagonal();
+    let near = Settings::default().tolerances.on_surface_relative * oracle.diagonal();
     let mut compared = 0;
     for &(u, p) in queries {
         if oracle.distance(u) <= near {
@@ -152,7 +157,11 @@ fn own_triangle_radii_find_every_crossing() {
     ] {
         let m = load(rel);
         let dt = Delaunay::new(&m.positions).unwrap();
-        let lab = Labeller::new(&m.positions, &m.triangles, 1e-6);
+        let lab = Labeller::new(
+            &m.positions,
+            &m.triangles,
+            Settings::default().tolerances.critical_slack,
+        );
         let mut scratch = Default::default();
         let (mut compared, mut crossed) = (0, 0);
         for t in (0..dt.num_finite_tets()).step_by(every) {

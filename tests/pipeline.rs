@@ -37,7 +37,8 @@ fn assert_certified(name: &str, m: &TriMesh, a: &Approximation) {
     for b in &a.balls {
         // Radius-zero balls sit on their vertex, and `--cover surface` balls
         // of triangles no candidate contains on their triangle.
-        if oracle.distance(b.center) > 1e-9 * oracle.diagonal() {
+        let on_surface = Settings::default().tolerances.on_surface_relative;
+        if oracle.distance(b.center) > on_surface * oracle.diagonal() {
             assert_eq!(
                 oracle.classify(b.center),
                 Verdict::Inside,

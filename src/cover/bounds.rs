@@ -361,6 +361,23 @@ pub(crate) fn ceil_bound(l: f64, tol: f64) -> usize {
     }
 }
 
+// Controls of the subgradient ascent. They are not tolerances: every
+// iterate's Lagrangian value is a valid lower bound whatever they are (the
+// bound is rounded with `CoverSettings::bound_tolerance`, the one tolerance
+// that touches validity), so they only trade the ascent's speed against
+// its strength. Fixed, with the values tuned on the shared meshes.
+/// An improvement smaller than this is not one (f64 noise in a sum of
+/// multipliers); also the margin for "ceil(best) already reaches the upper
+/// bound".
+const ASCENT_EPS: f64 = 1e-9;
+/// Polyak's step uses at least this gap between the target and the current
+/// value, so that the step never vanishes when they meet.
+const MIN_POLYAK_GAP: f64 = 1e-3;
+/// Steps without improvement before the step scale is halved.
+const STALL_STEPS: usize = 30;
+/// The ascent stops once the step scale falls below this.
+const MIN_STEP_SCALE: f64 = 1e-4;
+
 /// The best Lagrangian bound found (a valid lower bound on the optimum of
 /// `s`, before rounding), starting from the shares, with at most `iters`
 /// subgradient steps. `ub` is a known cover size (the Polyak target).
@@ -460,7 +477,7 @@ fn subgradient_packed(
             }
             n_avg += 1;
         }
-        if best > ub - 1.0 + 1e-9 && xbar.is_none() {
+        if best > ub - 1.0 + ASCENT_EPS && xbar.is_none() {
             // ceil(best) already equals the upper bound: nothing to gain.
             break;
         }
@@ -484,21 +501,21 @@ fn subgradient_packed(
         if norm == 0.0 {
             break;
         }
-        let step = lambda * (ub - cur).max(1e-3) / norm;
+        let step = lambda * (ub - cur).max(MIN_POLYAK_GAP) / norm;
         for p in 0..s.np() {
             u[p] = (u[p] + step * g[p]).max(0.0);
         }
         cur = packed.value(u, &mut x);
-        if cur > best + 1e-9 {
+        if cur > best + ASCENT_EPS {
             best = cur;
             u_best.copy_from_slice(u);
             stall = 0;
         } else {
             stall += 1;
-            if stall >= 30 {
+            if stall >= STALL_STEPS {
                 lambda *= 0.5;
                 stall = 0;
-                if lambda < 1e-4 {
+                if lambda < MIN_STEP_SCALE {
                     break;
                 }
             }

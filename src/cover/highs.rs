@@ -87,9 +87,14 @@ pub(crate) fn mip(s: &Sub, time_limit_s: f64, tol: f64) -> (Bnb, HighsEnd) {
         return failed();
     };
     m.make_quiet();
+    // HiGHS takes a finite time limit: an unlimited budget (infinite
+    // seconds) becomes one day, a cap of the option's range, not a setting.
     m.set_option("time_limit", time_limit_s.clamp(0.0, 86_400.0));
     m.set_option("mip_rel_gap", 0.0);
     // The objective is integral: an absolute gap below 1 proves optimality.
+    // A fixed consequence of integrality, not a tolerance: 1 - 1e-3 keeps
+    // HiGHS's own round-off of the gap from reaching 1; the dual bound it
+    // reports is still rounded with `bound_tolerance` before it is used.
     m.set_option("mip_abs_gap", 1.0 - 1e-3);
     let Ok(solved) = m.try_solve() else {
         return failed();

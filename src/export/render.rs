@@ -713,6 +713,12 @@ fn shade(
     }
 }
 
+/// The largest picture width or height [`render`] accepts, in pixels: a
+/// size limit (an RGB picture of 16384 x 16384 is 768 MiB), not a
+/// tolerance; larger requests are an option error before anything is
+/// allocated.
+pub const MAX_PICTURE_SIDE: u32 = 16384;
+
 /// Renders the mesh with the balls (over it, or beside it with
 /// `side_by_side`). Deterministic: the same input gives the same pixels.
 ///
@@ -731,9 +737,10 @@ fn shade(
 /// ```
 pub fn render(mesh: &TriMesh, balls: &[Ball], opts: &RenderOptions) -> Result<Image, ExportError> {
     check_balls(balls)?;
-    if opts.width == 0 || opts.height == 0 || opts.width > 16384 || opts.height > 16384 {
+    let max = MAX_PICTURE_SIDE;
+    if opts.width == 0 || opts.height == 0 || opts.width > max || opts.height > max {
         return Err(ExportError::Option(format!(
-            "picture size {}x{} must be between 1x1 and 16384x16384",
+            "picture size {}x{} must be between 1x1 and {max}x{max}",
             opts.width, opts.height
         )));
     }

@@ -7,6 +7,16 @@ use crate::candidates::{candidates, Candidates};
 use crate::mesh::ValidMesh;
 use crate::settings::{Offset, Settings, SettingsError};
 
+/// The smallest offset the search tries, in percent of the longest box
+/// edge: below it every pole ball is effectively its own pole (a search
+/// limit, not a tolerance; the result is reported whatever it is).
+const SMALLEST_PERCENT: f64 = 1e-6;
+
+/// The search stops growing the offset beyond this (percent): a ball grown
+/// by the box diagonal (at most sqrt(3) x 100%) already holds every point, so
+/// a larger offset cannot lower the count.
+const LARGEST_PERCENT: f64 = 400.0;
+
 /// How `--count` found its offset.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct CountSearch {
@@ -63,7 +73,7 @@ pub fn approx_count(
         Ok(k)
     };
     // A bracket: `lo` too small (more than n balls), `hi` small enough.
-    let mut lo = 1e-6;
+    let mut lo = SMALLEST_PERCENT;
     if count_at(lo, &mut steps)? <= n {
         return finish(
             mesh,
@@ -80,7 +90,7 @@ pub fn approx_count(
     while count_at(hi, &mut steps)? > n {
         lo = hi;
         hi *= 4.0;
-        if hi > 400.0 {
+        if hi > LARGEST_PERCENT {
             break;
         }
     }
