@@ -24,6 +24,9 @@ pub enum SettingsError {
     /// A sphere count of zero.
     #[error("the sphere count must be at least 1")]
     BadCount,
+    /// A `--count` search precision that is not a finite number > 0.
+    #[error("setting `count_precision` must be a finite number > 0, got {0}")]
+    BadCountPrecision(f64),
     /// A tolerance is negative, NaN or infinite.
     #[error("tolerance `{name}` must be a finite number >= 0, got {value}")]
     BadTolerance {
@@ -80,13 +83,18 @@ pub struct Tolerances {
     /// vertex never drops a crossing triangle or stretches a label too far.
     /// Default `1e-6`: more candidate triangles, never fewer.
     pub critical_slack: f64,
-    /// A ball centre within this fraction of the bounding-box diagonal from
-    /// the surface counts as on it when balls are verified (the radius-zero
-    /// ball of a point without a pole is centred on its vertex; a
-    /// surface-cover ball of a lone triangle on that triangle), and a
-    /// Voronoi vertex that near is not compared by `--check-labels`.
-    /// Default `1e-9`.
+    /// A point within this fraction of the bounding-box diagonal of the
+    /// surface counts as on it: the independent inside oracle
+    /// (`certify::inside`) decides nothing there, so checks of ball centres
+    /// and of labels skip such points (radius-zero balls sit on their
+    /// vertex). Default `1e-9`, far above the round-off of a distance to a
+    /// triangle and far below any mesh feature.
+    #[serde(default = "default_on_surface_relative")]
     pub on_surface_relative: f64,
+}
+
+fn default_on_surface_relative() -> f64 {
+    1e-9
 }
 
 impl Default for Tolerances {
@@ -96,7 +104,7 @@ impl Default for Tolerances {
             merge_relative: 1e-10,
             snap_relative: 1e-20,
             critical_slack: 1e-6,
-            on_surface_relative: 1e-9,
+            on_surface_relative: default_on_surface_relative(),
         }
     }
 }
@@ -176,7 +184,7 @@ impl std::str::FromStr for Offset {
 }
 
 impl Offset {
-    fn check(self) -> Result<(), SettingsError> {
+    pub(crate) fn check(self) -> Result<(), SettingsError> {
         let v = self.value();
         if v.is_finite() && v > 0.0 {
             Ok(())
@@ -241,6 +249,16 @@ pub struct Settings {
     /// volume) by flipping every triangle. Default `false`: such a mesh is
     /// rejected unless the user asks for the fix.
     pub fix_orientation: bool,
+    /// `--count N` ([`approx_count`](crate::pipeline::approx_count)): the
+    /// offset search stops when its bracket's upper end is within a factor
+    /// `1 +` this of its lower end. Default `0.01` (1%); must be a finite
+    /// number > 0.
+    #[serde(default = "default_count_precision")]
+    pub count_precision: f64,
+}
+
+fn default_count_precision() -> f64 {
+    0.01
 }
 
 impl Default for Settings {
@@ -254,6 +272,7 @@ impl Default for Settings {
             limits: Limits::default(),
             tolerances: Tolerances::default(),
             fix_orientation: false,
+            count_precision: default_count_precision(),
         }
     }
 }
@@ -289,6 +308,9 @@ impl Settings {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(SettingsError::BadTolerance { name, value });
             }
+        }
+        if !(self.count_precision.is_finite() && self.count_precision > 0.0) {
+            return Err(SettingsError::BadCountPrecision(self.count_precision));
         }
         Ok(())
     }

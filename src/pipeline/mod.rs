@@ -1,6 +1,19 @@
 //! The whole pipeline: a valid mesh in, the chosen balls and a report out
 //! (mesh -> Delaunay -> labels -> candidates -> incidence -> cover), with
 //! the time of every stage.
+//!
+//! This module orchestrates ([`approx`], [`cover_candidates`], [`table`]);
+//! `surface` builds the instance of `--cover surface`, and `count` is the
+//! offset search of `--count` ([`approx_count`]).
+//!
+//! Time budget: [`CoverSettings::time_limit_s`](crate::cover::CoverSettings::time_limit_s)
+//! caps all set covers of one call together: every step of
+//! [`approx_count`] and every row of [`table`] gets what is left of it.
+
+mod count;
+mod surface;
+
+pub use count::{approx_count, CountSearch};
 
 use crate::candidates::{candidates, CandidateStats, Candidates, CandidatesError};
 use crate::certify::metrics::{quality, Quality};
@@ -8,7 +21,7 @@ use crate::certify::verify::{verify_cover, CoverVerdict, VerifySettings};
 use crate::cover::{self, CoverError, CoverResult, OverheadBounds, Status};
 use crate::geom::Ball;
 use crate::mesh::ValidMesh;
-use crate::settings::{CoverTarget, Settings};
+use crate::settings::{CoverTarget, Offset, Settings};
 use std::time::Instant;
 
 /// Why the pipeline could not run.
@@ -83,6 +96,9 @@ pub struct ApproxReport {
     pub optimal: bool,
     /// How the set-cover solve ended.
     pub status: Status,
+    /// With [`Status::InternalError`]: which proven bound contradicted the
+    /// cover (a bug; no bound of this report can be trusted).
+    pub error: Option<String>,
     /// The offset, in mesh units.
     pub eps: f64,
     /// The offset, in percent of the longest bounding-box edge.
@@ -140,7 +156,7 @@ pub fn approx(mesh: &ValidMesh, settings: &Settings) -> Result<Approximation, Pi
 /// every triangle in one ball), else [`PipelineError::Unverified`]. Every
 /// function here that returns balls ends with it, so a wrong ball is never
 /// returned, and so never written.
-fn verified(
+pub(crate) fn verified(
     mesh: &ValidMesh,
     settings: &Settings,
     mut a: Approximation,
@@ -167,6 +183,31 @@ fn verified(
     }
 }
 
+/// The set-cover instance of `target` over computed candidates, and the
+/// balls its columns stand for (radius including the offset): the
+/// candidates, then with [`CoverTarget::Surface`] one ball for each triangle
+/// that no candidate contains. [`cover_candidates`] solves this instance.
+pub fn cover_instance(
+    mesh: &ValidMesh,
+    c: &Candidates,
+    target: CoverTarget,
+) -> Result<(cover::Instance, Vec<Ball>), PipelineError> {
+    let eps = c.stats.eps;
+    let (unshifted, generators) = c.pole_balls();
+    let mut all_balls = c.balls.clone();
+    let inst = match target {
+        CoverTarget::Vertices => {
+            cover::incidence(&mesh.mesh().positions, &unshifted, eps, &generators)?
+        }
+        CoverTarget::Surface => {
+            let (inst, added) = surface::triangle_instance(mesh, unshifted, generators, eps)?;
+            all_balls.extend(added);
+            inst
+        }
+    };
+    Ok((inst, all_balls))
+}
+
 /// The set-cover stage over computed candidates (the offset is the one the
 /// candidates were built with).
 pub fn cover_candidates(
@@ -176,20 +217,8 @@ pub fn cover_candidates(
 ) -> Result<Approximation, PipelineError> {
     let eps = c.stats.eps;
     let t0 = Instant::now();
-    let (unshifted, generators) = c.pole_balls();
-    let mut all_balls = c.balls.clone();
-    let (inst, extra) = match settings.target {
-        CoverTarget::Vertices => (
-            cover::incidence(&mesh.mesh().positions, &unshifted, eps, &generators)?,
-            0,
-        ),
-        CoverTarget::Surface => {
-            let (inst, added) = triangle_instance(mesh, unshifted, generators, eps)?;
-            let n = added.len();
-            all_balls.extend(added);
-            (inst, n)
-        }
-    };
+    let (inst, all_balls) = cover_instance(mesh, c, settings.target)?;
+    let extra = all_balls.len() - c.balls.len();
     let incidence_ms = ms(t0);
     let t1 = Instant::now();
     let res = cover::solve(&inst, &settings.cover);
@@ -226,6 +255,7 @@ pub fn cover_candidates(
         overhead_bounds: res.overhead_bounds.clone(),
         optimal: res.optimal,
         status: res.status,
+        error: res.error.clone(),
         eps,
         offset_percent: c.stats.offset_percent,
         nonzeros: res.nonzeros,
@@ -242,206 +272,117 @@ pub fn cover_candidates(
     })
 }
 
-/// The smallest ball around a triangle: centred at its circumcentre when
-/// that lies inside (an acute triangle), else at the middle of its longest
-/// edge; the radius is the largest computed distance to a corner.
-fn smallest_enclosing_ball(
-    a: crate::geom::Point3,
-    b: crate::geom::Point3,
-    c: crate::geom::Point3,
-) -> Ball {
-    use crate::geom::{cross, dist2, dot, sub};
-    let (ab, ac) = (sub(b, a), sub(c, a));
-    let n = cross(ab, ac);
-    let nn = dot(n, n);
-    let mut centre = None;
-    if nn > 0.0 {
-        // Circumcentre relative to a: (|ab|^2 (ac x n) + |ac|^2 (n x ab)) / (2 |n|^2).
-        let (l1, l2) = (dot(ab, ab), dot(ac, ac));
-        let (p, q) = (cross(ac, n), cross(n, ab));
-        let off = [0, 1, 2].map(|k| (l1 * p[k] + l2 * q[k]) / (2.0 * nn));
-        let cc = [a[0] + off[0], a[1] + off[1], a[2] + off[2]];
-        // Inside iff every angle is acute.
-        let acute =
-            dot(ab, ac) > 0.0 && dot(sub(a, b), sub(c, b)) > 0.0 && dot(sub(a, c), sub(b, c)) > 0.0;
-        if acute {
-            centre = Some(cc);
-        }
-    }
-    let centre = centre.unwrap_or_else(|| {
-        let edges = [(a, b), (b, c), (c, a)];
-        let (p, q) = edges
-            .into_iter()
-            .max_by(|x, y| dist2(x.0, x.1).total_cmp(&dist2(y.0, y.1)))
-            .expect("three edges");
-        [
-            (p[0] + q[0]) / 2.0,
-            (p[1] + q[1]) / 2.0,
-            (p[2] + q[2]) / 2.0,
-        ]
-    });
-    Ball::around(centre, [a, b, c].into_iter())
+/// What is left of a time budget of `limit_s` seconds that started at
+/// `start` (never negative).
+pub(crate) fn remaining_s(start: Instant, limit_s: f64) -> f64 {
+    (limit_s - start.elapsed().as_secs_f64()).max(0.0)
 }
 
-/// The set-cover instance whose elements are the triangles: a ball covers a
-/// triangle when it contains its three corners. Triangles that no candidate
-/// contains get their smallest enclosing ball as an extra candidate
-/// (returned with the offset added).
-fn triangle_instance(
-    mesh: &ValidMesh,
-    mut unshifted: Vec<Ball>,
-    mut generators: Vec<Vec<u32>>,
-    eps: f64,
-) -> Result<(cover::Instance, Vec<Ball>), PipelineError> {
-    let m = mesh.mesh();
-    let by_vertex = cover::incidence(&m.positions, &unshifted, eps, &generators)?;
-    let common = |inst: &cover::Instance, t: &[u32; 3]| -> bool {
-        let (a, b, c) = (
-            inst.point_balls(t[0] as usize),
-            inst.point_balls(t[1] as usize),
-            inst.point_balls(t[2] as usize),
-        );
-        a.iter()
-            .any(|x| b.binary_search(x).is_ok() && c.binary_search(x).is_ok())
-    };
-    let mut added = Vec::new();
-    for t in &m.triangles {
-        if !common(&by_vertex, t) {
-            let [a, b, c] = t.map(|i| m.positions[i as usize]);
-            let ball = smallest_enclosing_ball(a, b, c);
-            unshifted.push(ball);
-            let mut g = t.to_vec();
-            g.sort_unstable();
-            generators.push(g);
-            added.push(Ball {
-                center: ball.center,
-                radius: ball.radius + eps,
-            });
-        }
-    }
-    let inst = if added.is_empty() {
-        by_vertex
-    } else {
-        cover::incidence(&m.positions, &unshifted, eps, &generators)?
-    };
-    // Triangles per ball: each triangle listed by the balls containing all
-    // three of its corners.
-    let mut lists: Vec<Vec<u32>> = vec![Vec::new(); inst.num_balls()];
-    for (t, tri) in m.triangles.iter().enumerate() {
-        let (a, b, c) = (
-            inst.point_balls(tri[0] as usize),
-            inst.point_balls(tri[1] as usize),
-            inst.point_balls(tri[2] as usize),
-        );
-        for &x in a {
-            if b.binary_search(&x).is_ok() && c.binary_search(&x).is_ok() {
-                lists[x as usize].push(t as u32);
-            }
-        }
-    }
-    Ok((
-        cover::Instance::from_ball_lists(m.triangles.len(), &lists)?,
-        added,
-    ))
-}
-
-/// How `--count` found its offset.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct CountSearch {
-    /// The sphere count asked for.
-    pub target: usize,
-    /// The offset found, in percent of the longest bounding-box edge: the
-    /// smallest tried whose result has at most `target` balls.
+/// One row of [`table`]: the paper's Tables 1 and 2 at one offset.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct TableRow {
+    /// The offset, in percent of the longest bounding-box edge.
     pub offset_percent: f64,
-    /// Offsets tried (percent) and the ball count at each, in order.
-    pub steps: Vec<(f64, usize)>,
+    /// The pure greedy count (the paper's Greedy column).
+    pub greedy: Option<usize>,
+    /// The hybrid's count |B_f|.
+    pub hybrid: usize,
+    /// Overhead bound from the LP relaxation.
+    pub lp: Option<usize>,
+    /// Overhead bound of Theorem 3.
+    pub thm3: Option<usize>,
+    /// Overhead bound of Theorem 4.
+    pub thm4: Option<usize>,
+    /// Best proven lower bound on the optimum.
+    pub lower_bound: usize,
+    /// Candidate balls |B_eps|.
+    pub candidates: usize,
+    /// Whether the count is proven optimal.
+    pub optimal: bool,
+    /// How the set cover ended.
+    pub status: Status,
+    /// With [`Status::InternalError`]: which bound failed.
+    pub error: Option<String>,
+    /// Seconds of this row's set cover (incidence, solve, quality).
+    pub cover_seconds: f64,
+    /// The whole pipeline for this row alone: `cover_seconds` plus the
+    /// candidate stage (computed once, added to every row).
+    pub seconds: f64,
+    /// The full result of the row.
+    #[serde(skip)]
+    pub result: Approximation,
 }
 
-/// The smallest offset (within a factor `1 + precision`) whose result has
-/// at most `n` balls, and that result. The poles are computed once; each
-/// step of the search is a set cover at another offset (without the
-/// greedy baseline and the LP bound, which only the final run computes).
-/// The count is not strictly monotone in the offset, so the search keeps
-/// the smallest offset it saw meet the target.
+/// The rows of [`table`] and what they share.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Table {
+    /// Candidate balls (one per point), before any offset.
+    pub candidates: usize,
+    /// Seconds of the candidate stage (once for all rows).
+    pub candidate_seconds: f64,
+    /// One row per offset, in the order asked.
+    pub rows: Vec<TableRow>,
+}
+
+/// The paper's table: the candidate stage once, then one set cover per
+/// offset (`offsets_percent`, in percent of the longest bounding-box edge).
+/// The rows share one time budget, `settings.cover.time_limit_s`.
 ///
 /// ```
-/// use ballcover::{mesh::ValidMesh, pipeline::approx_count, shapes, Settings};
+/// use ballcover::{mesh::ValidMesh, pipeline::table, shapes, Settings};
 /// let s = Settings { quality: None, ..Settings::default() };
 /// let torus = ValidMesh::new(shapes::torus(2.0, 0.5, 24, 12), &s).unwrap();
-/// let (a, search) = approx_count(&torus, &s, 10, 0.05).unwrap();
-/// assert!(a.report.balls <= 10);
-/// assert!(search.offset_percent > 0.0);
+/// let t = table(&torus, &s, &[1.0, 10.0]).unwrap();
+/// assert_eq!(t.rows.len(), 2);
+/// assert!(t.rows[1].hybrid <= t.rows[0].hybrid);
+/// assert!(t.rows.iter().all(|r| r.lower_bound <= r.hybrid));
 /// ```
-pub fn approx_count(
+pub fn table(
     mesh: &ValidMesh,
     settings: &Settings,
-    n: usize,
-    precision: f64,
-) -> Result<(Approximation, CountSearch), PipelineError> {
-    use crate::settings::{Offset, SettingsError};
-    if n == 0 {
-        return Err(SettingsError::BadCount.into());
+    offsets_percent: &[f64],
+) -> Result<Table, PipelineError> {
+    for &pct in offsets_percent {
+        Offset::Percent(pct).check()?;
     }
     settings.validate()?;
+    let longest = mesh.report().bbox_longest_edge;
+    let t0 = Instant::now();
     let poles = candidates(mesh, settings)?;
-    let longest = mesh.report().bbox_longest_edge;
-    let mut fast = settings.clone();
-    fast.quality = None;
-    fast.cover.greedy_baseline = false;
-    fast.cover.lp_bound = false;
-    let mut steps = Vec::new();
-    let count_at = |pct: f64, steps: &mut Vec<(f64, usize)>| -> Result<usize, PipelineError> {
+    let candidate_seconds = t0.elapsed().as_secs_f64();
+    let budget = Instant::now();
+    let mut rows = Vec::with_capacity(offsets_percent.len());
+    for &pct in offsets_percent {
+        let t = Instant::now();
         let c = poles.with_offset(Offset::Percent(pct).length(longest), pct);
-        let k = cover_candidates(mesh, &c, &fast)?.report.balls;
-        steps.push((pct, k));
-        Ok(k)
-    };
-    // A bracket: `lo` too small (more than n balls), `hi` small enough.
-    let mut lo = 1e-6;
-    if count_at(lo, &mut steps)? <= n {
-        return finish(mesh, &poles, settings, lo, n, steps);
-    }
-    let mut hi = 1.0;
-    // A ball grown by the box diagonal covers every point: at most 200%.
-    while count_at(hi, &mut steps)? > n {
-        lo = hi;
-        hi *= 4.0;
-        if hi > 400.0 {
-            break;
-        }
-    }
-    while hi / lo > 1.0 + precision {
-        let mid = (lo * hi).sqrt();
-        if count_at(mid, &mut steps)? <= n {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    finish(mesh, &poles, settings, hi, n, steps)
-}
-
-fn finish(
-    mesh: &ValidMesh,
-    poles: &Candidates,
-    settings: &Settings,
-    pct: f64,
-    n: usize,
-    steps: Vec<(f64, usize)>,
-) -> Result<(Approximation, CountSearch), PipelineError> {
-    let longest = mesh.report().bbox_longest_edge;
-    let c = poles.with_offset(crate::settings::Offset::Percent(pct).length(longest), pct);
-    let row = Settings {
-        offset: crate::settings::Offset::Percent(pct),
-        ..settings.clone()
-    };
-    let a = verified(mesh, settings, cover_candidates(mesh, &c, &row)?)?;
-    Ok((
-        a,
-        CountSearch {
-            target: n,
+        let mut row_settings = Settings {
+            offset: Offset::Percent(pct),
+            ..settings.clone()
+        };
+        row_settings.cover.time_limit_s = remaining_s(budget, settings.cover.time_limit_s);
+        let a = cover_candidates(mesh, &c, &row_settings)?;
+        let cover_seconds = t.elapsed().as_secs_f64();
+        let r = &a.report;
+        rows.push(TableRow {
             offset_percent: pct,
-            steps,
-        },
-    ))
+            greedy: r.greedy_balls,
+            hybrid: r.balls,
+            lp: r.overhead_bounds.lp,
+            thm3: r.overhead_bounds.thm3,
+            thm4: r.overhead_bounds.thm4,
+            lower_bound: r.lower_bound,
+            candidates: r.candidates,
+            optimal: r.optimal,
+            status: r.status,
+            error: r.error.clone(),
+            cover_seconds,
+            seconds: cover_seconds + candidate_seconds,
+            result: a,
+        });
+    }
+    Ok(Table {
+        candidates: poles.balls.len(),
+        candidate_seconds,
+        rows,
+    })
 }
