@@ -325,25 +325,7 @@ pub fn uv_sphere(radius: f64, rings: usize, segments: usize) -> TriMesh {
         }
     }
     pos.push([0.0, 0.0, radius]);
-    let ring = |i: usize, j: usize| (1 + i * segments + j % segments) as u32;
-    let top = (pos.len() - 1) as u32;
-    let mut tris = Vec::new();
-    for j in 0..segments {
-        tris.push([0, ring(0, j + 1), ring(0, j)]);
-        tris.push([top, ring(rings - 1, j), ring(rings - 1, j + 1)]);
-    }
-    for i in 0..rings - 1 {
-        for j in 0..segments {
-            let (a, b, c, d) = (
-                ring(i, j),
-                ring(i, j + 1),
-                ring(i + 1, j + 1),
-                ring(i + 1, j),
-            );
-            tris.push([a, b, c]);
-            tris.push([a, c, d]);
-        }
-    }
+    let tris = capped_rings(rings, segments);
     TriMesh::from_parts(pos, tris, "uv sphere")
 }
 
@@ -372,14 +354,24 @@ pub fn cylinder(radius: f64, height: f64, segments: usize, rings: usize) -> TriM
         }
     }
     pos.push([0.0, 0.0, height]);
+    let tris = capped_rings(rings + 1, segments);
+    TriMesh::from_parts(pos, tris, "cylinder")
+}
+
+/// The triangles of `rings` circles of `segments` vertices each, stacked
+/// from bottom to top, joined by quads (two triangles each) and closed by a
+/// fan around a bottom vertex 0 and a top vertex after the rings: vertex
+/// `j` of ring `i` is `1 + i * segments + j`. Outward for rings that run
+/// counter-clockwise seen from above.
+fn capped_rings(rings: usize, segments: usize) -> Vec<[u32; 3]> {
     let ring = |i: usize, j: usize| (1 + i * segments + j % segments) as u32;
-    let top = (pos.len() - 1) as u32;
+    let top = (1 + rings * segments) as u32;
     let mut tris = Vec::new();
     for j in 0..segments {
         tris.push([0, ring(0, j + 1), ring(0, j)]);
-        tris.push([top, ring(rings, j), ring(rings, j + 1)]);
+        tris.push([top, ring(rings - 1, j), ring(rings - 1, j + 1)]);
     }
-    for i in 0..rings {
+    for i in 0..rings - 1 {
         for j in 0..segments {
             let (a, b, c, d) = (
                 ring(i, j),
@@ -391,5 +383,5 @@ pub fn cylinder(radius: f64, height: f64, segments: usize, rings: usize) -> TriM
             tris.push([a, c, d]);
         }
     }
-    TriMesh::from_parts(pos, tris, "cylinder")
+    tris
 }

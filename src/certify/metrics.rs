@@ -172,14 +172,7 @@ pub fn quality(
     };
 
     // Volume of the union by sampling its bounding box.
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for b in balls {
-        for k in 0..3 {
-            lo[k] = lo[k].min(b.center[k] - b.radius);
-            hi[k] = hi[k].max(b.center[k] + b.radius);
-        }
-    }
+    let (lo, hi) = Ball::bounding_box(balls);
     let box_volume: f64 = (0..3).map(|k| (hi[k] - lo[k]).max(0.0)).product();
     let chunks = 64usize;
     let per = s.volume_samples.div_ceil(chunks);

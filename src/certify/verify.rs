@@ -240,14 +240,7 @@ struct BallGrid<'a> {
 
 impl<'a> BallGrid<'a> {
     fn new(balls: &'a [Ball]) -> Self {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for b in balls {
-            for k in 0..3 {
-                lo[k] = lo[k].min(b.center[k] - b.radius);
-                hi[k] = hi[k].max(b.center[k] + b.radius);
-            }
-        }
+        let (lo, hi) = Ball::bounding_box(balls);
         let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
         // About one ball per cell, within the cap.
         let per_axis = ((balls.len() as f64).cbrt().ceil() as usize).clamp(1, GRID_CELLS_PER_AXIS);

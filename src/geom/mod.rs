@@ -35,6 +35,26 @@ impl Ball {
         dist2(q, self.center) <= self.radius * self.radius
     }
 
+    /// The bounding box of the balls `(lower, upper)`; `([inf; 3], [-inf;
+    /// 3])` for none.
+    ///
+    /// ```
+    /// use ballcover::geom::Ball;
+    /// let b = [Ball { center: [0.0; 3], radius: 1.0 }, Ball { center: [3.0, 0.0, 0.0], radius: 0.5 }];
+    /// assert_eq!(Ball::bounding_box(&b), ([-1.0, -1.0, -1.0], [3.5, 1.0, 1.0]));
+    /// ```
+    pub fn bounding_box(balls: &[Ball]) -> (Point3, Point3) {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for b in balls {
+            for k in 0..3 {
+                lo[k] = lo[k].min(b.center[k] - b.radius);
+                hi[k] = hi[k].max(b.center[k] + b.radius);
+            }
+        }
+        (lo, hi)
+    }
+
     /// The smallest ball around `center` that [`contains`](Self::contains)
     /// every point of `points`: the largest distance, raised by an ulp or
     /// two where its square rounds below the squared distance. Rounding is

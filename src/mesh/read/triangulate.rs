@@ -83,6 +83,17 @@ fn fan(mut poly: impl Iterator<Item = u32>, out: &mut Vec<[u32; 3]>) {
     }
 }
 
+/// Work (corner tests) that ear clipping may spend on one polygon: a fixed
+/// guard against runaway input, not a tolerance. It classifies no measured
+/// quantity and cannot change a triangulation, only refuse one: a polygon
+/// that needs more is reported as [`PolygonFailure`] with its face, never
+/// triangulated silently. Real faces (quads, n-gons of CAD exports) use a
+/// tiny fraction of it.
+const EAR_CLIP_BASE_WORK: u64 = 4096;
+/// See [`EAR_CLIP_BASE_WORK`]: the part of the budget that grows with the
+/// polygon's corners.
+const EAR_CLIP_WORK_PER_CORNER: u64 = 256;
+
 /// The projection plane of a non-degenerate polygon: the axis to drop and
 /// the sign of the Newell normal along it. `None` for a polygon with a
 /// repeated vertex or a zero or non-finite normal.
@@ -175,7 +186,7 @@ fn ear_clip(
         }
     }
 
-    let mut budget: u64 = 4096 + 256 * k as u64;
+    let mut budget: u64 = EAR_CLIP_BASE_WORK + EAR_CLIP_WORK_PER_CORNER * k as u64;
     let mut remaining = k;
     let mut i = 1 % k;
     let mut misses = 0;
