@@ -2,7 +2,6 @@
 //! input: `refine MESH split K OUT.off` splits every triangle into four `K`
 //! times; `refine MESH edge F OUT.off` splits edges until none is longer
 //! than the fraction `F` of the bounding-box diagonal.
-use std::io::Write;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
@@ -27,18 +26,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         _ => return Err(format!("unknown refinement `{how}`: split or edge").into()),
     }
-    let mut w = std::io::BufWriter::new(std::fs::File::create(out)?);
-    writeln!(
-        w,
-        "OFF\n{} {} 0",
-        mesh.positions.len(),
-        mesh.triangles.len()
-    )?;
-    for p in &mesh.positions {
-        writeln!(w, "{:?} {:?} {:?}", p[0], p[1], p[2])?;
-    }
-    for t in &mesh.triangles {
-        writeln!(w, "3 {} {} {}", t[0], t[1], t[2])?;
-    }
+    std::fs::write(out, mesh.to_off())?;
     Ok(())
 }

@@ -1,17 +1,9 @@
 //! Writes the generated degenerate shapes as OFF files into a folder, for
 //! trying them with the CLI: `shapes_off OUT_DIR`.
 use ballcover::{refine, shapes};
-use std::io::Write;
 
 fn write(m: &ballcover::mesh::TriMesh, path: &std::path::Path) -> std::io::Result<()> {
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(w, "OFF\n{} {} 0", m.positions.len(), m.triangles.len())?;
-    for p in &m.positions {
-        writeln!(w, "{:?} {:?} {:?}", p[0], p[1], p[2])?;
-    }
-    for t in &m.triangles {
-        writeln!(w, "3 {} {} {}", t[0], t[1], t[2])?;
-    }
+    std::fs::write(path, m.to_off())?;
     Ok(())
 }
 

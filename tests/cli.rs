@@ -600,14 +600,7 @@ fn verify_surface_and_label_check_on_a_refined_mesh() {
         .unwrap(),
     );
     let mesh = dir.join("bunny_split.off");
-    let mut text = format!("OFF\n{} {} 0\n", m.positions.len(), m.triangles.len());
-    for p in &m.positions {
-        text += &format!("{:?} {:?} {:?}\n", p[0], p[1], p[2]);
-    }
-    for t in &m.triangles {
-        text += &format!("3 {} {} {}\n", t[0], t[1], t[2]);
-    }
-    std::fs::write(&mesh, text).unwrap();
+    std::fs::write(&mesh, m.to_off()).unwrap();
     let mesh = mesh.to_string_lossy().into_owned();
 
     let o = ballcover(&["candidates", &mesh, "--check-labels"]);

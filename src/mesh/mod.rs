@@ -88,6 +88,24 @@ impl TriMesh {
         }
     }
 
+    /// The mesh as OFF text (positions printed so that they read back
+    /// bit for bit), for handing a generated or refined mesh to the CLI.
+    ///
+    /// ```
+    /// let c = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
+    /// assert!(c.to_off().starts_with("OFF\n8 12 0\n"));
+    /// ```
+    pub fn to_off(&self) -> String {
+        let mut s = format!("OFF\n{} {} 0\n", self.positions.len(), self.triangles.len());
+        for p in &self.positions {
+            s += &format!("{:?} {:?} {:?}\n", p[0], p[1], p[2]);
+        }
+        for t in &self.triangles {
+            s += &format!("3 {} {} {}\n", t[0], t[1], t[2]);
+        }
+        s
+    }
+
     /// Reverses the winding of every triangle (turns an inward-oriented
     /// surface outward).
     pub fn flip_orientation(&mut self) {
