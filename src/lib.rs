@@ -19,6 +19,7 @@ pub mod pipeline;
 pub mod refine;
 pub mod settings;
 pub mod shapes;
+pub mod solid;
 #[doc(hidden)]
 pub mod testdata;
 

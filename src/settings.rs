@@ -27,6 +27,9 @@ pub enum SettingsError {
     /// A `--count` search precision that is not a finite number > 0.
     #[error("setting `count_precision` must be a finite number > 0, got {0}")]
     BadCountPrecision(f64),
+    /// A `--scale` that is not a finite number > 0.
+    #[error("the scale must be a finite number > 0 (0.001 turns millimetres into metres), got {0}")]
+    BadScale(f64),
     /// A tolerance is negative, NaN or infinite.
     #[error("tolerance `{name}` must be a finite number >= 0, got {value}")]
     BadTolerance {
@@ -91,6 +94,20 @@ pub struct Tolerances {
     /// triangle and far below any mesh feature.
     #[serde(default = "default_on_surface_relative")]
     pub on_surface_relative: f64,
+    /// On the winding-number path (`--inside winding`), a point whose
+    /// generalized winding number is within this of 1/2 is on the solid's
+    /// boundary as far as the input can tell (a hole's closing sheet passes
+    /// there): it is labelled outside, so never a ball centre, and counted
+    /// in the report. Default `1e-3`: the winding number itself is exact
+    /// for closed meshes and within about `1e-12` elsewhere, so this is not
+    /// a rounding margin but a distance from the level set, where a centre
+    /// would sit on the boundary of the solid.
+    #[serde(default = "default_winding_level")]
+    pub winding_level: f64,
+}
+
+fn default_winding_level() -> f64 {
+    1e-3
 }
 
 fn default_on_surface_relative() -> f64 {
@@ -105,6 +122,7 @@ impl Default for Tolerances {
             snap_relative: 1e-20,
             critical_slack: 1e-6,
             on_surface_relative: default_on_surface_relative(),
+            winding_level: default_winding_level(),
         }
     }
 }
@@ -223,6 +241,37 @@ impl std::str::FromStr for CoverTarget {
     }
 }
 
+/// How inside and outside are decided (`--inside`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InsideChoice {
+    /// The paper's exact ray shooting when the mesh (after the repairs that
+    /// keep it one closed manifold: removing degenerate and duplicate
+    /// faces, turning an inward surface outward) is a valid single closed
+    /// manifold, else the generalized winding number.
+    #[default]
+    Auto,
+    /// The paper's exact ray shooting only: a mesh that is not one closed,
+    /// manifold, outward shell is refused (as before `--inside` existed).
+    Exact,
+    /// The generalized winding number, for every mesh.
+    Winding,
+}
+
+impl std::str::FromStr for InsideChoice {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "auto" => Ok(InsideChoice::Auto),
+            "exact" => Ok(InsideChoice::Exact),
+            "winding" => Ok(InsideChoice::Winding),
+            _ => Err(format!(
+                "unknown inside method `{s}`: expected `auto`, `exact` or `winding`"
+            )),
+        }
+    }
+}
+
 /// Every setting of the pipeline.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Settings {
@@ -255,6 +304,18 @@ pub struct Settings {
     /// number > 0.
     #[serde(default = "default_count_precision")]
     pub count_precision: f64,
+    /// How inside and outside are decided. Default [`InsideChoice::Auto`].
+    #[serde(default)]
+    pub inside: InsideChoice,
+    /// Every coordinate is multiplied by this on reading (`--scale`;
+    /// `0.001` turns millimetres into metres); reports and outputs are in
+    /// the scaled units. Default `1`; must be finite and positive.
+    #[serde(default = "default_scale")]
+    pub scale: f64,
+}
+
+fn default_scale() -> f64 {
+    1.0
 }
 
 fn default_count_precision() -> f64 {
@@ -273,6 +334,8 @@ impl Default for Settings {
             tolerances: Tolerances::default(),
             fix_orientation: false,
             count_precision: default_count_precision(),
+            inside: InsideChoice::Auto,
+            scale: default_scale(),
         }
     }
 }
@@ -304,6 +367,7 @@ impl Settings {
             ("tolerances.snap_relative", t.snap_relative),
             ("tolerances.critical_slack", t.critical_slack),
             ("tolerances.on_surface_relative", t.on_surface_relative),
+            ("tolerances.winding_level", t.winding_level),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(SettingsError::BadTolerance { name, value });
@@ -311,6 +375,9 @@ impl Settings {
         }
         if !(self.count_precision.is_finite() && self.count_precision > 0.0) {
             return Err(SettingsError::BadCountPrecision(self.count_precision));
+        }
+        if !(self.scale.is_finite() && self.scale > 0.0) {
+            return Err(SettingsError::BadScale(self.scale));
         }
         Ok(())
     }

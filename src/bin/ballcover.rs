@@ -134,9 +134,23 @@ struct InputArgs {
     #[arg(long, value_name = "obj|stl|ply|off")]
     format: Option<MeshFormat>,
     /// Accept a mesh whose only defect is inward orientation (negative
-    /// volume) by flipping every triangle. Never done without this flag.
+    /// volume) by flipping every triangle, also with `--inside exact`
+    /// (`auto` flips it anyway, and says so).
     #[arg(long)]
     fix_orientation: bool,
+    /// How inside is decided. `auto`: the paper's exact ray shooting for
+    /// one closed, manifold, outward shell (after dropping degenerate and
+    /// repeated faces), else the generalized winding number, which takes
+    /// several shells (their union), holes, non-manifold edges and flipped
+    /// shells. `exact`: refuse any mesh the paper's method does not take.
+    /// `winding`: the winding number for every mesh.
+    #[arg(long, value_name = "auto|exact|winding", default_value = "auto")]
+    inside: ballcover::settings::InsideChoice,
+    /// Multiply every coordinate by this on reading (`0.001` turns a mesh
+    /// in millimetres into metres); the report and every output are in
+    /// the scaled units.
+    #[arg(long, value_name = "S", default_value_t = 1.0, allow_hyphen_values = true)]
+    scale: f64,
 }
 
 #[derive(Args, Debug)]
@@ -427,6 +441,8 @@ fn read_input(input: &InputArgs, settings: &Settings) -> anyhow::Result<TriMesh>
 fn settings_for(input: &InputArgs) -> anyhow::Result<Settings> {
     let settings = Settings {
         fix_orientation: input.fix_orientation,
+        inside: input.inside,
+        scale: input.scale,
         ..Settings::default()
     };
     settings.validate()?;
@@ -474,6 +490,11 @@ fn valid_input(
 /// method assumes a solid bounded by the mesh, and near the crossings
 /// inside and outside are ill-defined.
 fn warn_if_self_intersecting(mesh: &mesh::ValidMesh) {
+    // The winding number is defined across crossings (overlapping shells
+    // cross by nature): nothing to warn about there.
+    if mesh.inside() == mesh::InsideMethod::Winding {
+        return;
+    }
     let n = mesh.self_intersections().len();
     if n > 0 {
         eprintln!(
@@ -880,6 +901,7 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
         on_surface_relative: settings.tolerances.on_surface_relative,
         surface: args.cover == ballcover::settings::CoverTarget::Surface,
         max_radius: None,
+        inside: ballcover::pipeline::inside_rule(&mesh),
     };
     let v = ballcover::certify::verify::verify_cover(&m.positions, &m.triangles, &balls, &check);
     let q = ballcover::certify::metrics::quality(
@@ -888,6 +910,7 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
         mesh.report().volume,
         &balls,
         &ballcover::certify::metrics::MetricSettings::default(),
+        ballcover::pipeline::inside_rule(&mesh),
     );
     finish_progress();
     let mut out = std::io::stdout().lock();
@@ -948,7 +971,7 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn verdict_code(report: &CheckReport) -> ExitCode {
-    ExitCode::from(if report.valid { 0 } else { 1 })
+    ExitCode::from(if report.accepted { 0 } else { 1 })
 }
 
 fn print_report(report: &CheckReport, json: bool) -> anyhow::Result<()> {
@@ -1020,13 +1043,33 @@ fn report_text(r: &CheckReport) -> String {
         s += "verdict            valid: the mesh meets ballcover's preconditions\n";
     } else {
         s += &format!(
-            "verdict            INVALID: {} kind(s) of defect\n",
+            "defects            {} kind(s), as read\n",
             r.defects.len()
         );
         for d in &r.defects {
             s += &format!(
                 "  {} x{}: {}\n      first at {}\n",
                 d.kind, d.count, d.message, d.first
+            );
+        }
+    }
+    for rep in &r.repairs {
+        s += &format!("repair             {}\n", rep.message);
+    }
+    match (r.accepted, r.inside_method) {
+        (true, Some(m)) => {
+            let how = match m {
+                mesh::InsideMethod::Exact => "inside by the paper's exact ray shooting",
+                mesh::InsideMethod::Winding => {
+                    "inside by the generalized winding number (the solid is where it is at least 1/2)"
+                }
+            };
+            s += &format!("verdict            accepted: {how}\n");
+        }
+        _ => {
+            s += &format!(
+                "verdict            REFUSED: {}\n",
+                r.refusal.as_deref().unwrap_or("the mesh does not meet the preconditions")
             );
         }
     }

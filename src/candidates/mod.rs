@@ -16,13 +16,15 @@
 //! number of threads.
 
 mod free_edges;
+mod winding;
 
 use crate::certify::inside::{InsideOracle, Verdict};
 use crate::delaunay::{Delaunay, DelaunayError};
 use crate::geom::{self, Ball, Point3};
 use crate::label::{DecidedBy, Label, Labeller, Scratch};
-use crate::mesh::ValidMesh;
+use crate::mesh::{InsideMethod, ValidMesh};
 use crate::settings::Settings;
+use crate::solid::WindingNumber;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
@@ -36,6 +38,19 @@ pub enum CandidatesError {
     /// Invalid settings.
     #[error(transparent)]
     Settings(#[from] crate::settings::SettingsError),
+    /// No Voronoi vertex of the points lies in the solid: nothing to centre
+    /// a ball on (a flat or nearly flat sheet, or a soup whose winding
+    /// number stays below 1/2).
+    #[error(
+        "the solid is empty: no Voronoi vertex of the {points} points has a winding number of at \
+         least 1/2 ({near} within the tolerance of 1/2); an open sheet bounds no solid"
+    )]
+    EmptySolid {
+        /// Sample points.
+        points: usize,
+        /// Voronoi vertices labelled within the level tolerance.
+        near: usize,
+    },
 }
 
 /// How many labels each rule decided.
@@ -54,6 +69,12 @@ pub struct LabelCounts {
     /// Through Voronoi edges that no triangle can meet, from a vertex
     /// labelled otherwise.
     pub free_edges: usize,
+    /// By the generalized winding number (the winding path).
+    pub winding: usize,
+    /// Of those, within `Tolerances::winding_level` of 1/2: on the solid's
+    /// boundary as far as the input tells (a hole's closing sheet),
+    /// labelled outside.
+    pub winding_near_level: usize,
 }
 
 /// The comparison of every Voronoi vertex's label with the independent
@@ -251,6 +272,9 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     };
 
     let t0 = Instant::now();
+    if mesh.inside() == InsideMethod::Winding {
+        return winding_candidates(mesh, settings, stats, t0);
+    }
     // The Delaunay construction is single threaded: prepare the labeller on
     // the other core meanwhile.
     let ((dt, delaunay_ms), (labeller, prepare_ms)) = rayon::join(
@@ -285,19 +309,7 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     // estimate, which only orders the cells; they are labelled outside
     // before the search, join no free-edge component and pass nothing on by
     // Lemma 2, so no decision depends on where exactly they are.
-    let (centres, (radii2, far)): (Vec<Point3>, (Vec<f64>, Vec<bool>)) = (0..dt.num_finite_tets())
-        .into_par_iter()
-        .map(|t| match dt.circumsphere_near(t) {
-            Ok((c, r2)) => (c, (r2, false)),
-            Err(c) => (
-                c,
-                (
-                    geom::dist2(c, dt.points()[dt.tet_vertices(t)[0] as usize]),
-                    true,
-                ),
-            ),
-        })
-        .unzip();
+    let (centres, (radii2, far)) = voronoi_vertices(&dt);
     let cells = cells_by_distance(&dt, &centres);
     stats.timings_ms.voronoi = ms(t1);
     let t1 = Instant::now();
@@ -351,6 +363,139 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     stats.timings_ms.total = ms(t0) - stats.timings_ms.check;
     c.stats = stats;
     Ok(c)
+}
+
+/// The Voronoi vertices of `dt`: each circumcentre, its squared radius,
+/// and whether it is certainly outside the points' bounding box (then the
+/// centre is an estimate, which only orders the cells).
+fn voronoi_vertices(dt: &Delaunay) -> (Vec<Point3>, (Vec<f64>, Vec<bool>)) {
+    (0..dt.num_finite_tets())
+        .into_par_iter()
+        .map(|t| match dt.circumsphere_near(t) {
+            Ok((c, r2)) => (c, (r2, false)),
+            Err(c) => (
+                c,
+                (
+                    geom::dist2(c, dt.points()[dt.tet_vertices(t)[0] as usize]),
+                    true,
+                ),
+            ),
+        })
+        .unzip()
+}
+
+/// [`candidates`] on the winding-number path.
+fn winding_candidates(
+    mesh: &ValidMesh,
+    settings: &Settings,
+    mut stats: CandidateStats,
+    t0: Instant,
+) -> Result<Candidates, CandidatesError> {
+    let m = mesh.mesh();
+    let ((dt, delaunay_ms), (wn, prepare_ms)) = rayon::join(
+        || {
+            let t = Instant::now();
+            (Delaunay::new(&m.positions), ms(t))
+        },
+        || {
+            let t = Instant::now();
+            (WindingNumber::new(&m.positions, &m.triangles), ms(t))
+        },
+    );
+    let dt = dt?;
+    stats.timings_ms.delaunay = delaunay_ms;
+    stats.timings_ms.prepare = prepare_ms;
+    stats.voronoi_vertices = dt.num_finite_tets();
+    let t1 = Instant::now();
+    let (centres, (_, far)) = voronoi_vertices(&dt);
+    stats.timings_ms.voronoi = ms(t1);
+    let t1 = Instant::now();
+    let level = settings.tolerances.winding_level;
+    let search = winding::pole_search(&dt, &centres, &far, &wn, level, &mut stats);
+    stats.timings_ms.label = ms(t1);
+    stats.rounds = search.rounds;
+    stats.labels.winding_near_level = search.near_level;
+    stats.labelled_vertices = search.labels.iter().filter(|&&l| l != UNKNOWN).count();
+    stats.inside_vertices = search.labels.iter().filter(|&&l| l == INSIDE).count();
+    if stats.inside_vertices == 0 {
+        return Err(CandidatesError::EmptySolid {
+            points: m.positions.len(),
+            near: search.near_level,
+        });
+    }
+    if settings.check_labels {
+        let t3 = Instant::now();
+        stats.label_check = Some(check_winding_labels(
+            m,
+            &centres,
+            &far,
+            &wn,
+            &search.labels,
+            settings,
+        ));
+        stats.timings_ms.check = ms(t3);
+    }
+    let t2 = Instant::now();
+    let eps = stats.eps;
+    let mut c = build_balls(&dt, &m.positions, &centres, &search.pole, eps);
+    stats.poleless_points = search.pole.iter().filter(|p| p.is_none()).count();
+    stats.candidates = c.balls.len();
+    stats.timings_ms.candidates = ms(t2);
+    stats.timings_ms.total = ms(t0) - stats.timings_ms.check;
+    c.stats = stats;
+    Ok(c)
+}
+
+/// Every Voronoi vertex by the winding number, against the independent
+/// oracle's winding number (`certify::inside`, rule `Winding`) and the
+/// pole search's labels.
+fn check_winding_labels(
+    m: &crate::mesh::TriMesh,
+    centres: &[Point3],
+    far: &[bool],
+    wn: &WindingNumber,
+    search_labels: &[u8],
+    settings: &Settings,
+) -> LabelCheck {
+    use crate::certify::inside::InsideRule;
+    let oracle = InsideOracle::with_rule(&m.positions, &m.triangles, InsideRule::Winding);
+    let margin = settings.tolerances.on_surface_relative * oracle.diagonal();
+    let level = settings.tolerances.winding_level;
+    let rows: Vec<(bool, Option<Option<f64>>)> = (0..centres.len())
+        .into_par_iter()
+        .map(|t| {
+            let ours = !far[t] && wn.side(centres[t], level) == crate::solid::Side::Inside;
+            let theirs = (!far[t] && oracle.distance(centres[t]) > margin)
+                .then(|| oracle.winding(centres[t]));
+            (ours, theirs)
+        })
+        .collect();
+    let mut check = LabelCheck::default();
+    for (t, (ours, theirs)) in rows.into_iter().enumerate() {
+        let known = search_labels[t];
+        if known != UNKNOWN && (known == INSIDE) != ours {
+            check.search_mismatches += 1;
+        }
+        match theirs {
+            None => check.near_surface += 1,
+            Some(None) => check.undecided += 1,
+            // Within the level tolerance the two may differ by design: ours
+            // says outside there.
+            Some(Some(w)) if (w - 0.5).abs() < level && !ours => check.near_surface += 1,
+            Some(Some(w)) => {
+                check.compared += 1;
+                if (w >= 0.5) != ours {
+                    check.disagreements += 1;
+                    check.inside_but_oracle_outside += usize::from(ours);
+                    check
+                        .first_disagreement
+                        .get_or_insert((t, centres[t], ours));
+                }
+            }
+        }
+    }
+    check.passed = check.disagreements == 0 && check.search_mismatches == 0;
+    check
 }
 
 /// Fewest items of a round's bookkeeping (a few nanoseconds each) that a

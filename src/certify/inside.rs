@@ -1,6 +1,15 @@
-//! An inside/outside oracle independent of `label`: ray parity over a
+//! An inside/outside oracle independent of `label` and `solid`: ray parity
+//! (or, for any mesh, the generalized winding number) over a
 //! bounding-volume hierarchy of the triangles, in f64, and the distance to
 //! the surface.
+//!
+//! The winding number is the signed count of the ray's crossings with the
+//! mesh plus a cone over its boundary chain (every boundary edge `a -> b`
+//! closed by the triangle `o, b, a` for a fixed apex `o`, which makes mesh
+//! and cone a cycle), less the cone's solid angle. A cone triangle nearly
+//! through the query point is avoided by moving the apex: the crossing and
+//! the solid angle of each cone triangle are then decided far from their
+//! discontinuity, and agree.
 //!
 //! A ray is cast in one of a few fixed, irrational directions and its
 //! crossings are counted with the Möller–Trumbore test. When a crossing
@@ -60,13 +69,37 @@ struct Node {
     count: u32,
 }
 
-/// Ray-parity inside test and distance queries over a closed triangle mesh.
+/// Which solid the oracle decides.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InsideRule {
+    /// Odd number of crossings: the inside of a closed surface.
+    #[default]
+    Parity,
+    /// Generalized winding number at least 1/2: any mesh.
+    Winding,
+}
+
+/// Apex offsets from the box centre, in box diagonals, tried in turn.
+const APEXES: [Point3; 4] = [
+    [0.0, 0.0, 0.0],
+    [0.123_7, -0.237_1, 0.312_9],
+    [-0.271_3, 0.191_7, -0.141_1],
+    [0.331_1, 0.297_3, -0.263_9],
+];
+
+/// Ray-parity (or winding-number) inside test and distance queries over a
+/// triangle mesh.
 #[derive(Clone, Debug)]
 pub struct InsideOracle {
     tris: Vec<[Point3; 3]>,
     order: Vec<u32>,
     nodes: Vec<Node>,
     diagonal: f64,
+    rule: InsideRule,
+    /// The boundary chain: directed edges with their net multiplicity.
+    boundary: Vec<(Point3, Point3, f64)>,
+    centre: Point3,
 }
 
 /// Outcome of an oracle query.
@@ -112,6 +145,9 @@ impl InsideOracle {
             tris,
             nodes: Vec::new(),
             diagonal,
+            rule: InsideRule::Parity,
+            boundary: boundary_chain(positions, triangles),
+            centre: [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0),
         };
         if !oracle.tris.is_empty() {
             oracle.nodes.push(Node {
@@ -123,6 +159,72 @@ impl InsideOracle {
             oracle.build(0, 0, oracle.tris.len());
         }
         oracle
+    }
+
+    /// As [`InsideOracle::new`], deciding by `rule`.
+    ///
+    /// ```
+    /// use ballcover::certify::inside::{InsideOracle, InsideRule, Verdict};
+    /// // Two overlapping cubes: parity calls the overlap outside, the
+    /// // winding number (2 there) inside.
+    /// let a = ballcover::shapes::cuboid([0.0; 3], [2.0, 1.0, 1.0]);
+    /// let mut p = a.positions.clone();
+    /// p.extend(a.positions.iter().map(|q| [q[0] + 1.0, q[1], q[2]]));
+    /// let mut t = a.triangles.clone();
+    /// t.extend(a.triangles.iter().map(|f| f.map(|i| i + 8)));
+    /// let parity = InsideOracle::new(&p, &t);
+    /// let winding = InsideOracle::with_rule(&p, &t, InsideRule::Winding);
+    /// assert_eq!(parity.classify([1.5, 0.5, 0.5]), Verdict::Outside);
+    /// assert_eq!(winding.classify([1.5, 0.5, 0.5]), Verdict::Inside);
+    /// assert_eq!(winding.winding([1.5, 0.5, 0.5]), Some(2.0));
+    /// ```
+    pub fn with_rule(positions: &[Point3], triangles: &[[u32; 3]], rule: InsideRule) -> Self {
+        let mut o = Self::new(positions, triangles);
+        o.rule = rule;
+        o
+    }
+
+    /// The generalized winding number at `x`, or `None` when every ray
+    /// direction and apex came too close to a degenerate crossing.
+    pub fn winding(&self, x: Point3) -> Option<f64> {
+        for d in DIRECTIONS {
+            let Some((_, signed)) = self.crossings(x, d) else {
+                continue;
+            };
+            for off in APEXES {
+                let o = [0, 1, 2].map(|k| self.centre[k] + off[k] * self.diagonal);
+                if let Some((cross, angle)) = self.cone(x, d, o) {
+                    return Some(
+                        signed as f64 + cross - angle / (4.0 * std::f64::consts::PI),
+                    );
+                }
+            }
+        }
+        None
+    }
+
+    /// The cone's signed crossings with the ray from `x` along `d`, and its
+    /// solid angle at `x`; `None` when a cone triangle nearly passes
+    /// through `x`.
+    fn cone(&self, x: Point3, d: Point3, o: Point3) -> Option<(f64, f64)> {
+        let (mut cross, mut angle) = (0.0, 0.0);
+        for &(a, b, k) in &self.boundary {
+            let t = [o, b, a];
+            let [p, q, r] = t.map(|v| geom::sub(v, x));
+            let (lp, lq, lr) = (geom::norm(p), geom::norm(q), geom::norm(r));
+            let det = geom::dot(p, geom::cross(q, r));
+            if det.abs() <= MARGIN * lp * lq * lr {
+                return None;
+            }
+            let denom = lp * lq * lr + geom::dot(p, q) * lr + geom::dot(p, r) * lq + geom::dot(q, r) * lp;
+            angle += k * 2.0 * det.atan2(denom);
+            match ray_triangle(x, d, &t) {
+                Crossing::Yes(s) => cross += k * f64::from(s),
+                Crossing::No => {}
+                Crossing::Unsure => return None,
+            }
+        }
+        Some((cross, angle))
     }
 
     /// Length of the diagonal of the triangles' bounding box.
@@ -181,8 +283,15 @@ impl InsideOracle {
 
     /// Inside, outside, or undecided (every direction nearly degenerate).
     pub fn classify(&self, x: Point3) -> Verdict {
+        if self.rule == InsideRule::Winding {
+            return match self.winding(x) {
+                Some(w) if w >= 0.5 => Verdict::Inside,
+                Some(_) => Verdict::Outside,
+                None => Verdict::Undecided,
+            };
+        }
         for d in DIRECTIONS {
-            if let Some(count) = self.crossings(x, d) {
+            if let Some((count, _)) = self.crossings(x, d) {
                 return if count % 2 == 1 {
                     Verdict::Inside
                 } else {
@@ -193,14 +302,15 @@ impl InsideOracle {
         Verdict::Undecided
     }
 
-    /// Number of triangles crossed by the ray from `x` along `d`, or `None`
+    /// Number of triangles crossed by the ray from `x` along `d`, and the
+    /// signed number (+1 where the normal points along the ray), or `None`
     /// when a crossing is too close to degenerate to count.
-    fn crossings(&self, x: Point3, d: Point3) -> Option<usize> {
+    fn crossings(&self, x: Point3, d: Point3) -> Option<(usize, i64)> {
         if self.nodes.is_empty() {
-            return Some(0);
+            return Some((0, 0));
         }
         let inv = d.map(|c| 1.0 / c);
-        let mut count = 0;
+        let (mut count, mut signed) = (0, 0i64);
         let mut stack = vec![0usize];
         while let Some(n) = stack.pop() {
             let node = &self.nodes[n];
@@ -214,13 +324,16 @@ impl InsideOracle {
             }
             for &t in &self.order[node.first as usize..(node.first + node.count) as usize] {
                 match ray_triangle(x, d, &self.tris[t as usize]) {
-                    Crossing::Yes => count += 1,
+                    Crossing::Yes(s) => {
+                        count += 1;
+                        signed += i64::from(s);
+                    }
                     Crossing::No => {}
                     Crossing::Unsure => return None,
                 }
             }
         }
-        Some(count)
+        Some((count, signed))
     }
 
     /// Distance from `x` to the nearest point of the surface.
@@ -261,7 +374,8 @@ impl InsideOracle {
 }
 
 enum Crossing {
-    Yes,
+    /// Crossed; +1 where the triangle's normal points along the ray.
+    Yes(i8),
     No,
     Unsure,
 }
@@ -320,10 +434,37 @@ fn ray_triangle(x: Point3, d: Point3, t: &[Point3; 3]) -> Crossing {
         return Crossing::Unsure; // the start point is (nearly) on the triangle
     }
     if dist > 0.0 {
-        Crossing::Yes
+        // det = e1 . (d x e2) = -d . n
+        Crossing::Yes(if det < 0.0 { 1 } else { -1 })
     } else {
         Crossing::No
     }
+}
+
+/// Every directed edge that the triangles run along more often one way
+/// than the other, with the difference: the boundary chain.
+fn boundary_chain(positions: &[Point3], triangles: &[[u32; 3]]) -> Vec<(Point3, Point3, f64)> {
+    let mut net: std::collections::BTreeMap<(u32, u32), i64> = std::collections::BTreeMap::new();
+    for t in triangles {
+        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+            continue;
+        }
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            *net.entry((a.min(b), a.max(b))).or_default() += if a < b { 1 } else { -1 };
+        }
+    }
+    net.into_iter()
+        .filter(|&(_, n)| n != 0)
+        .map(|((a, b), n)| {
+            let (pa, pb) = (positions[a as usize], positions[b as usize]);
+            if n > 0 {
+                (pa, pb, n as f64)
+            } else {
+                (pb, pa, -n as f64)
+            }
+        })
+        .collect()
 }
 
 fn box_dist2(x: Point3, lo: Point3, hi: Point3) -> f64 {

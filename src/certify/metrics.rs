@@ -3,7 +3,7 @@
 //! mesh) and the volume ratio. Independent of the pipeline: it uses only
 //! the mesh, the balls, and the [`InsideOracle`].
 
-use super::inside::{InsideOracle, Verdict};
+use super::inside::{InsideOracle, InsideRule, Verdict};
 use crate::geom::{self, kdtree::KdTree, Ball, Point3};
 use rayon::prelude::*;
 
@@ -87,15 +87,16 @@ impl<'a> BallIndex<'a> {
     }
 }
 
-/// Measures a ball set against a closed mesh (`volume` is the mesh's
-/// enclosed volume, as `check` reports it).
+/// Measures a ball set against a mesh (`volume` is the mesh's enclosed
+/// volume, as `check` reports it; `rule` decides what is inside).
 ///
 /// ```
 /// use ballcover::certify::metrics::{quality, MetricSettings};
 /// use ballcover::geom::Ball;
 /// let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
 /// let big = [Ball { center: [0.5; 3], radius: 0.9 }];
-/// let q = quality(&cube.positions, &cube.triangles, 1.0, &big, &MetricSettings::default());
+/// let rule = ballcover::certify::inside::InsideRule::Parity;
+/// let q = quality(&cube.positions, &cube.triangles, 1.0, &big, &MetricSettings::default(), rule);
 /// assert_eq!(q.vertex_coverage, 1.0);
 /// assert_eq!(q.surface_coverage, 1.0);
 /// assert!((q.max_protrusion - 0.4).abs() < 0.01); // the sphere reaches 0.4 beyond a face
@@ -107,9 +108,10 @@ pub fn quality(
     volume: f64,
     balls: &[Ball],
     s: &MetricSettings,
+    rule: InsideRule,
 ) -> Quality {
     let index = BallIndex::new(balls);
-    let oracle = InsideOracle::new(positions, triangles);
+    let oracle = InsideOracle::with_rule(positions, triangles, rule);
     let vertex_coverage = fraction(
         positions
             .par_iter()

@@ -7,10 +7,10 @@
 //! Nothing here comes from the pipeline: coverage uses its own uniform grid
 //! over the balls (exact in the same sense as the brute force of
 //! [`super::coverage`]: a point is covered when its squared distance to a
-//! centre is at most the squared radius), centres go to the ray-parity
-//! [`InsideOracle`].
+//! centre is at most the squared radius), centres go to the ray-parity (or
+//! winding-number) [`InsideOracle`].
 
-use super::inside::{InsideOracle, Verdict};
+use super::inside::{InsideOracle, InsideRule, Verdict};
 use crate::geom::{self, Ball, Point3};
 use rayon::prelude::*;
 
@@ -31,6 +31,10 @@ pub struct VerifySettings {
     /// empty of sample points, so no larger than the diagonal); `None`
     /// checks no radius.
     pub max_radius: Option<f64>,
+    /// Which solid the centres must be in: the parity of a closed surface,
+    /// or the winding number's (a mesh the pipeline took by the winding
+    /// number).
+    pub inside: InsideRule,
 }
 
 impl Default for VerifySettings {
@@ -39,6 +43,7 @@ impl Default for VerifySettings {
             on_surface_relative: 1e-9,
             surface: false,
             max_radius: None,
+            inside: InsideRule::Parity,
         }
     }
 }
@@ -170,7 +175,7 @@ pub fn verify_cover(
             .reduce(|| f64::NEG_INFINITY, f64::max)
     };
 
-    let oracle = InsideOracle::new(positions, triangles);
+    let oracle = InsideOracle::with_rule(positions, triangles, settings.inside);
     let near = settings.on_surface_relative * oracle.diagonal();
     let verdicts: Vec<Option<Verdict>> = balls
         .par_iter()

@@ -5,6 +5,7 @@
 mod intersect;
 mod merge;
 pub mod read;
+pub mod repair;
 pub mod validate;
 
 use crate::geom::Point3;
@@ -13,9 +14,10 @@ use std::fmt;
 pub use intersect::self_intersecting_triangles;
 pub use merge::{merge_close_vertices, snap_tiny_coordinates};
 pub use read::{read_bytes, read_path, At, MeshFormat, ReadError};
+pub use repair::{InsideMethod, Repair, RepairKind};
 pub use validate::{validate, validate_with, CheckReport, Defect, DefectKind};
 
-use crate::settings::Settings;
+use crate::settings::{InsideChoice, Settings};
 
 /// A triangle mesh after reading: welded positions (no two equal, every one
 /// referenced by a triangle) and triangles as indices into `positions`,
@@ -258,32 +260,45 @@ pub fn load_bytes(
 
 /// The repairs every loaded mesh gets, each counted in its provenance.
 fn clean(mesh: &mut TriMesh, settings: &Settings) {
+    if settings.scale != 1.0 {
+        for p in &mut mesh.positions {
+            for c in p.iter_mut() {
+                *c *= settings.scale;
+            }
+        }
+    }
     snap_tiny_coordinates(mesh, settings.tolerances.snap_relative);
     merge_close_vertices(mesh, settings.tolerances.merge_relative);
 }
 
-/// A mesh that meets the paper's preconditions: the input of every later
-/// stage. The only way to get one is [`ValidMesh::new`], which validates.
+/// A mesh ballcover accepts: the input of every later stage, with how its
+/// inside is decided. The only way to get one is [`ValidMesh::new`], which
+/// validates and repairs.
 #[derive(Clone, Debug)]
 pub struct ValidMesh {
     mesh: TriMesh,
     report: CheckReport,
+    inside: InsideMethod,
     /// Found on first use: `check` does not need them, the labels do.
     self_intersections: std::sync::OnceLock<Vec<u32>>,
 }
 
-/// A mesh that does not meet the preconditions, with the full report.
+/// A mesh ballcover refuses, with the full report.
 #[derive(Clone, Debug, thiserror::Error)]
 #[error("{}", describe_invalid(.report))]
 pub struct InvalidMesh {
-    /// The check report, with every defect.
+    /// The check report, with every defect and the reason for refusing.
     pub report: Box<CheckReport>,
 }
 
 fn describe_invalid(report: &CheckReport) -> String {
     let mut s = format!(
-        "{}: the mesh does not meet ballcover's preconditions",
-        report.source
+        "{}: {}",
+        report.source,
+        report
+            .refusal
+            .as_deref()
+            .unwrap_or("the mesh does not meet ballcover's preconditions")
     );
     for d in &report.defects {
         s.push_str(&format!(
@@ -295,37 +310,122 @@ fn describe_invalid(report: &CheckReport) -> String {
 }
 
 impl ValidMesh {
-    /// Validates `mesh`. With `settings.fix_orientation`, a mesh whose only
-    /// defect is inward orientation is accepted with every triangle flipped
-    /// (and `report().orientation_fixed` set); never otherwise.
+    /// Validates `mesh` and, where `settings.inside` allows, repairs it.
+    ///
+    /// - A valid single closed manifold takes the paper's exact path
+    ///   ([`InsideMethod::Exact`]) unless `settings.inside` is `Winding`.
+    /// - An inward one is flipped first: always with `--fix-orientation`,
+    ///   and as a reported repair under `Auto`; `Exact` refuses it without
+    ///   the flag (as before `--inside` existed).
+    /// - Any other mesh, under `Auto` or `Winding`, gets the repairs of
+    ///   [`repair::repair_for_winding`]; if the result is a valid closed
+    ///   manifold it takes the exact path under `Auto`, else the winding
+    ///   number's ([`InsideMethod::Winding`]). Refused: no faces, non-finite
+    ///   coordinates, no face with an area, all vertices in one plane.
     ///
     /// ```
-    /// use ballcover::{mesh::ValidMesh, shapes, Settings};
+    /// use ballcover::{mesh::{InsideMethod, ValidMesh}, shapes, Settings};
     /// let mut cube = shapes::cuboid([0.0; 3], [1.0; 3]);
     /// cube.flip_orientation();
-    /// assert!(ValidMesh::new(cube.clone(), &Settings::default()).is_err());
-    /// let fixed = Settings { fix_orientation: true, ..Settings::default() };
-    /// let v = ValidMesh::new(cube, &fixed).unwrap();
+    /// let exact = Settings { inside: ballcover::settings::InsideChoice::Exact, ..Settings::default() };
+    /// assert!(ValidMesh::new(cube.clone(), &exact).is_err());
+    /// let fixed = Settings { fix_orientation: true, ..exact };
+    /// let v = ValidMesh::new(cube.clone(), &fixed).unwrap();
     /// assert!(v.report().orientation_fixed && v.report().volume > 0.0);
+    /// // By default the flip is a reported repair.
+    /// let v = ValidMesh::new(cube, &Settings::default()).unwrap();
+    /// assert_eq!((v.inside(), v.report().repairs.len()), (InsideMethod::Exact, 1));
     /// ```
     pub fn new(mut mesh: TriMesh, settings: &Settings) -> Result<ValidMesh, InvalidMesh> {
-        let mut report = validate_with(&mesh, &settings.tolerances);
-        if settings.fix_orientation && report.only_inward() {
-            mesh.flip_orientation();
-            report = validate_with(&mesh, &settings.tolerances);
-            report.orientation_fixed = true;
-        }
-        if report.valid {
+        let tol = &settings.tolerances;
+        let mut report = validate_with(&mesh, tol);
+        let choice = settings.inside;
+        let accept = |mesh: TriMesh, mut report: CheckReport, inside: InsideMethod| {
+            report.accepted = true;
+            report.inside_method = Some(inside);
+            report.refusal = None;
             Ok(ValidMesh {
                 mesh,
                 report,
+                inside,
                 self_intersections: std::sync::OnceLock::new(),
             })
+        };
+        let exact_or_winding = if choice == InsideChoice::Winding {
+            InsideMethod::Winding
         } else {
+            InsideMethod::Exact
+        };
+        if report.valid {
+            return accept(mesh, report, exact_or_winding);
+        }
+        if report.only_inward() && (settings.fix_orientation || choice != InsideChoice::Exact) {
+            mesh.flip_orientation();
+            let mut fixed = validate_with(&mesh, tol);
+            fixed.orientation_fixed = true;
+            if !settings.fix_orientation {
+                fixed.repairs.push(Repair {
+                    kind: RepairKind::InwardFlipped,
+                    count: mesh.triangles.len(),
+                    message: "the closed surface faced inward: every face flipped".to_string(),
+                });
+            }
+            if fixed.valid {
+                return accept(mesh, fixed, exact_or_winding);
+            }
+            report = fixed;
+        }
+        let refuse = |mut report: CheckReport, why: String| {
+            report.accepted = false;
+            report.inside_method = None;
+            report.refusal = Some(why);
             Err(InvalidMesh {
                 report: Box::new(report),
             })
+        };
+        if choice == InsideChoice::Exact {
+            let why = "the mesh is not one closed, manifold, outward shell, as `--inside exact` \
+                       needs (`--inside auto` takes it by the winding number)"
+                .to_string();
+            return refuse(report, why);
         }
+        for kind in [DefectKind::NoFaces, DefectKind::NonFiniteCoordinate] {
+            if let Some(d) = report.defect(kind) {
+                let why = format!("{}: {}", kind, d.message);
+                return refuse(report, why);
+            }
+        }
+        let (repaired, repairs) =
+            match repair::repair_for_winding(&mesh, settings.tolerances.winding_level) {
+                Ok(r) => r,
+                Err(e) => return refuse(report, format!("no solid to cover: {e}")),
+            };
+        // The file's defects and flags, the repaired mesh's measures (the
+        // ones the later stages use).
+        let fixed = validate_with(&repaired, tol);
+        let now_valid = fixed.valid;
+        let mut r = report;
+        r.vertices = fixed.vertices;
+        r.triangles = fixed.triangles;
+        r.edges = fixed.edges;
+        r.bbox_min = fixed.bbox_min;
+        r.bbox_max = fixed.bbox_max;
+        r.bbox_longest_edge = fixed.bbox_longest_edge;
+        r.longest_edge = fixed.longest_edge;
+        r.surface_area = fixed.surface_area;
+        r.volume = fixed.volume;
+        r.repairs.extend(repairs);
+        let inside = if now_valid && choice == InsideChoice::Auto {
+            InsideMethod::Exact
+        } else {
+            InsideMethod::Winding
+        };
+        accept(repaired, r, inside)
+    }
+
+    /// How this mesh's inside is decided.
+    pub fn inside(&self) -> InsideMethod {
+        self.inside
     }
 
     /// The mesh.
@@ -333,7 +433,7 @@ impl ValidMesh {
         &self.mesh
     }
 
-    /// The check report (valid, with no defects).
+    /// The check report (of the file: its defects, and the repairs made).
     pub fn report(&self) -> &CheckReport {
         &self.report
     }

@@ -140,6 +140,16 @@ pub struct CheckReport {
     pub self_intersecting_triangles: Option<usize>,
     /// Every defect found, in a fixed order of kinds.
     pub defects: Vec<Defect>,
+    /// ballcover takes the mesh (after `repairs`); set by
+    /// [`super::ValidMesh::new`].
+    pub accepted: bool,
+    /// How the inside is decided, when accepted.
+    pub inside_method: Option<super::InsideMethod>,
+    /// What was repaired on the way in, and what the winding number makes
+    /// acceptable (shells, holes, non-manifold edges).
+    pub repairs: Vec<super::Repair>,
+    /// Why the mesh is refused, when it is.
+    pub refusal: Option<String>,
 }
 
 impl CheckReport {
@@ -530,7 +540,7 @@ pub fn validate_with(mesh: &TriMesh, tol: &Tolerances) -> CheckReport {
                 .expect("two shells");
             let msg = format!(
                 "the mesh has {shells} separate shells; vertex {second} is not connected to \
-                 vertex {first} (ballcover needs one connected surface: split the file or merge the bodies)"
+                 vertex {first} (the paper's method needs one connected surface; by default ballcover takes the union by the winding number)"
             );
             (mesh.vertex_location(second), msg)
         });
@@ -611,5 +621,9 @@ pub fn validate_with(mesh: &TriMesh, tol: &Tolerances) -> CheckReport {
         valid: defects.is_empty(),
         self_intersecting_triangles: None,
         defects,
+        accepted: false,
+        inside_method: None,
+        repairs: Vec::new(),
+        refusal: None,
     }
 }

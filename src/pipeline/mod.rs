@@ -16,11 +16,12 @@ mod surface;
 pub use count::{approx_count, CountSearch};
 
 use crate::candidates::{candidates, CandidateStats, Candidates, CandidatesError};
+use crate::certify::inside::InsideRule;
 use crate::certify::metrics::{quality, Quality};
 use crate::certify::verify::{verify_cover, CoverVerdict, VerifySettings};
 use crate::cover::{self, CoverError, CoverResult, OverheadBounds, Status};
 use crate::geom::Ball;
-use crate::mesh::ValidMesh;
+use crate::mesh::{InsideMethod, ValidMesh};
 use crate::settings::{CoverTarget, Offset, Settings};
 use std::time::Instant;
 
@@ -150,6 +151,21 @@ pub fn approx(mesh: &ValidMesh, settings: &Settings) -> Result<Approximation, Pi
     verified(mesh, settings, cover_candidates(mesh, &c, settings)?)
 }
 
+/// The rule the independent checks decide centres by: the paper's parity
+/// for a mesh on the exact path, else the winding number.
+///
+/// ```
+/// use ballcover::{certify::inside::InsideRule, mesh::ValidMesh, pipeline, shapes, Settings};
+/// let cube = ValidMesh::new(shapes::cuboid([0.0; 3], [1.0; 3]), &Settings::default()).unwrap();
+/// assert_eq!(pipeline::inside_rule(&cube), InsideRule::Parity);
+/// ```
+pub fn inside_rule(mesh: &ValidMesh) -> InsideRule {
+    match mesh.inside() {
+        InsideMethod::Exact => InsideRule::Parity,
+        InsideMethod::Winding => InsideRule::Winding,
+    }
+}
+
 /// `a` if its balls pass the independent check ([`verify_cover`]: every
 /// sample point covered, every centre inside or on the surface, no radius
 /// above the box diagonal plus the offset, and with the surface target
@@ -171,6 +187,7 @@ pub(crate) fn verified(
         // A pole ball before the offset is empty of sample points, so no
         // larger than the diagonal; the margin is for its rounding.
         max_radius: Some((diagonal + a.report.eps) * (1.0 + 1e-9)),
+        inside: inside_rule(mesh),
     };
     let verdict = verify_cover(&m.positions, &m.triangles, &a.balls, &check);
     a.report.timings_ms.verify = ms(t);
@@ -229,7 +246,16 @@ pub fn cover_candidates(
     let quality = settings
         .quality
         .as_ref()
-        .map(|q| quality(&m.positions, &m.triangles, mesh.report().volume, &balls, q));
+        .map(|q| {
+            quality(
+                &m.positions,
+                &m.triangles,
+                mesh.report().volume,
+                &balls,
+                q,
+                inside_rule(mesh),
+            )
+        });
     let quality_ms = ms(t2);
     let t = &c.stats.timings_ms;
     let timings_ms = PipelineTimings {

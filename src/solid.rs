@@ -1,0 +1,471 @@
+//! The solid of any triangle mesh: the points where the generalized winding
+//! number of its triangles (Jacobson, Kavan and Sorkine-Hornung 2013) is at
+//! least 1/2.
+//!
+//! For a closed, outward surface this is its inside; for overlapping shells
+//! it is their union; small holes are closed across; a face and its reverse
+//! cancel; duplicate and degenerate faces change nothing.
+//!
+//! # How it is evaluated: an exact integer and a small correction
+//!
+//! Let `M` be the triangles. Its boundary chain `∂M` (every directed edge
+//! counted by how many more triangles run along it one way than the
+//! other) is a set of closed loops: holes, odd non-manifold edges, edges
+//! where the winding flips. Closing each loop by a fan `C` (the cap)
+//! makes `M + C` a cycle, whose winding number is an integer that changes
+//! only across its triangles, and equals the signed number of crossings of
+//! any ray to infinity. By additivity of solid angles
+//!
+//! `w_M(q) = W_{M+C}(q) - w_C(q)`.
+//!
+//! The integer `W` is counted along the ray `q + t (1, 0, 0)`, `t > 0`,
+//! with exact predicates on the input coordinates (which triangles contain
+//! `q` in the yz projection, and on which side of its plane `q` lies);
+//! ties are broken by Simulation of Simplicity with `q` moved to
+//! `q + (δ³, δ, δ²)`, so every decision is that of one nearby point and
+//! the count is consistent across shared edges and vertices. The cap's
+//! `w_C` is a sum of triangle solid angles (Van Oosterom and Strackee) in
+//! f64, with the sign of each taken from the same exact decision as the
+//! crossing, so that the jumps of `W` and of `w_C` across a cap triangle
+//! cancel exactly. A closed mesh has no cap: its winding number is exact.
+//!
+//! The triangles sit in a uniform grid over their yz projection, so a query
+//! reads one cell: the triangles the ray may cross, about the depth
+//! complexity of the mesh along the ray.
+//!
+//! This is an alternative to the hierarchical dipole approximation of
+//! Barill et al. 2018: it needs no far-field error control, because the
+//! only approximate part is the cap, which holes make, not the whole mesh.
+
+use crate::geom::{self, predicates, Point3};
+use rayon::prelude::*;
+
+/// Where a point lies with respect to the solid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// Winding number at least `1/2 + level`.
+    Inside,
+    /// Winding number below `1/2 - level`.
+    Outside,
+    /// Within `level` of 1/2: on the boundary of the solid, as far as f64
+    /// can tell, or in a hole's closing sheet. Callers treat it as outside
+    /// and report it.
+    NearLevel,
+}
+
+/// One triangle of `M + C` as the grid stores it.
+#[derive(Clone, Copy, Debug)]
+struct Tri {
+    p: [Point3; 3],
+    /// Largest x of the corners: a ray starting beyond it cannot cross.
+    x_max: f64,
+    /// Sign of the yz-projected orientation (the sign of the normal's x).
+    s2: i8,
+    /// Part of the cap (its solid angle is subtracted).
+    cap: bool,
+}
+
+/// The generalized winding number of a triangle mesh, with the data for
+/// fast queries.
+///
+/// ```
+/// use ballcover::solid::{Side, WindingNumber};
+/// let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
+/// let w = WindingNumber::new(&cube.positions, &cube.triangles);
+/// assert_eq!(w.winding([0.5; 3]), 1.0);
+/// assert_eq!(w.winding([1.5, 0.5, 0.5]), 0.0);
+/// // Without its top face the cube is open: at the centre of the hole's
+/// // sheet the winding number is 1/2, just below the hole about 1.
+/// let open: Vec<[u32; 3]> = cube.triangles.iter().copied()
+///     .filter(|t| !t.iter().all(|&i| cube.positions[i as usize][2] == 1.0))
+///     .collect();
+/// let w = WindingNumber::new(&cube.positions, &open);
+/// assert!(w.cap_triangles() > 0);
+/// assert!((w.winding([0.5, 0.5, 1.0 - 1e-9]) - 1.0).abs() < 1e-6);
+/// assert_eq!(w.side([0.5, 0.5, 0.2], 1e-3), Side::Inside);
+/// assert_eq!(w.side([0.5, 0.5, 3.0], 1e-3), Side::Outside);
+/// ```
+#[derive(Clone, Debug)]
+pub struct WindingNumber {
+    tris: Vec<Tri>,
+    /// Indices into `tris` of the cap triangles (for the correction sum).
+    caps: Vec<u32>,
+    lo: [f64; 2],
+    hi: [f64; 2],
+    cell: f64,
+    dims: [usize; 2],
+    start: Vec<u32>,
+    members: Vec<u32>,
+}
+
+/// Most grid entries per triangle before the cells are made coarser (long
+/// thin CAD triangles span many cells).
+const ENTRIES_PER_TRIANGLE: usize = 12;
+
+impl WindingNumber {
+    /// Prepares the queries for the triangles `triangles` over `positions`
+    /// (triangles with a repeated vertex are ignored: they have no area and
+    /// no boundary).
+    pub fn new(positions: &[Point3], triangles: &[[u32; 3]]) -> Self {
+        let mut tris: Vec<Tri> = Vec::with_capacity(triangles.len());
+        let push = |p: [Point3; 3], cap: bool, tris: &mut Vec<Tri>| {
+            let s2 = predicates::orient2d_projected(p[0], p[1], p[2], 0);
+            tris.push(Tri {
+                p,
+                x_max: p[0][0].max(p[1][0]).max(p[2][0]),
+                s2: sign(s2),
+                cap,
+            });
+        };
+        for t in triangles {
+            if t[0] == t[1] || t[1] == t[2] || t[2] == t[0] {
+                continue;
+            }
+            push(t.map(|i| positions[i as usize]), false, &mut tris);
+        }
+        for lp in boundary_loops(triangles) {
+            // The fan reverses the loop, so that mesh + cap is a cycle.
+            let v0 = positions[lp[0] as usize];
+            for k in 1..lp.len() - 1 {
+                let (a, b) = (positions[lp[k] as usize], positions[lp[k + 1] as usize]);
+                push([v0, b, a], true, &mut tris);
+            }
+        }
+        let caps = (0..tris.len() as u32)
+            .filter(|&i| tris[i as usize].cap)
+            .collect();
+        let mut w = WindingNumber {
+            tris,
+            caps,
+            lo: [0.0; 2],
+            hi: [f64::NEG_INFINITY; 2],
+            cell: 1.0,
+            dims: [1, 1],
+            start: vec![0, 0],
+            members: Vec::new(),
+        };
+        w.build_grid();
+        w
+    }
+
+    /// How many triangles close the holes (zero for a closed mesh).
+    pub fn cap_triangles(&self) -> usize {
+        self.caps.len()
+    }
+
+    fn build_grid(&mut self) {
+        let live: Vec<u32> = (0..self.tris.len() as u32)
+            .filter(|&i| self.tris[i as usize].s2 != 0)
+            .collect();
+        if live.is_empty() {
+            return;
+        }
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for &i in &live {
+            for p in &self.tris[i as usize].p {
+                for k in 0..2 {
+                    lo[k] = lo[k].min(p[k + 1]);
+                    hi[k] = hi[k].max(p[k + 1]);
+                }
+            }
+        }
+        let ext = [hi[0] - lo[0], hi[1] - lo[1]];
+        let area = (ext[0] * ext[1]).max(ext[0].max(ext[1]).powi(2) * 1e-6);
+        let mut cell = (area / live.len() as f64).sqrt().max(f64::MIN_POSITIVE);
+        let span = |v: f64, k: usize, cell: f64, dim: usize| -> usize {
+            (((v - lo[k]) / cell).floor().max(0.0) as usize).min(dim - 1)
+        };
+        loop {
+            let dims = [0, 1].map(|k| ((ext[k] / cell).floor() as usize + 1).clamp(1, 1 << 14));
+            let cell_of = |i: u32| -> [usize; 4] {
+                let t = &self.tris[i as usize];
+                let (mut a, mut b) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+                for p in &t.p {
+                    for k in 0..2 {
+                        a[k] = a[k].min(p[k + 1]);
+                        b[k] = b[k].max(p[k + 1]);
+                    }
+                }
+                [
+                    span(a[0], 0, cell, dims[0]),
+                    span(b[0], 0, cell, dims[0]),
+                    span(a[1], 1, cell, dims[1]),
+                    span(b[1], 1, cell, dims[1]),
+                ]
+            };
+            let entries: usize = live
+                .iter()
+                .map(|&i| {
+                    let c = cell_of(i);
+                    (c[1] - c[0] + 1) * (c[3] - c[2] + 1)
+                })
+                .sum();
+            if entries > ENTRIES_PER_TRIANGLE * live.len() + 4096 {
+                cell *= 2.0;
+                continue;
+            }
+            let total = dims[0] * dims[1];
+            let mut count = vec![0u32; total + 1];
+            for &i in &live {
+                let c = cell_of(i);
+                for y in c[0]..=c[1] {
+                    for z in c[2]..=c[3] {
+                        count[y * dims[1] + z + 1] += 1;
+                    }
+                }
+            }
+            for k in 0..total {
+                count[k + 1] += count[k];
+            }
+            let mut fill = count.clone();
+            let mut members = vec![0u32; entries];
+            for &i in &live {
+                let c = cell_of(i);
+                for y in c[0]..=c[1] {
+                    for z in c[2]..=c[3] {
+                        let at = &mut fill[y * dims[1] + z];
+                        members[*at as usize] = i;
+                        *at += 1;
+                    }
+                }
+            }
+            self.lo = lo;
+            self.hi = hi;
+            self.cell = cell;
+            self.dims = dims;
+            self.start = count;
+            self.members = members;
+            return;
+        }
+    }
+
+    /// The triangles whose yz projection may contain `q`'s.
+    fn cell_members(&self, q: Point3) -> &[u32] {
+        // The same rounding as the triangles' boxes got, so a point on a
+        // cell boundary finds every triangle whose box holds it.
+        if !(0..2).all(|k| q[k + 1] >= self.lo[k] && q[k + 1] <= self.hi[k]) {
+            return &[];
+        }
+        let [y, z] = [0, 1].map(|k| {
+            (((q[k + 1] - self.lo[k]) / self.cell).floor() as usize).min(self.dims[k] - 1)
+        });
+        let cell = y * self.dims[1] + z;
+        &self.members[self.start[cell] as usize..self.start[cell + 1] as usize]
+    }
+
+    /// The winding number at `q` (for a closed mesh an exact integer; else
+    /// the integer less the caps' solid angles, in f64).
+    pub fn winding(&self, q: Point3) -> f64 {
+        let mut whole = 0i64;
+        for &i in self.cell_members(q) {
+            let t = &self.tris[i as usize];
+            if t.x_max < q[0] {
+                continue;
+            }
+            if let Some(s) = crossing(t, q) {
+                whole += i64::from(s);
+            }
+        }
+        let mut cap = 0.0;
+        for &i in &self.caps {
+            let t = &self.tris[i as usize];
+            cap += solid_angle(t.p, q, plane_side(t.p, q));
+        }
+        whole as f64 - cap / (4.0 * std::f64::consts::PI)
+    }
+
+    /// Which side of the level 1/2 `q` is on, with `level` the margin
+    /// within which it is [`Side::NearLevel`].
+    pub fn side(&self, q: Point3, level: f64) -> Side {
+        let w = self.winding(q);
+        if w >= 0.5 + level {
+            Side::Inside
+        } else if w < 0.5 - level {
+            Side::Outside
+        } else {
+            Side::NearLevel
+        }
+    }
+
+    /// [`Self::side`] of many points, in parallel.
+    pub fn sides(&self, qs: &[Point3], level: f64) -> Vec<Side> {
+        qs.par_iter().map(|&q| self.side(q, level)).collect()
+    }
+}
+
+fn sign(x: f64) -> i8 {
+    if x > 0.0 {
+        1
+    } else if x < 0.0 {
+        -1
+    } else {
+        0
+    }
+}
+
+/// The sign of the yz orientation of edge `a -> b` and `q`, with `q` at
+/// `q + (0, δ, δ²)` when it is exactly on the edge's line.
+fn edge_side(a: Point3, b: Point3, q: Point3) -> i8 {
+    let s = sign(predicates::orient2d_projected(a, b, q, 0));
+    if s != 0 {
+        return s;
+    }
+    // orient2d_yz(a, b, q) = (by-ay)(qz-az) - (bz-az)(qy-ay): the δ term
+    // is -(bz-az), the δ² term (by-ay).
+    if b[2] != a[2] {
+        return if a[2] > b[2] { 1 } else { -1 };
+    }
+    sign(b[1] - a[1])
+}
+
+/// The side of `t`'s plane that `q` (perturbed as in [`edge_side`], and by
+/// `δ³` in x) lies on: positive below (on the side the normal points away
+/// from), as `orient3d(a, b, c, q)`.
+fn plane_side(t: [Point3; 3], q: Point3) -> i8 {
+    let s = sign(predicates::orient3d(t[0], t[1], t[2], q));
+    if s != 0 {
+        return s;
+    }
+    // orient3d(a, b, c, q) = -(q - a) . n: the perturbation's terms are
+    // -n_y δ, -n_z δ², -n_x δ³.
+    for drop in [1, 2, 0] {
+        let n = sign(predicates::orient2d_projected(t[0], t[1], t[2], drop));
+        if n != 0 {
+            return -n;
+        }
+    }
+    0 // a degenerate triangle: no area, no crossing, no solid angle
+}
+
+/// The crossing of the ray from `q` along +x with `t`: its sign (the sign
+/// of the normal's x), or `None`.
+fn crossing(t: &Tri, q: Point3) -> Option<i8> {
+    let s2 = t.s2;
+    if s2 == 0 {
+        return None;
+    }
+    let [a, b, c] = t.p;
+    // Quick yz box rejection (non-strict, so ties reach the exact tests).
+    for k in 1..3 {
+        if q[k] < a[k].min(b[k]).min(c[k]) || q[k] > a[k].max(b[k]).max(c[k]) {
+            return None;
+        }
+    }
+    if edge_side(a, b, q) != s2 || edge_side(b, c, q) != s2 || edge_side(c, a, q) != s2 {
+        return None;
+    }
+    // The crossing is ahead (t > 0) when q is below a plane whose normal
+    // points along +x, or above one pointing along -x.
+    (plane_side(t.p, q) == s2).then_some(s2)
+}
+
+/// The signed solid angle of `t` seen from `q` (positive from below), with
+/// the sign `side` decided exactly.
+fn solid_angle(t: [Point3; 3], q: Point3, side: i8) -> f64 {
+    if side == 0 {
+        return 0.0;
+    }
+    let [a, b, c] = t.map(|p| geom::sub(p, q));
+    let (la, lb, lc) = (geom::norm(a), geom::norm(b), geom::norm(c));
+    let det = geom::dot(a, geom::cross(b, c)).abs() * f64::from(side);
+    let denom = la * lb * lc + geom::dot(a, b) * lc + geom::dot(a, c) * lb + geom::dot(b, c) * la;
+    2.0 * det.atan2(denom)
+}
+
+/// The boundary chain of `triangles` as closed loops of vertex indices:
+/// every directed edge `a -> b` that triangles traverse more often forward
+/// than backward, as many times as the difference, chained into loops
+/// (in-degree equals out-degree at every vertex, since the boundary of a
+/// surface has no boundary). Deterministic: loops start at their smallest
+/// unused edge.
+pub fn boundary_loops(triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
+    let mut net: std::collections::BTreeMap<(u32, u32), i64> = std::collections::BTreeMap::new();
+    for t in triangles {
+        if t[0] == t[1] || t[1] == t[2] || t[2] == t[0] {
+            continue;
+        }
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if a < b {
+                *net.entry((a, b)).or_default() += 1;
+            } else {
+                *net.entry((b, a)).or_default() -= 1;
+            }
+        }
+    }
+    // Outgoing boundary edges per vertex, in a fixed order.
+    let mut out: std::collections::BTreeMap<u32, Vec<u32>> = std::collections::BTreeMap::new();
+    for (&(a, b), &n) in &net {
+        let (from, to) = if n > 0 { (a, b) } else { (b, a) };
+        for _ in 0..n.unsigned_abs() {
+            out.entry(from).or_default().push(to);
+        }
+    }
+    for v in out.values_mut() {
+        v.sort_unstable();
+        v.reverse(); // pop() takes the smallest
+    }
+    let mut loops = Vec::new();
+    while let Some((&start, _)) = out.iter().find(|(_, v)| !v.is_empty()) {
+        let mut lp = vec![start];
+        let mut at = start;
+        loop {
+            let next = out
+                .get_mut(&at)
+                .and_then(Vec::pop)
+                .expect("a boundary chain is closed: every vertex has an outgoing edge");
+            if next == start {
+                break;
+            }
+            lp.push(next);
+            at = next;
+        }
+        if lp.len() >= 3 {
+            loops.push(lp);
+        }
+    }
+    loops
+}
+
+/// The winding number at `q` summed over every triangle, in f64, with no
+/// structure: the reference the tests compare [`WindingNumber`] with.
+pub fn winding_brute_force(positions: &[Point3], triangles: &[[u32; 3]], q: Point3) -> f64 {
+    let mut sum = 0.0;
+    for t in triangles {
+        let p = t.map(|i| positions[i as usize]);
+        let [a, b, c] = p.map(|x| geom::sub(x, q));
+        let (la, lb, lc) = (geom::norm(a), geom::norm(b), geom::norm(c));
+        let det = geom::dot(a, geom::cross(b, c));
+        let denom =
+            la * lb * lc + geom::dot(a, b) * lc + geom::dot(a, c) * lb + geom::dot(b, c) * la;
+        sum += 2.0 * det.atan2(denom);
+    }
+    sum / (4.0 * std::f64::consts::PI)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shapes;
+
+    #[test]
+    fn closed_shapes_have_integer_winding_numbers() {
+        let m = shapes::icosphere(1.0, 2);
+        let w = WindingNumber::new(&m.positions, &m.triangles);
+        assert_eq!(w.cap_triangles(), 0);
+        assert_eq!(w.winding([0.1, 0.2, 0.3]), 1.0);
+        assert_eq!(w.winding([0.0, 0.0, 1.5]), 0.0);
+        // Through a vertex and along an edge: Simulation of Simplicity.
+        let v = m.positions[0];
+        assert_eq!(w.winding([v[0] * 0.5, v[1] * 0.5, v[2] * 0.5]), 1.0);
+        assert_eq!(w.winding([v[0] - 3.0, v[1], v[2]]), 0.0);
+    }
+
+    #[test]
+    fn a_loop_that_revisits_a_vertex_is_closed() {
+        // Two triangles meeting at one vertex: the boundary is a figure 8.
+        let tris = [[0, 1, 2], [0, 3, 4]];
+        let loops = boundary_loops(&tris);
+        assert_eq!(loops.iter().map(Vec::len).sum::<usize>(), 6);
+    }
+}

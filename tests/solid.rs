@@ -1,0 +1,147 @@
+//! The winding-number solid (issue 15): the fast evaluation against brute
+//! force on closed, open, multi-shell, mirrored and messy meshes, at
+//! seeded random points near and far from the surface.
+
+use ballcover::certify::inside::InsideOracle;
+use ballcover::geom::Point3;
+use ballcover::mesh::TriMesh;
+use ballcover::solid::{winding_brute_force, Side, WindingNumber};
+use ballcover::{mesh, shapes, testdata, Settings};
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Appends `b`'s triangles to `a` (a second shell).
+fn join(a: &TriMesh, b: &TriMesh) -> TriMesh {
+    let n = a.positions.len() as u32;
+    let mut positions = a.positions.clone();
+    positions.extend_from_slice(&b.positions);
+    let mut tris = a.triangles.clone();
+    tris.extend(b.triangles.iter().map(|t| t.map(|i| i + n)));
+    TriMesh::from_parts(positions, tris, "joined")
+}
+
+fn moved(m: &TriMesh, by: Point3, scale: [f64; 3]) -> TriMesh {
+    let mut m = m.clone();
+    for p in &mut m.positions {
+        for k in 0..3 {
+            p[k] = p[k] * scale[k] + by[k];
+        }
+    }
+    m
+}
+
+/// A sphere with a few triangles punched out.
+fn punched(m: &TriMesh, every: usize) -> TriMesh {
+    let tris = (0..m.triangles.len())
+        .filter(|t| t % every != 3)
+        .map(|t| m.triangles[t])
+        .collect();
+    TriMesh::from_parts(m.positions.clone(), tris, "punched")
+}
+
+/// Compares the fast winding number with brute force at `n` points in the
+/// mesh's box grown by a half, and `n` just off the surface (at vertices
+/// moved along random directions by 1e-4 of the box); returns how many
+/// points were compared.
+fn agrees(name: &str, m: &TriMesh, n: usize, seed: u64) -> usize {
+    let w = WindingNumber::new(&m.positions, &m.triangles);
+    let oracle = InsideOracle::new(&m.positions, &m.triangles);
+    let (lo, hi) = ballcover::geom::bounding_box(&m.positions);
+    let d = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    let mut rng = Rng(seed);
+    let mut compared = 0;
+    for i in 0..2 * n {
+        let q: Point3 = if i < n {
+            [0, 1, 2].map(|k| lo[k] - 0.5 * d + rng.next() * 2.0 * d)
+        } else {
+            let v = m.positions[(rng.next() * m.positions.len() as f64) as usize % m.positions.len()];
+            [0, 1, 2].map(|k| v[k] + (rng.next() - 0.5) * 2e-4 * d)
+        };
+        if oracle.distance(q) < 1e-9 * d {
+            continue;
+        }
+        let fast = w.winding(q);
+        let brute = winding_brute_force(&m.positions, &m.triangles, q);
+        assert!(
+            (fast - brute).abs() < 1e-7,
+            "{name}: at {q:?} fast {fast} brute {brute}"
+        );
+        compared += 1;
+    }
+    compared
+}
+
+#[test]
+fn fast_winding_number_agrees_with_brute_force() {
+    let sphere = shapes::icosphere(1.0, 3);
+    let cube = shapes::cuboid([0.0; 3], [1.0; 3]);
+    // A mirrored shell faces inward: the raw winding number is -1 inside.
+    let mirrored = moved(&sphere, [3.0, 0.0, 0.0], [-1.0, 1.0, 1.0]);
+    let w = WindingNumber::new(&mirrored.positions, &mirrored.triangles);
+    assert_eq!(w.winding([3.0, 0.0, 0.0]), -1.0);
+    let cases: Vec<(&str, TriMesh)> = vec![
+        ("sphere", sphere.clone()),
+        ("two overlapping spheres", join(&sphere, &moved(&sphere, [0.8, 0.3, 0.0], [1.0; 3]))),
+        ("punched sphere", punched(&sphere, 37)),
+        ("open cube", punched(&cube, 6)),
+        ("mirrored sphere", mirrored),
+        ("torus with a duplicated face", {
+            let mut t = shapes::torus(2.0, 0.5, 24, 12);
+            let f = t.triangles[5];
+            t.triangles.push(f);
+            t.triangles.push([f[0], f[2], f[1]]);
+            t
+        }),
+        ("half a sphere", {
+            let tris = sphere
+                .triangles
+                .iter()
+                .copied()
+                .filter(|t| t.iter().all(|&i| sphere.positions[i as usize][2] >= -1e-9))
+                .collect();
+            TriMesh::from_parts(sphere.positions.clone(), tris, "half")
+        }),
+    ];
+    for (seed, (name, m)) in cases.iter().enumerate() {
+        let n = agrees(name, m, 400, seed as u64 + 1);
+        assert!(n > 700, "{name}: only {n} points compared");
+    }
+}
+
+#[test]
+fn fast_winding_number_agrees_on_real_open_and_multi_shell_meshes() {
+    let s = Settings::default();
+    let mut seen = 0;
+    for rel in [
+        "robots/so101/moving_jaw_so101_v1.stl",
+        "organic/bunny_closed_3485v.off",
+    ] {
+        let path = testdata::mesh_path(rel);
+        let m = mesh::load(&path, None, &s).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        agrees(rel, &m, 150, 7);
+        seen += 1;
+    }
+    assert_eq!(seen, 2);
+}
+
+#[test]
+fn solid_of_overlapping_shells_is_their_union() {
+    let a = shapes::cuboid([0.0; 3], [2.0, 1.0, 1.0]);
+    let b = shapes::cuboid([1.0, 0.0, 0.0], [3.0, 1.0, 1.0]);
+    let m = join(&a, &b);
+    let w = WindingNumber::new(&m.positions, &m.triangles);
+    assert_eq!(w.winding([1.5, 0.5, 0.5]), 2.0);
+    assert_eq!(w.side([1.5, 0.5, 0.5], 1e-3), Side::Inside);
+    assert_eq!(w.side([0.5, 0.5, 0.5], 1e-3), Side::Inside);
+    assert_eq!(w.side([2.5, 0.5, 0.5], 1e-3), Side::Inside);
+    assert_eq!(w.side([3.5, 0.5, 0.5], 1e-3), Side::Outside);
+}
