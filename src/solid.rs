@@ -74,14 +74,15 @@ struct Tri {
 /// let w = WindingNumber::new(&cube.positions, &cube.triangles);
 /// assert_eq!(w.winding([0.5; 3]), 1.0);
 /// assert_eq!(w.winding([1.5, 0.5, 0.5]), 0.0);
-/// // Without its top face the cube is open: at the centre of the hole's
-/// // sheet the winding number is 1/2, just below the hole about 1.
+/// // Without its top face the cube is open: from its centre the hole
+/// // covers a sixth of the view, and just below the hole half of it.
 /// let open: Vec<[u32; 3]> = cube.triangles.iter().copied()
 ///     .filter(|t| !t.iter().all(|&i| cube.positions[i as usize][2] == 1.0))
 ///     .collect();
 /// let w = WindingNumber::new(&cube.positions, &open);
 /// assert!(w.cap_triangles() > 0);
-/// assert!((w.winding([0.5, 0.5, 1.0 - 1e-9]) - 1.0).abs() < 1e-6);
+/// assert!((w.winding([0.5; 3]) - 5.0 / 6.0).abs() < 1e-12);
+/// assert_eq!(w.side([0.5, 0.5, 1.0 - 1e-9], 1e-3), Side::NearLevel);
 /// assert_eq!(w.side([0.5, 0.5, 0.2], 1e-3), Side::Inside);
 /// assert_eq!(w.side([0.5, 0.5, 3.0], 1e-3), Side::Outside);
 /// ```

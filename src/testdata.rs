@@ -80,8 +80,9 @@ pub const MIN_CLOSED_MESHES: usize = 40;
 /// fail reading): their rejects are expected.
 pub const REJECT_FOLDERS: [&str; 2] = ["broken", "multibody"];
 
-/// Every mesh of the data folder that passes `check` (the closed ones),
-/// with its name relative to the folder, in file order.
+/// Every mesh of the data folder that meets the paper's preconditions as
+/// read (the closed ones, on the exact path), with its name relative to
+/// the folder, in file order.
 ///
 /// # Panics
 /// As [`data_dir`]; when a mesh outside [`REJECT_FOLDERS`] cannot be read or
@@ -99,7 +100,14 @@ pub fn closed_meshes() -> Vec<(String, crate::mesh::ValidMesh)> {
             .any(|f| p.strip_prefix(dir.join(f)).is_ok());
         let checked = crate::mesh::load(&p, None, &s)
             .map_err(|e| e.to_string())
-            .and_then(|m| crate::mesh::ValidMesh::new(m, &s).map_err(|e| e.to_string()));
+            .and_then(|m| crate::mesh::ValidMesh::new(m, &s).map_err(|e| e.to_string()))
+            .and_then(|v| {
+                if v.report().valid {
+                    Ok(v)
+                } else {
+                    Err("not a valid closed manifold as read (taken by the winding number)".into())
+                }
+            });
         match checked {
             Ok(v) => out.push((name, v)),
             Err(e) if !expected_reject => {

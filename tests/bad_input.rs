@@ -23,28 +23,38 @@ fn no_panic(o: &Output) {
 
 #[test]
 fn broken_meshes_exit_1_with_their_defect() {
+    // `--inside exact` refuses what the paper's method does not take, naming
+    // the defect; by default only the meshes without faces are refused.
     let dir = testdata::data_dir().join("broken");
     let expect = [
-        ("cow_nonmanifold_edge.off", "non_manifold_edge"),
-        ("cow_nonmanifold_vertex.obj", "non_manifold_vertex"),
-        ("empty.obj", "no_faces"),
-        ("empty.ply", "no_faces"),
-        ("empty.stl", "no_faces"),
-        ("halftunnel_open.off", "boundary_edge"),
-        ("not_convex.obj", "non_manifold_edge"),
-        ("points_only.obj", "no_faces"),
-        ("soup.stl", "boundary_edge"),
-        ("teapot_open.stl", "boundary_edge"),
+        ("cow_nonmanifold_edge.off", "non_manifold_edge", true),
+        ("cow_nonmanifold_vertex.obj", "non_manifold_vertex", true),
+        ("empty.obj", "no_faces", false),
+        ("empty.ply", "no_faces", false),
+        ("empty.stl", "no_faces", false),
+        ("halftunnel_open.off", "boundary_edge", true),
+        ("not_convex.obj", "non_manifold_edge", true),
+        ("points_only.obj", "no_faces", false),
+        ("soup.stl", "boundary_edge", true),
+        ("teapot_open.stl", "boundary_edge", true),
     ];
-    for (file, defect) in expect {
+    for (file, defect, accepted) in expect {
         let path = dir.join(file).to_string_lossy().into_owned();
-        for cmd in ["check", "approx", "candidates"] {
-            let o = ballcover(&[cmd, &path]);
+        for (cmd, extra) in [
+            ("check", &["--inside", "exact"][..]),
+            ("approx", &["--inside", "exact"][..]),
+            ("candidates", &["--inside", "exact"][..]),
+            ("check", &[][..]),
+        ] {
+            let mut args = vec![cmd, path.as_str()];
+            args.extend_from_slice(extra);
+            let o = ballcover(&args);
             no_panic(&o);
+            let want = if extra.is_empty() && accepted { 0 } else { 1 };
             assert_eq!(
                 code(&o),
-                1,
-                "{cmd} {file}: {}",
+                want,
+                "{args:?}: {}",
                 String::from_utf8_lossy(&o.stderr)
             );
             let all = format!(
@@ -54,14 +64,19 @@ fn broken_meshes_exit_1_with_their_defect() {
             );
             assert!(
                 all.contains(defect),
-                "{cmd} {file} should name {defect}:\n{all}"
+                "{args:?} should name {defect}:\n{all}"
             );
+            if want == 0 {
+                assert!(all.contains("accepted: inside by the generalized winding number"), "{all}");
+            }
         }
     }
     let multi = testdata::data_dir().join("multibody/multibody_2bodies.stl");
-    let o = ballcover(&["approx", &multi.to_string_lossy()]);
+    let o = ballcover(&["approx", &multi.to_string_lossy(), "--inside", "exact"]);
     assert_eq!(code(&o), 1);
     assert!(String::from_utf8_lossy(&o.stderr).contains("separate shells"));
+    let o = ballcover(&["approx", &multi.to_string_lossy()]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
 }
 
 #[test]

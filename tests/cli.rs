@@ -47,14 +47,35 @@ fn check_valid_mesh_exits_0_with_json_keys() {
 
 #[test]
 fn check_invalid_mesh_exits_1_and_names_the_defect() {
-    let o = ballcover(&["check", &data("broken/halftunnel_open.off"), "--json"]);
+    let half = data("broken/halftunnel_open.off");
+    let o = ballcover(&["check", &half, "--json", "--inside", "exact"]);
     assert_eq!(code(&o), 1);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let d = &v["defects"][0];
     assert_eq!(d["kind"], "boundary_edge");
     assert_eq!(d["count"], 96);
     assert!(d.get("first").is_some());
+    assert_eq!(v["accepted"], false);
+    assert!(v["refusal"].as_str().unwrap().contains("--inside exact"));
+    // By default the same defects, and the mesh is accepted by the winding
+    // number, which closes the holes.
+    let o = ballcover(&["check", &half, "--json"]);
+    assert_eq!(code(&o), 0);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["defects"][0]["kind"], "boundary_edge");
+    assert_eq!((v["accepted"].clone(), v["inside_method"].clone()), (true.into(), "winding".into()));
+    let kinds: Vec<&str> = v["repairs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["kind"].as_str().unwrap())
+        .collect();
+    assert!(kinds.contains(&"holes_closed"), "{kinds:?}");
     let text = ballcover(&["check", &data("multibody/duck_vhacd_5hulls.obj")]);
+    assert_eq!(code(&text), 0);
+    let s = String::from_utf8_lossy(&text.stdout);
+    assert!(s.contains("5 shells: the solid is their union"), "{s}");
+    let text = ballcover(&["check", &data("multibody/duck_vhacd_5hulls.obj"), "--inside", "exact"]);
     assert_eq!(code(&text), 1);
     let s = String::from_utf8_lossy(&text.stdout);
     assert!(s.contains("5 separate shells"), "{s}");
@@ -111,11 +132,16 @@ fn inward_mesh_needs_fix_orientation() {
     let path = dir.join("inward.off");
     std::fs::write(&path, lines.join("\n")).unwrap();
     let p = path.to_string_lossy();
-    let o = ballcover(&["check", &p, "--json"]);
+    let o = ballcover(&["check", &p, "--json", "--inside", "exact"]);
     assert_eq!(code(&o), 1);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["defects"][0]["kind"], "inward_orientation");
-    let o = ballcover(&["check", &p, "--fix-orientation", "--json"]);
+    let o = ballcover(&["check", &p, "--json"]);
+    assert_eq!(code(&o), 0, "auto flips it");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["repairs"][0]["kind"], "inward_flipped");
+    assert_eq!(v["inside_method"], "exact");
+    let o = ballcover(&["check", &p, "--fix-orientation", "--json", "--inside", "exact"]);
     assert_eq!(code(&o), 0);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["orientation_fixed"], true);
@@ -184,7 +210,7 @@ fn candidates_json_has_the_statistics() {
     ]);
     assert_eq!(code(&o), 2, "a negative offset is a usage error");
     assert!(String::from_utf8_lossy(&o.stderr).contains("positive"));
-    let o = ballcover(&["candidates", &data("broken/halftunnel_open.off")]);
+    let o = ballcover(&["candidates", &data("broken/halftunnel_open.off"), "--inside", "exact"]);
     assert_eq!(code(&o), 1, "an invalid mesh");
     assert!(String::from_utf8_lossy(&o.stderr).contains("boundary_edge"));
 }
@@ -386,24 +412,26 @@ fn check_merges_cad_round_off_like_the_library() {
 /// line as from the library test (`tests/verdicts.rs`).
 #[test]
 fn check_verdicts_over_the_data_folder() {
-    let (mut valid, mut invalid) = (0, 0);
-    for p in testdata::mesh_files() {
-        let o = ballcover(&["check", &p.to_string_lossy(), "-q"]);
-        match code(&o) {
-            0 => valid += 1,
-            1 => invalid += 1,
-            c => panic!(
-                "{}: exit {c}: {}",
-                p.display(),
-                String::from_utf8_lossy(&o.stderr)
-            ),
+    for (inside, expect) in [("exact", (42, 12)), ("auto", (50, 4))] {
+        let (mut valid, mut invalid) = (0, 0);
+        for p in testdata::mesh_files() {
+            let o = ballcover(&["check", &p.to_string_lossy(), "-q", "--inside", inside]);
+            match code(&o) {
+                0 => valid += 1,
+                1 => invalid += 1,
+                c => panic!(
+                    "{}: exit {c}: {}",
+                    p.display(),
+                    String::from_utf8_lossy(&o.stderr)
+                ),
+            }
         }
+        assert_eq!(
+            (valid, invalid),
+            expect,
+            "--inside {inside}: accepted and refused files over the data folder"
+        );
     }
-    assert_eq!(
-        (valid, invalid),
-        (42, 12),
-        "valid and invalid files over the data folder"
-    );
 }
 
 #[test]

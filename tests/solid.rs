@@ -121,16 +121,31 @@ fn fast_winding_number_agrees_with_brute_force() {
 fn fast_winding_number_agrees_on_real_open_and_multi_shell_meshes() {
     let s = Settings::default();
     let mut seen = 0;
-    for rel in [
-        "robots/so101/moving_jaw_so101_v1.stl",
-        "organic/bunny_closed_3485v.off",
+    let so101 = testdata::data_dir()
+        .join("../robots/example-robot-data/robots/so_arm_description/meshes/so101");
+    for (rel, path) in [
+        (
+            "so101/moving_jaw_so101_v1.stl",
+            so101.join("moving_jaw_so101_v1.stl"),
+        ),
+        (
+            "so101/motor_holder_so101_base_v1.stl",
+            so101.join("motor_holder_so101_base_v1.stl"),
+        ),
+        (
+            "broken/teapot_open.stl",
+            testdata::mesh_path("broken/teapot_open.stl"),
+        ),
+        (
+            "organic/bunny_closed_3485v.off",
+            testdata::mesh_path("organic/bunny_closed_3485v.off"),
+        ),
     ] {
-        let path = testdata::mesh_path(rel);
         let m = mesh::load(&path, None, &s).unwrap_or_else(|e| panic!("{rel}: {e}"));
         agrees(rel, &m, 150, 7);
         seen += 1;
     }
-    assert_eq!(seen, 2);
+    assert_eq!(seen, 4);
 }
 
 #[test]
@@ -144,4 +159,31 @@ fn solid_of_overlapping_shells_is_their_union() {
     assert_eq!(w.side([0.5, 0.5, 0.5], 1e-3), Side::Inside);
     assert_eq!(w.side([2.5, 0.5, 0.5], 1e-3), Side::Inside);
     assert_eq!(w.side([3.5, 0.5, 0.5], 1e-3), Side::Outside);
+}
+
+/// The certify oracle's winding number (signed crossings and a cone over
+/// the boundary) against brute force, on the open and multi-shell cases.
+#[test]
+fn oracle_winding_number_agrees_with_brute_force() {
+    use ballcover::certify::inside::InsideRule;
+    let sphere = shapes::icosphere(1.0, 2);
+    for (name, m) in [
+        ("punched sphere", punched(&sphere, 11)),
+        ("two spheres", join(&sphere, &moved(&sphere, [0.5, 0.5, 0.0], [1.0; 3]))),
+    ] {
+        let o = InsideOracle::with_rule(&m.positions, &m.triangles, InsideRule::Winding);
+        let mut rng = Rng(99);
+        let mut compared = 0;
+        for _ in 0..500 {
+            let q: Point3 = [0, 1, 2].map(|_| -2.0 + 4.0 * rng.next());
+            if o.distance(q) < 1e-6 {
+                continue;
+            }
+            let w = o.winding(q).expect("decided");
+            let b = winding_brute_force(&m.positions, &m.triangles, q);
+            assert!((w - b).abs() < 1e-7, "{name}: at {q:?} oracle {w} brute {b}");
+            compared += 1;
+        }
+        assert!(compared > 450, "{name}: {compared}");
+    }
 }

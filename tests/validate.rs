@@ -76,14 +76,21 @@ fn flipped_cube_is_inward_and_fixable_only_on_request() {
     m.flip_orientation();
     assert_eq!(kinds(&m), vec![DefectKind::InwardOrientation]);
     assert!(validate(&m).only_inward());
-    let err = ValidMesh::new(m.clone(), &Settings::default()).unwrap_err();
+    let exact = Settings {
+        inside: ballcover::settings::InsideChoice::Exact,
+        ..Settings::default()
+    };
+    let err = ValidMesh::new(m.clone(), &exact).unwrap_err();
     assert!(err.to_string().contains("inward"), "{err}");
     let fix = Settings {
         fix_orientation: true,
-        ..Settings::default()
+        ..exact
     };
-    let v = ValidMesh::new(m, &fix).expect("fixable");
+    let v = ValidMesh::new(m.clone(), &fix).expect("fixable");
     assert!(v.report().orientation_fixed && v.report().valid);
+    // By default the flip is made and reported as a repair.
+    let v = ValidMesh::new(m, &Settings::default()).expect("flipped");
+    assert_eq!(v.report().repairs[0].kind, ballcover::mesh::RepairKind::InwardFlipped);
 }
 
 #[test]
@@ -98,12 +105,20 @@ fn one_flipped_triangle_is_inconsistent_winding() {
     assert!(r.defect(DefectKind::InwardOrientation).is_none());
     let fix = Settings {
         fix_orientation: true,
+        inside: ballcover::settings::InsideChoice::Exact,
         ..Settings::default()
     };
     assert!(
-        ValidMesh::new(m, &fix).is_err(),
+        ValidMesh::new(m.clone(), &fix).is_err(),
         "fix-orientation never repairs winding"
     );
+    // By default the face is turned to agree with its neighbours: then the
+    // cube is valid again, and takes the exact path.
+    let v = ValidMesh::new(m, &Settings::default()).expect("rewound");
+    assert_eq!(v.inside(), ballcover::mesh::InsideMethod::Exact);
+    let rep = &v.report().repairs;
+    assert_eq!((rep[0].kind, rep[0].count), (ballcover::mesh::RepairKind::FacesRewound, 1));
+    assert_eq!(v.mesh().triangles[4], cube().triangles[4]);
 }
 
 #[test]

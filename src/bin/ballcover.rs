@@ -759,12 +759,33 @@ fn quality_text(q: &ballcover::certify::metrics::Quality) -> String {
     )
 }
 
+/// How inside was decided, and where the winding number left it open.
+fn inside_text(r: &ballcover::pipeline::ApproxReport) -> String {
+    match r.inside_method {
+        mesh::InsideMethod::Exact => "inside             the paper's exact ray shooting\n".to_string(),
+        mesh::InsideMethod::Winding => {
+            let near = r.candidate_stats.labels.winding_near_level;
+            let mut s = "inside             the generalized winding number (`check` lists the repairs)\n"
+                .to_string();
+            if near > 0 {
+                s += &format!(
+                    "                   {near} Voronoi vertices within the level tolerance of 1/2 \
+                     (on the solid's boundary as far as the mesh tells, as across a hole): \
+                     labelled outside, so no ball is centred there\n"
+                );
+            }
+            s
+        }
+    }
+}
+
 fn approx_text(r: &ballcover::pipeline::ApproxReport) -> String {
     let o = &r.overhead_bounds;
     let b = |x: Option<usize>| x.map_or("-".to_string(), |v| v.to_string());
     let t = &r.timings_ms;
     let mut s = String::new();
     s += &format!("points             {}\n", r.points);
+    s += &inside_text(r);
     s += &format!(
         "offset             {} ({:.6}% of the longest box edge)\n",
         r.eps, r.offset_percent

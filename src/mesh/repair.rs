@@ -84,30 +84,36 @@ pub enum Refusal {
 /// Keeps the triangles marked in `keep` and the vertices they use, in
 /// order, with the provenance that locates them in the file.
 pub fn retain_triangles(mesh: &TriMesh, keep: &[bool]) -> TriMesh {
+    // Vertices keep their order (and so their numbers, when all are used).
+    let mut used = vec![false; mesh.positions.len()];
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        if keep[t] {
+            for &v in tri {
+                used[v as usize] = true;
+            }
+        }
+    }
     let mut new_index = vec![u32::MAX; mesh.positions.len()];
     let mut positions = Vec::new();
     let mut vertex_record = Vec::new();
+    for v in (0..mesh.positions.len()).filter(|&v| used[v]) {
+        new_index[v] = positions.len() as u32;
+        positions.push(mesh.positions[v]);
+        vertex_record.push(
+            mesh.provenance
+                .vertex_record
+                .get(v)
+                .copied()
+                .unwrap_or(v as u32),
+        );
+    }
     let mut triangles = Vec::new();
     let mut triangle_face = Vec::new();
     for (t, tri) in mesh.triangles.iter().enumerate() {
         if !keep[t] {
             continue;
         }
-        let mapped = tri.map(|v| {
-            if new_index[v as usize] == u32::MAX {
-                new_index[v as usize] = positions.len() as u32;
-                positions.push(mesh.positions[v as usize]);
-                vertex_record.push(
-                    mesh.provenance
-                        .vertex_record
-                        .get(v as usize)
-                        .copied()
-                        .unwrap_or(v),
-                );
-            }
-            new_index[v as usize]
-        });
-        triangles.push(mapped);
+        triangles.push(tri.map(|v| new_index[v as usize]));
         triangle_face.push(
             mesh.provenance
                 .triangle_face

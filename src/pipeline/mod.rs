@@ -77,6 +77,9 @@ pub struct PipelineTimings {
 /// What `ballcover approx` reports.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct ApproxReport {
+    /// How inside was decided: the paper's exact ray shooting, or the
+    /// generalized winding number (see the check report's repairs for why).
+    pub inside_method: InsideMethod,
     /// Sample points |P|.
     pub points: usize,
     /// Candidate balls |B_eps|.
@@ -271,6 +274,7 @@ pub fn cover_candidates(
         verify: 0.0,
     };
     let report = ApproxReport {
+        inside_method: mesh.inside(),
         points: c.stats.points,
         candidates: all_balls.len(),
         balls: res.count,

@@ -122,16 +122,30 @@ pub fn check(data: &[u8]) {
     match ValidMesh::new(mesh.clone(), &settings) {
         Ok(v) => {
             let vr = v.report();
-            assert!(vr.valid && vr.defects.is_empty());
-            assert!(
-                r.valid || (fix && r.only_inward()),
-                "accepted an invalid mesh: {r:?}"
-            );
-            assert_eq!(vr.orientation_fixed, !r.valid);
-            assert!(vr.volume > 0.0);
+            assert!(vr.accepted && vr.inside_method == Some(v.inside()));
+            assert!(vr.refusal.is_none());
+            if r.valid || (fix && r.only_inward()) {
+                // The paper's preconditions: the exact path, no repair
+                // beyond the flip asked for.
+                assert!(vr.valid && vr.defects.is_empty());
+                assert_eq!(v.inside(), ballcover::mesh::InsideMethod::Exact);
+                assert_eq!(vr.orientation_fixed, !r.valid);
+                assert!(vr.volume > 0.0);
+            } else {
+                // Taken with repairs or by the winding number; the file's
+                // defects are still reported.
+                assert_eq!(vr.defects, r.defects);
+                assert!(!vr.valid);
+                assert!(
+                    !vr.repairs.is_empty() || v.inside() == ballcover::mesh::InsideMethod::Winding,
+                    "accepted an invalid mesh without a repair: {r:?}"
+                );
+            }
+            let m = v.mesh();
+            assert!(m.triangles.iter().flatten().all(|&i| (i as usize) < m.positions.len()));
             let si = v.self_intersections();
             assert!(si.windows(2).all(|w| w[0] < w[1]));
-            assert!(si.iter().all(|&t| (t as usize) < mesh.triangles.len()));
+            assert!(si.iter().all(|&t| (t as usize) < m.triangles.len()));
             assert!(
                 vr.self_intersecting_triangles.is_none(),
                 "check does not look for them"
@@ -142,7 +156,7 @@ pub fn check(data: &[u8]) {
                 !(r.valid || (fix && r.only_inward())),
                 "rejected a valid mesh: {r:?}"
             );
-            assert!(!e.report.valid && !e.report.defects.is_empty());
+            assert!(!e.report.valid && !e.report.accepted && e.report.refusal.is_some());
             let _ = e.to_string();
         }
     }

@@ -1,0 +1,260 @@
+//! Any real mesh in (issue 15): what the winding-number path accepts, what
+//! it repairs and reports, what it still refuses, and that every accepted
+//! mesh gives a verified cover with every centre in the solid.
+
+use ballcover::certify::inside::{InsideOracle, InsideRule, Verdict};
+use ballcover::geom::Point3;
+use ballcover::mesh::{self, InsideMethod, RepairKind, TriMesh, ValidMesh};
+use ballcover::settings::InsideChoice;
+use ballcover::solid::winding_brute_force;
+use ballcover::{pipeline, shapes, testdata, Settings};
+
+fn join(a: &TriMesh, b: &TriMesh) -> TriMesh {
+    let n = a.positions.len() as u32;
+    let mut positions = a.positions.clone();
+    positions.extend_from_slice(&b.positions);
+    let mut tris = a.triangles.clone();
+    tris.extend(b.triangles.iter().map(|t| t.map(|i| i + n)));
+    TriMesh::from_parts(positions, tris, "joined")
+}
+
+fn moved(m: &TriMesh, by: Point3, scale: [f64; 3]) -> TriMesh {
+    let mut m = m.clone();
+    for p in &mut m.positions {
+        for k in 0..3 {
+            p[k] = p[k] * scale[k] + by[k];
+        }
+    }
+    m
+}
+
+fn quick() -> Settings {
+    Settings {
+        quality: None,
+        ..Settings::default()
+    }
+}
+
+/// Covers `m` on the winding path and checks, independently of the
+/// pipeline's own final check, that every centre has a brute-force winding
+/// number of at least 1/2 (or lies on the surface) and every vertex is
+/// covered. Returns the mesh as accepted and the balls.
+fn cover_checked(name: &str, m: TriMesh, s: &Settings) -> (ValidMesh, Vec<ballcover::geom::Ball>) {
+    let v = ValidMesh::new(m, s).unwrap_or_else(|e| panic!("{name}: refused: {e}"));
+    let a = pipeline::approx(&v, s).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let m = v.mesh();
+    let oracle = InsideOracle::new(&m.positions, &m.triangles);
+    let near = s.tolerances.on_surface_relative * oracle.diagonal();
+    for (i, b) in a.balls.iter().enumerate() {
+        if oracle.distance(b.center) <= near {
+            continue;
+        }
+        let w = winding_brute_force(&m.positions, &m.triangles, b.center);
+        assert!(w >= 0.5, "{name}: ball {i} centred at winding number {w}");
+    }
+    for (i, p) in m.positions.iter().enumerate() {
+        assert!(a.balls.iter().any(|b| b.contains(*p)), "{name}: vertex {i} bare");
+    }
+    (v, a.balls)
+}
+
+fn has(v: &ValidMesh, kind: RepairKind) -> bool {
+    v.report().repairs.iter().any(|r| r.kind == kind)
+}
+
+#[test]
+fn overlapping_spheres_are_covered_as_their_union() {
+    let a = shapes::icosphere(1.0, 3);
+    let m = join(&a, &moved(&a, [1.2, 0.3, 0.1], [1.0; 3]));
+    let (v, balls) = cover_checked("two spheres", m, &quick());
+    assert_eq!(v.inside(), InsideMethod::Winding);
+    assert!(has(&v, RepairKind::ShellsMerged));
+    // Every vertex of one sphere inside the other is covered too, and some
+    // centre lies in the overlap, where parity would call it outside.
+    let m = v.mesh();
+    let parity = InsideOracle::new(&m.positions, &m.triangles);
+    let union = InsideOracle::with_rule(&m.positions, &m.triangles, InsideRule::Winding);
+    let in_overlap = balls
+        .iter()
+        .filter(|b| parity.classify(b.center) == Verdict::Outside)
+        .filter(|b| union.classify(b.center) == Verdict::Inside)
+        .count();
+    assert!(in_overlap > 0, "no centre in the overlap of {} balls", balls.len());
+}
+
+#[test]
+fn a_sphere_with_a_punched_hole_is_closed_by_the_winding_number() {
+    let s = shapes::icosphere(1.0, 3);
+    let tris: Vec<[u32; 3]> = s.triangles.iter().copied().skip(4).collect();
+    let m = TriMesh::from_parts(s.positions.clone(), tris, "punched");
+    let (v, _) = cover_checked("punched", m, &quick());
+    assert!(has(&v, RepairKind::HolesClosed));
+    assert_eq!(v.report().defect(mesh::DefectKind::BoundaryEdge).map(|d| d.count), Some(6));
+}
+
+#[test]
+fn duplicate_faces_and_a_non_manifold_edge_are_accepted() {
+    let mut t = shapes::torus(2.0, 0.5, 24, 12);
+    let f = t.triangles[7];
+    t.triangles.push(f); // a duplicate face: three faces on each of its edges
+    let (v, _) = cover_checked("torus + duplicate", t.clone(), &quick());
+    // Dropping the copy leaves a valid torus: the exact path.
+    assert!(has(&v, RepairKind::DuplicatesRemoved));
+    assert_eq!(v.inside(), InsideMethod::Exact);
+    assert!(!v.report().valid);
+    // A fin on an edge: a non-manifold edge that stays.
+    let n = t.positions.len() as u32;
+    let [a, b] = [f[0], f[1]];
+    let (pa, pb) = (t.positions[a as usize], t.positions[b as usize]);
+    t.positions.push([(pa[0] + pb[0]) / 2.0, (pa[1] + pb[1]) / 2.0, 3.0]);
+    t.triangles.push([a, b, n]);
+    t.triangles.push([b, a, n]);
+    let (v, _) = cover_checked("torus + fin", t, &quick());
+    assert_eq!(v.inside(), InsideMethod::Winding);
+    assert!(has(&v, RepairKind::NonManifoldEdges));
+}
+
+#[test]
+fn a_mirrored_shell_is_flipped_and_reported() {
+    let a = shapes::icosphere(1.0, 2);
+    let b = moved(&a, [3.0, 0.0, 0.0], [-1.0, 1.0, 1.0]); // faces inward
+    let (v, _) = cover_checked("mirrored", join(&a, &b), &quick());
+    assert!(has(&v, RepairKind::ShellsFlipped));
+    // Alone, a mirrored closed shell is an inward surface: flipped, exact.
+    let (v, _) = cover_checked("mirrored alone", b.clone(), &quick());
+    assert_eq!(v.inside(), InsideMethod::Exact);
+    assert!(has(&v, RepairKind::InwardFlipped));
+    // `--inside exact` refuses it without --fix-orientation, as before.
+    let exact = Settings {
+        inside: InsideChoice::Exact,
+        ..quick()
+    };
+    assert!(ValidMesh::new(b.clone(), &exact).is_err());
+    let fix = Settings {
+        fix_orientation: true,
+        ..exact
+    };
+    assert!(ValidMesh::new(b, &fix).unwrap().report().orientation_fixed);
+}
+
+#[test]
+fn a_cavity_keeps_its_orientation() {
+    // A hollow ball: the inner shell faces into the wall; flipping it would
+    // fill the cavity.
+    let outer = shapes::icosphere(2.0, 3);
+    let inner = moved(&shapes::icosphere(1.0, 2), [0.0; 3], [-1.0, 1.0, 1.0]);
+    let (v, balls) = cover_checked("hollow", join(&outer, &inner), &quick());
+    assert!(!has(&v, RepairKind::ShellsFlipped));
+    for b in &balls {
+        let r = ballcover::geom::norm(b.center);
+        assert!(r >= 1.0 - 1e-9, "a centre in the cavity: {b:?}");
+    }
+}
+
+#[test]
+fn a_flat_sheet_and_an_empty_solid_are_refused() {
+    // All vertices in one plane.
+    let flat = TriMesh::from_parts(
+        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]],
+        vec![[0, 1, 2], [1, 3, 2]],
+        "flat",
+    );
+    let e = ValidMesh::new(flat, &quick()).unwrap_err().to_string();
+    assert!(e.contains("one plane"), "{e}");
+    // Two sheets facing away from each other: the winding number stays
+    // below 1/2 everywhere. Never balls.
+    let sheets = TriMesh::from_parts(
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 5.0],
+            [1.0, 0.0, 5.0],
+            [0.0, 1.0, 5.2],
+        ],
+        vec![[0, 1, 2], [3, 5, 4]],
+        "sheets",
+    );
+    let v = ValidMesh::new(sheets, &quick()).expect("accepted: the solid is found empty later");
+    let e = pipeline::approx(&v, &quick()).unwrap_err().to_string();
+    assert!(e.contains("solid is empty"), "{e}");
+    // No faces, non-finite coordinates.
+    let none = TriMesh::from_parts(vec![[0.0; 3]], vec![], "none");
+    assert!(ValidMesh::new(none, &quick()).unwrap_err().to_string().contains("no_faces"));
+    let mut nan = shapes::cuboid([0.0; 3], [1.0; 3]);
+    nan.positions[0][1] = f64::NAN;
+    let e = ValidMesh::new(nan, &quick()).unwrap_err().to_string();
+    assert!(e.contains("non_finite"), "{e}");
+}
+
+#[test]
+fn exact_and_winding_paths_agree_on_a_valid_mesh() {
+    let m = mesh::load(
+        &testdata::mesh_path("organic/bunny_closed_3485v.off"),
+        None,
+        &quick(),
+    )
+    .unwrap();
+    let count = |choice| {
+        let s = Settings {
+            inside: choice,
+            ..quick()
+        };
+        let v = ValidMesh::new(m.clone(), &s).unwrap();
+        pipeline::approx(&v, &s).unwrap().report.balls
+    };
+    let (e, w) = (count(InsideChoice::Exact), count(InsideChoice::Winding));
+    assert!(e.abs_diff(w) <= e / 50, "exact {e}, winding {w}");
+}
+
+/// Every mesh of both shared folders: accepted with a verified cover, or
+/// refused with a message; the counts are the issue's acceptance figure.
+#[test]
+fn every_shared_mesh_is_covered_or_refused_clearly() {
+    let s = quick();
+    let mut files = testdata::mesh_files();
+    let robots = testdata::data_dir().join("../robots");
+    let mut dirs = vec![robots];
+    while let Some(d) = dirs.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                dirs.push(p);
+            } else if p.extension().is_some_and(|x| x.eq_ignore_ascii_case("stl")) {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    let (mut accepted, mut refused) = (0, Vec::new());
+    for p in &files {
+        let name = p.display().to_string();
+        let m = match mesh::load(p, None, &s) {
+            Ok(m) => m,
+            Err(e) => {
+                refused.push(format!("{name}: {e}"));
+                continue;
+            }
+        };
+        match ValidMesh::new(m, &s) {
+            Ok(v) => match pipeline::approx(&v, &s) {
+                Ok(_) => accepted += 1,
+                Err(e) => {
+                    let e = e.to_string();
+                    assert!(e.contains("solid is empty"), "{name}: {e}");
+                    refused.push(format!("{name}: {e}"));
+                }
+            },
+            Err(e) => refused.push(format!("{name}: {e}")),
+        }
+    }
+    eprintln!("{accepted} of {} accepted; refused:", files.len());
+    for r in &refused {
+        eprintln!("  {}", r.lines().next().unwrap_or(""));
+    }
+    // The refusals are the files without faces (the three empty ones and
+    // the points-only OBJ).
+    assert!(refused.iter().all(|r| r.contains("no_faces") || r.contains("no faces")), "{refused:#?}");
+    assert_eq!(refused.len(), 4, "{refused:#?}");
+    assert!(accepted >= 70, "{accepted}");
+}
