@@ -32,10 +32,7 @@ fn run(m: &mesh::TriMesh, choice: InsideChoice, runs: usize) -> Option<(Candidat
         .collect::<Option<_>>()?;
     all.sort_by(|a, b| labelling_ms(a).total_cmp(&labelling_ms(b)));
     let v = ValidMesh::new(m.clone(), &s).ok()?;
-    let s = Settings {
-        quality: None,
-        ..s
-    };
+    let s = Settings { quality: None, ..s };
     let balls = pipeline::approx(&v, &s).expect("approx").report.balls;
     Some((all.swap_remove(runs / 2), balls))
 }
@@ -91,7 +88,8 @@ fn main() {
         let v = ValidMesh::new(m.clone(), &s).expect("accepted");
         assert_eq!(v.inside() == InsideMethod::Exact, exact.is_some(), "{name}");
         let (w, wb) = &winding;
-        let cell = |x: &Option<(CandidateStats, usize)>, f: &dyn Fn(&CandidateStats, usize) -> String| {
+        let cell = |x: &Option<(CandidateStats, usize)>,
+                    f: &dyn Fn(&CandidateStats, usize) -> String| {
             x.as_ref().map_or("-".to_string(), |(st, b)| f(st, *b))
         };
         let ratio = exact

@@ -28,7 +28,9 @@ pub enum SettingsError {
     #[error("setting `count_precision` must be a finite number > 0, got {0}")]
     BadCountPrecision(f64),
     /// A `--scale` that is not a finite number > 0.
-    #[error("the scale must be a finite number > 0 (0.001 turns millimetres into metres), got {0}")]
+    #[error(
+        "the scale must be a finite number > 0 (0.001 turns millimetres into metres), got {0}"
+    )]
     BadScale(f64),
     /// A tolerance is negative, NaN or infinite.
     #[error("tolerance `{name}` must be a finite number >= 0, got {value}")]

@@ -53,7 +53,10 @@ fn cover_checked(name: &str, m: TriMesh, s: &Settings) -> (ValidMesh, Vec<ballco
         assert!(w >= 0.5, "{name}: ball {i} centred at winding number {w}");
     }
     for (i, p) in m.positions.iter().enumerate() {
-        assert!(a.balls.iter().any(|b| b.contains(*p)), "{name}: vertex {i} bare");
+        assert!(
+            a.balls.iter().any(|b| b.contains(*p)),
+            "{name}: vertex {i} bare"
+        );
     }
     (v, a.balls)
 }
@@ -79,7 +82,11 @@ fn overlapping_spheres_are_covered_as_their_union() {
         .filter(|b| parity.classify(b.center) == Verdict::Outside)
         .filter(|b| union.classify(b.center) == Verdict::Inside)
         .count();
-    assert!(in_overlap > 0, "no centre in the overlap of {} balls", balls.len());
+    assert!(
+        in_overlap > 0,
+        "no centre in the overlap of {} balls",
+        balls.len()
+    );
 }
 
 #[test]
@@ -89,7 +96,12 @@ fn a_sphere_with_a_punched_hole_is_closed_by_the_winding_number() {
     let m = TriMesh::from_parts(s.positions.clone(), tris, "punched");
     let (v, _) = cover_checked("punched", m, &quick());
     assert!(has(&v, RepairKind::HolesClosed));
-    assert_eq!(v.report().defect(mesh::DefectKind::BoundaryEdge).map(|d| d.count), Some(6));
+    assert_eq!(
+        v.report()
+            .defect(mesh::DefectKind::BoundaryEdge)
+            .map(|d| d.count),
+        Some(6)
+    );
 }
 
 #[test]
@@ -106,7 +118,8 @@ fn duplicate_faces_and_a_non_manifold_edge_are_accepted() {
     let n = t.positions.len() as u32;
     let [a, b] = [f[0], f[1]];
     let (pa, pb) = (t.positions[a as usize], t.positions[b as usize]);
-    t.positions.push([(pa[0] + pb[0]) / 2.0, (pa[1] + pb[1]) / 2.0, 3.0]);
+    t.positions
+        .push([(pa[0] + pb[0]) / 2.0, (pa[1] + pb[1]) / 2.0, 3.0]);
     t.triangles.push([a, b, n]);
     t.triangles.push([b, a, n]);
     let (v, _) = cover_checked("torus + fin", t, &quick());
@@ -155,7 +168,12 @@ fn a_cavity_keeps_its_orientation() {
 fn a_flat_sheet_and_an_empty_solid_are_refused() {
     // All vertices in one plane.
     let flat = TriMesh::from_parts(
-        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]],
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.0],
+        ],
         vec![[0, 1, 2], [1, 3, 2]],
         "flat",
     );
@@ -180,7 +198,10 @@ fn a_flat_sheet_and_an_empty_solid_are_refused() {
     assert!(e.contains("solid is empty"), "{e}");
     // No faces, non-finite coordinates.
     let none = TriMesh::from_parts(vec![[0.0; 3]], vec![], "none");
-    assert!(ValidMesh::new(none, &quick()).unwrap_err().to_string().contains("no_faces"));
+    assert!(ValidMesh::new(none, &quick())
+        .unwrap_err()
+        .to_string()
+        .contains("no_faces"));
     let mut nan = shapes::cuboid([0.0; 3], [1.0; 3]);
     nan.positions[0][1] = f64::NAN;
     let e = ValidMesh::new(nan, &quick()).unwrap_err().to_string();
@@ -254,7 +275,106 @@ fn every_shared_mesh_is_covered_or_refused_clearly() {
     }
     // The refusals are the files without faces (the three empty ones and
     // the points-only OBJ).
-    assert!(refused.iter().all(|r| r.contains("no_faces") || r.contains("no faces")), "{refused:#?}");
+    assert!(
+        refused
+            .iter()
+            .all(|r| r.contains("no_faces") || r.contains("no faces")),
+        "{refused:#?}"
+    );
     assert_eq!(refused.len(), 4, "{refused:#?}");
     assert!(accepted >= 70, "{accepted}");
+}
+
+fn ballcover(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_ballcover"))
+        .args(args)
+        .output()
+        .expect("run ballcover")
+}
+
+fn so101(file: &str) -> String {
+    testdata::data_dir()
+        .join("../robots/example-robot-data/robots/so_arm_description/meshes/so101")
+        .join(file)
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// From the command line: a two-shell robot part is covered, the ball file
+/// verifies against the winding-number oracle, a ball moved outside fails,
+/// and the label check passes on the winding path.
+#[test]
+fn cli_covers_and_verifies_a_two_shell_part() {
+    let jaw = so101("moving_jaw_so101_v1.stl");
+    let dir = std::env::temp_dir().join(format!("ballcover-anymesh-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("jaw.json");
+    let o = ballcover(&["approx", &jaw, "-o", &out.to_string_lossy(), "-q"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("the generalized winding number"), "{text}");
+    let o = ballcover(&["verify", &jaw, &out.to_string_lossy(), "--json"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    // One ball moved far outside: its centre is outside the solid.
+    let mut v: serde_json::Value = serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap();
+    v["balls"][0]["center"] = serde_json::json!([1e3, 1e3, 1e3]);
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, serde_json::to_vec(&v).unwrap()).unwrap();
+    let o = ballcover(&["verify", &jaw, &bad.to_string_lossy(), "--json"]);
+    assert_eq!(o.status.code(), Some(1));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(r.to_string().contains("centre"), "{r}");
+    let o = ballcover(&["candidates", &jaw, "--check-labels", "--json"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["label_check"]["passed"], true, "{r}");
+    assert!(r["label_check"]["compared"].as_u64().unwrap() > 10_000);
+    assert!(r["labels"]["winding"].as_u64().unwrap() > 0);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `--scale` multiplies coordinates on reading; every output is in the
+/// scaled units (a mesh in millimetres becomes metres).
+#[test]
+fn scale_converts_millimetres() {
+    let finger = testdata::mesh_path("robots/robotiq_2f85/inner_finger_mm.obj")
+        .to_string_lossy()
+        .into_owned();
+    let edge = |args: &[&str]| -> f64 {
+        let mut a = vec!["check", finger.as_str(), "--json"];
+        a.extend_from_slice(args);
+        let o = ballcover(&a);
+        assert_eq!(o.status.code(), Some(0));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["bbox_longest_edge"].as_f64().unwrap()
+    };
+    let (mm, m) = (edge(&[]), edge(&["--scale", "0.001"]));
+    assert!((m - mm * 0.001).abs() < 1e-12 * mm, "{mm} {m}");
+    let o = ballcover(&["approx", &finger, "--scale", "0.001", "--json", "-q"]);
+    assert_eq!(o.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["eps"].as_f64().unwrap() < 0.01 * m * 1.000_001);
+    for bad in ["0", "-1", "nan", "inf"] {
+        let o = ballcover(&["check", &finger, "--scale", bad]);
+        assert_eq!(o.status.code(), Some(2), "--scale {bad}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("scale"),
+            "--scale {bad}"
+        );
+    }
 }

@@ -67,7 +67,10 @@ fn broken_meshes_exit_1_with_their_defect() {
                 "{args:?} should name {defect}:\n{all}"
             );
             if want == 0 {
-                assert!(all.contains("accepted: inside by the generalized winding number"), "{all}");
+                assert!(
+                    all.contains("accepted: inside by the generalized winding number"),
+                    "{all}"
+                );
             }
         }
     }

@@ -63,7 +63,10 @@ fn check_invalid_mesh_exits_1_and_names_the_defect() {
     assert_eq!(code(&o), 0);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["defects"][0]["kind"], "boundary_edge");
-    assert_eq!((v["accepted"].clone(), v["inside_method"].clone()), (true.into(), "winding".into()));
+    assert_eq!(
+        (v["accepted"].clone(), v["inside_method"].clone()),
+        (true.into(), "winding".into())
+    );
     let kinds: Vec<&str> = v["repairs"]
         .as_array()
         .unwrap()
@@ -75,7 +78,12 @@ fn check_invalid_mesh_exits_1_and_names_the_defect() {
     assert_eq!(code(&text), 0);
     let s = String::from_utf8_lossy(&text.stdout);
     assert!(s.contains("5 shells: the solid is their union"), "{s}");
-    let text = ballcover(&["check", &data("multibody/duck_vhacd_5hulls.obj"), "--inside", "exact"]);
+    let text = ballcover(&[
+        "check",
+        &data("multibody/duck_vhacd_5hulls.obj"),
+        "--inside",
+        "exact",
+    ]);
     assert_eq!(code(&text), 1);
     let s = String::from_utf8_lossy(&text.stdout);
     assert!(s.contains("5 separate shells"), "{s}");
@@ -141,7 +149,14 @@ fn inward_mesh_needs_fix_orientation() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["repairs"][0]["kind"], "inward_flipped");
     assert_eq!(v["inside_method"], "exact");
-    let o = ballcover(&["check", &p, "--fix-orientation", "--json", "--inside", "exact"]);
+    let o = ballcover(&[
+        "check",
+        &p,
+        "--fix-orientation",
+        "--json",
+        "--inside",
+        "exact",
+    ]);
     assert_eq!(code(&o), 0);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["orientation_fixed"], true);
@@ -210,7 +225,12 @@ fn candidates_json_has_the_statistics() {
     ]);
     assert_eq!(code(&o), 2, "a negative offset is a usage error");
     assert!(String::from_utf8_lossy(&o.stderr).contains("positive"));
-    let o = ballcover(&["candidates", &data("broken/halftunnel_open.off"), "--inside", "exact"]);
+    let o = ballcover(&[
+        "candidates",
+        &data("broken/halftunnel_open.off"),
+        "--inside",
+        "exact",
+    ]);
     assert_eq!(code(&o), 1, "an invalid mesh");
     assert!(String::from_utf8_lossy(&o.stderr).contains("boundary_edge"));
 }

@@ -63,7 +63,8 @@ fn agrees(name: &str, m: &TriMesh, n: usize, seed: u64) -> usize {
         let q: Point3 = if i < n {
             [0, 1, 2].map(|k| lo[k] - 0.5 * d + rng.next() * 2.0 * d)
         } else {
-            let v = m.positions[(rng.next() * m.positions.len() as f64) as usize % m.positions.len()];
+            let v =
+                m.positions[(rng.next() * m.positions.len() as f64) as usize % m.positions.len()];
             [0, 1, 2].map(|k| v[k] + (rng.next() - 0.5) * 2e-4 * d)
         };
         if oracle.distance(q) < 1e-9 * d {
@@ -90,7 +91,10 @@ fn fast_winding_number_agrees_with_brute_force() {
     assert_eq!(w.winding([3.0, 0.0, 0.0]), -1.0);
     let cases: Vec<(&str, TriMesh)> = vec![
         ("sphere", sphere.clone()),
-        ("two overlapping spheres", join(&sphere, &moved(&sphere, [0.8, 0.3, 0.0], [1.0; 3]))),
+        (
+            "two overlapping spheres",
+            join(&sphere, &moved(&sphere, [0.8, 0.3, 0.0], [1.0; 3])),
+        ),
         ("punched sphere", punched(&sphere, 37)),
         ("open cube", punched(&cube, 6)),
         ("mirrored sphere", mirrored),
@@ -169,7 +173,10 @@ fn oracle_winding_number_agrees_with_brute_force() {
     let sphere = shapes::icosphere(1.0, 2);
     for (name, m) in [
         ("punched sphere", punched(&sphere, 11)),
-        ("two spheres", join(&sphere, &moved(&sphere, [0.5, 0.5, 0.0], [1.0; 3]))),
+        (
+            "two spheres",
+            join(&sphere, &moved(&sphere, [0.5, 0.5, 0.0], [1.0; 3])),
+        ),
     ] {
         let o = InsideOracle::with_rule(&m.positions, &m.triangles, InsideRule::Winding);
         let mut rng = Rng(99);
@@ -181,7 +188,10 @@ fn oracle_winding_number_agrees_with_brute_force() {
             }
             let w = o.winding(q).expect("decided");
             let b = winding_brute_force(&m.positions, &m.triangles, q);
-            assert!((w - b).abs() < 1e-7, "{name}: at {q:?} oracle {w} brute {b}");
+            assert!(
+                (w - b).abs() < 1e-7,
+                "{name}: at {q:?} oracle {w} brute {b}"
+            );
             compared += 1;
         }
         assert!(compared > 450, "{name}: {compared}");

@@ -90,7 +90,10 @@ fn flipped_cube_is_inward_and_fixable_only_on_request() {
     assert!(v.report().orientation_fixed && v.report().valid);
     // By default the flip is made and reported as a repair.
     let v = ValidMesh::new(m, &Settings::default()).expect("flipped");
-    assert_eq!(v.report().repairs[0].kind, ballcover::mesh::RepairKind::InwardFlipped);
+    assert_eq!(
+        v.report().repairs[0].kind,
+        ballcover::mesh::RepairKind::InwardFlipped
+    );
 }
 
 #[test]
@@ -117,7 +120,10 @@ fn one_flipped_triangle_is_inconsistent_winding() {
     let v = ValidMesh::new(m, &Settings::default()).expect("rewound");
     assert_eq!(v.inside(), ballcover::mesh::InsideMethod::Exact);
     let rep = &v.report().repairs;
-    assert_eq!((rep[0].kind, rep[0].count), (ballcover::mesh::RepairKind::FacesRewound, 1));
+    assert_eq!(
+        (rep[0].kind, rep[0].count),
+        (ballcover::mesh::RepairKind::FacesRewound, 1)
+    );
     assert_eq!(v.mesh().triangles[4], cube().triangles[4]);
 }
 

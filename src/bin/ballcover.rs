@@ -149,7 +149,12 @@ struct InputArgs {
     /// Multiply every coordinate by this on reading (`0.001` turns a mesh
     /// in millimetres into metres); the report and every output are in
     /// the scaled units.
-    #[arg(long, value_name = "S", default_value_t = 1.0, allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 1.0,
+        allow_hyphen_values = true
+    )]
     scale: f64,
 }
 
@@ -762,11 +767,14 @@ fn quality_text(q: &ballcover::certify::metrics::Quality) -> String {
 /// How inside was decided, and where the winding number left it open.
 fn inside_text(r: &ballcover::pipeline::ApproxReport) -> String {
     match r.inside_method {
-        mesh::InsideMethod::Exact => "inside             the paper's exact ray shooting\n".to_string(),
+        mesh::InsideMethod::Exact => {
+            "inside             the paper's exact ray shooting\n".to_string()
+        }
         mesh::InsideMethod::Winding => {
             let near = r.candidate_stats.labels.winding_near_level;
-            let mut s = "inside             the generalized winding number (`check` lists the repairs)\n"
-                .to_string();
+            let mut s =
+                "inside             the generalized winding number (`check` lists the repairs)\n"
+                    .to_string();
             if near > 0 {
                 s += &format!(
                     "                   {near} Voronoi vertices within the level tolerance of 1/2 \
@@ -1063,10 +1071,7 @@ fn report_text(r: &CheckReport) -> String {
     if r.valid {
         s += "verdict            valid: the mesh meets ballcover's preconditions\n";
     } else {
-        s += &format!(
-            "defects            {} kind(s), as read\n",
-            r.defects.len()
-        );
+        s += &format!("defects            {} kind(s), as read\n", r.defects.len());
         for d in &r.defects {
             s += &format!(
                 "  {} x{}: {}\n      first at {}\n",
@@ -1090,7 +1095,9 @@ fn report_text(r: &CheckReport) -> String {
         _ => {
             s += &format!(
                 "verdict            REFUSED: {}\n",
-                r.refusal.as_deref().unwrap_or("the mesh does not meet the preconditions")
+                r.refusal
+                    .as_deref()
+                    .unwrap_or("the mesh does not meet the preconditions")
             );
         }
     }

@@ -39,7 +39,10 @@ pub(super) fn pole_search(
     let (start, order) = cells_by_distance(dt, centres);
     stats.timings_ms.voronoi += ms(t);
     let n = dt.num_vertices();
-    let mut labels: Vec<u8> = far.iter().map(|&f| if f { OUTSIDE } else { UNKNOWN }).collect();
+    let mut labels: Vec<u8> = far
+        .iter()
+        .map(|&f| if f { OUTSIDE } else { UNKNOWN })
+        .collect();
     stats.labels.bounding_box = far.iter().filter(|&&f| f).count();
     let mut pole = vec![None; n];
     let mut cursor: Vec<u32> = start[..n].to_vec();

@@ -194,9 +194,7 @@ impl InsideOracle {
             for off in APEXES {
                 let o = [0, 1, 2].map(|k| self.centre[k] + off[k] * self.diagonal);
                 if let Some((cross, angle)) = self.cone(x, d, o) {
-                    return Some(
-                        signed as f64 + cross - angle / (4.0 * std::f64::consts::PI),
-                    );
+                    return Some(signed as f64 + cross - angle / (4.0 * std::f64::consts::PI));
                 }
             }
         }
@@ -216,7 +214,8 @@ impl InsideOracle {
             if det.abs() <= MARGIN * lp * lq * lr {
                 return None;
             }
-            let denom = lp * lq * lr + geom::dot(p, q) * lr + geom::dot(p, r) * lq + geom::dot(q, r) * lp;
+            let denom =
+                lp * lq * lr + geom::dot(p, q) * lr + geom::dot(p, r) * lq + geom::dot(q, r) * lp;
             angle += k * 2.0 * det.atan2(denom);
             match ray_triangle(x, d, &t) {
                 Crossing::Yes(s) => cross += k * f64::from(s),

@@ -136,10 +136,7 @@ pub fn retain_triangles(mesh: &TriMesh, keep: &[bool]) -> TriMesh {
 /// repeated copies, makes each shell's faces agree across its manifold
 /// edges and face outward (unless it is a cavity of the others), and says
 /// what remains (shells, holes, non-manifold edges).
-pub fn repair_for_winding(
-    mesh: &TriMesh,
-    level: f64,
-) -> Result<(TriMesh, Vec<Repair>), Refusal> {
+pub fn repair_for_winding(mesh: &TriMesh, level: f64) -> Result<(TriMesh, Vec<Repair>), Refusal> {
     let mut repairs = Vec::new();
     let pos = &mesh.positions;
     let degenerate: Vec<bool> = mesh
@@ -238,8 +235,7 @@ fn is_flat(pos: &[geom::Point3]) -> bool {
     let Some(&c) = pos.iter().find(|&&p| !predicates::collinear(a, b, p)) else {
         return true;
     };
-    pos.iter()
-        .all(|&d| predicates::orient3d(a, b, c, d) == 0.0)
+    pos.iter().all(|&d| predicates::orient3d(a, b, c, d) == 0.0)
 }
 
 /// Edges with one net use (holes, and edges where the winding flips) and
@@ -369,7 +365,8 @@ fn orient_shells(m: &mut TriMesh, level: f64, repairs: &mut Vec<Repair>) {
         members
             .iter()
             .map(|&f| {
-                let [a, b, c] = m.triangles[f as usize].map(|v| geom::sub(m.positions[v as usize], o));
+                let [a, b, c] =
+                    m.triangles[f as usize].map(|v| geom::sub(m.positions[v as usize], o));
                 geom::dot(a, geom::cross(b, c))
             })
             .sum::<f64>()

@@ -246,19 +246,16 @@ pub fn cover_candidates(
     let balls: Vec<Ball> = res.chosen.iter().map(|&b| all_balls[b as usize]).collect();
     let t2 = Instant::now();
     let m = mesh.mesh();
-    let quality = settings
-        .quality
-        .as_ref()
-        .map(|q| {
-            quality(
-                &m.positions,
-                &m.triangles,
-                mesh.report().volume,
-                &balls,
-                q,
-                inside_rule(mesh),
-            )
-        });
+    let quality = settings.quality.as_ref().map(|q| {
+        quality(
+            &m.positions,
+            &m.triangles,
+            mesh.report().volume,
+            &balls,
+            q,
+            inside_rule(mesh),
+        )
+    });
     let quality_ms = ms(t2);
     let t = &c.stats.timings_ms;
     let timings_ms = PipelineTimings {

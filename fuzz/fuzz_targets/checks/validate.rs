@@ -142,7 +142,11 @@ pub fn check(data: &[u8]) {
                 );
             }
             let m = v.mesh();
-            assert!(m.triangles.iter().flatten().all(|&i| (i as usize) < m.positions.len()));
+            assert!(m
+                .triangles
+                .iter()
+                .flatten()
+                .all(|&i| (i as usize) < m.positions.len()));
             let si = v.self_intersections();
             assert!(si.windows(2).all(|w| w[0] < w[1]));
             assert!(si.iter().all(|&t| (t as usize) < m.triangles.len()));
