@@ -30,33 +30,41 @@ fn grow(by: usize) {
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let p = System.alloc(l);
-        if !p.is_null() {
-            grow(l.size());
+        unsafe {
+            let p = System.alloc(l);
+            if !p.is_null() {
+                grow(l.size());
+            }
+            p
         }
-        p
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        System.dealloc(p, l);
-        LIVE.fetch_sub(l.size(), Ordering::Relaxed);
+        unsafe {
+            System.dealloc(p, l);
+            LIVE.fetch_sub(l.size(), Ordering::Relaxed);
+        }
     }
     unsafe fn alloc_zeroed(&self, l: Layout) -> *mut u8 {
-        let p = System.alloc_zeroed(l);
-        if !p.is_null() {
-            grow(l.size());
+        unsafe {
+            let p = System.alloc_zeroed(l);
+            if !p.is_null() {
+                grow(l.size());
+            }
+            p
         }
-        p
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
-        let q = System.realloc(p, l, new);
-        if !q.is_null() {
-            if new >= l.size() {
-                grow(new - l.size());
-            } else {
-                LIVE.fetch_sub(l.size() - new, Ordering::Relaxed);
+        unsafe {
+            let q = System.realloc(p, l, new);
+            if !q.is_null() {
+                if new >= l.size() {
+                    grow(new - l.size());
+                } else {
+                    LIVE.fetch_sub(l.size() - new, Ordering::Relaxed);
+                }
             }
+            q
         }
-        q
     }
 }
 
@@ -77,7 +85,9 @@ fn cpu_seconds() -> f64 {
 
 fn cube(n: usize) -> Vec<Point3> {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    (0..n).map(|_| [rng.gen(), rng.gen(), rng.gen()]).collect()
+    (0..n)
+        .map(|_| [rng.r#gen(), rng.r#gen(), rng.r#gen()])
+        .collect()
 }
 
 /// Area-uniform random points on a torus (radii 1 and 0.35).
@@ -86,10 +96,10 @@ fn torus(n: usize) -> Vec<Point3> {
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     let mut pts = Vec::with_capacity(n);
     while pts.len() < n {
-        let u: f64 = rng.gen::<f64>() * std::f64::consts::TAU;
-        let v: f64 = rng.gen::<f64>() * std::f64::consts::TAU;
+        let u: f64 = rng.r#gen::<f64>() * std::f64::consts::TAU;
+        let v: f64 = rng.r#gen::<f64>() * std::f64::consts::TAU;
         // Accept with probability proportional to the area element.
-        if rng.gen::<f64>() * (big + small) > big + small * v.cos() {
+        if rng.r#gen::<f64>() * (big + small) > big + small * v.cos() {
             continue;
         }
         let r = big + small * v.cos();

@@ -192,7 +192,7 @@ fn refine_fuzz_check_on_seeded_inputs() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(14);
     let mut checked = 0;
     for round in 0..60u8 {
-        let mut data: Vec<u8> = (0..12).map(|_| rng.gen()).collect();
+        let mut data: Vec<u8> = (0..12).map(|_| rng.r#gen()).collect();
         data[0] = round % 5;
         checked += usize::from(refine_check::check(&data));
     }

@@ -12,7 +12,9 @@ use rand_chacha::ChaCha8Rng;
 
 fn random_cube(n: usize, seed: u64) -> Vec<Point3> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    (0..n).map(|_| [rng.gen(), rng.gen(), rng.gen()]).collect()
+    (0..n)
+        .map(|_| [rng.r#gen(), rng.r#gen(), rng.r#gen()])
+        .collect()
 }
 
 /// Lattice points with `x^2 + y^2 + z^2 = r^2` exactly: all cospherical.

@@ -442,7 +442,7 @@ fn ply_binary(big: bool) -> Vec<u8> {
     };
     let mut b = format!("ply\nformat {fmt} 1.0\ncomment test\n{PLY_HEADER}").into_bytes();
     macro_rules! put {
-        ($v:expr) => {
+        ($v:expr_2021) => {
             if big {
                 b.extend_from_slice(&$v.to_be_bytes())
             } else {

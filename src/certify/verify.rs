@@ -371,7 +371,7 @@ mod tests {
         for round in 0..20 {
             let balls: Vec<Ball> = (0..rng.gen_range(1..300))
                 .map(|_| Ball {
-                    center: [rng.gen(), rng.gen(), rng.gen()],
+                    center: [rng.r#gen(), rng.r#gen(), rng.r#gen()],
                     radius: if rng.gen_bool(0.05) {
                         rng.gen_range(0.3..2.0)
                     } else {

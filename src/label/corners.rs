@@ -306,7 +306,7 @@ mod tests {
             };
             let start = tris.len() as u32;
             for j in 0..rng.gen_range(1..5) {
-                let own = if j == 0 { r } else { r * rng.gen::<f64>() };
+                let own = if j == 0 { r } else { r * rng.r#gen::<f64>() };
                 tris.push(((i * 8 + j) as u32, own * own));
             }
             corners.push(Corner {

@@ -949,7 +949,7 @@ mod tests {
             let [p, a, b, mut u] = [0; 4].map(|_| random_point(&mut rng));
             if i % 3 == 0 {
                 // u (nearly) on the plane of p, a, b.
-                let (s, t): (f64, f64) = (rng.gen(), rng.gen());
+                let (s, t): (f64, f64) = (rng.r#gen(), rng.r#gen());
                 u = [0, 1, 2].map(|k| p[k] + s * (a[k] - p[k]) + t * (b[k] - p[k]));
                 if i % 6 == 0 {
                     u[0] += 1e-17;
@@ -975,7 +975,7 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
         for i in 0..10_000 {
             let scale = [1e-30, 1e-3, 1.0, 7e5, 3e38][i % 5];
-            let mut p = || [0; 3].map(|_| (rng.gen::<f64>() - 0.5) * scale);
+            let mut p = || [0; 3].map(|_| (rng.r#gen::<f64>() - 0.5) * scale);
             let (a, b, c) = (p(), p(), p());
             let (lo, hi) = outward_box(a, b, c);
             for q in [a, b, c] {

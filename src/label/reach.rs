@@ -523,7 +523,7 @@ mod tests {
 
     /// A uniformly random point of the triangle.
     fn point_in_triangle(rng: &mut impl Rng, [a, b, c]: [Point3; 3]) -> Point3 {
-        let (s, t): (f64, f64) = (rng.gen(), rng.gen());
+        let (s, t): (f64, f64) = (rng.r#gen(), rng.r#gen());
         let (s, t) = if s + t > 1.0 {
             (1.0 - s, 1.0 - t)
         } else {
@@ -548,7 +548,7 @@ mod tests {
             let p = match case % 3 {
                 0 => random_point(&mut rng),
                 1 => {
-                    let (s, r) = (rng.gen::<f64>(), rng.gen::<f64>() * 0.5);
+                    let (s, r) = (rng.r#gen::<f64>(), rng.r#gen::<f64>() * 0.5);
                     [0, 1, 2].map(|k| t[0][k] + s * (t[1][k] - t[0][k]) + r * (t[2][k] - t[0][k]))
                 }
                 _ => random_point(&mut rng).map(|x| 3.0 * x),

@@ -8,7 +8,10 @@ use crate::mesh::ValidMesh;
 
 /// The balls of `inst` that contain all three corners of triangle `t`
 /// (the intersection of the corners' sorted ball lists), increasing.
-fn balls_containing<'a>(inst: &'a cover::Instance, t: &[u32; 3]) -> impl Iterator<Item = u32> + 'a {
+fn balls_containing<'a>(
+    inst: &'a cover::Instance,
+    t: &[u32; 3],
+) -> impl Iterator<Item = u32> + 'a + use<'a> {
     let [a, b, c] = t.map(|i| inst.point_balls(i as usize));
     a.iter()
         .copied()
