@@ -27,6 +27,9 @@ mod read_check;
 #[path = "../fuzz/fuzz_targets/checks/validate.rs"]
 #[allow(dead_code)]
 mod validate_check;
+#[path = "../fuzz/fuzz_targets/checks/winding.rs"]
+#[allow(dead_code)]
+mod winding_check;
 
 use ballcover::mesh::MeshFormat;
 use std::path::PathBuf;
@@ -59,6 +62,7 @@ fn replay(target: &str, data: &[u8]) {
         "delaunay" => delaunay_check::check(data),
         "cover" => cover_check::check(data),
         "label" => label_check::check(data),
+        "winding" => winding_check::check(data),
         _ => panic!("unknown fuzz target {target}"),
     }
 }
@@ -68,6 +72,7 @@ fn every_fuzz_fixture_passes_its_check() {
     let mut replayed = 0;
     for t in [
         "read_obj", "read_stl", "read_ply", "read_off", "validate", "delaunay", "cover", "label",
+        "winding",
     ] {
         for (p, data) in fixtures(t) {
             eprintln!("replaying {}", p.display());
