@@ -10,7 +10,7 @@
 //! from `pipeline::table`, as in `ballcover table`.
 //!
 //! `BALLCOVER_BENCH_MESHES` (comma separated, relative to the data folder)
-//! and `BALLCOVER_BENCH_OFFSETS` (percent, comma separated) override the
+//! and `BALLCOVER_BENCH_OFFSETS` (`1%` or mesh units, comma separated) override the
 //! defaults; `BALLCOVER_BENCH_DETAIL=1` adds a line of stage times and
 //! counters per row; `BALLCOVER_BENCH_ENGINE=highs` (built with
 //! `--features highs`) selects the HiGHS engine.
@@ -67,12 +67,12 @@ fn main() {
         "BALLCOVER_BENCH_MESHES",
         "organic/bunny_closed_34834v.obj,organic/dragon_closed_50000v.obj",
     );
-    let offsets: Vec<f64> = list(
+    let offsets: Vec<ballcover::settings::Offset> = list(
         "BALLCOVER_BENCH_OFFSETS",
-        "0.00001,0.0001,0.001,0.01,0.1,1,2,3",
+        "0.00001%,0.0001%,0.001%,0.01%,0.1%,1%,2%,3%",
     )
     .iter()
-    .map(|s| s.parse().expect("an offset in percent"))
+    .map(|s| s.parse().expect("an offset, like `1%` or `0.002`"))
     .collect();
     // The quality metrics are not part of the pipeline's time.
     let mut s = Settings {

@@ -27,6 +27,18 @@ pub enum SettingsError {
     /// A `--count` search precision that is not a finite number > 0.
     #[error("setting `count_precision` must be a finite number > 0, got {0}")]
     BadCountPrecision(f64),
+    /// A command-line count that is not a whole number >= 1.
+    #[error("`{given}` must be a positive whole number (at least 1)")]
+    BadCountText {
+        /// The text given.
+        given: String,
+    },
+    /// A duration that is not a finite number of seconds >= 0.
+    #[error("`{given}` must be a positive number of seconds (or 0)")]
+    BadSeconds {
+        /// The text given.
+        given: String,
+    },
     /// A tolerance is negative, NaN or infinite.
     #[error("tolerance `{name}` must be a finite number >= 0, got {value}")]
     BadTolerance {
@@ -150,14 +162,123 @@ impl Offset {
             Offset::Percent(v) | Offset::Absolute(v) => v,
         }
     }
+
+    /// Whether the offset is larger than the longest bounding-box edge
+    /// (above 100%): then one ball can hold the whole mesh, and the result
+    /// says little about its shape. Commands warn about it.
+    ///
+    /// ```
+    /// use ballcover::settings::Offset;
+    /// assert!(Offset::Percent(200.0).exceeds_box(1.0));
+    /// assert!(!Offset::Absolute(0.5).exceeds_box(1.0));
+    /// assert!(Offset::Absolute(2.0).exceeds_box(1.0));
+    /// ```
+    pub fn exceeds_box(self, bbox_longest_edge: f64) -> bool {
+        self.percent(bbox_longest_edge) > 100.0
+    }
+
+    /// Parses a comma-separated list of offsets, each in the syntax of
+    /// [`str::parse`] (`1%` or `0.002`).
+    ///
+    /// ```
+    /// use ballcover::settings::Offset;
+    /// let v = Offset::parse_list("1%, 3%,0.5").unwrap();
+    /// assert_eq!(v, vec![Offset::Percent(1.0), Offset::Percent(3.0), Offset::Absolute(0.5)]);
+    /// assert!(Offset::parse_list("1%,-2%").is_err());
+    /// ```
+    pub fn parse_list(s: &str) -> Result<Vec<Offset>, SettingsError> {
+        s.split(',').map(str::parse).collect()
+    }
+}
+
+/// A number for people to read: at most 10 significant digits (no float
+/// noise such as `1.5569800200000001`), the shortest text that reads back
+/// to that rounded value, and exponent form (`1e-300`) below `1e-4` or from
+/// `1e9` on, so that no number prints as hundreds of digits.
+///
+/// ```
+/// use ballcover::settings::display_number;
+/// assert_eq!(display_number(1.5569800200000001), "1.55698002");
+/// assert_eq!(display_number(1e-300), "1e-300");
+/// assert_eq!(display_number(0.00001), "1e-5");
+/// assert_eq!(display_number(0.001), "0.001");
+/// assert_eq!(display_number(3.0), "3");
+/// assert_eq!(display_number(2.5e12), "2.5e12");
+/// ```
+pub fn display_number(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return format!("{x}");
+    }
+    let rounded: f64 = format!("{x:.9e}").parse().unwrap_or(x);
+    let a = rounded.abs();
+    if (1e-4..1e9).contains(&a) {
+        format!("{rounded}")
+    } else {
+        format!("{rounded:e}")
+    }
+}
+
+/// Parses a count given on the command line (`--count`): a whole number
+/// at least 1. Negative numbers and zero are refused with a message saying
+/// so.
+///
+/// ```
+/// use ballcover::settings::parse_count;
+/// assert_eq!(parse_count("12").unwrap(), 12);
+/// assert!(parse_count("-3").unwrap_err().to_string().contains("positive"));
+/// assert!(parse_count("0").is_err());
+/// ```
+pub fn parse_count(s: &str) -> Result<usize, SettingsError> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(SettingsError::BadCountText {
+            given: s.to_string(),
+        }),
+    }
+}
+
+/// Parses a duration in seconds given on the command line (`--time-limit`):
+/// a finite number >= 0.
+///
+/// ```
+/// use ballcover::settings::parse_seconds;
+/// assert_eq!(parse_seconds("2.5").unwrap(), 2.5);
+/// assert_eq!(parse_seconds("0").unwrap(), 0.0);
+/// assert!(parse_seconds("-1").unwrap_err().to_string().contains("positive"));
+/// ```
+pub fn parse_seconds(s: &str) -> Result<f64, SettingsError> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(SettingsError::BadSeconds {
+            given: s.to_string(),
+        }),
+    }
 }
 
 impl std::fmt::Display for Offset {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Offset::Percent(p) => write!(f, "{p}%"),
-            Offset::Absolute(a) => write!(f, "{a}"),
+            Offset::Percent(p) => write!(f, "{}%", roundtrip_number(*p)),
+            Offset::Absolute(a) => write!(f, "{}", roundtrip_number(*a)),
         }
+    }
+}
+
+/// The shortest text that reads back to `x` exactly, in exponent form for
+/// very small or large magnitudes (`1e-300`, never 300 digits), without a
+/// trailing `.0` (`3`, `0.25`, `1e-5`).
+///
+/// ```
+/// use ballcover::settings::roundtrip_number;
+/// assert_eq!(roundtrip_number(1e-300), "1e-300");
+/// assert_eq!(roundtrip_number(3.0), "3");
+/// assert_eq!(roundtrip_number(0.1 + 0.2), "0.30000000000000004");
+/// ```
+pub fn roundtrip_number(x: f64) -> String {
+    let s = format!("{x:?}");
+    match s.strip_suffix(".0") {
+        Some(t) => t.to_string(),
+        None => s,
     }
 }
 

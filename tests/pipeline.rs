@@ -8,6 +8,7 @@ use ballcover::certify::inside::{InsideOracle, Verdict};
 use ballcover::cover::Status;
 use ballcover::mesh::{self, TriMesh, ValidMesh};
 use ballcover::pipeline::{approx, cover_candidates, cover_instance, Approximation};
+use ballcover::settings::Offset;
 use ballcover::{testdata, Settings};
 
 mod common;
@@ -267,10 +268,10 @@ fn table_rows_share_one_time_budget() {
         quality: None,
         ..Settings::default()
     };
-    let alone = table(&v, &s, &[0.1]).unwrap();
+    let alone = table(&v, &s, &[Offset::Percent(0.1)]).unwrap();
     assert!(alone.rows[0].result.cover.stats.exact_solved > 0);
     s.cover.time_limit_s = 0.05;
-    let t = table(&v, &s, &[1.0, 0.1]).unwrap();
+    let t = table(&v, &s, &[Offset::Percent(1.0), Offset::Percent(0.1)]).unwrap();
     assert!(
         t.rows[0].cover_seconds > 0.05,
         "{}",

@@ -2,22 +2,83 @@
 //! over the library.
 
 use anyhow::{bail, Context};
+use ballcover::export::SourceInfo;
 use ballcover::mesh::{self, CheckReport, MeshFormat, TriMesh};
+use ballcover::settings::{display_number, Offset};
 use ballcover::{shapes, Settings};
 use clap::{Args, Parser, Subcommand};
 use std::io::{Read, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 const EXIT_CODES: &str = "\
-Exit codes:
-  0  success (for `check`: the mesh meets the preconditions)
+Exit codes (each command's --help lists its own):
+  0  success: the mesh meets the preconditions; for `verify`, the cover is valid
   1  the mesh does not meet the preconditions (closed, manifold, one shell,
-     consistently and outwardly oriented, no degenerate faces)
-  2  the file could not be read, or the command line is wrong
+     consistently and outwardly oriented, no degenerate faces); for `verify`,
+     also: a vertex or triangle is uncovered or a centre is outside the mesh;
+     for `candidates --check-labels`, a label check failed
+  2  a file could not be read or written, or the command line is wrong
+  3  internal error (`approx`, `table`, `render`, `demo`): the balls failed
+     their own independent check, or a proven lower bound exceeds the cover
+     found (a bug: the message says which; no ball file is written)";
+
+const CHECK_EXIT_CODES: &str = "\
+Exit codes:
+  0  the mesh meets the preconditions
+  1  the mesh does not meet them (the report lists every defect)
+  2  the file could not be read, or the command line is wrong";
+
+const CANDIDATES_EXIT_CODES: &str = "\
+Exit codes:
+  0  success (with --check-labels: every label agrees)
+  1  the mesh does not meet the preconditions, or (--check-labels) a label
+     disagrees with the oracle or with the pole search
+  2  the file could not be read, or the command line is wrong";
+
+const APPROX_EXIT_CODES: &str = "\
+Exit codes:
+  0  success: the balls cover the target and passed the independent check
+  1  the mesh does not meet the preconditions
+  2  a file could not be read or the output cannot be written (checked
+     before any work), or the command line is wrong
   3  internal error: the balls failed their own independent check, or a
      proven lower bound exceeds the cover found (a bug: the message says
      which; no ball file is written)";
+
+const TABLE_EXIT_CODES: &str = "\
+Exit codes:
+  0  success
+  1  the mesh does not meet the preconditions
+  2  the file could not be read, the plot cannot be written (checked before
+     any work), or the command line is wrong
+  3  internal error: at some offset a proven lower bound exceeds the cover
+     found (a bug: the row says which bound)";
+
+const VERIFY_EXIT_CODES: &str = "\
+Exit codes:
+  0  every vertex is covered (with --cover surface: every triangle lies in one
+     ball) and every centre is inside the mesh
+  1  a vertex or triangle is uncovered, a centre is outside, or the mesh is
+     invalid
+  2  a file could not be read, or the command line is wrong";
+
+const RENDER_EXIT_CODES: &str = "\
+Exit codes:
+  0  the picture was written
+  1  the mesh does not meet the preconditions
+  2  a file could not be read, the picture cannot be written (checked before
+     any work; PNG only), or the command line is wrong
+  3  internal error (without a ball file): the computed balls failed their
+     own independent check (nothing is written)";
+
+const DEMO_EXIT_CODES: &str = "\
+Exit codes:
+  0  the demo's cover verified and the picture was written
+  1  the cover did not verify (a bug)
+  2  the picture cannot be written (checked before any work; PNG only), or
+     the command line is wrong
+  3  internal error: the balls failed the pipeline's own check (a bug)";
 
 /// Cover a closed triangle mesh with a near-minimal set of balls.
 ///
@@ -92,22 +153,22 @@ enum Command {
     /// The mesh must be one closed, edge- and vertex-manifold triangle
     /// surface, consistently wound with outward normals (positive volume),
     /// without degenerate or duplicate faces. Tunnels (genus > 0) are fine.
-    #[command(after_help = EXIT_CODES)]
+    #[command(after_help = CHECK_EXIT_CODES)]
     Check(CheckArgs),
     /// Compute the candidate balls: one per inner Voronoi pole of the mesh
     /// vertices (plus radius-zero balls for points without a pole), grown by
     /// the offset, and print statistics of the stage.
-    #[command(after_help = EXIT_CODES)]
+    #[command(after_help = CANDIDATES_EXIT_CODES)]
     Candidates(CandidatesArgs),
     /// Run the whole pipeline: candidate balls, then a near-minimal subset
     /// that covers every vertex (the paper's hybrid set cover), with proven
     /// bounds on how far from optimal it is.
-    #[command(after_help = EXIT_CODES)]
+    #[command(after_help = APPROX_EXIT_CODES)]
     Approx(ApproxArgs),
     /// Print the paper's table (Tables 1 and 2): for each offset, the
     /// pure greedy count, the hybrid count, the three overhead bounds (LP,
     /// Theorem 3, Theorem 4) and |B_eps|. The poles are computed once.
-    #[command(after_help = EXIT_CODES)]
+    #[command(after_help = TABLE_EXIT_CODES)]
     Table(TableArgs),
     /// Check a ball file against a mesh independently of the pipeline:
     /// every vertex covered (brute force) and every centre inside the mesh
@@ -116,12 +177,12 @@ enum Command {
     Verify(VerifyArgs),
     /// Draw the mesh with its balls to a PNG (like the paper's Figures 3
     /// and 4): balls shaded over the mesh, or beside it. Without a ball
-    /// file, runs `approx` at --offset first.
-    #[command(after_help = EXIT_CODES)]
+    /// file, computes the balls as `approx` does first.
+    #[command(after_help = RENDER_EXIT_CODES)]
     Render(RenderArgs),
     /// Run ballcover on a built-in shape (a trefoil-knot tube, 4,320
     /// vertices) that needs no input file.
-    #[command(after_help = EXIT_CODES)]
+    #[command(after_help = DEMO_EXIT_CODES)]
     Demo(DemoArgs),
 }
 
@@ -164,55 +225,53 @@ struct OffsetArg {
         value_name = "EPS",
         allow_hyphen_values = true
     )]
-    offset: ballcover::settings::Offset,
+    offset: Offset,
 }
 
-/// The set-cover engine and its time budgets, shared by `approx` and
-/// `table`.
+/// The set-cover engine and its time budgets, shared by the commands that
+/// compute balls.
 #[derive(Args, Debug)]
 struct SolverArgs {
     /// The exact and LP engine: `rust` (branch and bound with Lagrangian
     /// bounds, always built) or `highs` (the HiGHS integer program and LP:
     /// stronger bounds, slower; needs a build with `--features highs`).
-    #[arg(long, default_value = "rust", value_name = "rust|highs", value_parser = parse_engine)]
+    #[arg(long, default_value = "rust", value_name = "rust|highs")]
     engine: ballcover::cover::Engine,
     /// With `--engine highs`: wall-clock limit of each HiGHS solve, in
-    /// seconds (reaching it is reported, never an error).
-    #[arg(long, value_name = "SECONDS",
-          default_value_t = ballcover::cover::CoverSettings::default().highs_time_limit_s)]
-    highs_time_limit: f64,
+    /// seconds (reaching it is reported, never an error). Default 5.
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true,
+          value_parser = ballcover::settings::parse_seconds)]
+    highs_time_limit: Option<f64>,
     /// Wall-clock limit of all the set covers of the command together, in
     /// seconds (every `--count` step and every `table` row gets what is
     /// left): when it is reached the rest is finished greedily, and the
     /// report says so.
-    #[arg(long, value_name = "SECONDS",
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true,
+          value_parser = ballcover::settings::parse_seconds,
           default_value_t = ballcover::cover::CoverSettings::default().time_limit_s)]
     time_limit: f64,
 }
 
-fn parse_engine(s: &str) -> Result<ballcover::cover::Engine, String> {
-    use ballcover::cover::Engine;
-    let engine = match s {
-        "rust" => Engine::BranchAndBound,
-        "highs" => Engine::Highs,
-        _ => return Err(format!("unknown engine `{s}`: expected `rust` or `highs`")),
-    };
-    if !engine.available() {
-        return Err(
-            "this build has no HiGHS: rebuild with `cargo install ballcover --features highs` \
-             (needs cmake and libclang)"
-                .to_string(),
-        );
-    }
-    Ok(engine)
-}
-
 impl SolverArgs {
-    /// Puts the engine and its budgets into `settings`.
-    fn apply(&self, settings: &mut Settings) {
+    /// Puts the engine and its budgets into `settings`. A HiGHS time limit
+    /// without HiGHS is an error in a build without it, a warning otherwise.
+    fn apply(&self, settings: &mut Settings) -> anyhow::Result<()> {
+        use ballcover::cover::Engine;
         settings.cover.engine = self.engine;
-        settings.cover.highs_time_limit_s = self.highs_time_limit;
         settings.cover.time_limit_s = self.time_limit;
+        if let Some(t) = self.highs_time_limit {
+            if !Engine::Highs.available() {
+                bail!(
+                    "--highs-time-limit needs HiGHS, and this build has none: {}",
+                    ballcover::cover::HIGHS_BUILD_HINT
+                );
+            }
+            if self.engine != Engine::Highs {
+                eprintln!("warning: --highs-time-limit has no effect without --engine highs");
+            }
+            settings.cover.highs_time_limit_s = t;
+        }
+        Ok(())
     }
 }
 
@@ -233,30 +292,17 @@ struct CandidatesArgs {
     json: bool,
 }
 
+/// What to compute: an offset or a ball count, and the cover target;
+/// shared by `approx` and `render`.
 #[derive(Args, Debug)]
-struct ApproxArgs {
-    #[command(flatten)]
-    input: InputArgs,
+struct ComputeArgs {
     #[command(flatten)]
     eps: OffsetArg,
-    /// Write the chosen balls to this file (JSON: `balls` as a list of
-    /// `{"center": [x, y, z], "radius": r}`, plus the settings and the
-    /// report). Written whole or not at all.
-    #[arg(short = 'o', long, value_name = "FILE")]
-    output: Option<PathBuf>,
-    /// Format of the ball file: json, txt, csv (`x y z r` lines), sph
-    /// (SphereTree), yaml (cuRobo collision spheres), urdf (a link with one
-    /// collision sphere per ball), ply, obj, gltf, glb (meshes of the balls).
-    /// Default: from the extension of -o.
-    #[arg(long = "to", value_name = "FORMAT")]
-    to: Option<ballcover::export::Format>,
-    /// Link name for the yaml and urdf formats.
-    #[arg(long, default_value = "base_link", value_name = "NAME")]
-    link: String,
     /// Instead of an offset: the smallest offset whose result has at most
     /// this many balls (a search over the offset; the poles are computed
     /// once). Reports the offset found.
-    #[arg(long, value_name = "N", conflicts_with = "offset")]
+    #[arg(long, value_name = "N", conflicts_with = "offset", allow_hyphen_values = true,
+          value_parser = ballcover::settings::parse_count)]
     count: Option<usize>,
     /// What must be covered: `vertices` (the paper's problem) or `surface`
     /// (every point of every triangle: each triangle's corners lie in one
@@ -265,7 +311,33 @@ struct ApproxArgs {
     cover: ballcover::settings::CoverTarget,
     #[command(flatten)]
     solver: SolverArgs,
-    /// Print the report as JSON on standard output instead of text.
+}
+
+#[derive(Args, Debug)]
+struct ApproxArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    #[command(flatten)]
+    compute: ComputeArgs,
+    /// Write the chosen balls to this file (JSON: `balls` as a list of
+    /// `{"center": [x, y, z], "radius": r}`, plus the source mesh with its
+    /// hash, the ballcover version, the settings and the report). Written
+    /// whole or not at all; checked before any work. `-` writes to standard
+    /// output (JSON unless --to says otherwise; the report then goes to
+    /// standard error).
+    #[arg(short = 'o', long, value_name = "FILE")]
+    output: Option<PathBuf>,
+    /// Format of the ball file: json, txt, csv (`x y z r` lines), sph
+    /// (SphereTree), yaml (cuRobo collision spheres), urdf (a link with one
+    /// collision sphere per ball), ply, obj, gltf, glb (meshes of the balls).
+    /// Default: from the extension of -o (JSON for `-`).
+    #[arg(long = "to", value_name = "FORMAT")]
+    to: Option<ballcover::export::Format>,
+    /// Link name for the yaml and urdf formats.
+    #[arg(long, default_value = "base_link", value_name = "NAME")]
+    link: String,
+    /// Print the report as JSON on standard output (standard error with
+    /// `-o -`) instead of text.
     #[arg(long)]
     json: bool,
 }
@@ -274,15 +346,29 @@ struct ApproxArgs {
 struct TableArgs {
     #[command(flatten)]
     input: InputArgs,
-    /// Offsets, in percent of the longest bounding-box edge, comma separated.
+    /// Offsets, comma separated, each as for `approx --offset`: a percentage
+    /// of the longest bounding-box edge (`1%`) or a length in mesh units
+    /// (`0.002`). The default is the paper's rows.
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "0.00001,0.0001,0.001,0.01,0.1,1,2,3"
+        value_name = "EPS,EPS,...",
+        allow_hyphen_values = true,
+        default_value = "0.00001%,0.0001%,0.001%,0.01%,0.1%,1%,2%,3%"
     )]
-    offsets: Vec<f64>,
+    offsets: Vec<Offset>,
+    /// What must be covered: `vertices` (the paper's problem) or `surface`
+    /// (every triangle inside one ball), as for `approx --cover`.
+    #[arg(long, default_value = "vertices", value_name = "vertices|surface")]
+    cover: ballcover::settings::CoverTarget,
+    /// Also measure the quality of every row's balls (vertex and sampled
+    /// surface coverage, protrusion, volume ratio): slower, so off by
+    /// default.
+    #[arg(long)]
+    metrics: bool,
     /// Also plot the ball counts (greedy, hybrid, best lower bound)
-    /// against the offset, on a log axis, to this PNG.
+    /// against the offset, on a log axis, to this PNG (checked before any
+    /// work).
     #[arg(long, value_name = "PNG")]
     plot: Option<PathBuf>,
     #[command(flatten)]
@@ -296,12 +382,12 @@ struct TableArgs {
 struct VerifyArgs {
     #[command(flatten)]
     input: InputArgs,
-    /// The ball file: any format `approx -o` writes that can be read back
-    /// (json, sph, txt, csv).
+    /// The ball file: any format `approx -o` writes that holds balls (json,
+    /// sph, txt, csv, yaml, urdf), by its extension.
     balls: PathBuf,
     /// What must be covered: `vertices`, or `surface` (every triangle
     /// inside one ball, checked by its three corners: enough by convexity).
-    #[arg(long, default_value = "vertices", value_name = "TARGET")]
+    #[arg(long, default_value = "vertices", value_name = "vertices|surface")]
     cover: ballcover::settings::CoverTarget,
     /// Print the result as JSON on standard output instead of text.
     #[arg(long)]
@@ -312,15 +398,17 @@ struct VerifyArgs {
 struct RenderArgs {
     #[command(flatten)]
     input: InputArgs,
-    /// A ball file to draw (any format `approx -o` writes that can be read
-    /// back: json, sph, txt, csv). Default: compute the balls.
+    /// A ball file to draw (any format `approx -o` writes that holds balls:
+    /// json, sph, txt, csv, yaml, urdf). Default: compute the balls, as
+    /// `approx` does with the options below.
     balls: Option<PathBuf>,
-    /// The PNG to write.
+    /// The PNG to write (PNG only; checked before any work); `-` writes it
+    /// to standard output.
     #[arg(short = 'o', long, value_name = "PNG")]
     output: PathBuf,
     #[command(flatten)]
-    eps: OffsetArg,
-    /// Image width and height in pixels.
+    compute: ComputeArgs,
+    /// Image width in pixels.
     #[arg(long, default_value_t = 1024)]
     width: u32,
     /// Image height in pixels.
@@ -332,31 +420,32 @@ struct RenderArgs {
     /// View: degrees above the horizon.
     #[arg(long, default_value_t = 25.0, allow_hyphen_values = true)]
     elevation: f64,
-    /// The mesh's up axis: x, y or z.
-    #[arg(long, default_value = "z")]
+    /// The mesh's up axis: x, y, z, or auto (a flat base at the bottom of
+    /// one axis if there is one, else the axis of the middle bounding-box
+    /// extent).
+    #[arg(long, default_value = "auto", value_name = "auto|x|y|z")]
     up: ballcover::export::Up,
     /// Draw the balls beside the mesh instead of over it.
     #[arg(long)]
     side_by_side: bool,
-}
-
-#[derive(Args, Debug)]
-struct DemoArgs {
-    /// Where to write a picture of the result.
-    #[arg(long, default_value = "ballcover-demo.png", value_name = "PNG")]
-    picture: PathBuf,
-    /// Print the report as JSON on standard output instead of text.
+    /// Print what was drawn (and the report of the balls computed) as JSON
+    /// on standard output (standard error with `-o -`) instead of text.
     #[arg(long)]
     json: bool,
 }
 
-const VERIFY_EXIT_CODES: &str = "\
-Exit codes:
-  0  every vertex is covered (with --cover surface: every triangle lies in one
-     ball) and every centre is inside the mesh
-  1  a vertex or triangle is uncovered, a centre is outside, or the mesh is
-     invalid
-  2  a file could not be read, or the command line is wrong";
+#[derive(Args, Debug)]
+struct DemoArgs {
+    /// Where to write a picture of the result (PNG only; checked before any
+    /// work); `-` writes it to standard output. `--picture` is the old
+    /// spelling.
+    #[arg(short = 'o', long, alias = "picture", default_value = "ballcover-demo.png",
+          value_name = "PNG")]
+    output: PathBuf,
+    /// Print the report as JSON on standard output instead of text.
+    #[arg(long)]
+    json: bool,
+}
 
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
@@ -371,7 +460,7 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", error_text(&e));
             let internal = e.chain().any(|c| {
                 matches!(
                     c.downcast_ref::<ballcover::pipeline::PipelineError>(),
@@ -381,6 +470,24 @@ fn main() -> ExitCode {
             ExitCode::from(if internal { 3 } else { 2 })
         }
     }
+}
+
+/// The error with its causes, each said once: an error whose message
+/// already holds its cause's text (`"write failed: {0}"` over an I/O
+/// error) does not get the cause appended again.
+fn error_text(e: &anyhow::Error) -> String {
+    let mut s = String::new();
+    for cause in e.chain() {
+        let t = cause.to_string();
+        if s.contains(&t) {
+            continue;
+        }
+        if !s.is_empty() {
+            s.push_str(": ");
+        }
+        s.push_str(&t);
+    }
+    s
 }
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
@@ -402,6 +509,12 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
     }
 }
 
+thread_local! {
+    /// The bytes' record when the mesh came from standard input (which
+    /// cannot be read twice).
+    static STDIN_SOURCE: std::cell::RefCell<Option<SourceInfo>> = const { std::cell::RefCell::new(None) };
+}
+
 /// Reads the mesh named on the command line (a path or `-`).
 fn read_input(input: &InputArgs, settings: &Settings) -> anyhow::Result<TriMesh> {
     stage("reading the mesh");
@@ -418,10 +531,19 @@ fn read_input(input: &InputArgs, settings: &Settings) -> anyhow::Result<TriMesh>
         if bytes.len() as u64 > limit {
             bail!("<stdin>: input is larger than the limit of {limit} bytes");
         }
+        STDIN_SOURCE.with(|s| *s.borrow_mut() = Some(SourceInfo::of_bytes("<stdin>", &bytes)));
         Ok(mesh::load_bytes(&bytes, format, "<stdin>", settings)?)
     } else {
         Ok(mesh::load(&input.mesh, input.format, settings)?)
     }
+}
+
+/// The source mesh's record (path, size, content hash) for ball files.
+fn source_info(input: &InputArgs) -> anyhow::Result<SourceInfo> {
+    if let Some(s) = STDIN_SOURCE.with(|s| s.borrow().clone()) {
+        return Ok(s);
+    }
+    Ok(SourceInfo::of_file(&input.mesh)?)
 }
 
 fn settings_for(input: &InputArgs) -> anyhow::Result<Settings> {
@@ -556,7 +678,63 @@ fn candidates(args: CandidatesArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::from(if disagree { 1 } else { 0 }))
 }
 
+/// Standard output, or standard error when standard output carries a
+/// file (`-o -`): where the report goes.
+fn report_stream(stdout_taken: bool) -> Box<dyn Write> {
+    if stdout_taken {
+        Box::new(std::io::stderr().lock())
+    } else {
+        Box::new(std::io::stdout().lock())
+    }
+}
+
+/// Warns when an offset exceeds the longest bounding-box edge.
+fn warn_if_offset_too_large(offset: Offset, mesh: &mesh::ValidMesh) {
+    let longest = mesh.report().bbox_longest_edge;
+    if offset.exceeds_box(longest) {
+        eprintln!(
+            "warning: offset {offset} is {}% of the longest bounding-box edge, above 100%: \
+             one ball can hold the whole mesh, so the balls say little about its shape",
+            display_number(offset.percent(longest))
+        );
+    }
+}
+
+impl ComputeArgs {
+    /// Puts the offset, the cover target and the solver options into
+    /// `settings`.
+    fn apply(&self, settings: &mut Settings) -> anyhow::Result<()> {
+        settings.offset = self.eps.offset;
+        settings.target = self.cover;
+        self.solver.apply(settings)
+    }
+
+    /// The balls at the offset, or (`--count`) at the offset the search
+    /// finds; warns about an offset above 100%.
+    fn run(
+        &self,
+        mesh: &mesh::ValidMesh,
+        settings: &Settings,
+    ) -> anyhow::Result<(
+        ballcover::pipeline::Approximation,
+        Option<ballcover::pipeline::CountSearch>,
+    )> {
+        Ok(match self.count {
+            None => {
+                warn_if_offset_too_large(settings.offset, mesh);
+                (ballcover::pipeline::approx(mesh, settings)?, None)
+            }
+            Some(n) => {
+                let (a, s) = ballcover::pipeline::approx_count(mesh, settings, n)?;
+                (a, Some(s))
+            }
+        })
+    }
+}
+
 fn demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
+    ballcover::export::check_picture_output(&args.output, &[])?;
+    let to_stdout = ballcover::export::is_stdout(&args.output);
     let settings = Settings::default();
     let mesh = match mesh::ValidMesh::new(shapes::demo_shape(), &settings) {
         Ok(m) => m,
@@ -583,10 +761,10 @@ fn demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
         &a.balls,
         &ballcover::export::RenderOptions::default(),
     )?;
-    ballcover::export::write_png(&args.picture, &img, &[])?;
     finish_progress();
+    ballcover::export::write_picture(&args.output, &img, &[])?;
+    let mut out = report_stream(to_stdout);
     if args.json {
-        let mut out = std::io::stdout().lock();
         serde_json::to_writer_pretty(
             &mut out,
             &serde_json::json!({
@@ -598,14 +776,16 @@ fn demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
                     "worst_margin": check.worst_margin,
                 },
                 "verdict": &check,
+                "picture": args.output.display().to_string(),
             }),
         )?;
         writeln!(out)?;
     } else {
-        print!("{}", report_text(mesh.report()));
-        println!();
-        print!("{}", approx_text(&a.report));
-        println!(
+        write!(out, "{}", report_text(mesh.report()))?;
+        writeln!(out)?;
+        write!(out, "{}", approx_text(&a.report, &settings))?;
+        writeln!(
+            out,
             "verified           {} of {} vertices covered (worst margin {:.3e}), {} of {} centres inside (ray parity){}",
             check.vertices - check.uncovered_vertices,
             check.vertices,
@@ -613,90 +793,156 @@ fn demo(args: DemoArgs) -> anyhow::Result<ExitCode> {
             check.balls - check.centres_outside - check.centres_undecided,
             check.balls,
             check.failure().map(|w| format!(": INVALID: {w}")).unwrap_or_default()
-        );
-        println!("picture            {}", args.picture.display());
+        )?;
+        writeln!(out, "picture            {}", output_name(&args.output))?;
     }
     Ok(ExitCode::from(if check.valid { 0 } else { 1 }))
 }
 
+/// How an output path is named in reports (`-` is standard output).
+fn output_name(path: &Path) -> String {
+    if ballcover::export::is_stdout(path) {
+        "standard output".to_string()
+    } else {
+        path.display().to_string()
+    }
+}
+
 fn render(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let mut settings = settings_for(&args.input)?;
-    settings.offset = args.eps.offset;
+    args.compute.apply(&mut settings)?;
     settings.quality = None;
     settings.validate()?;
+    if args.balls.is_some() && args.compute.count.is_some() {
+        bail!("--count computes the balls, so it cannot go with a ball file");
+    }
+    let mut protect = vec![args.input.mesh.as_path()];
+    if let Some(b) = &args.balls {
+        protect.push(b.as_path());
+    }
+    ballcover::export::check_picture_output(&args.output, &protect)?;
+    let to_stdout = ballcover::export::is_stdout(&args.output);
     let mesh = match valid_input(&args.input, &settings)? {
         Ok(m) => m,
         Err(code) => return Ok(code),
     };
-    let balls = match &args.balls {
-        Some(path) => ballcover::export::read_balls(path)?,
-        None => ballcover::pipeline::approx(&mesh, &settings)?.balls,
+    let (balls, computed) = match &args.balls {
+        Some(path) => (ballcover::export::read_balls(path)?, None),
+        None => {
+            let (a, search) = args.compute.run(&mesh, &settings)?;
+            warn_if_self_intersecting(&mesh);
+            if let Some(e) = &a.report.error {
+                finish_progress();
+                eprintln!("error: {e} (no picture written)");
+                return Ok(ExitCode::from(3));
+            }
+            (a.balls.clone(), Some((a, search)))
+        }
     };
+    let up = args.up.resolve(mesh.mesh());
     let opts = ballcover::export::RenderOptions {
         width: args.width,
         height: args.height,
         azimuth: args.azimuth,
         elevation: args.elevation,
-        up: args.up,
+        up,
         side_by_side: args.side_by_side,
         ..Default::default()
     };
     let img = ballcover::export::render(mesh.mesh(), &balls, &opts)?;
-    let mut protect = vec![args.input.mesh.as_path()];
-    if let Some(b) = &args.balls {
-        protect.push(b.as_path());
-    }
-    ballcover::export::write_png(&args.output, &img, &protect)?;
     finish_progress();
-    println!(
-        "{} balls drawn to {} ({}x{})",
-        balls.len(),
-        args.output.display(),
-        args.width,
-        args.height
-    );
+    ballcover::export::write_picture(&args.output, &img, &protect)?;
+    let mut out = report_stream(to_stdout);
+    if args.json {
+        let mut v = serde_json::json!({
+            "ball_count": balls.len(),
+            "picture": output_name(&args.output),
+            "width": args.width,
+            "height": args.height,
+            "up": up.to_string(),
+        });
+        if let Some((a, search)) = &computed {
+            v["report"] = serde_json::to_value(&a.report)?;
+            if let Some(s) = search {
+                v["count_search"] = serde_json::to_value(s)?;
+            }
+        }
+        serde_json::to_writer_pretty(&mut out, &v)?;
+        writeln!(out)?;
+    } else {
+        if let Some((a, search)) = &computed {
+            if let Some(s) = search {
+                writeln!(out, "{}", count_line(s))?;
+            }
+            writeln!(out, "{}", offset_line(&a.report))?;
+        }
+        writeln!(
+            out,
+            "{} balls drawn to {} ({}x{}, up {up})",
+            balls.len(),
+            output_name(&args.output),
+            args.width,
+            args.height
+        )?;
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+fn count_line(s: &ballcover::pipeline::CountSearch) -> String {
+    format!(
+        "sphere count       at most {}: offset {}% found after {} set covers",
+        s.target,
+        display_number(s.offset_percent),
+        s.steps.len()
+    )
+}
+
+fn offset_line(r: &ballcover::pipeline::ApproxReport) -> String {
+    format!(
+        "offset             {} ({}% of the longest box edge)",
+        display_number(r.eps),
+        display_number(r.offset_percent)
+    )
 }
 
 fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
     let mut settings = settings_for(&args.input)?;
-    settings.offset = args.eps.offset;
-    settings.target = args.cover;
-    args.solver.apply(&mut settings);
+    args.compute.apply(&mut settings)?;
     settings.validate()?;
+    let protect = [args.input.mesh.as_path()];
+    let format = match &args.output {
+        Some(path) => Some(ballcover::export::check_ball_output(path, args.to, &protect)?),
+        None => None,
+    };
+    let to_stdout = args
+        .output
+        .as_deref()
+        .is_some_and(ballcover::export::is_stdout);
     let mesh = match valid_input(&args.input, &settings)? {
         Ok(m) => m,
         Err(code) => return Ok(code),
     };
-    let (a, search) = match args.count {
-        None => (ballcover::pipeline::approx(&mesh, &settings)?, None),
-        Some(n) => {
-            let (a, s) = ballcover::pipeline::approx_count(&mesh, &settings, n)?;
-            (a, Some(s))
-        }
-    };
+    let (a, search) = args.compute.run(&mesh, &settings)?;
     warn_if_self_intersecting(&mesh);
     let internal = a.report.error.clone();
-    if let (Some(path), None) = (&args.output, &internal) {
+    if let (Some(path), Some(format), None) = (&args.output, format, &internal) {
+        let mut extra = serde_json::Map::new();
+        if format == ballcover::export::Format::Json {
+            extra = source_info(&args.input)?.json_fields();
+        }
+        extra.insert("settings".to_string(), serde_json::to_value(&settings)?);
+        extra.insert("report".to_string(), serde_json::to_value(&a.report)?);
+        extra.insert("count_search".to_string(), serde_json::to_value(&search)?);
         let opts = ballcover::export::ExportOptions {
             link: args.link.clone(),
-            extra: Some(serde_json::json!({
-                "settings": &settings,
-                "report": &a.report,
-                "count_search": &search,
-            })),
+            extra: Some(serde_json::Value::Object(extra)),
             ..Default::default()
         };
-        ballcover::export::write_file(
-            path,
-            args.to,
-            &a.balls,
-            &opts,
-            &[args.input.mesh.as_path()],
-        )?;
+        finish_progress();
+        ballcover::export::write_balls_to(path, Some(format), &a.balls, &opts, &protect)?;
     }
     finish_progress();
-    let mut out = std::io::stdout().lock();
+    let mut out = report_stream(to_stdout);
     if args.json {
         let mut v = serde_json::to_value(&a.report)?;
         if let Some(s) = &search {
@@ -707,17 +953,11 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
     } else {
         writeln!(out, "mesh               {}", mesh.report().source)?;
         if let Some(s) = &search {
-            writeln!(
-                out,
-                "sphere count       at most {}: offset {:.6}% found after {} set covers",
-                s.target,
-                s.offset_percent,
-                s.steps.len()
-            )?;
+            writeln!(out, "{}", count_line(s))?;
         }
-        out.write_all(approx_text(&a.report).as_bytes())?;
+        out.write_all(approx_text(&a.report, &settings).as_bytes())?;
         if let (Some(path), None) = (&args.output, &internal) {
-            writeln!(out, "balls written to   {}", path.display())?;
+            writeln!(out, "balls written to   {}", output_name(path))?;
         }
     }
     if let Some(e) = internal {
@@ -738,16 +978,27 @@ fn quality_text(q: &ballcover::certify::metrics::Quality) -> String {
     )
 }
 
-fn approx_text(r: &ballcover::pipeline::ApproxReport) -> String {
+/// What a limit status means, for the engine that was used.
+fn limit_text(status: ballcover::cover::Status, settings: &Settings) -> Option<&'static str> {
+    use ballcover::cover::{Engine, Status};
+    match status {
+        Status::Optimal | Status::Feasible | Status::InternalError => None,
+        Status::NodeLimit if settings.cover.engine == Engine::Highs => {
+            Some("a node or HiGHS time limit cut a component short (greedy picks there)")
+        }
+        Status::NodeLimit => Some("the node limit cut a component short (greedy picks there)"),
+        Status::TimeLimit => Some("the time limit passed; the rest was finished greedily"),
+    }
+}
+
+fn approx_text(r: &ballcover::pipeline::ApproxReport, settings: &Settings) -> String {
     let o = &r.overhead_bounds;
     let b = |x: Option<usize>| x.map_or("-".to_string(), |v| v.to_string());
     let t = &r.timings_ms;
     let mut s = String::new();
     s += &format!("points             {}\n", r.points);
-    s += &format!(
-        "offset             {} ({:.6}% of the longest box edge)\n",
-        r.eps, r.offset_percent
-    );
+    s += &offset_line(r);
+    s += "\n";
     s += &format!("candidates |B_eps| {}\n", r.candidates);
     if r.target == ballcover::settings::CoverTarget::Surface {
         s += &format!(
@@ -772,19 +1023,10 @@ fn approx_text(r: &ballcover::pipeline::ApproxReport) -> String {
         b(o.thm3),
         b(o.thm4)
     );
-    use ballcover::cover::Status;
-    let limit = match r.status {
-        Status::Optimal | Status::Feasible => None,
-        Status::NodeLimit => {
-            Some("a node or HiGHS time limit cut a component short (greedy picks there)")
-        }
-        Status::TimeLimit => Some("the time limit passed; the rest was finished greedily"),
-        Status::InternalError => None,
-    };
     if let Some(e) = &r.error {
         s += &format!("bounds             NOT TRUSTED: {e}\n");
     }
-    if let Some(why) = limit {
+    if let Some(why) = limit_text(r.status, settings) {
         s += &format!("limit reached      {why}; the cover is valid\n");
     }
     s += &format!(
@@ -803,20 +1045,31 @@ fn approx_text(r: &ballcover::pipeline::ApproxReport) -> String {
 
 fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
     let mut settings = settings_for(&args.input)?;
-    args.solver.apply(&mut settings);
+    args.solver.apply(&mut settings)?;
+    settings.target = args.cover;
+    settings.quality = args
+        .metrics
+        .then(ballcover::certify::metrics::MetricSettings::default);
     settings.validate()?;
-    for &o in &args.offsets {
-        ballcover::settings::Offset::Percent(o)
-            .to_string()
-            .parse::<ballcover::settings::Offset>()?;
+    let protect = [args.input.mesh.as_path()];
+    if let Some(plot) = &args.plot {
+        ballcover::export::check_picture_output(plot, &protect)?;
     }
+    let to_stdout = args
+        .plot
+        .as_deref()
+        .is_some_and(ballcover::export::is_stdout);
     let mesh = match valid_input(&args.input, &settings)? {
         Ok(m) => m,
         Err(code) => return Ok(code),
     };
+    for &o in &args.offsets {
+        warn_if_offset_too_large(o, &mesh);
+    }
     let t = ballcover::pipeline::table(&mesh, &settings, &args.offsets)?;
     warn_if_self_intersecting(&mesh);
     let rows = &t.rows;
+    finish_progress();
     if let Some(plot) = &args.plot {
         let points: Vec<ballcover::export::CountRow> = rows
             .iter()
@@ -827,26 +1080,41 @@ fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
                 lower_bound: Some(r.lower_bound as f64),
             })
             .collect();
-        ballcover::export::plot_counts(&points, plot, &[args.input.mesh.as_path()])?;
+        ballcover::export::plot_counts(&points, plot, &protect)?;
     }
-    finish_progress();
-    let mut out = std::io::stdout().lock();
+    let mut out = report_stream(to_stdout);
     if args.json {
         serde_json::to_writer_pretty(&mut out, rows)?;
         writeln!(out)?;
     } else {
         let b = |x: Option<usize>| x.map_or("•".to_string(), |v| v.to_string());
         writeln!(out, "{}: |B_eps| = {}", mesh.report().source, t.candidates)?;
-        writeln!(
-            out,
-            "{:>9} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>8} {:>8}",
-            "Offset %", "Greedy", "Hybrid", "LP", "Thm 3", "Thm 4", "LB", "optimal", "seconds"
-        )?;
-        for r in rows {
+        if args.cover == ballcover::settings::CoverTarget::Surface {
             writeln!(
                 out,
-                "{:>9} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>8} {:>8.2}",
-                r.offset_percent,
+                "cover target surface: every triangle inside one ball (|B_eps| before the balls added for triangles no pole ball contains)"
+            )?;
+        }
+        let mut header = format!(
+            "{:>10} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>8} {:>8} {:>6}",
+            "Offset", "Greedy", "Hybrid", "LP", "Thm 3", "Thm 4", "LB", "optimal", "seconds", "limit"
+        );
+        if args.metrics {
+            header += &format!(" {:>9} {:>10}", "surface %", "protrusion");
+        }
+        writeln!(out, "{header}")?;
+        let mut limited = false;
+        for r in rows {
+            use ballcover::cover::Status;
+            let limit = match r.status {
+                Status::NodeLimit => "node",
+                Status::TimeLimit => "time",
+                _ => "",
+            };
+            limited |= !limit.is_empty();
+            let mut line = format!(
+                "{:>10} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>8} {:>8.2} {:>6}",
+                format!("{}%", display_number(r.offset_percent)),
                 b(r.greedy),
                 r.hybrid,
                 b(r.lp),
@@ -854,14 +1122,40 @@ fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
                 b(r.thm4),
                 r.lower_bound,
                 if r.optimal { "yes" } else { "no" },
-                r.seconds
+                r.seconds,
+                limit
+            );
+            if let Some(q) = &r.quality {
+                line += &format!(
+                    " {:>9.2} {:>10}",
+                    100.0 * q.surface_coverage,
+                    display_number(q.max_protrusion)
+                );
+            }
+            writeln!(out, "{line}")?;
+        }
+        if limited {
+            let node = if settings.cover.engine == ballcover::cover::Engine::Highs {
+                "a node or HiGHS time limit"
+            } else {
+                "the node limit"
+            };
+            writeln!(
+                out,
+                "limit: `node`: {node} cut a component short (greedy picks there); `time`: the time limit passed and the rest was finished greedily; those rows' covers are valid, their bounds weaker"
             )?;
+        }
+        if let Some(plot) = &args.plot {
+            writeln!(out, "plot written to    {}", output_name(plot))?;
         }
     }
     let mut internal = false;
     for r in rows {
         if let Some(e) = &r.error {
-            eprintln!("error: at offset {}%: {e}", r.offset_percent);
+            eprintln!(
+                "error: at offset {}%: {e}",
+                display_number(r.offset_percent)
+            );
             internal = true;
         }
     }
@@ -874,19 +1168,41 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
         Ok(m) => m,
         Err(code) => return Ok(code),
     };
-    let balls = ballcover::export::read_balls(&args.balls)?;
+    let file = ballcover::export::read_ball_file(&args.balls)?;
+    let balls = &file.balls;
+    // Whether the balls were computed from this mesh, when the file says.
+    let source_matches = match (&file.info.source, source_info(&args.input)) {
+        (Some(recorded), Ok(mine)) => Some(recorded.same_content(&mine)),
+        _ => None,
+    };
+    if let (Some(false), Some(src)) = (source_matches, &file.info.source) {
+        eprintln!(
+            "warning: `{}` was computed from `{}` ({} bytes, fnv1a64 {}), whose content differs from this mesh",
+            args.balls.display(),
+            src.path,
+            src.bytes,
+            src.fnv1a64
+        );
+    }
+    if let Some(n) = file.info.report_ball_count.filter(|&n| n != balls.len()) {
+        eprintln!(
+            "warning: the report in `{}` says {n} balls, but the file holds {}",
+            args.balls.display(),
+            balls.len()
+        );
+    }
     let m = mesh.mesh();
     let check = ballcover::certify::verify::VerifySettings {
         on_surface_relative: settings.tolerances.on_surface_relative,
         surface: args.cover == ballcover::settings::CoverTarget::Surface,
         max_radius: None,
     };
-    let v = ballcover::certify::verify::verify_cover(&m.positions, &m.triangles, &balls, &check);
+    let v = ballcover::certify::verify::verify_cover(&m.positions, &m.triangles, balls, &check);
     let q = ballcover::certify::metrics::quality(
         &m.positions,
         &m.triangles,
         mesh.report().volume,
-        &balls,
+        balls,
         &ballcover::certify::metrics::MetricSettings::default(),
     );
     finish_progress();
@@ -895,7 +1211,13 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
         serde_json::to_writer_pretty(
             &mut out,
             &serde_json::json!({
-                "balls": v.balls,
+                "ball_count": v.balls,
+                "ball_file": {
+                    "format": file.format.to_string(),
+                    "ballcover_version": file.info.ballcover_version,
+                    "source": file.info.source,
+                    "source_matches": source_matches,
+                },
                 "coverage": {
                     "points": v.vertices,
                     "uncovered": v.uncovered_vertices,
@@ -911,6 +1233,24 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
         )?;
         writeln!(out)?;
     } else {
+        let mut from = String::new();
+        if let Some(ver) = &file.info.ballcover_version {
+            from += &format!(", written by ballcover {ver}");
+        }
+        if let Some(src) = &file.info.source {
+            from += &format!(" from `{}`", src.path);
+            from += match source_matches {
+                Some(true) => " (same content as this mesh)",
+                Some(false) => " (DIFFERENT content from this mesh)",
+                None => "",
+            };
+        }
+        writeln!(
+            out,
+            "ball file          {} ({}{from})",
+            args.balls.display(),
+            file.format
+        )?;
         writeln!(out, "balls              {}", v.balls)?;
         writeln!(
             out,
@@ -1024,10 +1364,11 @@ fn report_text(r: &CheckReport) -> String {
             r.defects.len()
         );
         for d in &r.defects {
-            s += &format!(
-                "  {} x{}: {}\n      first at {}\n",
-                d.kind, d.count, d.message, d.first
-            );
+            s += &format!("  {} x{}: {}\n", d.kind, d.count, d.message);
+            // A defect of the whole mesh has no place to point to.
+            if d.first != mesh::Location::Mesh {
+                s += &format!("      first at {}\n", d.first);
+            }
         }
     }
     s

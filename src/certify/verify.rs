@@ -46,7 +46,8 @@ impl Default for VerifySettings {
 /// The verdict, with the first offender of each kind.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct CoverVerdict {
-    /// Balls checked.
+    /// Balls checked (`ball_count` in JSON, where `balls` is a list).
+    #[serde(rename = "ball_count")]
     pub balls: usize,
     /// Mesh vertices.
     pub vertices: usize,

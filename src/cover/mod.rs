@@ -93,7 +93,7 @@ pub use hybrid::{solve, CoverResult, CoverStats, CoverTimings, OverheadBounds, S
 pub use incidence::incidence;
 pub use instance::Instance;
 pub use reduce::{reduce, Reduction, ReductionStats};
-pub use settings::{CoverSettings, CoverSettingsError, Engine, PickRule};
+pub use settings::{CoverSettings, CoverSettingsError, Engine, PickRule, HIGHS_BUILD_HINT};
 pub use verify::{verify, verify_geometric, GeometricCheck, VerifyError};
 
 /// Why an instance could not be built.

@@ -145,6 +145,36 @@ impl Engine {
     }
 }
 
+/// How to get a build with HiGHS, for messages: from a checkout of the
+/// source, or from crates.io.
+pub const HIGHS_BUILD_HINT: &str = "rebuild with `cargo install --path . --features highs` \
+     in a checkout of ballcover (or `cargo install ballcover --features highs`); it needs \
+     cmake and libclang";
+
+impl std::str::FromStr for Engine {
+    type Err = String;
+
+    /// `rust` ([`Engine::BranchAndBound`]) or `highs` ([`Engine::Highs`],
+    /// refused with [`HIGHS_BUILD_HINT`] in a build without the feature).
+    ///
+    /// ```
+    /// use ballcover::cover::Engine;
+    /// assert_eq!("rust".parse::<Engine>().unwrap(), Engine::BranchAndBound);
+    /// assert!("fast".parse::<Engine>().unwrap_err().contains("expected `rust` or `highs`"));
+    /// ```
+    fn from_str(s: &str) -> Result<Engine, String> {
+        let engine = match s {
+            "rust" => Engine::BranchAndBound,
+            "highs" => Engine::Highs,
+            _ => return Err(format!("unknown engine `{s}`: expected `rust` or `highs`")),
+        };
+        if !engine.available() {
+            return Err(format!("this build has no HiGHS: {HIGHS_BUILD_HINT}"));
+        }
+        Ok(engine)
+    }
+}
+
 /// How step 4 of the hybrid chooses its ball.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum PickRule {

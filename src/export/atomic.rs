@@ -29,6 +29,72 @@ fn parent_dir(path: &Path) -> &Path {
     }
 }
 
+/// The resolved target of `path` after the checks that need no writing:
+/// not one of `protect`, not a folder, in a folder that exists.
+fn checked_target(path: &Path, protect: &[&Path]) -> Result<PathBuf, ExportError> {
+    let target = resolve(path);
+    for p in protect {
+        if resolve(p) == target {
+            return Err(ExportError::Protected {
+                path: path.to_path_buf(),
+            });
+        }
+    }
+    if target.is_dir() {
+        return Err(ExportError::IsFolder {
+            path: path.to_path_buf(),
+        });
+    }
+    let dir = parent_dir(&target);
+    if !dir.is_dir() {
+        return Err(ExportError::NoFolder {
+            path: path.to_path_buf(),
+            folder: parent_dir(path).to_path_buf(),
+        });
+    }
+    Ok(target)
+}
+
+/// Checks, before any work, that [`write_atomic`] can write `path`: it is
+/// not one of `protect`, not a folder, its folder exists, and a file can be
+/// created there (a temporary file is created and removed again). An
+/// existing file at `path` is fine: it is replaced (whole) when written.
+///
+/// ```
+/// use ballcover::export::check_writable;
+/// let ok = std::env::temp_dir().join("ballcover-doc-check.json");
+/// assert!(check_writable(&ok, &[]).is_ok());
+/// let err = check_writable(std::path::Path::new("/nonexistent/d.json"), &[]).unwrap_err();
+/// assert!(err.to_string().contains("does not exist"));
+/// assert!(check_writable(&std::env::temp_dir(), &[]).is_err());
+/// ```
+pub fn check_writable(path: &Path, protect: &[&Path]) -> Result<(), ExportError> {
+    let target = checked_target(path, protect)?;
+    let dir = parent_dir(&target);
+    let name = target
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".to_string());
+    loop {
+        let k = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let probe = dir.join(format!(".{name}.probe-{}-{k}", std::process::id()));
+        match OpenOptions::new().write(true).create_new(true).open(&probe) {
+            Ok(f) => {
+                drop(f);
+                let _ = fs::remove_file(&probe);
+                return Ok(());
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(error) => {
+                return Err(ExportError::File {
+                    path: path.to_path_buf(),
+                    error,
+                })
+            }
+        }
+    }
+}
+
 /// Removes the temporary file unless disarmed.
 struct TempGuard {
     path: Option<PathBuf>,
@@ -65,24 +131,11 @@ pub fn write_atomic<F>(path: &Path, protect: &[&Path], fill: F) -> Result<(), Ex
 where
     F: FnOnce(&mut dyn Write) -> Result<(), ExportError>,
 {
-    let target = resolve(path);
-    for p in protect {
-        if resolve(p) == target {
-            return Err(ExportError::Protected {
-                path: path.to_path_buf(),
-            });
-        }
-    }
+    let target = checked_target(path, protect)?;
     let file_err = |p: &Path| {
         let p = p.to_path_buf();
-        move |source| ExportError::File { path: p, source }
+        move |error| ExportError::File { path: p, error }
     };
-    if target.is_dir() {
-        return Err(ExportError::File {
-            path: path.to_path_buf(),
-            source: std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory"),
-        });
-    }
     let dir = parent_dir(&target).to_path_buf();
     let name = target
         .file_name()

@@ -22,6 +22,7 @@
 mod atomic;
 mod meshes;
 mod plot;
+mod provenance;
 mod render;
 mod text;
 
@@ -33,9 +34,11 @@ pub use atomic::write_atomic;
 pub use meshes::{ball_mesh, write_glb, write_gltf, write_obj, write_ply, BallMesh, PlyEncoding};
 pub use plot::{plot_counts, render_counts, CountRow};
 pub use render::{render, write_png, Image, RenderOptions, Up};
+pub use atomic::check_writable;
+pub use provenance::{fnv1a64, SourceInfo};
 pub use text::{
-    read_balls, read_json, read_sph, read_txt, write_csv, write_json, write_sph, write_txt,
-    write_urdf, write_yaml,
+    read_ball_file, read_balls, read_json, read_sph, read_txt, read_urdf, read_yaml, write_csv,
+    write_json, write_sph, write_txt, write_urdf, write_yaml, BallFile, BallFileInfo,
 };
 
 /// An output format for the balls.
@@ -202,23 +205,53 @@ pub enum ExportError {
         /// The output path.
         path: PathBuf,
     },
+    /// The output path is a folder.
+    #[error("cannot write `{path}`: it is a folder; give a file name")]
+    IsFolder {
+        /// The output path.
+        path: PathBuf,
+    },
+    /// The folder of the output path does not exist.
+    #[error("cannot write `{path}`: the folder `{folder}` does not exist")]
+    NoFolder {
+        /// The output path.
+        path: PathBuf,
+        /// Its folder.
+        folder: PathBuf,
+    },
+    /// A picture path whose extension is not `.png`.
+    #[error("cannot write `{path}`: pictures are written as PNG only, so the name must end in `.png` (or be `-` for standard output)")]
+    NotPng {
+        /// The picture path.
+        path: PathBuf,
+    },
     /// An option out of range.
     #[error("invalid option: {0}")]
     Option(String),
     /// An input/output error while writing to a stream.
     #[error("write failed: {0}")]
     Io(#[from] std::io::Error),
-    /// An input/output error on a named file.
-    #[error("`{path}`: {source}")]
+    /// An input/output error on a named file. The error is part of the
+    /// message, not a separate `source()`, so that a printed chain names
+    /// it once.
+    #[error("`{path}`: {error}")]
     File {
         /// The file.
         path: PathBuf,
         /// The error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// JSON that does not hold a ball list.
     #[error("not a ball list: {0}")]
     Json(#[from] serde_json::Error),
+    /// A ball file that could not be read, with the file's name.
+    #[error("`{path}`: {error}")]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong (its text is part of this message).
+        error: Box<ExportError>,
+    },
     /// A text ball file (`.sph`, `.txt`, `.csv`) that does not parse.
     #[error("line {line}: {message}")]
     Parse {
@@ -287,4 +320,116 @@ pub fn write_file(
     };
     check_balls(balls)?;
     write_atomic(path, protect, |w| write(w, format, balls, opts))
+}
+
+/// Whether an output path means standard output (`-`).
+pub fn is_stdout(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// The format balls are written in to `path`: `format` when given, else
+/// the extension's; `-` (standard output) without a format is JSON.
+///
+/// ```
+/// use ballcover::export::{output_format, Format};
+/// use std::path::Path;
+/// assert_eq!(output_format(Path::new("-"), None).unwrap(), Format::Json);
+/// assert_eq!(output_format(Path::new("-"), Some(Format::Sph)).unwrap(), Format::Sph);
+/// assert_eq!(output_format(Path::new("b.csv"), None).unwrap(), Format::Csv);
+/// assert!(output_format(Path::new("b"), None).is_err());
+/// ```
+pub fn output_format(path: &Path, format: Option<Format>) -> Result<Format, ExportError> {
+    match format {
+        Some(f) => Ok(f),
+        None if is_stdout(path) => Ok(Format::Json),
+        None => Format::from_path(path).ok_or_else(|| ExportError::NoFormat {
+            path: path.to_path_buf(),
+        }),
+    }
+}
+
+/// Checks, before any work, that balls can be written to `path` (a file,
+/// or `-` for standard output) in `format` (or the extension's): the format
+/// is known and the file writable ([`check_writable`]). Returns the format.
+pub fn check_ball_output(
+    path: &Path,
+    format: Option<Format>,
+    protect: &[&Path],
+) -> Result<Format, ExportError> {
+    if !is_stdout(path) {
+        check_writable(path, protect)?;
+    }
+    output_format(path, format)
+}
+
+/// Writes `balls` to `path`, whole or not at all ([`write_file`]), or to
+/// standard output when `path` is `-`; the format as [`output_format`] says.
+pub fn write_balls_to(
+    path: &Path,
+    format: Option<Format>,
+    balls: &[Ball],
+    opts: &ExportOptions,
+    protect: &[&Path],
+) -> Result<(), ExportError> {
+    let f = output_format(path, format)?;
+    if is_stdout(path) {
+        check_balls(balls)?;
+        let mut buf = Vec::new();
+        write(&mut buf, f, balls, opts)?;
+        let mut out = std::io::stdout().lock();
+        out.write_all(&buf)?;
+        out.flush()?;
+        Ok(())
+    } else {
+        write_file(path, Some(f), balls, opts, protect)
+    }
+}
+
+/// Checks that `path` can take a picture: `-` (standard output), or a name
+/// ending in `.png` (any case) that is writable ([`check_writable`]).
+/// Other extensions are refused: pictures are PNG only.
+///
+/// ```
+/// use ballcover::export::check_picture_output;
+/// use std::path::Path;
+/// assert!(check_picture_output(Path::new("-"), &[]).is_ok());
+/// let err = check_picture_output(Path::new("pic.jpg"), &[]).unwrap_err();
+/// assert!(err.to_string().contains("PNG only"));
+/// ```
+pub fn check_picture_output(path: &Path, protect: &[&Path]) -> Result<(), ExportError> {
+    if is_stdout(path) {
+        return Ok(());
+    }
+    check_png_name(path)?;
+    check_writable(path, protect)
+}
+
+/// [`ExportError::NotPng`] unless `path` ends in `.png` (any case).
+pub(crate) fn check_png_name(path: &Path) -> Result<(), ExportError> {
+    let png = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if png {
+        Ok(())
+    } else {
+        Err(ExportError::NotPng {
+            path: path.to_path_buf(),
+        })
+    }
+}
+
+/// Writes `image` as PNG to `path` ([`write_png`]) or, for `-`, to standard
+/// output.
+pub fn write_picture(path: &Path, image: &Image, protect: &[&Path]) -> Result<(), ExportError> {
+    if is_stdout(path) {
+        let mut buf = Vec::new();
+        image.encode_png(&mut buf)?;
+        let mut out = std::io::stdout().lock();
+        out.write_all(&buf)?;
+        out.flush()?;
+        Ok(())
+    } else {
+        write_png(path, image, protect)
+    }
 }

@@ -1,7 +1,7 @@
 //! A line plot of ball counts against the offset (log x axis), drawn by a
 //! tiny rasterizer with a built-in 5x7 bitmap font.
 
-use super::render::{write_png, Image};
+use super::render::Image;
 use super::ExportError;
 use std::path::Path;
 
@@ -363,5 +363,5 @@ pub fn render_counts(rows: &[CountRow], width: u32, height: u32) -> Result<Image
 /// Writes the count plot (800x500 PNG) to `path`, whole or not at all.
 pub fn plot_counts(rows: &[CountRow], path: &Path, protect: &[&Path]) -> Result<(), ExportError> {
     let img = render_counts(rows, 800, 500)?;
-    write_png(path, &img, protect)
+    super::write_picture(path, &img, protect)
 }

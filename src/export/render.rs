@@ -15,13 +15,102 @@ use std::path::Path;
 /// Which axis of the mesh points up in the picture.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Up {
+    /// Chosen from the mesh by [`Up::choose`] (the default).
+    #[default]
+    Auto,
     /// `+x` up.
     X,
-    /// `+y` up (common for graphics models).
+    /// `+y` up (common for graphics models: the dragon, most bunnies).
     Y,
     /// `+z` up (robots, CAD, the full-resolution bunny of the data folder).
-    #[default]
     Z,
+}
+
+impl std::fmt::Display for Up {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Up::Auto => "auto",
+            Up::X => "x",
+            Up::Y => "y",
+            Up::Z => "z",
+        })
+    }
+}
+
+/// [`Up::choose`]: the share of the surface area that a flat base must have.
+const BASE_SHARE: f64 = 0.02;
+/// [`Up::choose`]: how much larger than any other axis's a base must be.
+const BASE_LEAD: f64 = 2.0;
+
+impl Up {
+    /// The up axis of `mesh` by a fixed rule, for pictures that stand
+    /// upright without options (a presentation choice, not a measurement):
+    ///
+    /// 1. A flat base: the triangles facing down along an axis (unit normal
+    ///    below -0.9 on it) with their centroid within 2% of the bottom of
+    ///    the bounding box. If those of one axis make at least 2% of the
+    ///    surface area and twice as much as any other axis's, that axis is
+    ///    up (a statue on its plinth, the bunny on its base, a chess piece).
+    /// 2. Otherwise the axis of the middle bounding-box extent: a model is
+    ///    usually longer (head to tail) than tall, and taller than deep
+    ///    (the dragon, a cow).
+    ///
+    /// Of the shared meshes, the dragon, the cow and the low-resolution
+    /// bunnies come out `y`, the full-resolution bunny `z`.
+    ///
+    /// ```
+    /// use ballcover::export::Up;
+    /// // A box 4 by 1 by 2 rests on its largest faces, the 4 x 2 ones.
+    /// let b = ballcover::shapes::cuboid([0.0; 3], [4.0, 1.0, 2.0]);
+    /// assert_eq!(Up::choose(&b), Up::Y);
+    /// ```
+    pub fn choose(mesh: &TriMesh) -> Up {
+        let p = &mesh.positions;
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for q in p {
+            for k in 0..3 {
+                lo[k] = lo[k].min(q[k]);
+                hi[k] = hi[k].max(q[k]);
+            }
+        }
+        let mut total = 0.0;
+        let mut base = [0.0f64; 3];
+        for t in &mesh.triangles {
+            let [a, b, c] = t.map(|i| p[i as usize]);
+            let n = cross(sub(b, a), sub(c, a));
+            let l = norm(n);
+            if !(l > 0.0) {
+                continue;
+            }
+            total += l / 2.0;
+            for k in 0..3 {
+                let centroid = (a[k] + b[k] + c[k]) / 3.0;
+                if n[k] / l < -0.9 && centroid - lo[k] < 0.02 * (hi[k] - lo[k]) {
+                    base[k] += l / 2.0;
+                }
+            }
+        }
+        let axes = [Up::X, Up::Y, Up::Z];
+        let best = (0..3).fold(0, |m, k| if base[k] > base[m] { k } else { m });
+        let lead = (0..3)
+            .filter(|&k| k != best)
+            .all(|k| base[best] >= BASE_LEAD * base[k]);
+        if total > 0.0 && base[best] >= BASE_SHARE * total && lead {
+            return axes[best];
+        }
+        let mut order = [0, 1, 2];
+        order.sort_by(|&i, &j| (hi[i] - lo[i]).total_cmp(&(hi[j] - lo[j])).then(i.cmp(&j)));
+        axes[order[1]]
+    }
+
+    /// `self`, or for [`Up::Auto`] the axis [`Up::choose`] picks.
+    pub fn resolve(self, mesh: &TriMesh) -> Up {
+        match self {
+            Up::Auto => Up::choose(mesh),
+            up => up,
+        }
+    }
 }
 
 /// Options of [`render`].
@@ -36,8 +125,9 @@ pub struct RenderOptions {
     pub azimuth: f64,
     /// Degrees above the horizon (default 25).
     pub elevation: f64,
-    /// The up axis (default `z`). The front view looks along `+y` for `z`
-    /// up, along `-z` for `y` up and along `+z` for `x` up.
+    /// The up axis (default [`Up::Auto`]: [`Up::choose`]). The front view
+    /// looks along `+y` for `z` up, along `-z` for `y` up and along `+z`
+    /// for `x` up.
     pub up: Up,
     /// Draw the balls beside the mesh (two panels of the same view, mesh on
     /// the left) instead of over it.
@@ -55,10 +145,11 @@ impl std::str::FromStr for Up {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s.to_ascii_lowercase().as_str() {
+            "auto" => Ok(Up::Auto),
             "x" => Ok(Up::X),
             "y" => Ok(Up::Y),
             "z" => Ok(Up::Z),
-            _ => Err(format!("unknown up axis `{s}`: expected x, y or z")),
+            _ => Err(format!("unknown up axis `{s}`: expected auto, x, y or z")),
         }
     }
 }
@@ -70,7 +161,7 @@ impl Default for RenderOptions {
             height: 768,
             azimuth: 35.0,
             elevation: 25.0,
-            up: Up::Z,
+            up: Up::Auto,
             side_by_side: false,
             ball_opacity: 0.5,
             samples: 2,
@@ -129,8 +220,10 @@ impl Image {
 }
 
 /// Writes `image` as a PNG file, whole or not at all; errors when `path`
-/// is one of `protect`.
+/// is one of `protect` or does not end in `.png` (PNG bytes under another
+/// image extension would mislead every viewer).
 pub fn write_png(path: &Path, image: &Image, protect: &[&Path]) -> Result<(), ExportError> {
+    super::check_png_name(path)?;
     write_atomic(path, protect, |w| image.encode_png(w))
 }
 
@@ -496,7 +589,8 @@ struct Camera {
 /// to the eye.
 fn view_basis(opts: &RenderOptions) -> (Point3, Point3, Point3) {
     let (right, front, up): (Point3, Point3, Point3) = match opts.up {
-        Up::Z => ([1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]),
+        // `render` resolves `Auto` first.
+        Up::Z | Up::Auto => ([1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]),
         Up::Y => ([1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]),
         Up::X => ([0.0, 1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]),
     };
@@ -737,6 +831,11 @@ pub const MAX_PICTURE_SIDE: u32 = 16384;
 /// ```
 pub fn render(mesh: &TriMesh, balls: &[Ball], opts: &RenderOptions) -> Result<Image, ExportError> {
     check_balls(balls)?;
+    let resolved = RenderOptions {
+        up: opts.up.resolve(mesh),
+        ..opts.clone()
+    };
+    let opts = &resolved;
     let max = MAX_PICTURE_SIDE;
     if opts.width == 0 || opts.height == 0 || opts.width > max || opts.height > max {
         return Err(ExportError::Option(format!(

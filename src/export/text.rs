@@ -1,5 +1,5 @@
 //! Text formats of the balls: JSON, plain text, CSV, SphereTree `.sph`,
-//! cuRobo YAML and URDF; readers for JSON, `.sph` and text/CSV.
+//! cuRobo YAML and URDF; a reader for each.
 
 use super::{check_balls, ExportError, Format};
 use crate::geom::Ball;
@@ -198,8 +198,9 @@ pub fn write_yaml<W: Write>(mut w: W, balls: &[Ball], link: &str) -> Result<(), 
     };
     writeln!(
         w,
-        "# {} collision spheres written by ballcover",
-        balls.len()
+        "# {} collision spheres written by ballcover {}",
+        balls.len(),
+        env!("CARGO_PKG_VERSION")
     )?;
     writeln!(w, "collision_spheres:")?;
     if balls.is_empty() {
@@ -245,8 +246,9 @@ pub fn write_urdf<W: Write>(mut w: W, balls: &[Ball], link: &str) -> Result<(), 
     writeln!(w, "<?xml version=\"1.0\"?>")?;
     writeln!(
         w,
-        "<!-- {} collision spheres written by ballcover -->",
-        balls.len()
+        "<!-- {} collision spheres written by ballcover {} -->",
+        balls.len(),
+        env!("CARGO_PKG_VERSION")
     )?;
     writeln!(w, "<robot name=\"{name}\">")?;
     writeln!(w, "  <link name=\"{name}\">")?;
@@ -270,14 +272,14 @@ pub fn write_urdf<W: Write>(mut w: W, balls: &[Ball], link: &str) -> Result<(), 
 }
 
 #[derive(serde::Deserialize)]
-struct BallFile {
+struct BallList {
     balls: Vec<Ball>,
 }
 
 #[derive(serde::Deserialize)]
 #[serde(untagged)]
 enum BallJson {
-    Object(BallFile),
+    Object(BallList),
     List(Vec<Ball>),
 }
 
@@ -390,23 +392,287 @@ pub fn read_txt<R: Read>(r: R) -> Result<Vec<Ball>, ExportError> {
     Ok(balls)
 }
 
-/// Reads a ball file by its extension: `.json`, `.sph`, `.txt`/`.xyzr` or `.csv`.
+/// Reads cuRobo-style collision spheres (what [`write_yaml`] writes): under
+/// `collision_spheres:`, each link's list of `- center: [x, y, z]` /
+/// `radius: r` items (either key first; `"center"` quoted too). The
+/// spheres of every link are returned, in file order.
+///
+/// ```
+/// use ballcover::export::{read_yaml, write_yaml};
+/// use ballcover::geom::Ball;
+/// let balls = vec![Ball { center: [0.1, -2.0, 3e-9], radius: 0.5 }];
+/// let mut out = Vec::new();
+/// write_yaml(&mut out, &balls, "link0").unwrap();
+/// assert_eq!(read_yaml(&out[..]).unwrap(), balls);
+/// ```
+pub fn read_yaml<R: Read>(r: R) -> Result<Vec<Ball>, ExportError> {
+    let parse_err = |line, message: String| ExportError::Parse { line, message };
+    let mut balls = Vec::new();
+    let mut seen_key = false;
+    // The item being read: its first line, centre and radius.
+    let mut item: Option<(usize, Option<[f64; 3]>, Option<f64>)> = None;
+    let finish = |item: Option<(usize, Option<[f64; 3]>, Option<f64>)>,
+                  balls: &mut Vec<Ball>|
+     -> Result<(), ExportError> {
+        match item {
+            None => Ok(()),
+            Some((_, Some(center), Some(radius))) => {
+                balls.push(Ball { center, radius });
+                Ok(())
+            }
+            Some((line, _, _)) => Err(ExportError::Parse {
+                line,
+                message: "a sphere needs both `center: [x, y, z]` and `radius: r`".to_string(),
+            }),
+        }
+    };
+    for (i, line) in BufReader::new(r).lines().enumerate() {
+        let n = i + 1;
+        let line = line?;
+        let text = match line.find(" #") {
+            Some(k) => &line[..k],
+            None => &line,
+        };
+        let mut t = text.trim();
+        if t.is_empty() || t.starts_with('#') {
+            continue;
+        }
+        if t == "collision_spheres:" {
+            seen_key = true;
+            continue;
+        }
+        if let Some(rest) = t.strip_prefix("- ") {
+            finish(item.take(), &mut balls)?;
+            item = Some((n, None, None));
+            t = rest.trim();
+        }
+        let Some((key, value)) = t.split_once(':') else {
+            return Err(parse_err(n, format!("expected `key: value`, found `{t}`")));
+        };
+        let key = key.trim().trim_matches('"').trim_matches('\'');
+        let value = value.trim();
+        match (key, item.as_mut()) {
+            ("center", Some(it)) => {
+                let inner = value
+                    .strip_prefix('[')
+                    .and_then(|v| v.strip_suffix(']'))
+                    .ok_or_else(|| parse_err(n, "expected `center: [x, y, z]`".to_string()))?;
+                let v: Vec<f64> = inner
+                    .split(',')
+                    .map(|x| parse_f64(x.trim(), n))
+                    .collect::<Result<_, _>>()?;
+                let [x, y, z] = v[..] else {
+                    return Err(parse_err(n, format!("a centre has 3 numbers, found {}", v.len())));
+                };
+                it.1 = Some([x, y, z]);
+            }
+            ("radius", Some(it)) => it.2 = Some(parse_f64(value, n)?),
+            (_, Some(_)) if key != "center" && key != "radius" => {}
+            _ => {
+                // A link name (`link:` or `link: []`) between the lists.
+                finish(item.take(), &mut balls)?;
+            }
+        }
+    }
+    finish(item.take(), &mut balls)?;
+    if !seen_key {
+        return Err(parse_err(
+            1,
+            "no `collision_spheres:` key: not a cuRobo collision-sphere file".to_string(),
+        ));
+    }
+    check_balls(&balls)?;
+    Ok(balls)
+}
+
+/// The value of attribute `name` in the XML tag text `tag`, if present.
+fn xml_attr<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
+    let mut rest = tag;
+    while let Some(k) = rest.find(name) {
+        let before_ok = k > 0 && rest.as_bytes()[k - 1].is_ascii_whitespace();
+        let after = rest[k + name.len()..].trim_start();
+        if before_ok {
+            if let Some(v) = after.strip_prefix('=') {
+                let v = v.trim_start();
+                let quote = v.chars().next()?;
+                if quote == '"' || quote == '\'' {
+                    let body = &v[1..];
+                    return body.find(quote).map(|e| &body[..e]);
+                }
+            }
+        }
+        rest = &rest[k + name.len()..];
+    }
+    None
+}
+
+/// Reads the spheres of a URDF (what [`write_urdf`] writes): every
+/// `<collision>` whose geometry is a `<sphere radius="r"/>`, centred at its
+/// `<origin xyz="x y z"/>` (default the origin). Only a one-link URDF can
+/// be read: the spheres of several links would need the joints between
+/// them. A collision of another shape is an error.
+///
+/// ```
+/// use ballcover::export::{read_urdf, write_urdf};
+/// use ballcover::geom::Ball;
+/// let balls = vec![Ball { center: [0.1, -2.0, 3e-9], radius: 0.5 }];
+/// let mut out = Vec::new();
+/// write_urdf(&mut out, &balls, "link0").unwrap();
+/// assert_eq!(read_urdf(&out[..]).unwrap(), balls);
+/// ```
+pub fn read_urdf<R: Read>(mut r: R) -> Result<Vec<Ball>, ExportError> {
+    let mut text = String::new();
+    r.read_to_string(&mut text)?;
+    let line_of = |pos: usize| text[..pos].matches('\n').count() + 1;
+    let parse_err = |pos: usize, message: String| ExportError::Parse {
+        line: line_of(pos),
+        message,
+    };
+    let links = text.match_indices("<link").filter(|(k, _)| {
+        matches!(text.as_bytes().get(k + 5), Some(c) if c.is_ascii_whitespace() || *c == b'>' || *c == b'/')
+    });
+    if let Some((k, _)) = links.clone().nth(1) {
+        return Err(parse_err(
+            k,
+            "a URDF with several links: only one link's spheres can be read (they would need the joints)".to_string(),
+        ));
+    }
+    let mut balls = Vec::new();
+    let mut pos = 0;
+    while let Some(k) = text[pos..].find("<collision") {
+        let start = pos + k;
+        let end = match text[start..].find("</collision>") {
+            Some(e) => start + e,
+            None => return Err(parse_err(start, "`<collision>` without `</collision>`".to_string())),
+        };
+        let block = &text[start..end];
+        let tag = |name: &str| {
+            block.find(name).map(|b| {
+                let t = &block[b..];
+                (b, &t[..t.find('>').unwrap_or(t.len())])
+            })
+        };
+        let Some((sb, sphere)) = tag("<sphere") else {
+            return Err(parse_err(
+                start,
+                "a collision that is not a sphere: only sphere collisions are balls".to_string(),
+            ));
+        };
+        let radius = xml_attr(sphere, "radius")
+            .ok_or_else(|| parse_err(start + sb, "`<sphere>` without `radius`".to_string()))?;
+        let radius = parse_f64(radius.trim(), line_of(start + sb))?;
+        let mut center = [0.0; 3];
+        if let Some((ob, origin)) = tag("<origin") {
+            if let Some(xyz) = xml_attr(origin, "xyz") {
+                let v: Vec<f64> = xyz
+                    .split_whitespace()
+                    .map(|x| parse_f64(x, line_of(start + ob)))
+                    .collect::<Result<_, _>>()?;
+                let [x, y, z] = v[..] else {
+                    return Err(parse_err(start + ob, format!("`xyz` has 3 numbers, found {}", v.len())));
+                };
+                center = [x, y, z];
+            }
+        }
+        balls.push(Ball { center, radius });
+        pos = end;
+    }
+    check_balls(&balls)?;
+    Ok(balls)
+}
+
+/// Reads a ball file in any format [`write`](super::write) writes that
+/// holds balls rather than a mesh of them: `.json`, `.sph`, `.txt`/`.xyzr`,
+/// `.csv`, `.yaml`/`.yml`, `.urdf` (by the extension).
 pub fn read_balls(path: &Path) -> Result<Vec<Ball>, ExportError> {
+    Ok(read_ball_file(path)?.balls)
+}
+
+/// What a ballcover JSON ball file says about where its balls came from
+/// (absent from other formats and from files of other tools).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BallFileInfo {
+    /// The ballcover version that wrote it (`ballcover_version`).
+    pub ballcover_version: Option<String>,
+    /// The mesh it was computed from (`source`).
+    pub source: Option<super::SourceInfo>,
+    /// The ball count of its report (`report.ball_count`, or `report.balls`
+    /// in files written before the count was renamed).
+    pub report_ball_count: Option<usize>,
+}
+
+/// A ball file as read back: the balls, the format, and what a ballcover
+/// JSON file records about them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BallFile {
+    /// The balls, in file order.
+    pub balls: Vec<Ball>,
+    /// The format read.
+    pub format: Format,
+    /// Provenance (JSON files only; empty otherwise).
+    pub info: BallFileInfo,
+}
+
+/// Reads a ball file as [`read_balls`] does, with what a JSON file records
+/// about its origin ([`BallFileInfo`]).
+pub fn read_ball_file(path: &Path) -> Result<BallFile, ExportError> {
     let format = Format::from_path(path).ok_or_else(|| ExportError::NoFormat {
         path: path.to_path_buf(),
     })?;
-    let file = std::fs::File::open(path).map_err(|source| ExportError::File {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    match format {
-        Format::Json => read_json(file),
-        Format::Sph => read_sph(file),
-        Format::Txt | Format::Csv => read_txt(file),
-        other => Err(ExportError::Option(format!(
-            "balls cannot be read back from {other} files (only json, sph, txt, csv)"
-        ))),
-    }
+    let open = || {
+        std::fs::File::open(path).map_err(|error| ExportError::File {
+            path: path.to_path_buf(),
+            error,
+        })
+    };
+    let in_file = |e: ExportError| match e {
+        e @ (ExportError::File { .. } | ExportError::InFile { .. }) => e,
+        e => ExportError::InFile {
+            path: path.to_path_buf(),
+            error: Box::new(e),
+        },
+    };
+    let mut info = BallFileInfo::default();
+    let balls = match format {
+        Format::Json => {
+            let v: serde_json::Value = serde_json::from_reader(BufReader::new(open()?))
+                .map_err(|e| in_file(e.into()))?;
+            info.ballcover_version = v
+                .get("ballcover_version")
+                .and_then(|x| x.as_str())
+                .map(str::to_string);
+            info.source = v
+                .get("source")
+                .and_then(|x| serde_json::from_value(x.clone()).ok());
+            info.report_ball_count = v.get("report").and_then(|r| {
+                r.get("ball_count")
+                    .or_else(|| r.get("balls"))
+                    .and_then(|n| n.as_u64())
+                    .map(|n| n as usize)
+            });
+            let balls = match serde_json::from_value::<BallJson>(v).map_err(|e| in_file(e.into()))? {
+                BallJson::Object(f) => f.balls,
+                BallJson::List(b) => b,
+            };
+            check_balls(&balls).map_err(in_file)?;
+            balls
+        }
+        Format::Sph => read_sph(open()?).map_err(in_file)?,
+        Format::Txt | Format::Csv => read_txt(open()?).map_err(in_file)?,
+        Format::Yaml => read_yaml(open()?).map_err(in_file)?,
+        Format::Urdf => read_urdf(open()?).map_err(in_file)?,
+        other => {
+            return Err(ExportError::Option(format!(
+                "`{}`: balls cannot be read back from {other} files, which hold a mesh of the balls (read json, sph, txt, csv, yaml or urdf)",
+                path.display()
+            )))
+        }
+    };
+    Ok(BallFile {
+        balls,
+        format,
+        info,
+    })
 }
 
 #[cfg(test)]

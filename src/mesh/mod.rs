@@ -286,10 +286,12 @@ fn describe_invalid(report: &CheckReport) -> String {
         report.source
     );
     for d in &report.defects {
-        s.push_str(&format!(
-            "\n  {}: {} (first at {})",
-            d.kind, d.message, d.first
-        ));
+        s.push_str(&format!("\n  {}: {}", d.kind, d.message));
+        // A defect of the whole mesh (no faces, zero volume) has no place
+        // to point to.
+        if d.first != Location::Mesh {
+            s.push_str(&format!(" (first at {})", d.first));
+        }
     }
     s
 }

@@ -126,7 +126,7 @@ pub struct CheckReport {
     pub shells: usize,
     /// No boundary edges.
     pub closed: bool,
-    /// No non-manifold edges or vertices.
+    /// At least one face, and no non-manifold edges or vertices.
     pub manifold: bool,
     /// Consistently wound with positive volume.
     pub oriented: bool,
@@ -537,7 +537,8 @@ pub fn validate_with(mesh: &TriMesh, tol: &Tolerances) -> CheckReport {
     }
 
     let closed = !tris.is_empty() && boundary.count == 0 && non_manifold_edge.count == 0;
-    let manifold = non_manifold_edge.count == 0 && pinched.count == 0;
+    // A mesh without faces is no surface at all, so not a manifold one.
+    let manifold = !tris.is_empty() && non_manifold_edge.count == 0 && pinched.count == 0;
     let consistent = winding.count == 0;
     let mut inward = Tally::new(DefectKind::InwardOrientation);
     let mut zero_volume = Tally::new(DefectKind::ZeroVolume);

@@ -80,7 +80,10 @@ pub struct ApproxReport {
     pub points: usize,
     /// Candidate balls |B_eps|.
     pub candidates: usize,
-    /// Balls chosen |B_f|.
+    /// Balls chosen |B_f| (`ball_count` in JSON: in a ball file `balls` is
+    /// the list; readers take the old name too, see
+    /// [`BallFileInfo`](crate::export::BallFileInfo)).
+    #[serde(rename = "ball_count")]
     pub balls: usize,
     /// Balls of the pure greedy algorithm (the paper's Greedy column).
     pub greedy_balls: Option<usize>,
@@ -303,6 +306,10 @@ pub struct TableRow {
     pub status: Status,
     /// With [`Status::InternalError`]: which bound failed.
     pub error: Option<String>,
+    /// Quality of the row's balls, when `Settings::quality` asks for it
+    /// (off by default in `ballcover table`: `--metrics`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub quality: Option<Quality>,
     /// Seconds of this row's set cover (incidence, solve, quality).
     pub cover_seconds: f64,
     /// The whole pipeline for this row alone: `cover_seconds` plus the
@@ -325,14 +332,16 @@ pub struct Table {
 }
 
 /// The paper's table: the candidate stage once, then one set cover per
-/// offset (`offsets_percent`, in percent of the longest bounding-box edge).
+/// offset (each a percentage of the longest bounding-box edge or a length,
+/// as [`Offset`] says).
 /// The rows share one time budget, `settings.cover.time_limit_s`.
 ///
 /// ```
 /// use ballcover::{mesh::ValidMesh, pipeline::table, shapes, Settings};
 /// let s = Settings { quality: None, ..Settings::default() };
 /// let torus = ValidMesh::new(shapes::torus(2.0, 0.5, 24, 12), &s).unwrap();
-/// let t = table(&torus, &s, &[1.0, 10.0]).unwrap();
+/// let offsets = ["1%".parse().unwrap(), "10%".parse().unwrap()];
+/// let t = table(&torus, &s, &offsets).unwrap();
 /// assert_eq!(t.rows.len(), 2);
 /// assert!(t.rows[1].hybrid <= t.rows[0].hybrid);
 /// assert!(t.rows.iter().all(|r| r.lower_bound <= r.hybrid));
@@ -340,10 +349,10 @@ pub struct Table {
 pub fn table(
     mesh: &ValidMesh,
     settings: &Settings,
-    offsets_percent: &[f64],
+    offsets: &[Offset],
 ) -> Result<Table, PipelineError> {
-    for &pct in offsets_percent {
-        Offset::Percent(pct).check()?;
+    for &o in offsets {
+        o.check()?;
     }
     settings.validate()?;
     let longest = mesh.report().bbox_longest_edge;
@@ -351,12 +360,13 @@ pub fn table(
     let poles = candidates(mesh, settings)?;
     let candidate_seconds = t0.elapsed().as_secs_f64();
     let budget = Instant::now();
-    let mut rows = Vec::with_capacity(offsets_percent.len());
-    for &pct in offsets_percent {
+    let mut rows = Vec::with_capacity(offsets.len());
+    for &offset in offsets {
         let t = Instant::now();
-        let c = poles.with_offset(Offset::Percent(pct).length(longest), pct);
+        let pct = offset.percent(longest);
+        let c = poles.with_offset(offset.length(longest), pct);
         let mut row_settings = Settings {
-            offset: Offset::Percent(pct),
+            offset,
             ..settings.clone()
         };
         row_settings.cover.time_limit_s = remaining_s(budget, settings.cover.time_limit_s);
@@ -375,6 +385,7 @@ pub fn table(
             optimal: r.optimal,
             status: r.status,
             error: r.error.clone(),
+            quality: r.quality.clone(),
             cover_seconds,
             seconds: cover_seconds + candidate_seconds,
             result: a,

@@ -142,6 +142,12 @@ pub enum ReadError {
         /// The underlying error.
         error: std::io::Error,
     },
+    /// The path is a folder, not a mesh file.
+    #[error("{source_name}: is a folder, not a mesh file; give one mesh file (OBJ, STL, PLY or OFF)")]
+    IsFolder {
+        /// Display name of the folder.
+        source_name: String,
+    },
     /// No format was given and the extension does not name one.
     #[error(
         "{source_name}: cannot tell the mesh format from {}; \
@@ -303,6 +309,7 @@ impl ReadError {
     pub fn source_name(&self) -> &str {
         match self {
             ReadError::Io { source_name, .. }
+            | ReadError::IsFolder { source_name }
             | ReadError::UnknownFormat { source_name, .. }
             | ReadError::FileTooLarge { source_name, .. }
             | ReadError::BadHeader { source_name, .. }
@@ -332,6 +339,7 @@ impl ReadError {
             | ReadError::Malformed { at, .. } => Some(*at),
             ReadError::SizeMismatch { .. } => Some(At::Offset(80)),
             ReadError::Io { .. }
+            | ReadError::IsFolder { .. }
             | ReadError::UnknownFormat { .. }
             | ReadError::FileTooLarge { .. } => None,
         }
@@ -347,6 +355,9 @@ pub fn read_path(
     limits: &Limits,
 ) -> Result<TriMesh, ReadError> {
     let source_name = path.display().to_string();
+    if path.is_dir() {
+        return Err(ReadError::IsFolder { source_name });
+    }
     let format = match format {
         Some(f) => f,
         None => {
