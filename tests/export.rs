@@ -471,11 +471,12 @@ fn write_file_is_atomic_and_replaces_whole() {
     write_file(&out, None, &balls, &ExportOptions::default(), &[]).unwrap();
     assert_eq!(read_balls(&out).unwrap(), balls);
     assert_eq!(dir_names(&d), vec!["balls.json".to_string()]);
-    // Every format by extension, and read back where a reader exists.
+    // Every format by extension, and read back unless it holds a mesh of
+    // the balls (issue 16: yaml and urdf too).
     for f in Format::ALL {
         let p = d.join(format!("b.{}", f.extension()));
         write_file(&p, None, &balls, &ExportOptions::default(), &[]).unwrap();
-        if matches!(f, Format::Json | Format::Sph | Format::Txt | Format::Csv) {
+        if !matches!(f, Format::Ply | Format::Obj | Format::Gltf | Format::Glb) {
             assert_eq!(read_balls(&p).unwrap(), balls, "{f}");
         }
     }

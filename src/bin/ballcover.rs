@@ -439,8 +439,13 @@ struct DemoArgs {
     /// Where to write a picture of the result (PNG only; checked before any
     /// work); `-` writes it to standard output. `--picture` is the old
     /// spelling.
-    #[arg(short = 'o', long, alias = "picture", default_value = "ballcover-demo.png",
-          value_name = "PNG")]
+    #[arg(
+        short = 'o',
+        long,
+        alias = "picture",
+        default_value = "ballcover-demo.png",
+        value_name = "PNG"
+    )]
     output: PathBuf,
     /// Print the report as JSON on standard output instead of text.
     #[arg(long)]
@@ -911,7 +916,9 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
     settings.validate()?;
     let protect = [args.input.mesh.as_path()];
     let format = match &args.output {
-        Some(path) => Some(ballcover::export::check_ball_output(path, args.to, &protect)?),
+        Some(path) => Some(ballcover::export::check_ball_output(
+            path, args.to, &protect,
+        )?),
         None => None,
     };
     let to_stdout = args
@@ -1097,13 +1104,22 @@ fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
         }
         let mut header = format!(
             "{:>10} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>8} {:>8} {:>6}",
-            "Offset", "Greedy", "Hybrid", "LP", "Thm 3", "Thm 4", "LB", "optimal", "seconds", "limit"
+            "Offset",
+            "Greedy",
+            "Hybrid",
+            "LP",
+            "Thm 3",
+            "Thm 4",
+            "LB",
+            "optimal",
+            "seconds",
+            "limit"
         );
         if args.metrics {
             header += &format!(" {:>9} {:>10}", "surface %", "protrusion");
         }
         writeln!(out, "{header}")?;
-        let mut limited = false;
+        let (mut node_limited, mut time_limited) = (false, false);
         for r in rows {
             use ballcover::cover::Status;
             let limit = match r.status {
@@ -1111,7 +1127,8 @@ fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
                 Status::TimeLimit => "time",
                 _ => "",
             };
-            limited |= !limit.is_empty();
+            node_limited |= r.status == Status::NodeLimit;
+            time_limited |= r.status == Status::TimeLimit;
             let mut line = format!(
                 "{:>10} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>8} {:>8.2} {:>6}",
                 format!("{}%", display_number(r.offset_percent)),
@@ -1134,7 +1151,7 @@ fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
             }
             writeln!(out, "{line}")?;
         }
-        if limited {
+        if node_limited {
             let node = if settings.cover.engine == ballcover::cover::Engine::Highs {
                 "a node or HiGHS time limit"
             } else {
@@ -1142,7 +1159,13 @@ fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
             };
             writeln!(
                 out,
-                "limit: `node`: {node} cut a component short (greedy picks there); `time`: the time limit passed and the rest was finished greedily; those rows' covers are valid, their bounds weaker"
+                "limit `node`: {node} cut a component short (greedy picks there); the cover is valid, its bounds weaker"
+            )?;
+        }
+        if time_limited {
+            writeln!(
+                out,
+                "limit `time`: the time limit passed and the rest was finished greedily; the cover is valid, its bounds weaker"
             )?;
         }
         if let Some(plot) = &args.plot {

@@ -31,7 +31,7 @@ fn parent_dir(path: &Path) -> &Path {
 
 /// The resolved target of `path` after the checks that need no writing:
 /// not one of `protect`, not a folder, in a folder that exists.
-fn checked_target(path: &Path, protect: &[&Path]) -> Result<PathBuf, ExportError> {
+pub(crate) fn checked_target(path: &Path, protect: &[&Path]) -> Result<PathBuf, ExportError> {
     let target = resolve(path);
     for p in protect {
         if resolve(p) == target {

@@ -30,12 +30,12 @@ use crate::geom::Ball;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+pub use atomic::check_writable;
 pub use atomic::write_atomic;
 pub use meshes::{ball_mesh, write_glb, write_gltf, write_obj, write_ply, BallMesh, PlyEncoding};
 pub use plot::{plot_counts, render_counts, CountRow};
-pub use render::{render, write_png, Image, RenderOptions, Up};
-pub use atomic::check_writable;
 pub use provenance::{fnv1a64, SourceInfo};
+pub use render::{render, write_png, Image, RenderOptions, Up};
 pub use text::{
     read_ball_file, read_balls, read_json, read_sph, read_txt, read_urdf, read_yaml, write_csv,
     write_json, write_sph, write_txt, write_urdf, write_yaml, BallFile, BallFileInfo,

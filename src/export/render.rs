@@ -80,7 +80,7 @@ impl Up {
             let [a, b, c] = t.map(|i| p[i as usize]);
             let n = cross(sub(b, a), sub(c, a));
             let l = norm(n);
-            if !(l > 0.0) {
+            if l.is_nan() || l <= 0.0 {
                 continue;
             }
             total += l / 2.0;
@@ -223,6 +223,7 @@ impl Image {
 /// is one of `protect` or does not end in `.png` (PNG bytes under another
 /// image extension would mislead every viewer).
 pub fn write_png(path: &Path, image: &Image, protect: &[&Path]) -> Result<(), ExportError> {
+    super::atomic::checked_target(path, protect)?;
     super::check_png_name(path)?;
     write_atomic(path, protect, |w| image.encode_png(w))
 }

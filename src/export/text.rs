@@ -462,7 +462,10 @@ pub fn read_yaml<R: Read>(r: R) -> Result<Vec<Ball>, ExportError> {
                     .map(|x| parse_f64(x.trim(), n))
                     .collect::<Result<_, _>>()?;
                 let [x, y, z] = v[..] else {
-                    return Err(parse_err(n, format!("a centre has 3 numbers, found {}", v.len())));
+                    return Err(parse_err(
+                        n,
+                        format!("a centre has 3 numbers, found {}", v.len()),
+                    ));
                 };
                 it.1 = Some([x, y, z]);
             }
@@ -543,7 +546,12 @@ pub fn read_urdf<R: Read>(mut r: R) -> Result<Vec<Ball>, ExportError> {
         let start = pos + k;
         let end = match text[start..].find("</collision>") {
             Some(e) => start + e,
-            None => return Err(parse_err(start, "`<collision>` without `</collision>`".to_string())),
+            None => {
+                return Err(parse_err(
+                    start,
+                    "`<collision>` without `</collision>`".to_string(),
+                ))
+            }
         };
         let block = &text[start..end];
         let tag = |name: &str| {
@@ -569,7 +577,10 @@ pub fn read_urdf<R: Read>(mut r: R) -> Result<Vec<Ball>, ExportError> {
                     .map(|x| parse_f64(x, line_of(start + ob)))
                     .collect::<Result<_, _>>()?;
                 let [x, y, z] = v[..] else {
-                    return Err(parse_err(start + ob, format!("`xyz` has 3 numbers, found {}", v.len())));
+                    return Err(parse_err(
+                        start + ob,
+                        format!("`xyz` has 3 numbers, found {}", v.len()),
+                    ));
                 };
                 center = [x, y, z];
             }

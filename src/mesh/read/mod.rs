@@ -143,7 +143,9 @@ pub enum ReadError {
         error: std::io::Error,
     },
     /// The path is a folder, not a mesh file.
-    #[error("{source_name}: is a folder, not a mesh file; give one mesh file (OBJ, STL, PLY or OFF)")]
+    #[error(
+        "{source_name}: is a folder, not a mesh file; give one mesh file (OBJ, STL, PLY or OFF)"
+    )]
     IsFolder {
         /// Display name of the folder.
         source_name: String,
