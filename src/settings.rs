@@ -193,14 +193,16 @@ impl Offset {
 
 /// A number for people to read: at most 10 significant digits (no float
 /// noise such as `1.5569800200000001`), the shortest text that reads back
-/// to that rounded value, and exponent form (`1e-300`) below `1e-4` or from
-/// `1e9` on, so that no number prints as hundreds of digits.
+/// to that rounded value, and exponent form (`1e-300`) below `1e-5` (the
+/// paper's smallest offset, 0.00001%, prints as it does there) or from `1e9`
+/// on, so that no number prints as hundreds of digits.
 ///
 /// ```
 /// use ballcover::settings::display_number;
 /// assert_eq!(display_number(1.5569800200000001), "1.55698002");
 /// assert_eq!(display_number(1e-300), "1e-300");
-/// assert_eq!(display_number(0.00001), "1e-5");
+/// assert_eq!(display_number(0.00001), "0.00001");
+/// assert_eq!(display_number(0.000001), "1e-6");
 /// assert_eq!(display_number(0.001), "0.001");
 /// assert_eq!(display_number(3.0), "3");
 /// assert_eq!(display_number(2.5e12), "2.5e12");
@@ -211,7 +213,7 @@ pub fn display_number(x: f64) -> String {
     }
     let rounded: f64 = format!("{x:.9e}").parse().unwrap_or(x);
     let a = rounded.abs();
-    if (1e-4..1e9).contains(&a) {
+    if (1e-5..1e9).contains(&a) {
         format!("{rounded}")
     } else {
         format!("{rounded:e}")

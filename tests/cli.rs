@@ -769,7 +769,7 @@ fn issue16_1_one_offset_syntax_in_table_and_approx() {
         .collect();
     assert_eq!(got, [1e-5, 1e-4, 1e-3, 0.01, 0.1, 1.0, 2.0, 3.0]);
     let text = out(&ballcover(&["table", &mesh, "--offsets", "0.00001%,3%"]));
-    assert!(text.contains(" 1e-5%") && text.contains(" 3%"), "{text}");
+    assert!(text.contains(" 0.00001%") && text.contains(" 3%"), "{text}");
     // The error for a zero offset suggests only forms that table accepts.
     let z = ballcover(&["table", &mesh, "--offsets", "0"]);
     assert_eq!(code(&z), 2);
