@@ -816,6 +816,21 @@ fn issue16_2_dash_o_writes_balls_to_stdout() {
     assert_eq!(json(&both)["balls"].as_array().unwrap().len(), n);
     let report: serde_json::Value = serde_json::from_str(&err(&both)).unwrap();
     assert_eq!(report["ball_count"].as_u64().unwrap() as usize, n);
+    // A picture to standard output, the text to standard error.
+    let png = ballcover_in(
+        &d,
+        &[
+            "render", &mesh, "-o", "-", "--offset", "3%", "--width", "16", "--height", "12",
+        ],
+        b"",
+    );
+    assert_eq!(code(&png), 0, "{}", err(&png));
+    assert_eq!(&png.stdout[1..4], b"PNG");
+    assert!(
+        err(&png).contains("drawn to standard output"),
+        "{}",
+        err(&png)
+    );
     assert!(
         std::fs::read_dir(&d).unwrap().next().is_none(),
         "no file named `-` is written"

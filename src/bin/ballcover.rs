@@ -622,6 +622,7 @@ fn candidates(args: CandidatesArgs) -> anyhow::Result<ExitCode> {
         Ok(m) => m,
         Err(code) => return Ok(code),
     };
+    warn_if_offset_too_large(settings.offset, &mesh);
     let c = ballcover::candidates::candidates(&mesh, &settings)?;
     warn_if_self_intersecting(&mesh);
     let s = &c.stats;
