@@ -195,9 +195,28 @@ struct InputArgs {
     #[arg(long, value_name = "obj|stl|ply|off")]
     format: Option<MeshFormat>,
     /// Accept a mesh whose only defect is inward orientation (negative
-    /// volume) by flipping every triangle. Never done without this flag.
+    /// volume) by flipping every triangle, also with `--inside exact`
+    /// (`auto` flips it anyway, and says so).
     #[arg(long)]
     fix_orientation: bool,
+    /// How inside is decided. `auto`: the paper's exact ray shooting for
+    /// one closed, manifold, outward shell (after dropping degenerate and
+    /// repeated faces), else the generalized winding number, which takes
+    /// several shells (their union), holes, non-manifold edges and flipped
+    /// shells. `exact`: refuse any mesh the paper's method does not take.
+    /// `winding`: the winding number for every mesh.
+    #[arg(long, value_name = "auto|exact|winding", default_value = "auto")]
+    inside: ballcover::settings::InsideChoice,
+    /// Multiply every coordinate by this on reading (`0.001` turns a mesh
+    /// in millimetres into metres); the report and every output are in
+    /// the scaled units.
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 1.0,
+        allow_hyphen_values = true
+    )]
+    scale: f64,
 }
 
 #[derive(Args, Debug)]
@@ -554,6 +573,8 @@ fn source_info(input: &InputArgs) -> anyhow::Result<SourceInfo> {
 fn settings_for(input: &InputArgs) -> anyhow::Result<Settings> {
     let settings = Settings {
         fix_orientation: input.fix_orientation,
+        inside: input.inside,
+        scale: input.scale,
         ..Settings::default()
     };
     settings.validate()?;
@@ -601,6 +622,11 @@ fn valid_input(
 /// method assumes a solid bounded by the mesh, and near the crossings
 /// inside and outside are ill-defined.
 fn warn_if_self_intersecting(mesh: &mesh::ValidMesh) {
+    // The winding number is defined across crossings (overlapping shells
+    // cross by nature): nothing to warn about there.
+    if mesh.inside() == mesh::InsideMethod::Winding {
+        return;
+    }
     let n = mesh.self_intersections().len();
     if n > 0 {
         eprintln!(
@@ -999,12 +1025,36 @@ fn limit_text(status: ballcover::cover::Status, settings: &Settings) -> Option<&
     }
 }
 
+/// How inside was decided, and where the winding number left it open.
+fn inside_text(r: &ballcover::pipeline::ApproxReport) -> String {
+    match r.inside_method {
+        mesh::InsideMethod::Exact => {
+            "inside             the paper's exact ray shooting\n".to_string()
+        }
+        mesh::InsideMethod::Winding => {
+            let near = r.candidate_stats.labels.winding_near_level;
+            let mut s =
+                "inside             the generalized winding number (`check` lists the repairs)\n"
+                    .to_string();
+            if near > 0 {
+                s += &format!(
+                    "                   {near} Voronoi vertices within the level tolerance of 1/2 \
+                     (on the solid's boundary as far as the mesh tells, as across a hole): \
+                     labelled outside, so no ball is centred there\n"
+                );
+            }
+            s
+        }
+    }
+}
+
 fn approx_text(r: &ballcover::pipeline::ApproxReport, settings: &Settings) -> String {
     let o = &r.overhead_bounds;
     let b = |x: Option<usize>| x.map_or("-".to_string(), |v| v.to_string());
     let t = &r.timings_ms;
     let mut s = String::new();
     s += &format!("points             {}\n", r.points);
+    s += &inside_text(r);
     s += &offset_line(r);
     s += "\n";
     s += &format!("candidates |B_eps| {}\n", r.candidates);
@@ -1220,6 +1270,7 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
         on_surface_relative: settings.tolerances.on_surface_relative,
         surface: args.cover == ballcover::settings::CoverTarget::Surface,
         max_radius: None,
+        inside: ballcover::pipeline::inside_rule(&mesh),
     };
     let v = ballcover::certify::verify::verify_cover(&m.positions, &m.triangles, balls, &check);
     let q = ballcover::certify::metrics::quality(
@@ -1228,6 +1279,7 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
         mesh.report().volume,
         balls,
         &ballcover::certify::metrics::MetricSettings::default(),
+        ballcover::pipeline::inside_rule(&mesh),
     );
     finish_progress();
     let mut out = std::io::stdout().lock();
@@ -1312,7 +1364,7 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn verdict_code(report: &CheckReport) -> ExitCode {
-    ExitCode::from(if report.valid { 0 } else { 1 })
+    ExitCode::from(if report.accepted { 0 } else { 1 })
 }
 
 fn print_report(report: &CheckReport, json: bool) -> anyhow::Result<()> {
@@ -1383,16 +1435,35 @@ fn report_text(r: &CheckReport) -> String {
     if r.valid {
         s += "verdict            valid: the mesh meets ballcover's preconditions\n";
     } else {
-        s += &format!(
-            "verdict            INVALID: {} kind(s) of defect\n",
-            r.defects.len()
-        );
+        s += &format!("defects            {} kind(s), as read\n", r.defects.len());
         for d in &r.defects {
             s += &format!("  {} x{}: {}\n", d.kind, d.count, d.message);
             // A defect of the whole mesh has no place to point to.
             if d.first != mesh::Location::Mesh {
                 s += &format!("      first at {}\n", d.first);
             }
+        }
+    }
+    for rep in &r.repairs {
+        s += &format!("repair             {}\n", rep.message);
+    }
+    match (r.accepted, r.inside_method) {
+        (true, Some(m)) => {
+            let how = match m {
+                mesh::InsideMethod::Exact => "inside by the paper's exact ray shooting",
+                mesh::InsideMethod::Winding => {
+                    "inside by the generalized winding number (the solid is where it is at least 1/2)"
+                }
+            };
+            s += &format!("verdict            accepted: {how}\n");
+        }
+        _ => {
+            s += &format!(
+                "verdict            REFUSED: {}\n",
+                r.refusal
+                    .as_deref()
+                    .unwrap_or("the mesh does not meet the preconditions")
+            );
         }
     }
     s
