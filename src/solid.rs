@@ -18,6 +18,11 @@
 //!
 //! `w_M(q) = W_{M+C}(q) - w_C(q)`.
 //!
+//! The caps' solid angle is summed exactly near the query and by its
+//! dipole far from it, in a bounding-sphere tree with a proven error bound
+//! (the far field of Barill et al. 2018, applied to the caps only); a
+//! decision the bound leaves open is taken on the exact sum.
+//!
 //! The integer `W` is counted along the ray `q + t (1, 0, 0)`, `t > 0`,
 //! with exact predicates on the input coordinates (which triangles contain
 //! `q` in the yz projection, and on which side of its plane `q` lies);
@@ -91,6 +96,9 @@ pub struct WindingNumber {
     tris: Vec<Tri>,
     /// Indices into `tris` of the cap triangles (for the correction sum).
     caps: Vec<u32>,
+    /// The caps in a bounding-sphere tree with dipole moments, when there
+    /// are enough of them to pay.
+    cap_tree: Option<CapTree>,
     lo: [f64; 2],
     hi: [f64; 2],
     cell: f64,
@@ -125,19 +133,30 @@ impl WindingNumber {
             push(t.map(|i| positions[i as usize]), false, &mut tris);
         }
         for lp in boundary_loops(triangles) {
-            // The fan reverses the loop, so that mesh + cap is a cycle.
-            let v0 = positions[lp[0] as usize];
-            for k in 1..lp.len() - 1 {
-                let (a, b) = (positions[lp[k] as usize], positions[lp[k + 1] as usize]);
-                push([v0, b, a], true, &mut tris);
+            // A balanced triangulation of the loop (split at the middle of
+            // each chord's arc), reversed, so that mesh + cap is a cycle:
+            // most of its triangles are small and near the rim, which the
+            // far-field tree needs (a fan from one vertex is all slivers).
+            let mut stack = vec![(0usize, lp.len() - 1)];
+            while let Some((i, j)) = stack.pop() {
+                if j - i < 2 {
+                    continue;
+                }
+                let m = (i + j) / 2;
+                let [a, b, c] = [lp[i], lp[j], lp[m]].map(|v| positions[v as usize]);
+                push([a, b, c], true, &mut tris);
+                stack.push((i, m));
+                stack.push((m, j));
             }
         }
-        let caps = (0..tris.len() as u32)
+        let caps: Vec<u32> = (0..tris.len() as u32)
             .filter(|&i| tris[i as usize].cap)
             .collect();
+        let cap_tree = (caps.len() >= CAP_TREE_MIN).then(|| CapTree::new(&tris, &caps));
         let mut w = WindingNumber {
             tris,
             caps,
+            cap_tree,
             lo: [0.0; 2],
             hi: [f64::NEG_INFINITY; 2],
             cell: 1.0,
@@ -254,9 +273,8 @@ impl WindingNumber {
         &self.members[self.start[cell] as usize..self.start[cell + 1] as usize]
     }
 
-    /// The winding number at `q` (for a closed mesh an exact integer; else
-    /// the integer less the caps' solid angles, in f64).
-    pub fn winding(&self, q: Point3) -> f64 {
+    /// The signed crossings of the ray from `q` along +x with mesh and cap.
+    fn whole(&self, q: Point3) -> i64 {
         let mut whole = 0i64;
         for &i in self.cell_members(q) {
             let t = &self.tris[i as usize];
@@ -267,18 +285,44 @@ impl WindingNumber {
                 whole += i64::from(s);
             }
         }
-        let mut cap = 0.0;
-        for &i in &self.caps {
-            let t = &self.tris[i as usize];
-            cap += solid_angle(t.p, q, plane_side(t.p, q));
-        }
-        whole as f64 - cap / (4.0 * std::f64::consts::PI)
+        whole
+    }
+
+    /// The caps' solid angle at `q`, summed exactly (in f64).
+    fn cap_angle(&self, q: Point3) -> f64 {
+        self.caps
+            .iter()
+            .map(|&i| {
+                let t = &self.tris[i as usize];
+                solid_angle(t.p, q, plane_side(t.p, q))
+            })
+            .sum()
+    }
+
+    /// The winding number at `q` (for a closed mesh an exact integer; else
+    /// the integer less the caps' solid angles, in f64).
+    pub fn winding(&self, q: Point3) -> f64 {
+        self.whole(q) as f64 - self.cap_angle(q) / (4.0 * std::f64::consts::PI)
     }
 
     /// Which side of the level 1/2 `q` is on, with `level` the margin
     /// within which it is [`Side::NearLevel`].
     pub fn side(&self, q: Point3, level: f64) -> Side {
-        let w = self.winding(q);
+        let whole = self.whole(q) as f64;
+        let four_pi = 4.0 * std::f64::consts::PI;
+        // First the caps' far field, with a proven error bound: it decides
+        // all but the points near the level.
+        if let Some(tree) = &self.cap_tree {
+            let (angle, err) = tree.angle(&self.tris, q);
+            let (w, e) = (whole - angle / four_pi, err / four_pi + 1e-12);
+            if w - e >= 0.5 + level {
+                return Side::Inside;
+            }
+            if w + e < 0.5 - level {
+                return Side::Outside;
+            }
+        }
+        let w = whole - self.cap_angle(q) / four_pi;
         if w >= 0.5 + level {
             Side::Inside
         } else if w < 0.5 - level {
@@ -291,6 +335,155 @@ impl WindingNumber {
     /// [`Self::side`] of many points, in parallel.
     pub fn sides(&self, qs: &[Point3], level: f64) -> Vec<Side> {
         qs.par_iter().map(|&q| self.side(q, level)).collect()
+    }
+}
+
+/// Fewest cap triangles for which [`CapTree`] is built.
+const CAP_TREE_MIN: usize = 32;
+
+/// Cap triangles per leaf of [`CapTree`].
+const CAP_LEAF: usize = 8;
+
+/// Error budget of [`CapTree::angle`], in steradians, over all its far
+/// nodes together (0.04 of a winding number). The bound is proven, so a
+/// decision the estimate takes is the exact sum's whatever the budget;
+/// the budget only sets how many points near the level 1/2 fall back to
+/// the exact sum (those within 0.04 plus the level tolerance of it), and
+/// a loose one lets the far field start a few node radii away.
+const CAP_BUDGET: f64 = 0.5;
+
+/// One node of [`CapTree`].
+#[derive(Clone, Debug)]
+struct CapNode {
+    centre: Point3,
+    radius: f64,
+    /// Sum of the triangles' area vectors (half the cross product of two
+    /// edges, pointing where the triangle's normal points).
+    moment: Point3,
+    /// Sum of their areas.
+    area: f64,
+    /// Leaf: `first..first + count` in `order`; inner: `count == 0`, the
+    /// children are `first` and `second`.
+    first: u32,
+    count: u32,
+    second: u32,
+}
+
+/// The far field of the caps (Barill et al. 2018, first order): a node
+/// seen from `q` at distance `d > r` contributes its dipole
+/// `moment . (centre - q) / d^3` within `2 area r / (d - r)^3`, since the
+/// field `x / |x|^3` has a derivative of norm at most `2 / |x|^3`. Nodes
+/// are taken far when their bound is within their share (by area) of
+/// [`CAP_BUDGET`]; the rest are summed exactly.
+#[derive(Clone, Debug)]
+struct CapTree {
+    nodes: Vec<CapNode>,
+    order: Vec<u32>,
+    total_area: f64,
+}
+
+impl CapTree {
+    fn new(tris: &[Tri], caps: &[u32]) -> Self {
+        let mut tree = CapTree {
+            nodes: Vec::new(),
+            order: caps.to_vec(),
+            total_area: 0.0,
+        };
+        tree.build(tris, 0, caps.len());
+        tree.total_area = tree.nodes[0].area;
+        tree
+    }
+
+    fn build(&mut self, tris: &[Tri], start: usize, end: usize) -> usize {
+        let node = self.nodes.len();
+        let items = &self.order[start..end];
+        let centroid = |i: u32| -> Point3 {
+            let p = &tris[i as usize].p;
+            [0, 1, 2].map(|k| (p[0][k] + p[1][k] + p[2][k]) / 3.0)
+        };
+        let (mut moment, mut area, mut weighted) = ([0.0; 3], 0.0, [0.0; 3]);
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for &i in items {
+            let p = &tris[i as usize].p;
+            let n = geom::cross(geom::sub(p[1], p[0]), geom::sub(p[2], p[0]));
+            let a = geom::norm(n) / 2.0;
+            let c = centroid(i);
+            for k in 0..3 {
+                moment[k] += n[k] / 2.0;
+                weighted[k] += a * c[k];
+                for v in p {
+                    lo[k] = lo[k].min(v[k]);
+                    hi[k] = hi[k].max(v[k]);
+                }
+            }
+            area += a;
+        }
+        let centre = if area > 0.0 {
+            weighted.map(|x| x / area)
+        } else {
+            [0, 1, 2].map(|k| (lo[k] + hi[k]) / 2.0)
+        };
+        let radius = items
+            .iter()
+            .flat_map(|&i| tris[i as usize].p)
+            .map(|v| geom::dist2(v, centre).sqrt())
+            .fold(0.0, f64::max);
+        self.nodes.push(CapNode {
+            centre,
+            radius,
+            moment,
+            area,
+            first: start as u32,
+            count: (end - start) as u32,
+            second: 0,
+        });
+        if end - start > CAP_LEAF {
+            let axis = (0..3)
+                .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
+                .unwrap_or(0);
+            let mid = (start + end) / 2;
+            let mut order = std::mem::take(&mut self.order);
+            order[start..end].select_nth_unstable_by(mid - start, |&a, &b| {
+                centroid(a)[axis]
+                    .total_cmp(&centroid(b)[axis])
+                    .then(a.cmp(&b))
+            });
+            self.order = order;
+            let left = self.build(tris, start, mid);
+            let right = self.build(tris, mid, end);
+            self.nodes[node].first = left as u32;
+            self.nodes[node].second = right as u32;
+            self.nodes[node].count = 0;
+        }
+        node
+    }
+
+    /// The caps' solid angle at `q` and a bound on its error.
+    fn angle(&self, tris: &[Tri], q: Point3) -> (f64, f64) {
+        let (mut angle, mut err) = (0.0, 0.0);
+        let mut stack = vec![0usize];
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n];
+            let d = geom::dist2(node.centre, q).sqrt();
+            if d > 2.0 * node.radius {
+                let bound = 2.0 * node.area * node.radius / (d - node.radius).powi(3);
+                if bound * self.total_area <= CAP_BUDGET * node.area.max(f64::MIN_POSITIVE) {
+                    angle += geom::dot(node.moment, geom::sub(node.centre, q)) / (d * d * d);
+                    err += bound;
+                    continue;
+                }
+            }
+            if node.count == 0 {
+                stack.push(node.first as usize);
+                stack.push(node.second as usize);
+                continue;
+            }
+            for &i in &self.order[node.first as usize..(node.first + node.count) as usize] {
+                let t = &tris[i as usize];
+                angle += solid_angle(t.p, q, plane_side(t.p, q));
+            }
+        }
+        (angle, err)
     }
 }
 

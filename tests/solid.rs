@@ -197,3 +197,39 @@ fn oracle_winding_number_agrees_with_brute_force() {
         assert!(compared > 450, "{name}: {compared}");
     }
 }
+
+/// A hole large enough for the caps' far-field tree: `side` (which decides
+/// by the tree's bounded estimate where it can) agrees with brute force
+/// wherever brute force is clear of the level tolerance.
+#[test]
+fn far_field_decisions_agree_with_brute_force_near_a_large_hole() {
+    let sphere = shapes::icosphere(1.0, 4);
+    let tris: Vec<[u32; 3]> = sphere
+        .triangles
+        .iter()
+        .copied()
+        .filter(|t| !t.iter().all(|&i| sphere.positions[i as usize][2] > 0.6))
+        .collect();
+    let m = TriMesh::from_parts(sphere.positions.clone(), tris, "large hole");
+    let w = WindingNumber::new(&m.positions, &m.triangles);
+    assert!(w.cap_triangles() >= 64, "{}", w.cap_triangles());
+    let oracle = InsideOracle::new(&m.positions, &m.triangles);
+    let level = 1e-3;
+    let mut rng = Rng(5);
+    let (mut inside, mut outside) = (0, 0);
+    for _ in 0..3000 {
+        let q: Point3 = [0, 1, 2].map(|_| -1.5 + 3.0 * rng.next());
+        if oracle.distance(q) < 1e-6 {
+            continue;
+        }
+        let b = winding_brute_force(&m.positions, &m.triangles, q);
+        if (b - 0.5).abs() <= level + 1e-9 {
+            continue;
+        }
+        let want = if b > 0.5 { Side::Inside } else { Side::Outside };
+        assert_eq!(w.side(q, level), want, "at {q:?}: brute force {b}");
+        inside += usize::from(want == Side::Inside);
+        outside += usize::from(want == Side::Outside);
+    }
+    assert!(inside > 300 && outside > 300, "{inside} {outside}");
+}

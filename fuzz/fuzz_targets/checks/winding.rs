@@ -17,7 +17,10 @@ use ballcover::mesh::{TriMesh, ValidMesh};
 use ballcover::solid::{winding_brute_force, WindingNumber};
 use ballcover::{pipeline, Settings};
 
-fn build(data: &[u8]) -> Option<(Vec<[f64; 3]>, Vec<[u32; 3]>, Vec<[f64; 3]>)> {
+/// Vertices, triangles and query points.
+type Soup = (Vec<[f64; 3]>, Vec<[u32; 3]>, Vec<[f64; 3]>);
+
+fn build(data: &[u8]) -> Option<Soup> {
     let (&nb, rest) = data.split_first()?;
     let n = 4 + (nb % 9) as usize;
     if rest.len() < 3 * n + 1 {
