@@ -621,22 +621,6 @@ pub fn boundary_loops(triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
     loops
 }
 
-/// The winding number at `q` summed over every triangle, in f64, with no
-/// structure: the reference the tests compare [`WindingNumber`] with.
-pub fn winding_brute_force(positions: &[Point3], triangles: &[[u32; 3]], q: Point3) -> f64 {
-    let mut sum = 0.0;
-    for t in triangles {
-        let p = t.map(|i| positions[i as usize]);
-        let [a, b, c] = p.map(|x| geom::sub(x, q));
-        let (la, lb, lc) = (geom::norm(a), geom::norm(b), geom::norm(c));
-        let det = geom::dot(a, geom::cross(b, c));
-        let denom =
-            la * lb * lc + geom::dot(a, b) * lc + geom::dot(a, c) * lb + geom::dot(b, c) * la;
-        sum += 2.0 * det.atan2(denom);
-    }
-    sum / (4.0 * std::f64::consts::PI)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,11 +2,11 @@
 //! it repairs and reports, what it still refuses, and that every accepted
 //! mesh gives a verified cover with every centre in the solid.
 
+use ballcover::certify::inside::winding_brute_force;
 use ballcover::certify::inside::{InsideOracle, InsideRule, Verdict};
 use ballcover::geom::Point3;
 use ballcover::mesh::{self, InsideMethod, RepairKind, TriMesh, ValidMesh};
 use ballcover::settings::InsideChoice;
-use ballcover::solid::winding_brute_force;
 use ballcover::{pipeline, shapes, testdata, Settings};
 
 fn join(a: &TriMesh, b: &TriMesh) -> TriMesh {

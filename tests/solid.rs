@@ -2,10 +2,11 @@
 //! force on closed, open, multi-shell, mirrored and messy meshes, at
 //! seeded random points near and far from the surface.
 
+use ballcover::certify::inside::winding_brute_force;
 use ballcover::certify::inside::InsideOracle;
 use ballcover::geom::Point3;
 use ballcover::mesh::TriMesh;
-use ballcover::solid::{winding_brute_force, Side, WindingNumber};
+use ballcover::solid::{Side, WindingNumber};
 use ballcover::{mesh, shapes, testdata, Settings};
 
 struct Rng(u64);

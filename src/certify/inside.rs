@@ -440,6 +440,23 @@ fn ray_triangle(x: Point3, d: Point3, t: &[Point3; 3]) -> Crossing {
     }
 }
 
+/// The winding number at `q` summed over every triangle, in f64, with no
+/// structure: the reference the tests compare `solid::WindingNumber` and
+/// [`InsideOracle::winding`] with (it shares no code with either).
+pub fn winding_brute_force(positions: &[Point3], triangles: &[[u32; 3]], q: Point3) -> f64 {
+    let mut sum = 0.0;
+    for t in triangles {
+        let p = t.map(|i| positions[i as usize]);
+        let [a, b, c] = p.map(|x| geom::sub(x, q));
+        let (la, lb, lc) = (geom::norm(a), geom::norm(b), geom::norm(c));
+        let det = geom::dot(a, geom::cross(b, c));
+        let denom =
+            la * lb * lc + geom::dot(a, b) * lc + geom::dot(a, c) * lb + geom::dot(b, c) * la;
+        sum += 2.0 * det.atan2(denom);
+    }
+    sum / (4.0 * std::f64::consts::PI)
+}
+
 /// Every directed edge that the triangles run along more often one way
 /// than the other, with the difference: the boundary chain.
 fn boundary_chain(positions: &[Point3], triangles: &[[u32; 3]]) -> Vec<(Point3, Point3, f64)> {

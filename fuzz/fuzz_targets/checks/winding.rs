@@ -12,9 +12,9 @@
 //! per triangle (indices `b % n`), then 3 bytes per query point (each
 //! coordinate `(b % 13) / 2 - 1`, on the lattice and half-way between).
 
-use ballcover::certify::inside::{InsideOracle, InsideRule};
+use ballcover::certify::inside::{winding_brute_force, InsideOracle, InsideRule};
 use ballcover::mesh::{TriMesh, ValidMesh};
-use ballcover::solid::{winding_brute_force, WindingNumber};
+use ballcover::solid::WindingNumber;
 use ballcover::{pipeline, Settings};
 
 /// Vertices, triangles and query points.
