@@ -3,8 +3,9 @@
 //! mesh) and the volume ratio. Independent of the pipeline: it uses only
 //! the mesh, the balls, and the [`InsideOracle`].
 
+use super::ballgrid::BallGrid;
 use super::inside::{InsideOracle, InsideRule, Verdict};
-use crate::geom::{self, kdtree::KdTree, Ball, Point3};
+use crate::geom::{self, Ball, Point3};
 use rayon::prelude::*;
 
 /// Sampling effort of [`quality`].
@@ -13,7 +14,10 @@ pub struct MetricSettings {
     /// Sample points on the surface, spread over the triangles by area
     /// (at least one per triangle). Default 200 000.
     pub surface_samples: usize,
-    /// Sample directions on each ball's sphere for the protrusion. Default 64.
+    /// Sample directions on each ball's sphere for the protrusion. Default
+    /// 64, fewer when there are many balls: about `surface_samples` in all,
+    /// and at least [`MIN_SPHERE_SAMPLES`] per ball (so that the metrics
+    /// stay a small part of a run with tens of thousands of balls).
     pub sphere_samples: usize,
     /// Sample points in the union's bounding box for the volume ratio.
     /// Default 200 000.
@@ -30,6 +34,9 @@ impl Default for MetricSettings {
     }
 }
 
+/// Fewest protrusion samples per ball, however many balls there are.
+pub const MIN_SPHERE_SAMPLES: usize = 8;
+
 /// The quality figures of a ball set.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Quality {
@@ -45,6 +52,12 @@ pub struct Quality {
     pub mean_protrusion: f64,
     /// Volume of the union of balls over the volume of the mesh.
     pub volume_ratio: f64,
+    /// A proven bound on how far the union reaches beyond the surface:
+    /// the largest `r - d` over the balls, with `d` the distance from the
+    /// centre to the surface (a ball centred inside sticks out by at most
+    /// that), in mesh units; not sampled.
+    #[serde(default)]
+    pub certified_protrusion: f64,
 }
 
 /// A deterministic generator (SplitMix64), so the figures are repeatable.
@@ -57,33 +70,6 @@ impl Rng {
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-/// Balls indexed by centre, for "is this point in some ball?".
-struct BallIndex<'a> {
-    balls: &'a [Ball],
-    tree: KdTree,
-    max_r: f64,
-}
-
-impl<'a> BallIndex<'a> {
-    fn new(balls: &'a [Ball]) -> Self {
-        let centres: Vec<Point3> = balls.iter().map(|b| b.center).collect();
-        let max_r = balls.iter().map(|b| b.radius).fold(0.0, f64::max);
-        BallIndex {
-            balls,
-            tree: KdTree::new(&centres),
-            max_r,
-        }
-    }
-
-    /// Is `x` in some ball other than `skip`?
-    fn covers(&self, x: Point3, skip: Option<usize>, buf: &mut Vec<u32>) -> bool {
-        buf.clear();
-        self.tree.within(x, self.max_r * self.max_r, buf);
-        buf.iter()
-            .any(|&b| Some(b as usize) != skip && self.balls[b as usize].contains(x))
     }
 }
 
@@ -110,13 +96,13 @@ pub fn quality(
     s: &MetricSettings,
     rule: InsideRule,
 ) -> Quality {
-    let index = BallIndex::new(balls);
+    let grid = BallGrid::new(balls);
     let oracle = InsideOracle::with_rule(positions, triangles, rule);
-    let vertex_coverage = fraction(
-        positions
-            .par_iter()
-            .map_init(Vec::new, |buf, &p| index.covers(p, None, buf)),
-    );
+    let covers = |x: Point3, skip: Option<usize>| {
+        grid.near_indexed(x)
+            .any(|(b, ball)| Some(b as usize) != skip && ball.contains(x))
+    };
+    let vertex_coverage = fraction(positions.par_iter().map(|&p| covers(p, None)));
 
     // Surface samples, by area, at least one per triangle.
     let areas: Vec<f64> = triangles
@@ -133,7 +119,6 @@ pub fn quality(
             .max(1.0) as usize;
         let [a, b, c] = triangles[t].map(|i| positions[i as usize]);
         let mut rng = Rng(t as u64);
-        let mut buf = Vec::new();
         (0..n)
             .map(|_| {
                 let (mut u, mut v) = (rng.next(), rng.next());
@@ -142,23 +127,25 @@ pub fn quality(
                     v = 1.0 - v;
                 }
                 let x = [0, 1, 2].map(|k| a[k] + u * (b[k] - a[k]) + v * (c[k] - a[k]));
-                index.covers(x, None, &mut buf)
+                covers(x, None)
             })
             .collect::<Vec<bool>>()
     }));
 
     // Protrusion: samples on each sphere that are on the union's boundary
     // (in no other ball) and outside the mesh.
-    let dirs = sphere_directions(s.sphere_samples);
+    let per_ball = s
+        .sphere_samples
+        .min((s.surface_samples / balls.len().max(1)).max(MIN_SPHERE_SAMPLES));
+    let dirs = sphere_directions(per_ball);
     let outside: Vec<f64> = (0..balls.len())
         .into_par_iter()
         .flat_map_iter(|i| {
             let ball = balls[i];
-            let mut buf = Vec::new();
             dirs.iter()
                 .filter_map(|d| {
                     let x = [0, 1, 2].map(|k| ball.center[k] + ball.radius * d[k]);
-                    if index.covers(x, Some(i), &mut buf) || oracle.classify(x) == Verdict::Inside {
+                    if covers(x, Some(i)) || oracle.classify(x) == Verdict::Inside {
                         return None;
                     }
                     Some(oracle.distance(x))
@@ -182,11 +169,10 @@ pub fn quality(
         .into_par_iter()
         .map(|c| {
             let mut rng = Rng(0x5EED ^ c as u64);
-            let mut buf = Vec::new();
             (0..per)
                 .filter(|_| {
                     let x = [0, 1, 2].map(|k| lo[k] + rng.next() * (hi[k] - lo[k]));
-                    index.covers(x, None, &mut buf)
+                    covers(x, None)
                 })
                 .count()
         })
@@ -196,7 +182,12 @@ pub fn quality(
     } else {
         box_volume * inside as f64 / (per * chunks) as f64
     };
+    let certified_protrusion = balls
+        .par_iter()
+        .map(|b| b.radius - oracle.distance(b.center))
+        .reduce(|| 0.0, f64::max);
     Quality {
+        certified_protrusion,
         vertex_coverage,
         surface_coverage,
         max_protrusion,

@@ -6,6 +6,7 @@
 //! surface; [`coverage::coverage`] checks every point against every ball by
 //! brute force.
 
+mod ballgrid;
 pub mod coverage;
 pub mod inside;
 pub mod metrics;
