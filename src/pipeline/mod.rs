@@ -124,7 +124,16 @@ pub struct ApproxReport {
     pub candidate_stats: CandidateStats,
     /// Time per stage.
     pub timings_ms: PipelineTimings,
+    /// What a user should know about the result (each a sentence): a
+    /// vertex cover that leaves more than [`BARE_SURFACE_WARNING`] of the
+    /// surface outside every ball.
+    pub warnings: Vec<String>,
 }
+
+/// A vertex cover that leaves more than this fraction of the (sampled)
+/// surface outside every ball gets a warning: between the vertices of
+/// long triangles the surface can be bare.
+pub const BARE_SURFACE_WARNING: f64 = 0.01;
 
 /// The result of the pipeline.
 #[derive(Clone, Debug)]
@@ -291,6 +300,9 @@ pub fn cover_candidates(
         nonzeros: res.nonzeros,
         target: settings.target,
         surface_extra_candidates: extra,
+        warnings: bare_surface_warning(settings.target, quality.as_ref())
+            .into_iter()
+            .collect(),
         quality,
         candidate_stats: c.stats.clone(),
         timings_ms,
@@ -299,6 +311,18 @@ pub fn cover_candidates(
         balls,
         report,
         cover: res,
+    })
+}
+
+fn bare_surface_warning(target: CoverTarget, q: Option<&Quality>) -> Option<String> {
+    let q = q?;
+    let bare = 1.0 - q.surface_coverage;
+    (target == CoverTarget::Vertices && bare > BARE_SURFACE_WARNING).then(|| {
+        format!(
+            "the balls cover every vertex but leave {:.1}% of the surface (sampled) outside \
+             every ball: use `--cover surface` to cover the triangles too",
+            100.0 * bare
+        )
     })
 }
 
