@@ -288,21 +288,45 @@ impl WindingNumber {
         whole
     }
 
-    /// The caps' solid angle at `q`, summed exactly (in f64).
-    fn cap_angle(&self, q: Point3) -> f64 {
+    /// The caps' solid angle at `q`, summed exactly (in f64); `None` when
+    /// `q` lies on a cap triangle (its plane, inside or on its edges),
+    /// where the split into crossings and caps is singular.
+    fn cap_angle(&self, q: Point3) -> Option<f64> {
         self.caps
             .iter()
-            .map(|&i| {
-                let t = &self.tris[i as usize];
-                solid_angle(t.p, q, plane_side(t.p, q))
-            })
+            .map(|&i| cap_solid_angle(self.tris[i as usize].p, q))
             .sum()
+    }
+
+    /// The mesh triangles' solid angles at `q`, summed directly: the
+    /// winding number where a cap passes through `q` (the mesh itself is
+    /// smooth there, unless `q` is on it).
+    fn direct(&self, q: Point3) -> f64 {
+        let sum: f64 = self
+            .tris
+            .iter()
+            .filter(|t| !t.cap)
+            .map(|t| {
+                let [a, b, c] = t.p.map(|p| geom::sub(p, q));
+                let (la, lb, lc) = (geom::norm(a), geom::norm(b), geom::norm(c));
+                let det = geom::dot(a, geom::cross(b, c));
+                let denom = la * lb * lc
+                    + geom::dot(a, b) * lc
+                    + geom::dot(a, c) * lb
+                    + geom::dot(b, c) * la;
+                2.0 * det.atan2(denom)
+            })
+            .sum();
+        sum / (4.0 * std::f64::consts::PI)
     }
 
     /// The winding number at `q` (for a closed mesh an exact integer; else
     /// the integer less the caps' solid angles, in f64).
     pub fn winding(&self, q: Point3) -> f64 {
-        self.whole(q) as f64 - self.cap_angle(q) / (4.0 * std::f64::consts::PI)
+        match self.cap_angle(q) {
+            Some(a) => self.whole(q) as f64 - a / (4.0 * std::f64::consts::PI),
+            None => self.direct(q),
+        }
     }
 
     /// Which side of the level 1/2 `q` is on, with `level` the margin
@@ -312,8 +336,7 @@ impl WindingNumber {
         let four_pi = 4.0 * std::f64::consts::PI;
         // First the caps' far field, with a proven error bound: it decides
         // all but the points near the level.
-        if let Some(tree) = &self.cap_tree {
-            let (angle, err) = tree.angle(&self.tris, q);
+        if let Some((angle, err)) = self.cap_tree.as_ref().and_then(|t| t.angle(&self.tris, q)) {
             let (w, e) = (whole - angle / four_pi, err / four_pi + 1e-12);
             if w - e >= 0.5 + level {
                 return Side::Inside;
@@ -322,7 +345,10 @@ impl WindingNumber {
                 return Side::Outside;
             }
         }
-        let w = whole - self.cap_angle(q) / four_pi;
+        let w = match self.cap_angle(q) {
+            Some(a) => whole - a / four_pi,
+            None => self.direct(q),
+        };
         if w >= 0.5 + level {
             Side::Inside
         } else if w < 0.5 - level {
@@ -458,8 +484,9 @@ impl CapTree {
         node
     }
 
-    /// The caps' solid angle at `q` and a bound on its error.
-    fn angle(&self, tris: &[Tri], q: Point3) -> (f64, f64) {
+    /// The caps' solid angle at `q` and a bound on its error; `None` when
+    /// `q` lies on a cap triangle.
+    fn angle(&self, tris: &[Tri], q: Point3) -> Option<(f64, f64)> {
         let (mut angle, mut err) = (0.0, 0.0);
         let mut stack = vec![0usize];
         while let Some(n) = stack.pop() {
@@ -479,11 +506,10 @@ impl CapTree {
                 continue;
             }
             for &i in &self.order[node.first as usize..(node.first + node.count) as usize] {
-                let t = &tris[i as usize];
-                angle += solid_angle(t.p, q, plane_side(t.p, q));
+                angle += cap_solid_angle(tris[i as usize].p, q)?;
             }
         }
-        (angle, err)
+        Some((angle, err))
     }
 }
 
@@ -551,6 +577,35 @@ fn crossing(t: &Tri, q: Point3) -> Option<i8> {
     // The crossing is ahead (t > 0) when q is below a plane whose normal
     // points along +x, or above one pointing along -x.
     (plane_side(t.p, q) == s2).then_some(s2)
+}
+
+/// The solid angle of cap triangle `t` at `q` with the sign of the exact
+/// crossing decision, or `None` when `q` lies on the closed triangle: the
+/// limit the perturbed crossing stands for is not what f64 gives on an
+/// edge or a vertex there.
+fn cap_solid_angle(t: [Point3; 3], q: Point3) -> Option<f64> {
+    if predicates::orient3d(t[0], t[1], t[2], q) == 0.0 && on_closed_triangle(t, q) {
+        return None;
+    }
+    Some(solid_angle(t, q, plane_side(t, q)))
+}
+
+/// `q`, known to lie in `t`'s plane, is inside `t` or on its boundary
+/// (exact: in a coordinate plane where `t` does not project flat).
+fn on_closed_triangle(t: [Point3; 3], q: Point3) -> bool {
+    let Some(drop) = (0..3).find(|&d| predicates::orient2d_projected(t[0], t[1], t[2], d) != 0.0)
+    else {
+        return false; // no area
+    };
+    let s = [0, 1, 2].map(|k| {
+        sign(predicates::orient2d_projected(
+            t[k],
+            t[(k + 1) % 3],
+            q,
+            drop,
+        ))
+    });
+    !(s.contains(&1) && s.contains(&-1))
 }
 
 /// The signed solid angle of `t` seen from `q` (positive from below), with

@@ -994,8 +994,12 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
             writeln!(out, "balls written to   {}", output_name(path))?;
         }
     }
-    for w in &a.report.warnings {
-        eprintln!("warning: {w}");
+    // The JSON report carries the warnings; when it is itself on stderr
+    // (`-o - --json`), a text line there would break it.
+    if !(args.json && to_stdout) {
+        for w in &a.report.warnings {
+            eprintln!("warning: {w}");
+        }
     }
     if let Some(e) = internal {
         eprintln!("error: {e}");

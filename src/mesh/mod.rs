@@ -365,14 +365,18 @@ impl ValidMesh {
             mesh.flip_orientation();
             let mut fixed = validate_with(&mesh, tol);
             fixed.orientation_fixed = true;
+            let flipped_valid = fixed.valid;
             if !settings.fix_orientation {
+                // Not asked for: the file's defect stays on the record.
+                fixed.valid = false;
+                fixed.defects = report.defects.clone();
                 fixed.repairs.push(Repair {
                     kind: RepairKind::InwardFlipped,
                     count: mesh.triangles.len(),
                     message: "the closed surface faced inward: every face flipped".to_string(),
                 });
             }
-            if fixed.valid {
+            if flipped_valid {
                 return accept(mesh, fixed, exact_or_winding);
             }
             report = fixed;
