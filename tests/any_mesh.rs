@@ -2,31 +2,15 @@
 //! it repairs and reports, what it still refuses, and that every accepted
 //! mesh gives a verified cover with every centre in the solid.
 
+#[path = "common/meshes.rs"]
+#[allow(dead_code)]
+mod meshes;
 use ballcover::certify::inside::winding_brute_force;
 use ballcover::certify::inside::{InsideOracle, InsideRule, Verdict};
-use ballcover::geom::Point3;
 use ballcover::mesh::{self, InsideMethod, RepairKind, TriMesh, ValidMesh};
 use ballcover::settings::InsideChoice;
 use ballcover::{pipeline, shapes, testdata, Settings};
-
-fn join(a: &TriMesh, b: &TriMesh) -> TriMesh {
-    let n = a.positions.len() as u32;
-    let mut positions = a.positions.clone();
-    positions.extend_from_slice(&b.positions);
-    let mut tris = a.triangles.clone();
-    tris.extend(b.triangles.iter().map(|t| t.map(|i| i + n)));
-    TriMesh::from_parts(positions, tris, "joined")
-}
-
-fn moved(m: &TriMesh, by: Point3, scale: [f64; 3]) -> TriMesh {
-    let mut m = m.clone();
-    for p in &mut m.positions {
-        for k in 0..3 {
-            p[k] = p[k] * scale[k] + by[k];
-        }
-    }
-    m
-}
+use meshes::*;
 
 fn quick() -> Settings {
     Settings {

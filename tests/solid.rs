@@ -2,43 +2,16 @@
 //! force on closed, open, multi-shell, mirrored and messy meshes, at
 //! seeded random points near and far from the surface.
 
+#[path = "common/meshes.rs"]
+#[allow(dead_code)]
+mod meshes;
 use ballcover::certify::inside::winding_brute_force;
 use ballcover::certify::inside::InsideOracle;
 use ballcover::geom::Point3;
 use ballcover::mesh::TriMesh;
 use ballcover::solid::{Side, WindingNumber};
 use ballcover::{mesh, shapes, testdata, Settings};
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-/// Appends `b`'s triangles to `a` (a second shell).
-fn join(a: &TriMesh, b: &TriMesh) -> TriMesh {
-    let n = a.positions.len() as u32;
-    let mut positions = a.positions.clone();
-    positions.extend_from_slice(&b.positions);
-    let mut tris = a.triangles.clone();
-    tris.extend(b.triangles.iter().map(|t| t.map(|i| i + n)));
-    TriMesh::from_parts(positions, tris, "joined")
-}
-
-fn moved(m: &TriMesh, by: Point3, scale: [f64; 3]) -> TriMesh {
-    let mut m = m.clone();
-    for p in &mut m.positions {
-        for k in 0..3 {
-            p[k] = p[k] * scale[k] + by[k];
-        }
-    }
-    m
-}
+use meshes::*;
 
 /// A sphere with a few triangles punched out.
 fn punched(m: &TriMesh, every: usize) -> TriMesh {

@@ -275,30 +275,17 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     if mesh.inside() == InsideMethod::Winding {
         return winding_candidates(mesh, settings, stats, t0);
     }
-    // The Delaunay construction is single threaded: prepare the labeller on
-    // the other core meanwhile.
-    let ((dt, delaunay_ms), (labeller, prepare_ms)) = rayon::join(
-        || {
-            let t = Instant::now();
-            (Delaunay::new(&m.positions), ms(t))
-        },
-        || {
-            let t = Instant::now();
-            // The self-intersection search last: most of it is a parallel
-            // self-join, which takes the other core too once Delaunay is
-            // done.
-            let labeller = Labeller::new(
-                &m.positions,
-                &m.triangles,
-                settings.tolerances.critical_slack,
-            );
-            let labeller = labeller.with_self_intersections(mesh.self_intersections());
-            (labeller, ms(t))
-        },
-    );
+    let (dt, labeller) = delaunay_beside(m, &mut stats, || {
+        // The self-intersection search last: most of it is a parallel
+        // self-join, which takes the other core too once Delaunay is done.
+        let labeller = Labeller::new(
+            &m.positions,
+            &m.triangles,
+            settings.tolerances.critical_slack,
+        );
+        labeller.with_self_intersections(mesh.self_intersections())
+    });
     let dt = dt?;
-    stats.timings_ms.delaunay = delaunay_ms;
-    stats.timings_ms.prepare = prepare_ms;
     stats.voronoi_vertices = dt.num_finite_tets();
     stats.self_intersecting_triangles = mesh.self_intersections().len();
 
@@ -365,6 +352,29 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     Ok(c)
 }
 
+/// The Delaunay tetrahedralization of `m`'s vertices (single threaded) and,
+/// on the other core meanwhile, the labeller's preparation `prepare`; both
+/// times go into `stats`.
+fn delaunay_beside<T: Send>(
+    m: &crate::mesh::TriMesh,
+    stats: &mut CandidateStats,
+    prepare: impl FnOnce() -> T + Send,
+) -> (Result<Delaunay, DelaunayError>, T) {
+    let ((dt, delaunay_ms), (prepared, prepare_ms)) = rayon::join(
+        || {
+            let t = Instant::now();
+            (Delaunay::new(&m.positions), ms(t))
+        },
+        || {
+            let t = Instant::now();
+            (prepare(), ms(t))
+        },
+    );
+    stats.timings_ms.delaunay = delaunay_ms;
+    stats.timings_ms.prepare = prepare_ms;
+    (dt, prepared)
+}
+
 /// The Voronoi vertices of `dt`: each circumcentre, its squared radius,
 /// and whether it is certainly outside the points' bounding box (then the
 /// centre is an estimate, which only orders the cells).
@@ -392,19 +402,10 @@ fn winding_candidates(
     t0: Instant,
 ) -> Result<Candidates, CandidatesError> {
     let m = mesh.mesh();
-    let ((dt, delaunay_ms), (wn, prepare_ms)) = rayon::join(
-        || {
-            let t = Instant::now();
-            (Delaunay::new(&m.positions), ms(t))
-        },
-        || {
-            let t = Instant::now();
-            (WindingNumber::new(&m.positions, &m.triangles), ms(t))
-        },
-    );
+    let (dt, wn) = delaunay_beside(m, &mut stats, || {
+        WindingNumber::new(&m.positions, &m.triangles)
+    });
     let dt = dt?;
-    stats.timings_ms.delaunay = delaunay_ms;
-    stats.timings_ms.prepare = prepare_ms;
     stats.voronoi_vertices = dt.num_finite_tets();
     let t1 = Instant::now();
     let (centres, (_, far)) = voronoi_vertices(&dt);
