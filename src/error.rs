@@ -8,6 +8,7 @@ use crate::delaunay::DelaunayError;
 use crate::export::ExportError;
 use crate::mesh::{InvalidMesh, ReadError};
 use crate::pipeline::PipelineError;
+use crate::robot::RobotError;
 use crate::settings::SettingsError;
 
 /// Any error the library returns.
@@ -37,6 +38,9 @@ pub enum Error {
     /// An output could not be written, or a ball file read.
     #[error(transparent)]
     Export(#[from] ExportError),
+    /// A robot (URDF) could not be read or covered.
+    #[error(transparent)]
+    Robot(#[from] RobotError),
 }
 
 /// Result with the library's [`Error`].

@@ -17,6 +17,7 @@ pub mod label;
 pub mod mesh;
 pub mod pipeline;
 pub mod refine;
+pub mod robot;
 pub mod settings;
 pub mod shapes;
 pub mod solid;

@@ -184,6 +184,69 @@ enum Command {
     /// vertices) that needs no input file.
     #[command(after_help = DEMO_EXIT_CODES)]
     Demo(DemoArgs),
+    /// Cover every link of a robot (URDF) with balls in the link's own
+    /// frame, and write a spherized URDF, cuRobo `collision_spheres.yml`,
+    /// an SRDF fragment, a one-ball-per-link URDF and `balls.json` to a
+    /// folder.
+    #[command(after_help = ROBOT_EXIT_CODES)]
+    Robot(RobotArgs),
+}
+
+const ROBOT_EXIT_CODES: &str = "\
+Exit codes:
+  0  success: every covered link's balls passed the independent check
+  1  the URDF or a link's solid is refused (malformed XML, a joint to a
+     missing link, a mesh with an empty solid)
+  2  a file could not be read or written (a missing mesh, an unknown
+     package), or the command line is wrong
+  3  internal error: a link's balls failed their own independent check";
+
+#[derive(Args, Debug)]
+struct RobotArgs {
+    /// The robot description (URDF).
+    urdf: PathBuf,
+    /// Output folder (created if missing): NAME_spherized.urdf,
+    /// NAME_spherized_1.urdf, collision_spheres.yml, NAME_spheres.srdf,
+    /// balls.json. Nothing is written when an error occurs.
+    #[arg(short = 'o', long, value_name = "DIR")]
+    output: Option<PathBuf>,
+    /// Which elements are covered: `collision` (visual for a link without
+    /// collision) or `visual` (collision for a link without visual).
+    #[arg(long, default_value = "collision", value_name = "collision|visual")]
+    geometry: String,
+    /// Offset of every link: a percentage of the link's longest box edge
+    /// (`1%`) or a length in metres (`0.005`, `5mm`, `0.5cm`, `0.005m`).
+    #[arg(long, default_value = "1%", value_name = "EPS",
+          value_parser = |s: &str| ballcover::robot::parse_length(s).map_err(|e| e.to_string()))]
+    offset: Offset,
+    /// A total ball budget for the robot: one common offset in metres for
+    /// every link without an override, the smallest whose total is at most N.
+    #[arg(long, value_name = "N", value_parser = ballcover::settings::parse_count)]
+    count: Option<usize>,
+    /// A ball count for one link (repeatable): LINK=N.
+    #[arg(long = "link-count", value_name = "LINK=N")]
+    link_count: Vec<String>,
+    /// An offset for one link (repeatable): LINK=LEN, as for --offset.
+    #[arg(long = "link-offset", value_name = "LINK=LEN")]
+    link_offset: Vec<String>,
+    /// Leave a link as it is (repeatable).
+    #[arg(long = "skip-link", value_name = "LINK")]
+    skip_link: Vec<String>,
+    /// Skip (and report) links whose mesh file is missing instead of failing.
+    #[arg(long)]
+    skip_missing: bool,
+    /// Where `package://NAME/...` leads (repeatable): NAME=DIR. Then the
+    /// folders of ROS_PACKAGE_PATH are searched for a folder NAME.
+    #[arg(long = "package", value_name = "NAME=DIR")]
+    package: Vec<String>,
+    /// What must be covered: `vertices` or `surface`, as for `approx --cover`.
+    #[arg(long, default_value = "vertices", value_name = "vertices|surface")]
+    cover: ballcover::settings::CoverTarget,
+    #[command(flatten)]
+    solver: SolverArgs,
+    /// Print the result as JSON on standard output instead of the table.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args, Debug)]
@@ -530,7 +593,89 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Verify(args) => verify(args),
         Command::Render(args) => render(args),
         Command::Demo(args) => demo(args),
+        Command::Robot(args) => robot(args),
     }
+}
+
+fn split_pair(option: &str, v: &str) -> anyhow::Result<(String, String)> {
+    match v.split_once('=') {
+        Some((a, b)) if !a.is_empty() && !b.is_empty() => Ok((a.to_string(), b.to_string())),
+        _ => bail!("{option} {v}: expected NAME=VALUE"),
+    }
+}
+
+fn robot(args: RobotArgs) -> anyhow::Result<ExitCode> {
+    use ballcover::robot::{self, GeometrySource, RobotSettings};
+    let geometry = match args.geometry.as_str() {
+        "collision" => GeometrySource::Collision,
+        "visual" => GeometrySource::Visual,
+        g => bail!("--geometry {g}: expected collision or visual"),
+    };
+    let mut pipeline = Settings {
+        offset: args.offset,
+        target: args.cover,
+        ..Settings::default()
+    };
+    args.solver.apply(&mut pipeline)?;
+    let mut settings = RobotSettings {
+        geometry,
+        count: args.count,
+        skip_links: args.skip_link.clone(),
+        skip_missing: args.skip_missing,
+        ros_package_path: std::env::var("ROS_PACKAGE_PATH").ok(),
+        pipeline,
+        ..RobotSettings::default()
+    };
+    for v in &args.package {
+        let (n, d) = split_pair("--package", v)?;
+        settings.packages.push((n, PathBuf::from(d)));
+    }
+    for v in &args.link_count {
+        let (n, c) = split_pair("--link-count", v)?;
+        settings.link_count.push((n, ballcover::settings::parse_count(&c)?));
+    }
+    for v in &args.link_offset {
+        let (n, o) = split_pair("--link-offset", v)?;
+        settings.link_offset.push((n, robot::parse_length(&o)?));
+    }
+    stage("covering the links");
+    let out = robot::spherize_file(&args.urdf, &settings).and_then(|(urdf, result)| {
+        let written = match &args.output {
+            Some(dir) => robot::write::write_outputs(dir, &urdf, &result)?,
+            None => Vec::new(),
+        };
+        Ok((result, written))
+    });
+    finish_progress();
+    let (result, written) = match out {
+        Ok(r) => r,
+        Err(e) => {
+            let internal = matches!(
+                &e,
+                robot::RobotError::Pipeline {
+                    source: ballcover::pipeline::PipelineError::Unverified { .. },
+                    ..
+                }
+            );
+            eprintln!("error: {e}");
+            return Ok(ExitCode::from(if internal {
+                3
+            } else if e.is_file_error() {
+                2
+            } else {
+                1
+            }));
+        }
+    };
+    if args.json {
+        print!("{}", robot::write::balls_json(&result));
+    } else {
+        print!("{}", robot::write::table(&result));
+        for p in &written {
+            println!("wrote {}", p.display());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 thread_local! {
