@@ -632,7 +632,9 @@ fn robot(args: RobotArgs) -> anyhow::Result<ExitCode> {
     }
     for v in &args.link_count {
         let (n, c) = split_pair("--link-count", v)?;
-        settings.link_count.push((n, ballcover::settings::parse_count(&c)?));
+        settings
+            .link_count
+            .push((n, ballcover::settings::parse_count(&c)?));
     }
     for v in &args.link_offset {
         let (n, o) = split_pair("--link-offset", v)?;

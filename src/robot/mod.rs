@@ -21,7 +21,9 @@ use crate::candidates::{candidates, Candidates};
 use crate::export::{fnv1a64, ExportError};
 use crate::geom::Ball;
 use crate::mesh::{InvalidMesh, ReadError, TriMesh, ValidMesh};
-use crate::pipeline::{approx, approx_count, cover_candidates, verified, Approximation, PipelineError};
+use crate::pipeline::{
+    approx, approx_count, cover_candidates, verified, Approximation, PipelineError,
+};
 use crate::settings::{Offset, Settings};
 
 pub use resolve::{Resolver, Unresolved};
@@ -214,11 +216,13 @@ pub struct RobotSettings {
 /// ```
 pub fn parse_length(s: &str) -> Result<Offset, RobotError> {
     let t = s.trim();
-    let bad = || RobotError::BadOption {
+    let bad = || {
+        RobotError::BadOption {
         option: "offset".into(),
         message: format!(
             "`{s}` is not a percentage (1%) or a positive length in metres (0.005, 5mm, 0.5cm, 0.005m)"
         ),
+    }
     };
     if t.ends_with('%') {
         return t.parse::<Offset>().map_err(|_| bad());
@@ -479,7 +483,10 @@ fn read_collada(path: &Path, link: &str) -> Result<TriMesh, RobotError> {
         positions.extend(m.vertices.iter().map(|&v| to_z_up(v)));
         for f in &m.faces {
             if f.iter().any(|&i| i as usize >= m.vertices.len()) {
-                return Err(err(format!("mesh `{}` has a face index out of range", m.name)));
+                return Err(err(format!(
+                    "mesh `{}` has a face index out of range",
+                    m.name
+                )));
             }
             triangles.push(f.map(|i| i + base));
         }
@@ -501,7 +508,11 @@ pub fn link_solid(
     resolver: &Resolver,
     settings: &RobotSettings,
 ) -> Result<Result<LinkSolid, Skip>, RobotError> {
-    let (elements, source) = match (settings.geometry, link.collision.is_empty(), link.visual.is_empty()) {
+    let (elements, source) = match (
+        settings.geometry,
+        link.collision.is_empty(),
+        link.visual.is_empty(),
+    ) {
         (_, true, true) => return Ok(Err(Skip::NoGeometry)),
         (GeometrySource::Collision, false, _) => (&link.collision, LinkSource::Collision),
         (GeometrySource::Collision, true, false) => (&link.visual, LinkSource::VisualFallback),
@@ -608,9 +619,17 @@ pub fn spherize(urdf: &Urdf, settings: &RobotSettings) -> Result<RobotResult, Ro
             option: "settings".into(),
             message: e.to_string(),
         })?;
-    let lc: Vec<&str> = settings.link_count.iter().map(|(n, _)| n.as_str()).collect();
+    let lc: Vec<&str> = settings
+        .link_count
+        .iter()
+        .map(|(n, _)| n.as_str())
+        .collect();
     check_link_names(urdf, "--link-count", &lc)?;
-    let lo: Vec<&str> = settings.link_offset.iter().map(|(n, _)| n.as_str()).collect();
+    let lo: Vec<&str> = settings
+        .link_offset
+        .iter()
+        .map(|(n, _)| n.as_str())
+        .collect();
     check_link_names(urdf, "--link-offset", &lo)?;
     let sk: Vec<&str> = settings.skip_links.iter().map(String::as_str).collect();
     check_link_names(urdf, "--skip-link", &sk)?;
@@ -659,7 +678,12 @@ pub fn spherize(urdf: &Urdf, settings: &RobotSettings) -> Result<RobotResult, Ro
     })
 }
 
-fn plan(urdf: &Urdf, link: &Link, resolver: &Resolver, settings: &RobotSettings) -> Result<Plan, RobotError> {
+fn plan(
+    urdf: &Urdf,
+    link: &Link,
+    resolver: &Resolver,
+    settings: &RobotSettings,
+) -> Result<Plan, RobotError> {
     if settings.skip_links.contains(&link.name) {
         return Ok(Plan::Skip(Skip::Asked));
     }
@@ -906,7 +930,10 @@ fn run_budget(
 }
 
 /// Reads `path` and covers the robot: [`Urdf::read`] then [`spherize`].
-pub fn spherize_file(path: &Path, settings: &RobotSettings) -> Result<(Urdf, RobotResult), RobotError> {
+pub fn spherize_file(
+    path: &Path,
+    settings: &RobotSettings,
+) -> Result<(Urdf, RobotResult), RobotError> {
     let urdf = Urdf::read(path)?;
     let r = spherize(&urdf, settings)?;
     Ok((urdf, r))

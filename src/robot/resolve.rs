@@ -28,7 +28,11 @@ pub enum Unresolved {
 impl Resolver {
     /// A resolver for a URDF at `urdf`, with `packages` and the folders of
     /// `ros_package_path` (colon-separated, as ROS writes it).
-    pub fn new(urdf: &Path, packages: Vec<(String, PathBuf)>, ros_package_path: Option<&str>) -> Self {
+    pub fn new(
+        urdf: &Path,
+        packages: Vec<(String, PathBuf)>,
+        ros_package_path: Option<&str>,
+    ) -> Self {
         let base = urdf
             .parent()
             .map(Path::to_path_buf)
@@ -94,13 +98,22 @@ mod tests {
             vec![("pkg".into(), PathBuf::from("/p"))],
             None,
         );
-        assert_eq!(r.resolve("package://pkg/m/x.stl"), Ok(PathBuf::from("/p/m/x.stl")));
+        assert_eq!(
+            r.resolve("package://pkg/m/x.stl"),
+            Ok(PathBuf::from("/p/m/x.stl"))
+        );
         assert_eq!(
             r.resolve("package://nope/x.stl"),
             Err(Unresolved::UnknownPackage("nope".into()))
         );
         assert_eq!(r.resolve("file:///m/x.stl"), Ok(PathBuf::from("/m/x.stl")));
-        assert_eq!(r.resolve("meshes/x.stl"), Ok(PathBuf::from("/a/b/meshes/x.stl")));
-        assert!(matches!(r.resolve("http://h/x.stl"), Err(Unresolved::Scheme(_))));
+        assert_eq!(
+            r.resolve("meshes/x.stl"),
+            Ok(PathBuf::from("/a/b/meshes/x.stl"))
+        );
+        assert!(matches!(
+            r.resolve("http://h/x.stl"),
+            Err(Unresolved::Scheme(_))
+        ));
     }
 }

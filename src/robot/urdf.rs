@@ -241,13 +241,16 @@ impl Ctx<'_, '_> {
         let parts: Vec<&str> = value.split_whitespace().collect();
         let mut out = [0.0; N];
         let ok = parts.len() == N
-            && parts.iter().zip(out.iter_mut()).all(|(p, o)| match p.parse::<f64>() {
-                Ok(v) if v.is_finite() => {
-                    *o = v;
-                    true
-                }
-                _ => false,
-            });
+            && parts
+                .iter()
+                .zip(out.iter_mut())
+                .all(|(p, o)| match p.parse::<f64>() {
+                    Ok(v) if v.is_finite() => {
+                        *o = v;
+                        true
+                    }
+                    _ => false,
+                });
         if ok {
             Ok(out)
         } else {
@@ -311,12 +314,8 @@ impl Ctx<'_, '_> {
                 _ => {}
             }
         }
-        let geometry = geometry.ok_or_else(|| {
-            self.bad(
-                n,
-                format!("<{}> has no <geometry>", n.tag_name().name()),
-            )
-        })?;
+        let geometry = geometry
+            .ok_or_else(|| self.bad(n, format!("<{}> has no <geometry>", n.tag_name().name())))?;
         Ok(Element {
             origin,
             geometry,

@@ -206,10 +206,7 @@ fn covered(result: &RobotResult) -> impl Iterator<Item = &LinkResult> {
 pub fn balls_json(result: &RobotResult) -> String {
     let mut v = serde_json::to_value(result).unwrap_or(serde_json::Value::Null);
     if let Some(o) = v.as_object_mut() {
-        o.insert(
-            "ballcover_version".into(),
-            env!("CARGO_PKG_VERSION").into(),
-        );
+        o.insert("ballcover_version".into(), env!("CARGO_PKG_VERSION").into());
     }
     let mut s = serde_json::to_string_pretty(&v).unwrap_or_default();
     s.push('\n');
@@ -243,12 +240,11 @@ pub fn write_outputs(
     }
     for (p, c) in paths.iter().zip(&contents) {
         write_atomic(p, &[&urdf.path], |w| {
-            w.write_all(c.as_bytes()).map_err(|error| {
-                crate::export::ExportError::File {
+            w.write_all(c.as_bytes())
+                .map_err(|error| crate::export::ExportError::File {
                     path: p.clone(),
                     error,
-                }
-            })
+                })
         })?;
     }
     Ok(paths)
@@ -267,7 +263,9 @@ pub fn table(result: &RobotResult) -> String {
             (Some(Skip::Asked), _) => "skipped (--skip-link)".to_string(),
             (Some(Skip::NoGeometry), _) => "no geometry".to_string(),
             (Some(Skip::Missing { .. }), _) => "skipped (missing file)".to_string(),
-            (None, Some(src)) if l.points == 0 && l.balls.len() == 1 && l.files.is_empty() && l.offset == 0.0 => {
+            (None, Some(src))
+                if l.points == 0 && l.balls.len() == 1 && l.files.is_empty() && l.offset == 0.0 =>
+            {
                 format!("{} sphere", src.name())
             }
             (None, Some(src)) => src.name().to_string(),
@@ -282,7 +280,11 @@ pub fn table(result: &RobotResult) -> String {
             source,
             l.points,
             l.balls.len(),
-            if l.skipped.is_some() { "-".into() } else { mm(l.offset) },
+            if l.skipped.is_some() {
+                "-".into()
+            } else {
+                mm(l.offset)
+            },
             pct(l.surface_coverage),
             l.max_protrusion.map_or("-".to_string(), mm),
             1e3 * l.seconds
