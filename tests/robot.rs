@@ -609,3 +609,53 @@ fn parse_lengths() {
     assert!(robot::parse_length("-1mm").is_err());
     assert!(robot::parse_length("0").is_err());
 }
+
+#[test]
+fn panda_visual_collada_meshes() {
+    let urdf_path =
+        robots_dir().join("example-robot-data/robots/panda_description/urdf/panda.urdf");
+    let keep = ["panda_hand", "panda_leftfinger", "panda_rightfinger"];
+    let urdf = Urdf::read(&urdf_path).unwrap();
+    let s = RobotSettings {
+        geometry: robot::GeometrySource::Visual,
+        skip_links: urdf
+            .links
+            .iter()
+            .map(|l| l.name.clone())
+            .filter(|n| !keep.contains(&n.as_str()))
+            .collect(),
+        ..settings(Offset::Absolute(0.005))
+    };
+    let result = robot::spherize(&urdf, &s).unwrap();
+    let visual = robots_dir().join("example-robot-data/robots/panda_description/meshes/visual");
+    for (name, file) in [
+        ("panda_hand", "hand.dae"),
+        ("panda_leftfinger", "finger.dae"),
+    ] {
+        let l = result.links.iter().find(|l| l.name == name).unwrap();
+        assert_eq!(l.source, Some(robot::LinkSource::Visual));
+        // The Panda's visual elements have no origin and the files are in
+        // metres, Z_UP: mesh-loader's vertices are the link-frame vertices.
+        let scene = mesh_loader::Loader::default()
+            .load_collada(visual.join(file))
+            .unwrap();
+        let mut n = 0;
+        for m in &scene.meshes {
+            for v in &m.vertices {
+                let p = v.map(f64::from);
+                n += 1;
+                // f32 vertices: a margin of their rounding.
+                let grown: Vec<Ball> = l
+                    .balls
+                    .iter()
+                    .map(|b| Ball {
+                        center: b.center,
+                        radius: b.radius + 1e-6,
+                    })
+                    .collect();
+                assert!(covered(p, &grown), "{name}: {p:?}");
+            }
+        }
+        assert!(n > 100, "{name}: {n} vertices");
+    }
+}

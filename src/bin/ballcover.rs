@@ -652,13 +652,13 @@ fn robot(args: RobotArgs) -> anyhow::Result<ExitCode> {
     let (result, written) = match out {
         Ok(r) => r,
         Err(e) => {
-            let internal = matches!(
-                &e,
-                robot::RobotError::Pipeline {
-                    source: ballcover::pipeline::PipelineError::Unverified { .. },
-                    ..
-                }
-            );
+            let internal = match &e {
+                robot::RobotError::Pipeline { source, .. } => matches!(
+                    **source,
+                    ballcover::pipeline::PipelineError::Unverified { .. }
+                ),
+                _ => false,
+            };
             eprintln!("error: {e}");
             return Ok(ExitCode::from(if internal {
                 3

@@ -111,7 +111,7 @@ pub enum RobotError {
         /// The link.
         link: String,
         /// The reader's error (with the file and location).
-        source: ReadError,
+        source: Box<ReadError>,
     },
     /// A COLLADA file could not be read.
     #[error("link `{link}`: cannot read COLLADA file {}: {message}", file.display())]
@@ -129,7 +129,7 @@ pub enum RobotError {
         /// The link.
         link: String,
         /// The check's verdict.
-        source: InvalidMesh,
+        source: Box<InvalidMesh>,
     },
     /// The pipeline failed on a link.
     #[error("link `{link}`: {source}")]
@@ -137,7 +137,7 @@ pub enum RobotError {
         /// The link.
         link: String,
         /// The pipeline's error.
-        source: PipelineError,
+        source: Box<PipelineError>,
     },
     /// An option value is wrong (a link that does not exist, a bad length).
     #[error("{option}: {message}")]
@@ -267,13 +267,6 @@ impl LinkSource {
             LinkSource::Visual => "visual",
             LinkSource::VisualFallback => "visual (no collision)",
             LinkSource::CollisionFallback => "collision (no visual)",
-        }
-    }
-
-    fn element_tag(self) -> &'static str {
-        match self {
-            LinkSource::Collision | LinkSource::CollisionFallback => "collision",
-            _ => "visual",
         }
     }
 }
@@ -446,7 +439,7 @@ pub fn read_mesh_file(path: &Path, link: &str, settings: &Settings) -> Result<Tr
     };
     crate::mesh::load(path, None, &plain).map_err(|source| RobotError::MeshRead {
         link: link.to_string(),
-        source,
+        source: Box::new(source),
     })
 }
 
@@ -589,6 +582,8 @@ pub fn link_solid(
 }
 
 /// How one link is to be covered.
+// One per link, held while the links are covered: the size is no matter.
+#[allow(clippy::large_enum_variant)]
 enum Plan {
     Skip(Skip),
     Sphere(LinkSolid),
@@ -697,7 +692,7 @@ fn plan(
     let vm = ValidMesh::new(solid.mesh.clone(), &settings.pipeline).map_err(|source| {
         RobotError::InvalidMesh {
             link: link.name.clone(),
-            source,
+            source: Box::new(source),
         }
     })?;
     if let Some((_, n)) = settings.link_count.iter().find(|(l, _)| *l == link.name) {
@@ -720,7 +715,7 @@ fn plan(
 fn pipeline_err(link: &Link) -> impl Fn(PipelineError) -> RobotError + '_ {
     move |source| RobotError::Pipeline {
         link: link.name.clone(),
-        source,
+        source: Box::new(source),
     }
 }
 
@@ -937,9 +932,4 @@ pub fn spherize_file(
     let urdf = Urdf::read(path)?;
     let r = spherize(&urdf, settings)?;
     Ok((urdf, r))
-}
-
-/// The element tag a link's covered source came from.
-pub fn covered_tag(source: LinkSource) -> &'static str {
-    source.element_tag()
 }

@@ -7,7 +7,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::{covered_tag, LinkResult, RobotError, RobotResult, Skip, Urdf};
+use super::{LinkResult, RobotError, RobotResult, Skip, Urdf};
 use crate::export::write_atomic;
 use crate::geom::Ball;
 use crate::settings::roundtrip_number as num;
@@ -74,20 +74,17 @@ pub fn spherized_urdf(urdf: &Urdf, result: &RobotResult) -> String {
             }
         } else {
             // No collision element: add the spheres before `</link>`.
-            let end = link.range.end;
             let Some(close) = text[link.range.clone()].rfind("</") else {
                 continue;
             };
             let at = link.range.start + close;
             let base = indent_at(text, at);
             let indent = format!("{base}  ");
-            let _ = end;
             edits.push((
                 at..at,
                 format!("  {}\n{base}", collisions(&r.balls, &indent)),
             ));
         }
-        let _ = covered_tag;
     }
     edits.sort_by_key(|(r, _)| r.start);
     let mut out = String::with_capacity(text.len());
