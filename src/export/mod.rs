@@ -36,6 +36,7 @@ pub use meshes::{ball_mesh, write_glb, write_gltf, write_obj, write_ply, BallMes
 pub use plot::{plot_counts, render_counts, CountRow};
 pub use provenance::{fnv1a64, SourceInfo};
 pub use render::{render, write_png, Image, RenderOptions, Up};
+pub use text::yaml_num;
 pub use text::{
     read_ball_file, read_balls, read_json, read_sph, read_txt, read_urdf, read_yaml, write_csv,
     write_json, write_sph, write_txt, write_urdf, write_yaml, BallFile, BallFileInfo,

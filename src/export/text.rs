@@ -14,7 +14,7 @@ pub(crate) fn num(x: f64) -> String {
 
 /// A float that YAML 1.1 readers (PyYAML) take as a float: a `.` in the
 /// mantissa and a sign in the exponent (`1.0e-7`, `1.5e+300`).
-fn yaml_num(x: f64) -> String {
+pub fn yaml_num(x: f64) -> String {
     let s = num(x);
     match s.split_once('e') {
         None => s,

@@ -138,8 +138,9 @@ pub fn curobo_yaml(result: &RobotResult) -> String {
         let _ = writeln!(s, "  {}:", yaml_key(&l.name));
         for b in &l.balls {
             let [x, y, z] = b.center;
-            let _ = writeln!(s, "    - center: [{}, {}, {}]", num(x), num(y), num(z));
-            let _ = writeln!(s, "      radius: {}", num(b.radius));
+            let y_ = crate::export::yaml_num;
+            let _ = writeln!(s, "    - center: [{}, {}, {}]", y_(x), y_(y), y_(z));
+            let _ = writeln!(s, "      radius: {}", y_(b.radius));
         }
     }
     s
