@@ -116,4 +116,35 @@ mod tests {
             Err(Unresolved::Scheme(_))
         ));
     }
+
+    #[test]
+    fn ros_package_path_after_the_given_packages() {
+        let root = std::env::temp_dir().join(format!("ballcover-resolve-{}", std::process::id()));
+        std::fs::create_dir_all(root.join("ws/src/arm_description")).unwrap();
+        let search = format!("/nonexistent:{}", root.join("ws/src").display());
+        let r = Resolver::new(Path::new("robot.urdf"), Vec::new(), Some(&search));
+        assert_eq!(r.base, PathBuf::from("."));
+        assert_eq!(
+            r.resolve("package://arm_description/meshes/a.stl"),
+            Ok(root.join("ws/src/arm_description/meshes/a.stl"))
+        );
+        // A folder on the path that is the package itself.
+        let own = root.join("ws/src/arm_description").display().to_string();
+        let r = Resolver::new(Path::new("robot.urdf"), Vec::new(), Some(&own));
+        assert_eq!(
+            r.resolve("package://arm_description/a.stl"),
+            Ok(root.join("ws/src/arm_description/a.stl"))
+        );
+        // --package wins over the path.
+        let r = Resolver::new(
+            Path::new("robot.urdf"),
+            vec![("arm_description".into(), PathBuf::from("/given"))],
+            Some(&search),
+        );
+        assert_eq!(
+            r.resolve("package://arm_description/a.stl"),
+            Ok(PathBuf::from("/given/a.stl"))
+        );
+        std::fs::remove_dir_all(&root).unwrap();
+    }
 }
