@@ -659,3 +659,23 @@ fn panda_visual_collada_meshes() {
         assert!(n > 100, "{name}: {n} vertices");
     }
 }
+
+#[test]
+fn unreadable_mesh_names_link_and_file() {
+    let dir = temp("garbage");
+    std::fs::write(dir.join("bad.obj"), "v 0 0 0\nv 1 0 0\nf 1 2 9\n").unwrap();
+    std::fs::write(dir.join("bad.dae"), "<COLLADA><oops").unwrap();
+    for (file, link) in [("bad.obj", "objlink"), ("bad.dae", "daelink")] {
+        let body = format!(
+            "  <link name=\"{link}\"><collision><geometry><mesh filename=\"{file}\"/></geometry></collision></link>\n"
+        );
+        let e = error_of(&dir, &body, &gen_settings());
+        let text = e.to_string();
+        assert!(text.contains(&format!("link `{link}`")), "{text}");
+        assert!(text.contains(file), "{text}");
+        assert!(e.is_file_error());
+        // The top-level error carries it.
+        let top: ballcover::Error = e.into();
+        assert!(top.to_string().contains(link));
+    }
+}
