@@ -446,6 +446,11 @@ fn ray_triangle(x: Point3, d: Point3, t: &[Point3; 3]) -> Crossing {
 pub fn winding_brute_force(positions: &[Point3], triangles: &[[u32; 3]], q: Point3) -> f64 {
     let mut sum = 0.0;
     for t in triangles {
+        // A face with a repeated vertex has no area; in f64 its formula
+        // can still come out as 0 / -0 and give a whole hemisphere.
+        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+            continue;
+        }
         let p = t.map(|i| positions[i as usize]);
         let [a, b, c] = p.map(|x| geom::sub(x, q));
         let (la, lb, lc) = (geom::norm(a), geom::norm(b), geom::norm(c));
