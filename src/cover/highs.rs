@@ -105,7 +105,7 @@ pub(crate) fn mip(s: &Sub, time_limit_s: f64, tol: f64) -> (Bnb, HighsEnd) {
         .columns()
         .iter()
         .enumerate()
-        .filter(|(_, &v)| v > 0.5)
+        .filter(|&(_, &v)| v > 0.5)
         .map(|(b, _)| b as u32)
         .collect();
     let chosen = if !chosen.is_empty() && covers(s, &chosen) {
