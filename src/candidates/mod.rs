@@ -342,14 +342,27 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
         stats.timings_ms.check = ms(t3);
     }
 
+    Ok(finish(&dt, &m.positions, &centres, &search.pole, stats, t0))
+}
+
+/// The balls of the poles found, with the statistics completed: the last
+/// step of both labelling paths.
+fn finish(
+    dt: &Delaunay,
+    positions: &[Point3],
+    centres: &[Point3],
+    pole: &[Option<u32>],
+    mut stats: CandidateStats,
+    t0: Instant,
+) -> Candidates {
     let t2 = Instant::now();
-    let mut c = build_balls(&dt, &m.positions, &centres, &search.pole, eps);
-    stats.poleless_points = search.pole.iter().filter(|p| p.is_none()).count();
+    let mut c = build_balls(dt, positions, centres, pole, stats.eps);
+    stats.poleless_points = pole.iter().filter(|p| p.is_none()).count();
     stats.candidates = c.balls.len();
     stats.timings_ms.candidates = ms(t2);
     stats.timings_ms.total = ms(t0) - stats.timings_ms.check;
     c.stats = stats;
-    Ok(c)
+    c
 }
 
 /// The Delaunay tetrahedralization of `m`'s vertices (single threaded) and,
@@ -436,15 +449,7 @@ fn winding_candidates(
         ));
         stats.timings_ms.check = ms(t3);
     }
-    let t2 = Instant::now();
-    let eps = stats.eps;
-    let mut c = build_balls(&dt, &m.positions, &centres, &search.pole, eps);
-    stats.poleless_points = search.pole.iter().filter(|p| p.is_none()).count();
-    stats.candidates = c.balls.len();
-    stats.timings_ms.candidates = ms(t2);
-    stats.timings_ms.total = ms(t0) - stats.timings_ms.check;
-    c.stats = stats;
-    Ok(c)
+    Ok(finish(&dt, &m.positions, &centres, &search.pole, stats, t0))
 }
 
 /// Every Voronoi vertex by the winding number, against the independent

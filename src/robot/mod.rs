@@ -614,20 +614,20 @@ pub fn spherize(urdf: &Urdf, settings: &RobotSettings) -> Result<RobotResult, Ro
             option: "settings".into(),
             message: e.to_string(),
         })?;
-    let lc: Vec<&str> = settings
-        .link_count
-        .iter()
-        .map(|(n, _)| n.as_str())
-        .collect();
-    check_link_names(urdf, "--link-count", &lc)?;
-    let lo: Vec<&str> = settings
-        .link_offset
-        .iter()
-        .map(|(n, _)| n.as_str())
-        .collect();
-    check_link_names(urdf, "--link-offset", &lo)?;
-    let sk: Vec<&str> = settings.skip_links.iter().map(String::as_str).collect();
-    check_link_names(urdf, "--skip-link", &sk)?;
+    fn names<'a>(it: impl Iterator<Item = &'a String>) -> Vec<&'a str> {
+        it.map(String::as_str).collect()
+    }
+    check_link_names(
+        urdf,
+        "--link-count",
+        &names(settings.link_count.iter().map(|(n, _)| n)),
+    )?;
+    check_link_names(
+        urdf,
+        "--link-offset",
+        &names(settings.link_offset.iter().map(|(n, _)| n)),
+    )?;
+    check_link_names(urdf, "--skip-link", &names(settings.skip_links.iter()))?;
     let resolver = Resolver::new(
         &urdf.path,
         settings.packages.clone(),
