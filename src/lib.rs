@@ -18,8 +18,10 @@ pub mod mesh;
 pub mod pipeline;
 pub mod refine;
 pub mod robot;
+pub mod sample;
 pub mod settings;
 pub mod shapes;
+pub mod shrink;
 pub mod solid;
 #[doc(hidden)]
 pub mod testdata;

@@ -67,6 +67,53 @@ pub fn split_long_edges(mesh: &TriMesh, max_edge: f64) -> TriMesh {
     }
 }
 
+/// The number of triangles [`split_long_edges`] would make, counted
+/// without building them; the count stops growing past `stop_at` (the
+/// result is then `> stop_at`, and the work stays proportional to it).
+///
+/// ```
+/// let c = ballcover::shapes::cuboid([0.0; 3], [4.0, 1.0, 1.0]);
+/// let real = ballcover::refine::split_long_edges(&c, 0.3).triangles.len() as u64;
+/// assert_eq!(ballcover::refine::count_long_edge_split(&c, 0.3, u64::MAX), real);
+/// assert!(ballcover::refine::count_long_edge_split(&c, 0.3, 100) > 100);
+/// ```
+pub fn count_long_edge_split(mesh: &TriMesh, max_edge: f64, stop_at: u64) -> u64 {
+    let limit2 = max_edge * max_edge;
+    let mut n = 0u64;
+    let mut stack: Vec<[Point3; 3]> = Vec::new();
+    for t in &mesh.triangles {
+        stack.push(t.map(|i| mesh.positions[i as usize]));
+        while let Some(t) = stack.pop() {
+            if n > stop_at {
+                return n;
+            }
+            let long = [0, 1, 2].map(|k| geom::dist2(t[k], t[(k + 1) % 3]) > limit2);
+            if !long.iter().any(|&x| x) {
+                n += 1;
+                continue;
+            }
+            // The same children as `subdivide`, by position.
+            let mut pos = t.to_vec();
+            let mut m = [None; 3];
+            for k in 0..3 {
+                if long[k] {
+                    let (p, q) = (t[k], t[(k + 1) % 3]);
+                    pos.push([
+                        0.5 * (p[0] + q[0]),
+                        0.5 * (p[1] + q[1]),
+                        0.5 * (p[2] + q[2]),
+                    ]);
+                    m[k] = Some(pos.len() as u32 - 1);
+                }
+            }
+            let mut children = Vec::with_capacity(4);
+            subdivide([0, 1, 2], m, &pos, &mut children);
+            stack.extend(children.iter().map(|c| c.map(|i| pos[i as usize])));
+        }
+    }
+    n
+}
+
 /// One pass: every edge `split(p, q)` accepts is split at its midpoint, and
 /// every triangle re-triangulated over its split edges.
 fn split_marked(mesh: &TriMesh, split: impl Fn(Point3, Point3) -> bool) -> TriMesh {

@@ -44,6 +44,12 @@ pub enum SettingsError {
         "the scale must be a finite number > 0 (0.001 turns millimetres into metres), got {0}"
     )]
     BadScale(f64),
+    /// A `--spacing` that is not `auto`, `off` or a positive length.
+    #[error("spacing `{given}` must be `auto`, `off`, or a positive length like `1%` (of the longest bounding-box edge) or `0.002` (mesh units)")]
+    BadSpacing {
+        /// The text or value given.
+        given: String,
+    },
     /// A tolerance is negative, NaN or infinite.
     #[error("tolerance `{name}` must be a finite number >= 0, got {value}")]
     BadTolerance {
@@ -63,6 +69,25 @@ pub struct Limits {
     pub max_faces: u64,
     /// Largest accepted input file, in bytes. Default 4 GiB.
     pub max_file_bytes: u64,
+    /// Most sample points a `--spacing` refinement may make (vertices plus
+    /// added points). A finer spacing is refused up front with the spacing
+    /// that would fit. Default 5 million.
+    #[serde(default = "default_max_sample_points")]
+    pub max_sample_points: u64,
+    /// Most sample points [`Spacing::Auto`] makes: beyond this its spacing
+    /// grows (reported), because a larger spacing only adds balls of lone
+    /// triangles, never a wrong cover. Default 30 000, where a surface
+    /// cover of a robot link at 8 to 20 balls stays well under a second.
+    #[serde(default = "default_auto_sample_points")]
+    pub auto_sample_points: u64,
+}
+
+fn default_max_sample_points() -> u64 {
+    5_000_000
+}
+
+fn default_auto_sample_points() -> u64 {
+    30_000
 }
 
 impl Default for Limits {
@@ -71,6 +96,8 @@ impl Default for Limits {
             max_vertices: 20_000_000,
             max_faces: 40_000_000,
             max_file_bytes: 4 << 30,
+            max_sample_points: default_max_sample_points(),
+            auto_sample_points: default_auto_sample_points(),
         }
     }
 }
@@ -397,6 +424,63 @@ impl std::str::FromStr for InsideChoice {
     }
 }
 
+/// How densely the surface is sampled before the poles are computed
+/// (`--spacing`): edges longer than the spacing are split at their
+/// midpoints (a closed manifold stays one, the surface does not move), so
+/// the poles follow the medial axis between the vertices of long
+/// triangles, and `--cover surface` needs no oversized ball per triangle.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Spacing {
+    /// With `--cover surface`: no edge longer than 1.5 times the offset
+    /// ([`crate::sample::AUTO_SPACING`]; at 1 every triangle would lie in
+    /// the grown pole ball of each of its corners), grown where that would
+    /// pass [`Limits::auto_sample_points`]. With `--cover vertices`: the
+    /// vertices as they are (the paper's problem).
+    #[default]
+    Auto,
+    /// The vertices as they are.
+    Off,
+    /// No edge longer than this: a percentage of the longest bounding-box
+    /// edge or a length in mesh units, as for the offset.
+    Max(Offset),
+}
+
+impl std::str::FromStr for Spacing {
+    type Err = SettingsError;
+    /// `auto`, `off` (or `none`), or a length in the offset's syntax.
+    ///
+    /// ```
+    /// use ballcover::settings::{Offset, Spacing};
+    /// assert_eq!("auto".parse::<Spacing>().unwrap(), Spacing::Auto);
+    /// assert_eq!("off".parse::<Spacing>().unwrap(), Spacing::Off);
+    /// assert_eq!("2%".parse::<Spacing>().unwrap(), Spacing::Max(Offset::Percent(2.0)));
+    /// assert!("-1".parse::<Spacing>().is_err());
+    /// ```
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim() {
+            "auto" => Ok(Spacing::Auto),
+            "off" | "none" => Ok(Spacing::Off),
+            t => t
+                .parse()
+                .map(Spacing::Max)
+                .map_err(|_| SettingsError::BadSpacing {
+                    given: s.to_string(),
+                }),
+        }
+    }
+}
+
+impl std::fmt::Display for Spacing {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Spacing::Auto => f.write_str("auto"),
+            Spacing::Off => f.write_str("off"),
+            Spacing::Max(o) => write!(f, "{o}"),
+        }
+    }
+}
+
 /// Every setting of the pipeline.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Settings {
@@ -437,6 +521,21 @@ pub struct Settings {
     /// the scaled units. Default `1`; must be finite and positive.
     #[serde(default = "default_scale")]
     pub scale: f64,
+    /// Surface sampling before the poles (`--spacing`). Default
+    /// [`Spacing::Auto`].
+    #[serde(default)]
+    pub spacing: Spacing,
+    /// With `--cover surface`: after the cover, each chosen ball shrinks to
+    /// the radius its share of the triangles needs (each triangle goes to
+    /// the chosen ball that holds it with the most room), and a ball left
+    /// with no share is dropped. The balls are checked again after. Default
+    /// `true`; `false` keeps the paper's radius (pole radius plus offset).
+    #[serde(default = "default_shrink")]
+    pub shrink: bool,
+}
+
+fn default_shrink() -> bool {
+    true
 }
 
 fn default_scale() -> f64 {
@@ -461,6 +560,8 @@ impl Default for Settings {
             count_precision: default_count_precision(),
             inside: InsideChoice::Auto,
             scale: default_scale(),
+            spacing: Spacing::Auto,
+            shrink: default_shrink(),
         }
     }
 }
@@ -478,12 +579,19 @@ impl Settings {
             ("limits.max_vertices", l.max_vertices),
             ("limits.max_faces", l.max_faces),
             ("limits.max_file_bytes", l.max_file_bytes),
+            ("limits.max_sample_points", l.max_sample_points),
+            ("limits.auto_sample_points", l.auto_sample_points),
         ] {
             if value == 0 {
                 return Err(SettingsError::ZeroLimit { name, value });
             }
         }
         self.offset.check()?;
+        if let Spacing::Max(o) = self.spacing {
+            o.check().map_err(|_| SettingsError::BadSpacing {
+                given: o.to_string(),
+            })?;
+        }
         self.cover.validate()?;
         let t = &self.tolerances;
         for (name, value) in [

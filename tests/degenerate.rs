@@ -71,6 +71,7 @@ fn assert_sound(name: &str, m: TriMesh) {
                 &VerifySettings {
                     surface: target == CoverTarget::Surface,
                     max_radius: Some(diagonal + a.report.eps),
+                    spacing: a.report.sampling.spacing,
                     ..VerifySettings::default()
                 },
             );

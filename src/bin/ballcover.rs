@@ -392,7 +392,41 @@ struct ComputeArgs {
     #[arg(long, default_value = "vertices", value_name = "vertices|surface")]
     cover: ballcover::settings::CoverTarget,
     #[command(flatten)]
+    sampling: SamplingArgs,
+    #[command(flatten)]
     solver: SolverArgs,
+}
+
+/// How densely the surface is sampled, and whether surface-cover balls
+/// shrink; shared by `approx`, `render` and `table`.
+#[derive(Args, Debug)]
+struct SamplingArgs {
+    /// Split every edge longer than this at its midpoint before computing
+    /// the poles (the surface does not move; the report says how many points
+    /// were added): a percentage of the longest bounding-box edge (`1%`) or a
+    /// length. `auto`: with `--cover surface` the offset itself (then every
+    /// triangle lies in the grown pole ball of each of its corners), grown
+    /// where that would pass 30,000 points; with `--cover vertices` off.
+    /// `off`: the vertices as they are.
+    #[arg(
+        long,
+        default_value = "auto",
+        value_name = "auto|off|LEN",
+        allow_hyphen_values = true
+    )]
+    spacing: ballcover::settings::Spacing,
+    /// With `--cover surface`: keep every chosen ball at the paper's radius
+    /// (pole radius plus offset) instead of shrinking it to what its share
+    /// of the triangles needs.
+    #[arg(long)]
+    no_shrink: bool,
+}
+
+impl SamplingArgs {
+    fn apply(&self, settings: &mut Settings) {
+        settings.spacing = self.spacing;
+        settings.shrink = !self.no_shrink;
+    }
 }
 
 #[derive(Args, Debug)]
@@ -454,6 +488,8 @@ struct TableArgs {
     #[arg(long, value_name = "PNG")]
     plot: Option<PathBuf>,
     #[command(flatten)]
+    sampling: SamplingArgs,
+    #[command(flatten)]
     solver: SolverArgs,
     /// Print the rows as JSON on standard output instead of a table.
     #[arg(long)]
@@ -467,10 +503,18 @@ struct VerifyArgs {
     /// The ball file: any format `approx -o` writes that holds balls (json,
     /// sph, txt, csv, yaml, urdf), by its extension.
     balls: PathBuf,
-    /// What must be covered: `vertices`, or `surface` (every triangle
-    /// inside one ball, checked by its three corners: enough by convexity).
+    /// What must be covered: `vertices`, or `surface` (every point of every
+    /// triangle in some ball: a triangle whose corners lie in one ball lies
+    /// in it; any other is cut into parts, as `--spacing` cut it, then at
+    /// its midpoints, until each part lies in one ball or a point in no
+    /// ball is found; the largest gap found is reported).
     #[arg(long, default_value = "vertices", value_name = "vertices|surface")]
     cover: ballcover::settings::CoverTarget,
+    /// With `--cover surface`: the spacing the balls were computed at (as
+    /// for `approx --spacing`, a length or a percentage of the longest
+    /// bounding-box edge). Default: what a ballcover JSON file records.
+    #[arg(long, value_name = "LEN", allow_hyphen_values = true)]
+    spacing: Option<Offset>,
     /// Print the result as JSON on standard output instead of text.
     #[arg(long)]
     json: bool,
@@ -885,6 +929,7 @@ impl ComputeArgs {
     fn apply(&self, settings: &mut Settings) -> anyhow::Result<()> {
         settings.offset = self.eps.offset;
         settings.target = self.cover;
+        self.sampling.apply(settings);
         self.solver.apply(settings)
     }
 
@@ -1209,6 +1254,20 @@ fn approx_text(r: &ballcover::pipeline::ApproxReport, settings: &Settings) -> St
     let t = &r.timings_ms;
     let mut s = String::new();
     s += &format!("points             {}\n", r.points);
+    let sm = &r.sampling;
+    if let Some(sp) = sm.spacing {
+        s += &format!(
+            "sampling           {} vertices + {} points added on edges longer than {}{}\n",
+            sm.vertices,
+            sm.added,
+            ballcover::settings::display_number(sp),
+            if sm.coarsened {
+                " (the offset, grown to stay within the automatic point budget)"
+            } else {
+                ""
+            }
+        );
+    }
     s += &inside_text(r);
     s += &offset_line(r);
     s += "\n";
@@ -1246,6 +1305,14 @@ fn approx_text(r: &ballcover::pipeline::ApproxReport, settings: &Settings) -> St
         "greedy picks       {} ({} balls forced before the first)\n",
         r.greedy_picks, r.forced_before_greedy
     );
+    if let Some(k) = &r.shrink {
+        s += &format!(
+            "shrunk             {} of {} balls to their share of the triangles (radii {:.1}% smaller in sum)\n",
+            k.shrunk,
+            r.balls,
+            100.0 * (1.0 - k.radius_sum_after / k.radius_sum_before.max(f64::MIN_POSITIVE))
+        );
+    }
     if let Some(q) = &r.quality {
         s += &quality_text(q);
     }
@@ -1259,6 +1326,7 @@ fn approx_text(r: &ballcover::pipeline::ApproxReport, settings: &Settings) -> St
 fn table(args: TableArgs) -> anyhow::Result<ExitCode> {
     let mut settings = settings_for(&args.input)?;
     args.solver.apply(&mut settings)?;
+    args.sampling.apply(&mut settings);
     settings.target = args.cover;
     settings.quality = args
         .metrics
@@ -1426,6 +1494,10 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
         surface: args.cover == ballcover::settings::CoverTarget::Surface,
         max_radius: None,
         inside: ballcover::pipeline::inside_rule(&mesh),
+        spacing: args
+            .spacing
+            .map(|o| o.length(mesh.report().bbox_longest_edge))
+            .or(file.info.report_spacing),
     };
     let v = ballcover::certify::verify::verify_cover(&m.positions, &m.triangles, balls, &check);
     let q = ballcover::certify::metrics::quality(

@@ -10,4 +10,5 @@ mod ballgrid;
 pub mod coverage;
 pub mod inside;
 pub mod metrics;
+pub mod surface;
 pub mod verify;

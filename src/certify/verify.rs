@@ -12,6 +12,7 @@
 
 use super::ballgrid::BallGrid;
 use super::inside::{InsideOracle, InsideRule, Verdict};
+use super::surface::{check_surface, SurfaceCheck};
 use crate::geom::{self, Ball, Point3};
 use rayon::prelude::*;
 
@@ -36,6 +37,11 @@ pub struct VerifySettings {
     /// or the winding number's (a mesh the pipeline took by the winding
     /// number).
     pub inside: InsideRule,
+    /// With `surface`: the spacing the balls were computed at (`--spacing`),
+    /// so that the surface check cuts each triangle as the refined mesh did
+    /// ([`check_surface`]); `None` for balls of the mesh as it is.
+    #[serde(default)]
+    pub spacing: Option<f64>,
 }
 
 impl Default for VerifySettings {
@@ -45,6 +51,7 @@ impl Default for VerifySettings {
             surface: false,
             max_radius: None,
             inside: InsideRule::Parity,
+            spacing: None,
         }
     }
 }
@@ -80,10 +87,14 @@ pub struct CoverVerdict {
     pub oversized: usize,
     /// The first of those.
     pub first_oversized: Option<usize>,
-    /// With `surface`: triangles whose three corners share no ball.
+    /// With `surface`: triangles not certified covered (a point in no
+    /// ball, or undecided; see `surface_check`).
     pub uncovered_triangles: Option<usize>,
     /// The first of those.
     pub first_uncovered_triangle: Option<usize>,
+    /// With `surface`: the whole surface check (triangles held whole, held
+    /// after splitting, bare, undecided, the largest gap found).
+    pub surface_check: Option<SurfaceCheck>,
     /// Everything holds.
     pub valid: bool,
 }
@@ -122,10 +133,20 @@ impl CoverVerdict {
                 self.oversized
             ));
         }
-        if let (Some(n), Some(t)) = (self.uncovered_triangles, self.first_uncovered_triangle) {
-            why.push(format!(
-                "{n} triangles lie in no single ball (first: triangle {t})"
-            ));
+        if let Some(c) = &self.surface_check {
+            if let Some(t) = c.first_uncovered {
+                why.push(format!(
+                    "{} triangles have points in no ball (first: triangle {t}; largest gap found {:.3e})",
+                    c.uncovered, c.largest_gap
+                ));
+            }
+            if let Some(t) = c.first_undecided {
+                why.push(format!(
+                    "{} triangles could not be certified covered: no ball holds their parts down to \
+                     a millionth of the mesh size (first: triangle {t})",
+                    c.undecided
+                ));
+            }
         }
         (!why.is_empty()).then(|| why.join("; "))
     }
@@ -194,18 +215,23 @@ pub fn verify_cover(
         Some(r) => (0..balls.len()).filter(|&i| balls[i].radius > r).collect(),
         None => Vec::new(),
     };
-    let uncovered_triangles: Option<Vec<usize>> = settings.surface.then(|| {
-        (0..triangles.len())
-            .into_par_iter()
-            .filter(|&t| !grid.holds_triangle(triangles[t].map(|i| positions[i as usize])))
-            .collect()
-    });
+    let surface_check = settings
+        .surface
+        .then(|| check_surface(positions, triangles, &good, settings.spacing));
+    let uncovered_triangles = surface_check.as_ref().map(|c| c.uncovered + c.undecided);
+    let first_uncovered_triangle =
+        surface_check
+            .as_ref()
+            .and_then(|c| match (c.first_uncovered, c.first_undecided) {
+                (Some(a), Some(b)) => Some(a.min(b)),
+                (a, b) => a.or(b),
+            });
     let valid = not_finite.is_empty()
         && uncovered.is_empty()
         && outside.is_empty()
         && undecided == 0
         && oversized.is_empty()
-        && uncovered_triangles.as_ref().is_none_or(|t| t.is_empty());
+        && uncovered_triangles.is_none_or(|n| n == 0);
     CoverVerdict {
         balls: balls.len(),
         vertices: positions.len(),
@@ -223,8 +249,9 @@ pub fn verify_cover(
         centres_undecided: undecided,
         oversized: oversized.len(),
         first_oversized: oversized.first().copied(),
-        uncovered_triangles: uncovered_triangles.as_ref().map(Vec::len),
-        first_uncovered_triangle: uncovered_triangles.and_then(|t| t.first().copied()),
+        uncovered_triangles,
+        first_uncovered_triangle,
+        surface_check,
         valid,
     }
 }

@@ -610,6 +610,9 @@ pub struct BallFileInfo {
     /// The ball count of its report (`report.ball_count`, or `report.balls`
     /// in files written before the count was renamed).
     pub report_ball_count: Option<usize>,
+    /// The spacing the surface was sampled at (`report.sampling.spacing`),
+    /// which `verify --cover surface` cuts the triangles by.
+    pub report_spacing: Option<f64>,
 }
 
 /// A ball file as read back: the balls, the format, and what a ballcover
@@ -661,6 +664,9 @@ pub fn read_ball_file(path: &Path) -> Result<BallFile, ExportError> {
                     .and_then(|n| n.as_u64())
                     .map(|n| n as usize)
             });
+            info.report_spacing = v
+                .pointer("/report/sampling/spacing")
+                .and_then(|x| x.as_f64());
             let balls = match serde_json::from_value::<BallJson>(v).map_err(|e| in_file(e.into()))? {
                 BallJson::Object(f) => f.balls,
                 BallJson::List(b) => b,

@@ -2,9 +2,12 @@
 
 use std::time::Instant;
 
-use super::{cover_candidates, remaining_s, verified, Approximation, PipelineError};
-use crate::candidates::{candidates, Candidates};
+use super::{
+    cover_candidates, remaining_s, sampled_candidates, verified, Approximation, PipelineError,
+};
+use crate::candidates::candidates;
 use crate::mesh::ValidMesh;
+use crate::sample;
 use crate::settings::{Offset, Settings, SettingsError};
 
 /// The smallest offset the search tries, in percent of the longest box
@@ -55,8 +58,35 @@ pub fn approx_count(
         return Err(SettingsError::BadCount.into());
     }
     settings.validate()?;
-    let poles = candidates(mesh, settings)?;
     let longest = mesh.report().bbox_longest_edge;
+    let follows = sample::follows_offset(settings);
+    // The poles once, unless the sampling follows the offset.
+    let shared = if follows {
+        None
+    } else {
+        let (work, sampling) = sample::sample(mesh, settings, settings.offset.length(longest))?;
+        let poles = candidates(&work, settings)?;
+        Some((work, poles, sampling))
+    };
+    // `factor`: the automatic spacing over the offset, when it follows it.
+    let run = |pct: f64, s: &Settings, factor: f64| -> Result<Approximation, PipelineError> {
+        let eps = Offset::Percent(pct).length(longest);
+        let mut a = match &shared {
+            Some((work, poles, sampling)) => {
+                let mut a = cover_candidates(work, &poles.with_offset(eps, pct), s)?;
+                a.report.sampling = sampling.clone();
+                a
+            }
+            None => {
+                let (work, c, sampling) = sampled_candidates(mesh, s, eps, pct, factor)?;
+                let mut a = cover_candidates(&work, &c, s)?;
+                a.report.sampling = sampling;
+                a
+            }
+        };
+        a.report.offset_percent = pct;
+        Ok(a)
+    };
     let mut fast = settings.clone();
     fast.quality = None;
     fast.cover.greedy_baseline = false;
@@ -64,71 +94,126 @@ pub fn approx_count(
     let mut steps = Vec::new();
     let budget = Instant::now();
     let limit = settings.cover.time_limit_s;
-    let count_at = |pct: f64, steps: &mut Vec<(f64, usize)>| -> Result<usize, PipelineError> {
-        let c = poles.with_offset(Offset::Percent(pct).length(longest), pct);
-        let mut fast = fast.clone();
-        fast.cover.time_limit_s = remaining_s(budget, limit);
-        let k = cover_candidates(mesh, &c, &fast)?.report.balls;
-        steps.push((pct, k));
-        Ok(k)
+    let count_with =
+        |pct: f64, factor: f64, steps: &mut Vec<(f64, usize)>| -> Result<usize, PipelineError> {
+            let mut fast = fast.clone();
+            fast.cover.time_limit_s = remaining_s(budget, limit);
+            let k = run(pct, &fast, factor)?.report.balls;
+            steps.push((pct, k));
+            Ok(k)
+        };
+    // Following the offset, the bracket is found at the coarse spacing.
+    let search_factor = if follows {
+        sample::SEARCH_SPACING
+    } else {
+        sample::AUTO_SPACING
+    };
+    let count_at = |pct: f64, steps: &mut Vec<(f64, usize)>| count_with(pct, search_factor, steps);
+    let finish = |pct: f64, steps: Vec<(f64, usize)>| {
+        let mut row = Settings {
+            offset: Offset::Percent(pct),
+            ..settings.clone()
+        };
+        row.cover.time_limit_s = remaining_s(budget, limit);
+        let a = verified(mesh, settings, run(pct, &row, sample::AUTO_SPACING)?)?;
+        Ok((
+            a,
+            CountSearch {
+                target: n,
+                offset_percent: pct,
+                steps,
+            },
+        ))
     };
     // A bracket: `lo` too small (more than n balls), `hi` small enough.
-    let mut lo = SMALLEST_PERCENT;
-    if count_at(lo, &mut steps)? <= n {
-        return finish(
-            mesh,
-            &poles,
-            settings,
-            remaining_s(budget, limit),
-            lo,
-            n,
-            steps,
-        );
-    }
-    let mut hi = 1.0;
-    // A ball grown by the box diagonal covers every point: at most 200%.
-    while count_at(hi, &mut steps)? > n {
-        lo = hi;
-        hi *= 4.0;
-        if hi > LARGEST_PERCENT {
-            break;
-        }
-    }
-    while hi / lo > 1.0 + settings.count_precision {
-        let mid = (lo * hi).sqrt();
-        if count_at(mid, &mut steps)? <= n {
-            hi = mid;
+    let (mut lo, mut hi);
+    if follows {
+        // Each step samples anew, and a small offset samples densely: start
+        // from 1% and walk out, so that the densest sampling is only tried
+        // when the count needs it.
+        hi = 1.0;
+        if count_at(hi, &mut steps)? <= n {
+            lo = hi / 4.0;
+            while count_at(lo, &mut steps)? <= n {
+                hi = lo;
+                lo /= 4.0;
+                if lo < SMALLEST_PERCENT {
+                    return finish(hi, steps);
+                }
+            }
         } else {
-            lo = mid;
+            lo = hi;
+            hi *= 4.0;
+            while count_at(hi, &mut steps)? > n {
+                lo = hi;
+                hi *= 4.0;
+                if hi > LARGEST_PERCENT {
+                    break;
+                }
+            }
+        }
+    } else {
+        lo = SMALLEST_PERCENT;
+        if count_at(lo, &mut steps)? <= n {
+            return finish(lo, steps);
+        }
+        hi = 1.0;
+        // A ball grown by the box diagonal covers every point: at most 200%.
+        while count_at(hi, &mut steps)? > n {
+            lo = hi;
+            hi *= 4.0;
+            if hi > LARGEST_PERCENT {
+                break;
+            }
         }
     }
-    let left = remaining_s(budget, limit);
-    finish(mesh, &poles, settings, left, hi, n, steps)
+    let bisect = |mut lo: f64,
+                  mut hi: f64,
+                  factor: f64,
+                  steps: &mut Vec<(f64, usize)>|
+     -> Result<f64, PipelineError> {
+        while hi / lo > 1.0 + settings.count_precision {
+            let mid = (lo * hi).sqrt();
+            if count_with(mid, factor, steps)? <= n {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Ok(hi)
+    };
+    let mut hi = bisect(lo, hi, search_factor, &mut steps)?;
+    if follows {
+        // Settle at the final spacing, which needs fewer balls at the same
+        // offset (better poles) or, rarely, more: walk out from the coarse
+        // answer by SETTLE_STEP, then bisect.
+        if count_with(hi, sample::AUTO_SPACING, &mut steps)? <= n {
+            let mut lo = hi / SETTLE_STEP;
+            while count_with(lo, sample::AUTO_SPACING, &mut steps)? <= n {
+                hi = lo;
+                lo /= SETTLE_STEP;
+                if lo < SMALLEST_PERCENT {
+                    return finish(hi, steps);
+                }
+            }
+            hi = bisect(lo, hi, sample::AUTO_SPACING, &mut steps)?;
+        } else {
+            let mut lo = hi;
+            hi *= SETTLE_STEP;
+            while count_with(hi, sample::AUTO_SPACING, &mut steps)? > n {
+                lo = hi;
+                hi *= SETTLE_STEP;
+                if hi > LARGEST_PERCENT {
+                    break;
+                }
+            }
+            hi = bisect(lo, hi, sample::AUTO_SPACING, &mut steps)?;
+        }
+    }
+    finish(hi, steps)
 }
 
-fn finish(
-    mesh: &ValidMesh,
-    poles: &Candidates,
-    settings: &Settings,
-    time_left_s: f64,
-    pct: f64,
-    n: usize,
-    steps: Vec<(f64, usize)>,
-) -> Result<(Approximation, CountSearch), PipelineError> {
-    let longest = mesh.report().bbox_longest_edge;
-    let c = poles.with_offset(Offset::Percent(pct).length(longest), pct);
-    let mut row = Settings {
-        offset: Offset::Percent(pct),
-        ..settings.clone()
-    };
-    row.cover.time_limit_s = time_left_s;
-    let a = verified(mesh, settings, cover_candidates(mesh, &c, &row)?)?;
-    Ok((
-        a,
-        CountSearch {
-            target: n,
-            offset_percent: pct,
-            steps,
-        },
-    ))
-}
+/// The factor by which the `--count` search walks the offset out from the
+/// coarse spacing's answer when it settles at the final spacing (the two
+/// answers differ by a few percent to a few tens of percent).
+const SETTLE_STEP: f64 = 1.25;

@@ -22,7 +22,10 @@ use crate::certify::verify::{verify_cover, CoverVerdict, VerifySettings};
 use crate::cover::{self, CoverError, CoverResult, OverheadBounds, Status};
 use crate::geom::Ball;
 use crate::mesh::{InsideMethod, ValidMesh};
+use crate::sample::{self, Sampling};
 use crate::settings::{CoverTarget, Offset, Settings};
+use crate::shrink::{shrink, ShrinkStats};
+use std::borrow::Cow;
 use std::time::Instant;
 
 /// Why the pipeline could not run.
@@ -37,6 +40,9 @@ pub enum PipelineError {
     /// Invalid settings.
     #[error(transparent)]
     Settings(#[from] crate::settings::SettingsError),
+    /// The surface could not be sampled as asked (`--spacing`).
+    #[error(transparent)]
+    Sample(#[from] crate::sample::SampleError),
     /// The chosen balls failed the independent check (an internal error:
     /// never the input's fault). No ball is returned.
     #[error("internal error: the chosen balls failed the independent check: {reason}")]
@@ -80,8 +86,13 @@ pub struct ApproxReport {
     /// How inside was decided: the paper's exact ray shooting, or the
     /// generalized winding number (see the check report's repairs for why).
     pub inside_method: InsideMethod,
-    /// Sample points |P|.
+    /// Sample points |P| (the mesh's vertices plus `sampling.added`).
     pub points: usize,
+    /// What the sampling stage (`--spacing`) did.
+    pub sampling: Sampling,
+    /// With `--cover surface` and [`Settings::shrink`]: what shrinking the
+    /// chosen balls to their share of the triangles did.
+    pub shrink: Option<ShrinkStats>,
     /// Candidate balls |B_eps|.
     pub candidates: usize,
     /// Balls chosen |B_f| (`ball_count` in JSON: in a ball file `balls` is
@@ -162,8 +173,28 @@ fn ms(t: Instant) -> f64 {
 /// ```
 pub fn approx(mesh: &ValidMesh, settings: &Settings) -> Result<Approximation, PipelineError> {
     settings.validate()?;
-    let c = candidates(mesh, settings)?;
-    verified(mesh, settings, cover_candidates(mesh, &c, settings)?)
+    let eps = settings.offset.length(mesh.report().bbox_longest_edge);
+    let (work, sampling) = sample::sample(mesh, settings, eps)?;
+    let c = candidates(&work, settings)?;
+    let mut a = cover_candidates(&work, &c, settings)?;
+    a.report.sampling = sampling;
+    verified(mesh, settings, a)
+}
+
+/// The sampled mesh and its candidates at offset `eps` (mesh units,
+/// `pct` percent of the longest box edge), with what the sampling did.
+/// `auto_factor` is [`Spacing::Auto`](crate::settings::Spacing::Auto)'s
+/// spacing over the offset.
+pub(crate) fn sampled_candidates<'m>(
+    mesh: &'m ValidMesh,
+    settings: &Settings,
+    eps: f64,
+    pct: f64,
+    auto_factor: f64,
+) -> Result<(Cow<'m, ValidMesh>, Candidates, Sampling), PipelineError> {
+    let (work, sampling) = sample::sample_at(mesh, settings, eps, auto_factor)?;
+    let c = candidates(&work, settings)?.with_offset(eps, pct);
+    Ok((work, c, sampling))
 }
 
 /// The rule the independent checks decide centres by: the paper's parity
@@ -203,6 +234,7 @@ pub(crate) fn verified(
         // larger than the diagonal; the margin is for its rounding.
         max_radius: Some((diagonal + a.report.eps) * (1.0 + 1e-9)),
         inside: inside_rule(mesh),
+        spacing: a.report.sampling.spacing,
     };
     let verdict = verify_cover(&m.positions, &m.triangles, &a.balls, &check);
     a.report.timings_ms.verify = ms(t);
@@ -254,10 +286,24 @@ pub fn cover_candidates(
     let incidence_ms = ms(t0);
     let t1 = Instant::now();
     let res = cover::solve(&inst, &settings.cover);
-    let cover_ms = ms(t1);
-    let balls: Vec<Ball> = res.chosen.iter().map(|&b| all_balls[b as usize]).collect();
-    let t2 = Instant::now();
+    let mut balls: Vec<Ball> = res.chosen.iter().map(|&b| all_balls[b as usize]).collect();
     let m = mesh.mesh();
+    let shrunk = (settings.target == CoverTarget::Surface && settings.shrink).then(|| {
+        // Chosen position of each candidate, for the triangle's holders.
+        let mut at = vec![u32::MAX; all_balls.len()];
+        for (k, &b) in res.chosen.iter().enumerate() {
+            at[b as usize] = k as u32;
+        }
+        shrink(&m.positions, &m.triangles, &mut balls, |t| {
+            inst.point_balls(t)
+                .iter()
+                .map(|&b| at[b as usize])
+                .filter(|&k| k != u32::MAX)
+                .map(|k| k as usize)
+        })
+    });
+    let cover_ms = ms(t1);
+    let t2 = Instant::now();
     let quality = settings.quality.as_ref().map(|q| {
         quality(
             &m.positions,
@@ -285,6 +331,11 @@ pub fn cover_candidates(
     let report = ApproxReport {
         inside_method: mesh.inside(),
         points: c.stats.points,
+        sampling: Sampling {
+            vertices: c.stats.points,
+            ..Sampling::default()
+        },
+        shrink: shrunk,
         candidates: all_balls.len(),
         balls: res.count,
         greedy_balls: res.greedy_count,
@@ -408,20 +459,41 @@ pub fn table(
     settings.validate()?;
     let longest = mesh.report().bbox_longest_edge;
     let t0 = Instant::now();
-    let poles = candidates(mesh, settings)?;
+    // The poles once for all rows, unless the sampling follows the offset.
+    let shared = if sample::follows_offset(settings) {
+        None
+    } else {
+        let eps = settings.offset.length(longest);
+        let (work, sampling) = sample::sample(mesh, settings, eps)?;
+        let poles = candidates(&work, settings)?;
+        Some((work, poles, sampling))
+    };
     let candidate_seconds = t0.elapsed().as_secs_f64();
     let budget = Instant::now();
     let mut rows = Vec::with_capacity(offsets.len());
     for &offset in offsets {
         let t = Instant::now();
         let pct = offset.percent(longest);
-        let c = poles.with_offset(offset.length(longest), pct);
+        let eps = offset.length(longest);
         let mut row_settings = Settings {
             offset,
             ..settings.clone()
         };
         row_settings.cover.time_limit_s = remaining_s(budget, settings.cover.time_limit_s);
-        let a = cover_candidates(mesh, &c, &row_settings)?;
+        let a = match &shared {
+            Some((work, poles, sampling)) => {
+                let mut a = cover_candidates(work, &poles.with_offset(eps, pct), &row_settings)?;
+                a.report.sampling = sampling.clone();
+                a
+            }
+            None => {
+                let (work, c, sampling) =
+                    sampled_candidates(mesh, &row_settings, eps, pct, sample::AUTO_SPACING)?;
+                let mut a = cover_candidates(&work, &c, &row_settings)?;
+                a.report.sampling = sampling;
+                a
+            }
+        };
         let cover_seconds = t.elapsed().as_secs_f64();
         let r = &a.report;
         rows.push(TableRow {
@@ -443,7 +515,7 @@ pub fn table(
         });
     }
     Ok(Table {
-        candidates: poles.balls.len(),
+        candidates: shared.as_ref().map_or(0, |(_, poles, _)| poles.balls.len()),
         candidate_seconds,
         rows,
     })

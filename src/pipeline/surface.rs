@@ -6,16 +6,33 @@ use crate::cover;
 use crate::geom::{Ball, Point3};
 use crate::mesh::ValidMesh;
 
-/// The balls of `inst` that contain all three corners of triangle `t`
-/// (the intersection of the corners' sorted ball lists), increasing.
-fn balls_containing<'a>(
-    inst: &'a cover::Instance,
-    t: &[u32; 3],
-) -> impl Iterator<Item = u32> + 'a + use<'a> {
+/// The balls of `inst` that contain all three corners of triangle `t`:
+/// the intersection of the corners' sorted ball lists, by one merge.
+fn balls_containing(inst: &cover::Instance, t: &[u32; 3]) -> Vec<u32> {
     let [a, b, c] = t.map(|i| inst.point_balls(i as usize));
-    a.iter()
-        .copied()
-        .filter(move |x| b.binary_search(x).is_ok() && c.binary_search(x).is_ok())
+    let (mut j, mut k) = (0, 0);
+    let mut out = Vec::new();
+    for &x in a {
+        while j < b.len() && b[j] < x {
+            j += 1;
+        }
+        if j == b.len() {
+            break;
+        }
+        if b[j] != x {
+            continue;
+        }
+        while k < c.len() && c[k] < x {
+            k += 1;
+        }
+        if k == c.len() {
+            break;
+        }
+        if c[k] == x {
+            out.push(x);
+        }
+    }
+    out
 }
 
 /// The smallest ball around a triangle: centred at its circumcentre when
@@ -66,15 +83,21 @@ pub(super) fn triangle_instance(
     mut generators: Vec<Vec<u32>>,
     eps: f64,
 ) -> Result<(cover::Instance, Vec<Ball>), PipelineError> {
+    use rayon::prelude::*;
     let m = mesh.mesh();
     let by_vertex = cover::incidence(&m.positions, &unshifted, eps, &generators)?;
+    let mut holders: Vec<Vec<u32>> = m
+        .triangles
+        .par_iter()
+        .map(|t| balls_containing(&by_vertex, t))
+        .collect();
     let mut added = Vec::new();
-    for t in &m.triangles {
-        if balls_containing(&by_vertex, t).next().is_none() {
-            let [a, b, c] = t.map(|i| m.positions[i as usize]);
+    for (t, tri) in m.triangles.iter().enumerate() {
+        if holders[t].is_empty() {
+            let [a, b, c] = tri.map(|i| m.positions[i as usize]);
             let ball = smallest_enclosing_ball(a, b, c);
             unshifted.push(ball);
-            let mut g = t.to_vec();
+            let mut g = tri.to_vec();
             g.sort_unstable();
             generators.push(g);
             added.push(Ball {
@@ -83,19 +106,23 @@ pub(super) fn triangle_instance(
             });
         }
     }
-    let inst = if added.is_empty() {
-        by_vertex
-    } else {
-        cover::incidence(&m.positions, &unshifted, eps, &generators)?
-    };
+    if !added.is_empty() {
+        let inst = cover::incidence(&m.positions, &unshifted, eps, &generators)?;
+        holders = m
+            .triangles
+            .par_iter()
+            .map(|t| balls_containing(&inst, t))
+            .collect();
+    }
     // Triangles per ball: each triangle listed by the balls containing all
-    // three of its corners.
-    let mut lists: Vec<Vec<u32>> = vec![Vec::new(); inst.num_balls()];
-    for (t, tri) in m.triangles.iter().enumerate() {
-        for x in balls_containing(&inst, tri) {
+    // three of its corners, in increasing order of triangle.
+    let mut lists: Vec<Vec<u32>> = vec![Vec::new(); unshifted.len()];
+    for (t, hs) in holders.iter().enumerate() {
+        for &x in hs {
             lists[x as usize].push(t as u32);
         }
     }
+    drop(holders);
     Ok((
         cover::Instance::from_ball_lists(m.triangles.len(), &lists)?,
         added,

@@ -10,6 +10,8 @@ pub const LIMITS: Limits = Limits {
     max_vertices: 4096,
     max_faces: 8192,
     max_file_bytes: 1 << 20,
+    max_sample_points: 1 << 16,
+    auto_sample_points: 1 << 12,
 };
 
 fn canonical_bits(x: f64) -> u64 {

@@ -1,0 +1,277 @@
+//! Tight, whole covers of coarse meshes (issue 22): surface sampling
+//! (`--spacing`), the certified surface check, and shrinking the balls of
+//! a surface cover to their share.
+
+use ballcover::certify::surface::check_surface;
+use ballcover::certify::verify::{verify_cover, VerifySettings};
+use ballcover::geom::{Ball, Point3};
+use ballcover::mesh::{self, ValidMesh};
+use ballcover::settings::{CoverTarget, Spacing};
+use ballcover::{pipeline, refine, sample, shapes, testdata, Settings};
+use rand::{Rng, SeedableRng};
+
+fn load(rel: &str) -> ValidMesh {
+    let s = Settings::default();
+    let m = mesh::load(&testdata::mesh_path(rel), None, &s).unwrap();
+    ValidMesh::new(m, &s).unwrap()
+}
+
+/// The independent verdict on the mesh as given, cutting triangles by the
+/// spacing the balls were computed at.
+fn certified(v: &ValidMesh, a: &pipeline::Approximation) -> bool {
+    let m = v.mesh();
+    let verdict = verify_cover(
+        &m.positions,
+        &m.triangles,
+        &a.balls,
+        &VerifySettings {
+            surface: true,
+            inside: pipeline::inside_rule(v),
+            spacing: a.report.sampling.spacing,
+            ..VerifySettings::default()
+        },
+    );
+    let c = verdict.surface_check.as_ref().unwrap();
+    verdict.valid && c.covered() && c.triangles == m.triangles.len()
+}
+
+/// Coarse robot links at a sphere count: the surface is sampled (points
+/// added, reported), every point of every input triangle is certified
+/// covered, the count is met, and the certified protrusion is far below
+/// the unsampled surface cover's.
+#[test]
+fn counted_surface_covers_of_robot_links_are_certified() {
+    for rel in [
+        "robots/panda_collision/link3.stl",
+        "robots/panda_collision/finger.stl",
+        "robots/ur5e_collision/wrist3.obj",
+    ] {
+        let v = load(rel);
+        let s = Settings {
+            target: CoverTarget::Surface,
+            ..Settings::default()
+        };
+        let (a, search) = pipeline::approx_count(&v, &s, 8).unwrap();
+        assert!(a.report.balls <= 8, "{rel}: {} balls", a.report.balls);
+        assert!(search.steps.len() >= 2);
+        let sm = &a.report.sampling;
+        assert!(sm.added > 0 && sm.spacing.is_some(), "{rel}: {sm:?}");
+        assert_eq!(a.report.points, sm.vertices + sm.added);
+        assert_eq!(sm.vertices, v.mesh().positions.len());
+        assert!(certified(&v, &a), "{rel}");
+        // The same count without sampling: the balls wrap whole triangles.
+        let coarse = Settings {
+            spacing: Spacing::Off,
+            ..s.clone()
+        };
+        let (b, _) = pipeline::approx_count(&v, &coarse, 8).unwrap();
+        let (qa, qb) = (
+            a.report.quality.as_ref().unwrap(),
+            b.report.quality.as_ref().unwrap(),
+        );
+        assert!(
+            qa.certified_protrusion < qb.certified_protrusion,
+            "{rel}: sampled {} vs unsampled {}",
+            qa.certified_protrusion,
+            qb.certified_protrusion
+        );
+    }
+}
+
+/// Shrinking keeps the count, never grows a ball, and keeps the cover
+/// certified; the paper's radii (no shrinking) are pole radius + offset.
+#[test]
+fn shrinking_keeps_the_cover_and_never_grows_a_ball() {
+    let v = load("robots/panda_collision/hand.stl");
+    let base = Settings {
+        target: CoverTarget::Surface,
+        offset: "6%".parse().unwrap(),
+        ..Settings::default()
+    };
+    let plain = pipeline::approx(
+        &v,
+        &Settings {
+            shrink: false,
+            ..base.clone()
+        },
+    )
+    .unwrap();
+    let shrunk = pipeline::approx(&v, &base).unwrap();
+    assert!(plain.report.shrink.is_none());
+    let k = shrunk.report.shrink.as_ref().unwrap();
+    assert_eq!(plain.balls.len(), shrunk.balls.len());
+    for (p, s) in plain.balls.iter().zip(&shrunk.balls) {
+        assert_eq!(p.center, s.center);
+        assert!(s.radius <= p.radius);
+    }
+    assert!(k.shrunk > 0 && k.radius_sum_after < k.radius_sum_before);
+    assert!(certified(&v, &shrunk) && certified(&v, &plain));
+}
+
+/// Vertex covers keep the paper's problem: no sampling by default.
+#[test]
+fn vertex_covers_are_not_sampled_by_default() {
+    let v = load("robots/panda_collision/link1.stl");
+    let a = pipeline::approx(&v, &Settings::default()).unwrap();
+    assert_eq!(a.report.sampling.spacing, None);
+    assert_eq!(a.report.points, v.mesh().positions.len());
+    // Asked for, it samples, and the vertices of the input stay covered.
+    let s = Settings {
+        spacing: "3%".parse().unwrap(),
+        ..Settings::default()
+    };
+    let b = pipeline::approx(&v, &s).unwrap();
+    assert!(b.report.sampling.added > 0);
+    assert!(
+        b.report.quality.as_ref().unwrap().surface_coverage
+            >= a.report.quality.as_ref().unwrap().surface_coverage
+    );
+}
+
+/// A spacing that would pass the point limit is refused up front with the
+/// spacing that fits; the automatic spacing grows instead (reported).
+#[test]
+fn too_fine_a_spacing_is_refused_and_auto_grows() {
+    let v = load("robots/panda_collision/link1.stl");
+    let s = Settings {
+        spacing: "0.001%".parse().unwrap(),
+        ..Settings::default()
+    };
+    let e = pipeline::approx(&v, &s).unwrap_err().to_string();
+    assert!(
+        e.contains("max_sample_points") && e.contains("or more fits"),
+        "{e}"
+    );
+    let mut tiny = Settings {
+        target: CoverTarget::Surface,
+        offset: "0.01%".parse().unwrap(),
+        ..Settings::default()
+    };
+    tiny.limits.auto_sample_points = 2_000;
+    let (fine, sm) = sample::sample(&v, &tiny, 0.0001 * v.report().bbox_longest_edge).unwrap();
+    assert!(sm.coarsened);
+    let n = fine.mesh().positions.len() as u64;
+    assert!(n < 4 * tiny.limits.auto_sample_points, "{n} points");
+}
+
+/// The count the limits use is the real count on closed meshes (Euler's
+/// formula), on real meshes and spacings.
+#[test]
+fn the_point_count_is_exact_on_closed_meshes() {
+    for rel in [
+        "robots/panda_collision/link0.stl",
+        "robots/ur5e_collision/forearm.obj",
+        "cad/angle_block_g1.stl",
+    ] {
+        let v = load(rel);
+        for pct in [2.0, 5.0] {
+            let s = pct / 100.0 * v.report().bbox_longest_edge;
+            let est = sample::estimate_points(&v, s, u64::MAX);
+            let real = refine::split_long_edges(v.mesh(), s).positions.len() as u64;
+            assert_eq!(est, real, "{rel} at {pct}%");
+            // Stopped early, it says only that the limit is passed.
+            assert!(sample::estimate_points(&v, s, real / 2) > real / 2);
+        }
+    }
+}
+
+fn random_triangle(rng: &mut impl Rng) -> [Point3; 3] {
+    [0, 1, 2].map(|_| [0, 1, 2].map(|_| rng.gen_range(-1.0..1.0)))
+}
+
+/// Differential against dense sampling: a triangle certified covered has
+/// every sample point in some ball; one found bare has a witness outside
+/// every ball at the reported gap.
+#[test]
+fn surface_check_agrees_with_dense_sampling() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(22);
+    let (mut covered, mut bare) = (0, 0);
+    for round in 0..300 {
+        let t = random_triangle(&mut rng);
+        let balls: Vec<Ball> = (0..rng.gen_range(1..12))
+            .map(|_| {
+                let (u, w) = (rng.r#gen::<f64>(), rng.r#gen::<f64>());
+                let (u, w) = if u + w > 1.0 {
+                    (1.0 - u, 1.0 - w)
+                } else {
+                    (u, w)
+                };
+                Ball {
+                    center: [0, 1, 2].map(|k| {
+                        t[0][k]
+                            + u * (t[1][k] - t[0][k])
+                            + w * (t[2][k] - t[0][k])
+                            + rng.gen_range(-0.1..0.1)
+                    }),
+                    radius: rng.gen_range(0.2..1.2),
+                }
+            })
+            .collect();
+        let c = check_surface(&t, &[[0, 1, 2]], &balls, None);
+        let inside = |x: Point3| balls.iter().any(|b| b.contains(x));
+        let samples = (0..4000).map(|_| {
+            let (u, w) = (rng.r#gen::<f64>(), rng.r#gen::<f64>());
+            let (u, w) = if u + w > 1.0 {
+                (1.0 - u, 1.0 - w)
+            } else {
+                (u, w)
+            };
+            [0, 1, 2].map(|k| t[0][k] + u * (t[1][k] - t[0][k]) + w * (t[2][k] - t[0][k]))
+        });
+        if c.covered() {
+            covered += 1;
+            for x in samples {
+                assert!(
+                    inside(x),
+                    "round {round}: certified, but {x:?} is in no ball"
+                );
+            }
+        } else if c.uncovered == 1 {
+            bare += 1;
+            assert!(c.largest_gap > 0.0, "round {round}");
+        }
+    }
+    assert!(covered > 30 && bare > 30, "covered {covered}, bare {bare}");
+}
+
+/// Cutting by the spacing reproduces the refined mesh's triangles: balls
+/// that each hold one refined triangle (and nothing of its neighbours)
+/// certify the input triangle part by part, which midpoint splitting
+/// alone could not.
+#[test]
+fn surface_check_cuts_like_the_refinement() {
+    let cube = shapes::cuboid([0.0; 3], [1.0, 0.3, 0.2]);
+    let spacing = 0.17;
+    let fine = refine::split_long_edges(&cube, spacing);
+    let balls: Vec<Ball> = fine
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| fine.positions[i as usize]);
+            let centre = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
+            let mut ball = Ball::around(centre, [a, b, c].into_iter());
+            ball.radius *= 1.0 + 1e-9;
+            ball
+        })
+        .collect();
+    let with = check_surface(&cube.positions, &cube.triangles, &balls, Some(spacing));
+    assert!(with.covered(), "{with:?}");
+    assert_eq!(with.split, cube.triangles.len());
+    // A coarser guess cuts differently, and the check says it could not
+    // tell (or finds no cover), never that the surface is covered wrongly.
+    let balls_shrunk: Vec<Ball> = balls
+        .iter()
+        .map(|b| Ball {
+            center: b.center,
+            radius: b.radius * 0.999,
+        })
+        .collect();
+    let without = check_surface(
+        &cube.positions,
+        &cube.triangles,
+        &balls_shrunk,
+        Some(spacing),
+    );
+    assert!(!without.covered());
+    assert!(without.uncovered > 0);
+}
