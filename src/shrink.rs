@@ -46,9 +46,10 @@ pub struct ShrinkStats {
 /// let mut balls = [Ball { center: [0.0; 3], radius: 6.0 }, Ball { center: [0.2, 0.2, 0.0], radius: 1.0 }];
 /// let holders = |t: usize| if t == 0 { vec![0, 1] } else { vec![0] };
 /// let s = ballcover::shrink::shrink(&p, &t, &mut balls, holders);
-/// assert_eq!(balls[0].radius, 5.0); // its farthest corner
-/// assert!(balls[1].radius < 1.0); // triangle 0 went to it (more room)
-/// assert_eq!(s.shrunk, 2);
+/// assert!((balls[0].radius - 5.0).abs() < 1e-12); // its farthest corner
+/// // Triangle 0 has more room in ball 0, so ball 1 gets no share and
+/// // keeps its radius (idle).
+/// assert_eq!((balls[1].radius, s.idle, s.shrunk), (1.0, 1, 1));
 /// ```
 pub fn shrink<H, I>(
     positions: &[Point3],

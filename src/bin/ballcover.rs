@@ -1202,13 +1202,14 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
 
 fn quality_text(q: &ballcover::certify::metrics::Quality) -> String {
     format!(
-        "coverage           vertices {:.2}%, surface {:.2}% (sampled)\nprotrusion         max {:.6}, mean {:.6} (beyond the mesh surface, sampled); at most {:.6} (certified)\nvolume ratio       {:.3} (union of balls / mesh)\n",
+        "coverage           vertices {:.2}%, surface {:.2}% (sampled)\nprotrusion         max {:.6}, mean {:.6} (beyond the mesh surface, sampled); at most {:.6} (certified)\nvolume ratio       {:.3} (union of balls / mesh); excess {:.3} (union outside the mesh / mesh)\n",
         100.0 * q.vertex_coverage,
         100.0 * q.surface_coverage,
         q.max_protrusion,
         q.mean_protrusion,
         q.certified_protrusion,
-        q.volume_ratio
+        q.volume_ratio,
+        q.excess_volume
     )
 }
 

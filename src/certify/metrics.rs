@@ -34,6 +34,12 @@ impl Default for MetricSettings {
     }
 }
 
+/// The excess volume classifies one volume sample in this many against the
+/// mesh (50 000 of the default 200 000): the inside test costs far more
+/// than the ball test, and the estimate's sampling error stays well under
+/// a percent of the union.
+pub const EXCESS_STRIDE: usize = 4;
+
 /// Fewest protrusion samples per ball, however many balls there are.
 pub const MIN_SPHERE_SAMPLES: usize = 8;
 
@@ -52,6 +58,10 @@ pub struct Quality {
     pub mean_protrusion: f64,
     /// Volume of the union of balls over the volume of the mesh.
     pub volume_ratio: f64,
+    /// Volume of the union of balls outside the mesh over the volume of
+    /// the mesh (SphereTree's and the issues' "excess").
+    #[serde(default)]
+    pub excess_volume: f64,
     /// A proven bound on how far the union reaches beyond the surface:
     /// the largest `r - d` over the balls, with `d` the distance from the
     /// centre to the surface (a ball centred inside sticks out by at most
@@ -165,23 +175,30 @@ pub fn quality(
     let box_volume: f64 = (0..3).map(|k| (hi[k] - lo[k]).max(0.0)).product();
     let chunks = 64usize;
     let per = s.volume_samples.div_ceil(chunks);
-    let inside: usize = (0..chunks)
+    let (inside, outside_mesh): (usize, usize) = (0..chunks)
         .into_par_iter()
         .map(|c| {
             let mut rng = Rng(0x5EED ^ c as u64);
-            (0..per)
-                .filter(|_| {
-                    let x = [0, 1, 2].map(|k| lo[k] + rng.next() * (hi[k] - lo[k]));
-                    covers(x, None)
-                })
-                .count()
+            let (mut inside, mut outside) = (0, 0);
+            for i in 0..per {
+                let x = [0, 1, 2].map(|k| lo[k] + rng.next() * (hi[k] - lo[k]));
+                if covers(x, None) {
+                    inside += 1;
+                    if i % EXCESS_STRIDE == 0 && oracle.classify(x) == Verdict::Outside {
+                        outside += 1;
+                    }
+                }
+            }
+            (inside, outside)
         })
-        .sum();
-    let union_volume = if balls.is_empty() {
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    let per_sample = if balls.is_empty() {
         0.0
     } else {
-        box_volume * inside as f64 / (per * chunks) as f64
+        box_volume / (per * chunks) as f64
     };
+    let union_volume = per_sample * inside as f64;
+    let excess_volume = per_sample * (EXCESS_STRIDE * outside_mesh) as f64 / volume;
     let certified_protrusion = balls
         .par_iter()
         .map(|b| b.radius - oracle.distance(b.center))
@@ -193,6 +210,7 @@ pub fn quality(
         max_protrusion,
         mean_protrusion,
         volume_ratio: union_volume / volume,
+        excess_volume,
     }
 }
 

@@ -206,10 +206,10 @@ fn check_triangle(
 /// use ballcover::geom::Ball;
 /// let p = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0]];
 /// let t = [[0, 1, 2]];
-/// // Two balls, neither holding the triangle, together covering it.
+/// // Two balls, each holding one half (split along x = y), neither the whole.
 /// let two = [
-///     Ball { center: [0.4, 0.4, 0.0], radius: 1.2 },
-///     Ball { center: [1.0, 1.0, 0.0], radius: 1.1 },
+///     Ball { center: [0.9, 0.1, 0.0], radius: 1.15 },
+///     Ball { center: [0.1, 0.9, 0.0], radius: 1.15 },
 /// ];
 /// let c = check_surface(&p, &t, &two, None);
 /// assert!(c.covered() && c.split == 1);
