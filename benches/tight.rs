@@ -17,9 +17,12 @@ use ballcover::mesh::{self, ValidMesh};
 use ballcover::settings::CoverTarget;
 use ballcover::{pipeline, testdata, Settings};
 
-/// SphereTree on each link at 8 and 20 balls: (max protrusion % of the
-/// diagonal, excess), from the table; `None` where it crashed.
-const SPHERETREE: [(&str, [Option<(f64, f64)>; 2]); 17] = [
+/// SphereTree's (max protrusion % of the diagonal, excess) on one link at
+/// 8 and at 20 balls; `None` where it crashed.
+type Figures = [Option<(f64, f64)>; 2];
+
+/// SphereTree on each link, from the table.
+const SPHERETREE: [(&str, Figures); 17] = [
     (
         "panda_collision/finger.stl",
         [Some((9.6, 0.83)), Some((6.5, 0.61))],
