@@ -69,6 +69,12 @@ pub struct Sampling {
 /// tolerance: every spacing gives a certified cover.
 pub const AUTO_SPACING: f64 = 1.5;
 
+/// [`Spacing::Auto`]'s final spacing is no coarser than what makes about
+/// this many points (where the offset alone would leave fewer): on the
+/// shared robot links at 8 balls, 500 points gave protrusions of 9.8% of
+/// the diagonal where 5 000 gave 7.0%.
+pub const AUTO_MIN_POINTS: u64 = 3_000;
+
 /// The `--count` search brackets the offset with this coarser spacing
 /// (times the offset), then settles it at [`AUTO_SPACING`]: each step of
 /// the search is a whole run, and at twice the spacing it is about a
@@ -148,7 +154,8 @@ pub fn follows_offset(settings: &Settings) -> bool {
 /// assert_eq!(ballcover::sample::spacing(&m, &s, 0.1).unwrap(), None);
 /// let surface = Settings { target: CoverTarget::Surface, ..s };
 /// let (spacing, grown) = ballcover::sample::spacing(&m, &surface, 0.1).unwrap().unwrap();
-/// assert!((spacing - 0.1 * ballcover::sample::AUTO_SPACING).abs() < 1e-12 && !grown);
+/// // 1.5 times the offset, or finer where that leaves few points (here).
+/// assert!(spacing <= 0.1 * ballcover::sample::AUTO_SPACING && !grown);
 /// ```
 pub fn spacing(
     mesh: &ValidMesh,
@@ -170,12 +177,21 @@ fn spacing_at(
         Spacing::Off => Ok(None),
         Spacing::Auto if settings.target == CoverTarget::Vertices => Ok(None),
         Spacing::Auto => {
-            let eps = eps * auto_factor;
+            let s = eps * auto_factor;
             let limit = settings.limits.auto_sample_points;
-            if estimate_points(mesh, eps, limit) <= limit {
-                return Ok(Some((eps, false)));
+            let n = estimate_points(mesh, s, limit);
+            if n > limit {
+                return Ok(spacing_for_points(mesh, limit).map(|t| (t.max(s), true)));
             }
-            Ok(spacing_for_points(mesh, limit).map(|s| (s.max(eps), true)))
+            // At a large offset the spacing above leaves few points, whose
+            // poles follow the medial axis poorly: the final spacing is
+            // finer there, down to about AUTO_MIN_POINTS points.
+            if auto_factor == AUTO_SPACING && n < AUTO_MIN_POINTS {
+                if let Some(t) = spacing_for_points(mesh, AUTO_MIN_POINTS) {
+                    return Ok(Some((t.min(s), false)));
+                }
+            }
+            Ok(Some((s, false)))
         }
         Spacing::Max(o) => {
             let s = o.length(longest);
