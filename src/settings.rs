@@ -44,6 +44,12 @@ pub enum SettingsError {
         "the scale must be a finite number > 0 (0.001 turns millimetres into metres), got {0}"
     )]
     BadScale(f64),
+    /// A HiGHS time limit in a build without HiGHS.
+    #[error(
+        "a HiGHS time limit (--highs-time-limit) needs HiGHS, and this build has none: {}",
+        crate::cover::HIGHS_BUILD_HINT
+    )]
+    NoHighs,
     /// A tolerance is negative, NaN or infinite.
     #[error("tolerance `{name}` must be a finite number >= 0, got {value}")]
     BadTolerance {
@@ -505,5 +511,66 @@ impl Settings {
             return Err(SettingsError::BadScale(self.scale));
         }
         Ok(())
+    }
+}
+
+/// The set-cover engine and its time budgets as every command that computes
+/// balls takes them (`--engine`, `--time-limit`, `--highs-time-limit`).
+/// The CLI and the Python package both put them into [`Settings`] through
+/// [`SolverOptions::apply`], so that the two check and default them alike.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolverOptions {
+    /// The exact and LP engine. Default [`Engine::BranchAndBound`](crate::cover::Engine::BranchAndBound) (`rust`).
+    pub engine: crate::cover::Engine,
+    /// Wall-clock limit of all the set covers of one call together, in
+    /// seconds. Default [`CoverSettings::time_limit_s`](crate::cover::CoverSettings::time_limit_s)'s.
+    pub time_limit_s: f64,
+    /// With the HiGHS engine, the limit of each HiGHS solve, in seconds;
+    /// `None` keeps [`CoverSettings::highs_time_limit_s`](crate::cover::CoverSettings::highs_time_limit_s)'s default.
+    pub highs_time_limit_s: Option<f64>,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        let c = crate::cover::CoverSettings::default();
+        SolverOptions {
+            engine: c.engine,
+            time_limit_s: c.time_limit_s,
+            highs_time_limit_s: None,
+        }
+    }
+}
+
+impl SolverOptions {
+    /// Puts the engine and its budgets into `settings`. A HiGHS time limit
+    /// is an error in a build without HiGHS ([`SettingsError::NoHighs`]);
+    /// with HiGHS built but another engine chosen it only does nothing, and
+    /// the returned warning says so.
+    ///
+    /// ```
+    /// use ballcover::settings::{Settings, SolverOptions};
+    /// let mut s = Settings::default();
+    /// let o = SolverOptions { time_limit_s: 5.0, ..SolverOptions::default() };
+    /// assert_eq!(o.apply(&mut s).unwrap(), None);
+    /// assert_eq!(s.cover.time_limit_s, 5.0);
+    /// ```
+    pub fn apply(&self, settings: &mut Settings) -> Result<Option<String>, SettingsError> {
+        use crate::cover::Engine;
+        settings.cover.engine = self.engine;
+        settings.cover.time_limit_s = self.time_limit_s;
+        let mut warning = None;
+        if let Some(t) = self.highs_time_limit_s {
+            if !Engine::Highs.available() {
+                return Err(SettingsError::NoHighs);
+            }
+            if self.engine != Engine::Highs {
+                warning = Some(
+                    "a HiGHS time limit (--highs-time-limit) has no effect without the HiGHS engine (--engine highs)"
+                        .to_string(),
+                );
+            }
+            settings.cover.highs_time_limit_s = t;
+        }
+        Ok(warning)
     }
 }

@@ -335,23 +335,17 @@ struct SolverArgs {
 }
 
 impl SolverArgs {
-    /// Puts the engine and its budgets into `settings`. A HiGHS time limit
-    /// without HiGHS is an error in a build without it, a warning otherwise.
+    /// Puts the engine and its budgets into `settings` (through the
+    /// library's [`ballcover::settings::SolverOptions`], as Python does);
+    /// prints the warning a HiGHS time limit without HiGHS gets.
     fn apply(&self, settings: &mut Settings) -> anyhow::Result<()> {
-        use ballcover::cover::Engine;
-        settings.cover.engine = self.engine;
-        settings.cover.time_limit_s = self.time_limit;
-        if let Some(t) = self.highs_time_limit {
-            if !Engine::Highs.available() {
-                bail!(
-                    "--highs-time-limit needs HiGHS, and this build has none: {}",
-                    ballcover::cover::HIGHS_BUILD_HINT
-                );
-            }
-            if self.engine != Engine::Highs {
-                eprintln!("warning: --highs-time-limit has no effect without --engine highs");
-            }
-            settings.cover.highs_time_limit_s = t;
+        let options = ballcover::settings::SolverOptions {
+            engine: self.engine,
+            time_limit_s: self.time_limit,
+            highs_time_limit_s: self.highs_time_limit,
+        };
+        if let Some(w) = options.apply(settings)? {
+            eprintln!("warning: {w}");
         }
         Ok(())
     }
@@ -898,16 +892,10 @@ impl ComputeArgs {
         ballcover::pipeline::Approximation,
         Option<ballcover::pipeline::CountSearch>,
     )> {
-        Ok(match self.count {
-            None => {
-                warn_if_offset_too_large(settings.offset, mesh);
-                (ballcover::pipeline::approx(mesh, settings)?, None)
-            }
-            Some(n) => {
-                let (a, s) = ballcover::pipeline::approx_count(mesh, settings, n)?;
-                (a, Some(s))
-            }
-        })
+        if self.count.is_none() {
+            warn_if_offset_too_large(settings.offset, mesh);
+        }
+        Ok(ballcover::pipeline::compute(mesh, settings, self.count)?)
     }
 }
 
@@ -1125,10 +1113,7 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
     finish_progress();
     let mut out = report_stream(to_stdout);
     if args.json {
-        let mut v = serde_json::to_value(&a.report)?;
-        if let Some(s) = &search {
-            v["count_search"] = serde_json::to_value(s)?;
-        }
+        let v = ballcover::pipeline::report_json(&a.report, search.as_ref());
         serde_json::to_writer_pretty(&mut out, &v)?;
         writeln!(out)?;
     } else {
@@ -1420,48 +1405,23 @@ fn verify(args: VerifyArgs) -> anyhow::Result<ExitCode> {
             balls.len()
         );
     }
-    let m = mesh.mesh();
-    let check = ballcover::certify::verify::VerifySettings {
-        on_surface_relative: settings.tolerances.on_surface_relative,
-        surface: args.cover == ballcover::settings::CoverTarget::Surface,
-        max_radius: None,
-        inside: ballcover::pipeline::inside_rule(&mesh),
+    let settings = Settings {
+        target: args.cover,
+        ..settings
     };
-    let v = ballcover::certify::verify::verify_cover(&m.positions, &m.triangles, balls, &check);
-    let q = ballcover::certify::metrics::quality(
-        &m.positions,
-        &m.triangles,
-        mesh.report().volume,
-        balls,
-        &ballcover::certify::metrics::MetricSettings::default(),
-        ballcover::pipeline::inside_rule(&mesh),
-    );
+    let m = mesh.mesh();
+    let (v, q) = ballcover::pipeline::verify_balls(&mesh, balls, &settings);
     finish_progress();
     let mut out = std::io::stdout().lock();
     if args.json {
-        serde_json::to_writer_pretty(
-            &mut out,
-            &serde_json::json!({
-                "ball_count": v.balls,
-                "ball_file": {
-                    "format": file.format.to_string(),
-                    "ballcover_version": file.info.ballcover_version,
-                    "source": file.info.source,
-                    "source_matches": source_matches,
-                },
-                "coverage": {
-                    "points": v.vertices,
-                    "uncovered": v.uncovered_vertices,
-                    "first_uncovered": v.first_uncovered_vertex,
-                    "worst_margin": v.worst_margin,
-                },
-                "centres_outside": v.centres_outside,
-                "first_centre_outside": v.first_centre_outside,
-                "verdict": &v,
-                "quality": q,
-                "valid": v.valid,
-            }),
-        )?;
+        let mut json = ballcover::pipeline::verify_json(&v, &q);
+        json["ball_file"] = serde_json::json!({
+            "format": file.format.to_string(),
+            "ballcover_version": file.info.ballcover_version,
+            "source": file.info.source,
+            "source_matches": source_matches,
+        });
+        serde_json::to_writer_pretty(&mut out, &json)?;
         writeln!(out)?;
     } else {
         let mut from = String::new();

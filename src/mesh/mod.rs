@@ -13,7 +13,7 @@ use std::fmt;
 
 pub use intersect::self_intersecting_triangles;
 pub use merge::{merge_close_vertices, snap_tiny_coordinates};
-pub use read::{read_bytes, read_path, At, MeshFormat, ReadError};
+pub use read::{read_arrays, read_bytes, read_path, At, MeshFormat, ReadError};
 pub use repair::{InsideMethod, Repair, RepairKind};
 pub use validate::{validate, validate_with, CheckReport, Defect, DefectKind};
 
@@ -254,6 +254,21 @@ pub fn load_bytes(
     settings: &Settings,
 ) -> Result<TriMesh, ReadError> {
     let mut mesh = read_bytes(bytes, format, source_name, &settings.limits)?;
+    clean(&mut mesh, settings);
+    Ok(mesh)
+}
+
+/// As [`load`], from vertex and face arrays in memory ([`read_arrays`]):
+/// the Python package's way in, so that a mesh handed over as arrays gets
+/// the same scaling, snapping and merging as the same mesh read from a file
+/// (and so the same balls).
+pub fn load_arrays(
+    positions: &[Point3],
+    faces: &[[i64; 3]],
+    source_name: &str,
+    settings: &Settings,
+) -> Result<TriMesh, ReadError> {
+    let mut mesh = read_arrays(positions, faces, source_name, &settings.limits)?;
     clean(&mut mesh, settings);
     Ok(mesh)
 }

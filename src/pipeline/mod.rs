@@ -166,6 +166,94 @@ pub fn approx(mesh: &ValidMesh, settings: &Settings) -> Result<Approximation, Pi
     verified(mesh, settings, cover_candidates(mesh, &c, settings)?)
 }
 
+/// The balls at `settings.offset`, or with `count` the balls at the
+/// smallest offset whose result has at most that many ([`approx_count`]),
+/// with how the search went: what `approx` and `render` compute, and what
+/// the Python package's `cover()` calls.
+///
+/// ```
+/// use ballcover::{mesh::ValidMesh, pipeline::compute, shapes, Settings};
+/// let s = Settings { quality: None, count_precision: 0.05, ..Settings::default() };
+/// let torus = ValidMesh::new(shapes::torus(2.0, 0.5, 24, 12), &s).unwrap();
+/// let (a, search) = compute(&torus, &s, Some(10)).unwrap();
+/// assert!(a.report.balls <= 10 && search.is_some());
+/// assert!(compute(&torus, &s, None).unwrap().1.is_none());
+/// ```
+pub fn compute(
+    mesh: &ValidMesh,
+    settings: &Settings,
+    count: Option<usize>,
+) -> Result<(Approximation, Option<CountSearch>), PipelineError> {
+    Ok(match count {
+        None => (approx(mesh, settings)?, None),
+        Some(n) => {
+            let (a, s) = approx_count(mesh, settings, n)?;
+            (a, Some(s))
+        }
+    })
+}
+
+/// The report as `approx --json` prints it (and as ball files and the
+/// Python package carry it): the [`ApproxReport`]'s fields, with
+/// `count_search` when the offset came from a `--count` search.
+pub fn report_json(report: &ApproxReport, search: Option<&CountSearch>) -> serde_json::Value {
+    // Serializing plain data into a `Value` cannot fail (no maps with
+    // non-string keys, no failing `Serialize` impls).
+    let mut v = serde_json::to_value(report).expect("the report serializes");
+    if let Some(s) = search {
+        v["count_search"] = serde_json::to_value(s).expect("the search serializes");
+    }
+    v
+}
+
+/// Checks balls from anywhere (a file, another tool, a user's arrays)
+/// against a mesh as `ballcover verify` does: [`verify_cover`] with the
+/// mesh's inside rule and `settings`' surface tolerance and target, no
+/// radius limit; and the quality figures, with default sampling.
+pub fn verify_balls(
+    mesh: &ValidMesh,
+    balls: &[Ball],
+    settings: &Settings,
+) -> (CoverVerdict, Quality) {
+    let m = mesh.mesh();
+    let check = VerifySettings {
+        on_surface_relative: settings.tolerances.on_surface_relative,
+        surface: settings.target == CoverTarget::Surface,
+        max_radius: None,
+        inside: inside_rule(mesh),
+    };
+    let v = verify_cover(&m.positions, &m.triangles, balls, &check);
+    let q = quality(
+        &m.positions,
+        &m.triangles,
+        mesh.report().volume,
+        balls,
+        &crate::certify::metrics::MetricSettings::default(),
+        inside_rule(mesh),
+    );
+    (v, q)
+}
+
+/// `verify --json`'s fields for a verdict and its quality figures, less
+/// `ball_file` (which only a file has): the CLI adds that, the Python
+/// package returns this.
+pub fn verify_json(v: &CoverVerdict, q: &Quality) -> serde_json::Value {
+    serde_json::json!({
+        "ball_count": v.balls,
+        "coverage": {
+            "points": v.vertices,
+            "uncovered": v.uncovered_vertices,
+            "first_uncovered": v.first_uncovered_vertex,
+            "worst_margin": v.worst_margin,
+        },
+        "centres_outside": v.centres_outside,
+        "first_centre_outside": v.first_centre_outside,
+        "verdict": v,
+        "quality": q,
+        "valid": v.valid,
+    })
+}
+
 /// The rule the independent checks decide centres by: the paper's parity
 /// for a mesh on the exact path, else the winding number.
 ///

@@ -292,6 +292,15 @@ pub enum ReadError {
         /// The type as written.
         type_name: String,
     },
+    /// Vertex and face arrays handed over in memory ([`read_arrays`]) that
+    /// are not a mesh: a face index out of range, more rows than the limits.
+    #[error("{source_name}: {problem}")]
+    BadArray {
+        /// Display name of the arrays' source.
+        source_name: String,
+        /// What is wrong, with the row and column.
+        problem: String,
+    },
     /// Any other syntax error: an unknown statement, a misplaced keyword.
     #[error("{source_name}: {at}: {problem}; expected {expected}")]
     Malformed {
@@ -323,6 +332,7 @@ impl ReadError {
             | ReadError::CountExceedsData { source_name, .. }
             | ReadError::SizeMismatch { source_name, .. }
             | ReadError::UnsupportedPlyType { source_name, .. }
+            | ReadError::BadArray { source_name, .. }
             | ReadError::Malformed { source_name, .. } => source_name,
         }
     }
@@ -343,6 +353,7 @@ impl ReadError {
             ReadError::Io { .. }
             | ReadError::IsFolder { .. }
             | ReadError::UnknownFormat { .. }
+            | ReadError::BadArray { .. }
             | ReadError::FileTooLarge { .. } => None,
         }
     }
@@ -422,7 +433,76 @@ pub fn read_bytes(
             MeshFormat::Off => off::parse(bytes, &ctx)?,
         }
     };
-    weld::finish(raw, format, &ctx)
+    weld::finish(raw, Some(format), &ctx)
+}
+
+/// Reads a mesh from arrays in memory: vertex positions and triangles as
+/// indices into them (0-based), as NumPy users hold a mesh. The result is
+/// what a file with these records would give: bit-identical positions
+/// welded, unreferenced vertices dropped, the provenance's vertex and face
+/// records being the rows of the arrays. Indices are checked here, so that
+/// a bad row is an error naming it rather than a panic later; NaN and
+/// infinite coordinates are kept for validation to report, as from a file.
+///
+/// ```
+/// use ballcover::mesh::read_arrays;
+/// use ballcover::settings::Limits;
+/// let v = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]];
+/// let f = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 4]];
+/// let m = read_arrays(&v, &f, "<arrays>", &Limits::default()).unwrap();
+/// assert_eq!((m.positions.len(), m.triangles[3]), (4, [1, 2, 3]));
+/// let e = read_arrays(&v, &[[0, 1, 5]], "<arrays>", &Limits::default()).unwrap_err();
+/// assert!(e.to_string().contains("faces[0, 2] = 5 is out of range"), "{e}");
+/// ```
+pub fn read_arrays(
+    positions: &[[f64; 3]],
+    faces: &[[i64; 3]],
+    source_name: &str,
+    limits: &Limits,
+) -> Result<TriMesh, ReadError> {
+    let bad = |problem: String| ReadError::BadArray {
+        source_name: source_name.to_string(),
+        problem,
+    };
+    // The same caps as the readers: indices and face numbers fit in `u32`.
+    let max_vertices = limits.max_vertices.min(u32::MAX as u64 - 1);
+    let max_faces = limits.max_faces.min(u32::MAX as u64 - 1);
+    for (what, count, limit) in [
+        ("vertices", positions.len() as u64, max_vertices),
+        ("faces", faces.len() as u64, max_faces),
+    ] {
+        if count > limit {
+            return Err(bad(format!(
+                "{count} {what} is more than the limit of {limit} (limits.max_{what})"
+            )));
+        }
+    }
+    let n = positions.len() as i64;
+    let mut raw = weld::Raw::new(false);
+    raw.positions = positions.to_vec();
+    raw.indices.reserve(3 * faces.len());
+    for (row, face) in faces.iter().enumerate() {
+        raw.begin_face(row as u64);
+        for (column, &i) in face.iter().enumerate() {
+            if !(0..n).contains(&i) {
+                let expected = if n == 0 {
+                    "no index at all (there are no vertices)".to_string()
+                } else {
+                    format!("0..={}", n - 1)
+                };
+                return Err(bad(format!(
+                    "faces[{row}, {column}] = {i} is out of range: there are {n} vertices, so expected {expected}"
+                )));
+            }
+            raw.indices.push(i as u32);
+        }
+    }
+    let ctx = Ctx {
+        source_name,
+        max_vertices,
+        max_faces,
+    };
+    weld::finish(raw, None, &ctx)
 }
 
 /// What every reader needs: the source name for messages and the limits.

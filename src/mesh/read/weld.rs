@@ -102,7 +102,11 @@ fn canonical(x: f64) -> f64 {
 }
 
 /// Checks the indices, welds, triangulates and fills the provenance.
-pub(crate) fn finish(raw: Raw, format: MeshFormat, ctx: &Ctx) -> Result<TriMesh, ReadError> {
+pub(crate) fn finish(
+    raw: Raw,
+    format: Option<MeshFormat>,
+    ctx: &Ctx,
+) -> Result<TriMesh, ReadError> {
     let n = raw.positions.len();
     // Indices: every reader stores 0-based record numbers; check the range here.
     if let Some(pos) = raw.indices.iter().position(|&i| i as usize >= n) {
@@ -211,7 +215,7 @@ pub(crate) fn finish(raw: Raw, format: MeshFormat, ctx: &Ctx) -> Result<TriMesh,
         triangles,
         provenance: Provenance {
             source: ctx.src(),
-            format: Some(format),
+            format,
             stored_vertices: n,
             stored_faces: faces,
             vertex_record,
