@@ -54,6 +54,7 @@ __all__ = [
     "check",
     "cover",
     "cover_file",
+    "dataset_row",
     "verify",
     "robot",
     "BallcoverError",
@@ -198,6 +199,20 @@ def _count_text(count: Any) -> Optional[str]:
         raise SettingsError(f"count: expected a whole number, got {count!r}") from None
 
 
+def _threads(threads: Any) -> Optional[int]:
+    if threads is None:
+        return None
+    if isinstance(threads, bool):
+        raise SettingsError(f"threads: expected a whole number, got {threads!r}")
+    try:
+        n = operator.index(threads)
+    except TypeError:
+        raise SettingsError(f"threads: expected a whole number, got {threads!r}") from None
+    if n < 1:
+        raise SettingsError(f"threads must be at least 1 (or None for one per core), got {n}")
+    return n
+
+
 def _choice(value: Any, name: str) -> str:
     if not isinstance(value, str):
         raise SettingsError(f"{name}: expected a text, got {value!r}")
@@ -322,6 +337,7 @@ def cover(
     scale: float = 1.0,
     metrics: bool = True,
     source: Optional[str] = None,
+    threads: Optional[int] = None,
 ) -> Cover:
     """Covers a mesh with few balls: ``ballcover approx`` on arrays.
 
@@ -346,6 +362,10 @@ def cover(
     - ``metrics``: compute the quality figures (surface coverage,
       protrusion, volume ratio; default on, as ``approx``); off is faster.
     - ``source``: the name messages give the mesh (default ``<arrays>``).
+    - ``threads``: threads for this call. ``None`` (default): the library's
+      shared pool, one thread per core, which one call keeps busy.
+      ``threads=1``: a thread of its own, so that several Python threads
+      (the GIL is released) each cover a mesh on their own core.
 
     Returns a :class:`Cover`. The balls passed the library's independent
     check (every vertex covered, every centre inside) before they are
@@ -369,6 +389,7 @@ def cover(
         _choice(inside, "inside"),
         float(scale),
         bool(metrics),
+        _threads(threads),
     )
     _warn(warns)
     return Cover(centers=centers, radii=radii, report=json.loads(report), source=name)
@@ -387,6 +408,38 @@ def cover_file(
     v, f = load(path, scale, format=format)
     options.setdefault("source", str(path))
     return cover(v, f, **options)
+
+
+#: The columns of :func:`dataset_row` beside ``mesh``, ``error``,
+#: ``wall_seconds`` and ``worker``.
+ROW_COLUMNS = ["points", "balls", "lower_bound", "greedy", "optimal", "offset", "offset_percent",
+               "surface_coverage", "max_protrusion", "seconds"]
+
+
+def dataset_row(path: Union[str, "os.PathLike[str]"], **options: Any) -> Dict[str, Any]:
+    """One mesh file as one row of a dataset's table: :func:`cover_file`
+    with ``options``, then :meth:`Cover.row`, plus ``error`` (``None``, or
+    why ballcover refused or could not read the file: one broken file does
+    not sink a dataset), ``wall_seconds`` (reading and covering) and
+    ``worker`` (host and process that ran it). The task function of the
+    dataset recipe (``recipes/dask_dataset.py``): being in the package, it
+    is importable wherever ballcover is installed, as on every worker."""
+    import socket
+    import time
+
+    t = time.perf_counter()
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", BallcoverWarning)
+            row = cover_file(path, **options).row()
+        row["warnings"] = [str(w.message) for w in caught]
+        row["error"] = None
+    except BallcoverError as e:
+        row = {"mesh": str(path), **{c: None for c in ROW_COLUMNS}, "warnings": []}
+        row["error"] = f"{type(e).__name__}: {str(e).splitlines()[0]}"
+    row["wall_seconds"] = time.perf_counter() - t
+    row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
+    return row
 
 
 def verify(
@@ -452,6 +505,7 @@ def robot(
     engine: str = "rust",
     time_limit: Optional[float] = None,
     highs_time_limit: Optional[float] = None,
+    threads: Optional[int] = None,
 ) -> RobotCover:
     """Covers every link of a robot (URDF) with balls in the link's own
     frame: ``ballcover robot``, with its options and defaults.
@@ -467,6 +521,7 @@ def robot(
       (then ``ROS_PACKAGE_PATH`` is searched).
     - ``output``: a folder to write the spherized URDF, cuRobo YAML, SRDF,
       one-ball URDF and ``balls.json`` to (nothing is written otherwise).
+    - ``threads``: as for :func:`cover`.
 
     Returns a :class:`RobotCover`.
     """
@@ -489,6 +544,7 @@ def robot(
         _choice(engine, "engine"),
         _option_text(time_limit, "time_limit"),
         _option_text(highs_time_limit, "highs_time_limit"),
+        _threads(threads),
     )
     _warn(warns)
     return RobotCover(

@@ -34,6 +34,7 @@ def cover(
     inside: str,
     scale: float,
     metrics: bool,
+    threads: Optional[int],
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], str, List[str]]: ...
 def verify(
     vertices: npt.NDArray[np.float64],
@@ -61,6 +62,7 @@ def robot(
     engine: str,
     time_limit: Optional[str],
     highs_time_limit: Optional[str],
+    threads: Optional[int],
 ) -> Tuple[
     List[Tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64]]], str, List[str], List[str]
 ]: ...

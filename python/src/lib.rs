@@ -190,6 +190,28 @@ fn solver(
     options.apply(settings).map_err(settings_error)
 }
 
+/// Runs `work` on `threads` threads of its own (a pool for this call), or
+/// on the library's shared pool (one thread per core) when `None`. With
+/// `Some(1)`, Python threads that each cover a mesh run side by side
+/// instead of queueing on the shared pool.
+fn on_threads<T: Send>(
+    threads: Option<usize>,
+    work: impl FnOnce() -> Result<T, Failure> + Send,
+) -> Result<T, Failure> {
+    match threads {
+        None => work(),
+        Some(0) => Err(Failure::new(
+            "SettingsError",
+            "threads must be at least 1 (or None for one per core)",
+        )),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| Failure::new("InternalError", format!("cannot start {n} threads: {e}")))?
+            .install(work),
+    }
+}
+
 fn valid(mesh: TriMesh, settings: &Settings) -> Result<ValidMesh, Failure> {
     ValidMesh::new(mesh, settings).map_err(invalid_mesh)
 }
@@ -285,7 +307,7 @@ type CoverOut<'py> = (
 /// `ballcover approx` on arrays.
 #[pyfunction]
 #[pyo3(signature = (vertices, faces, source, offset, count, cover, engine, time_limit,
-                    highs_time_limit, fix_orientation, inside, scale, metrics))]
+                    highs_time_limit, fix_orientation, inside, scale, metrics, threads))]
 #[allow(clippy::too_many_arguments)]
 fn cover<'py>(
     py: Python<'py>,
@@ -302,6 +324,7 @@ fn cover<'py>(
     inside: &str,
     scale: f64,
     metrics: bool,
+    threads: Option<usize>,
 ) -> PyResult<CoverOut<'py>> {
     let input = (points(&vertices, "vertices"), self::faces(&faces));
     let run = move || -> Result<(Vec<Ball>, String, Vec<String>), Failure> {
@@ -343,7 +366,9 @@ fn cover<'py>(
         warnings.extend(a.report.warnings.iter().cloned());
         Ok((a.balls, report.to_string(), warnings))
     };
-    let (balls, report, warnings) = py.detach(run).map_err(|f| f.into_pyerr(py))?;
+    let (balls, report, warnings) = py
+        .detach(|| on_threads(threads, run))
+        .map_err(|f| f.into_pyerr(py))?;
     let (c, r) = balls_out(py, &balls);
     Ok((c, r, report, warnings))
 }
@@ -405,7 +430,7 @@ type RobotOut<'py> = (Vec<LinkOut<'py>>, String, Vec<String>, Vec<String>);
 #[pyfunction]
 #[pyo3(signature = (urdf, output, geometry, offset, count, link_count, link_offset,
                     skip_link, skip_missing, package, cover, engine, time_limit,
-                    highs_time_limit))]
+                    highs_time_limit, threads))]
 #[pyo3(name = "robot")]
 #[allow(clippy::too_many_arguments)]
 fn spherize_robot<'py>(
@@ -424,6 +449,7 @@ fn spherize_robot<'py>(
     engine: &str,
     time_limit: Option<&str>,
     highs_time_limit: Option<&str>,
+    threads: Option<usize>,
 ) -> PyResult<RobotOut<'py>> {
     let run = move || -> Result<(robot::RobotResult, String, Vec<String>, Vec<String>), Failure> {
         let geometry = match geometry {
@@ -478,7 +504,9 @@ fn spherize_robot<'py>(
         let json = robot::write::balls_json(&result);
         Ok((result, json, written, warnings))
     };
-    let (result, json, written, warnings) = py.detach(run).map_err(|f| f.into_pyerr(py))?;
+    let (result, json, written, warnings) = py
+        .detach(|| on_threads(threads, run))
+        .map_err(|f| f.into_pyerr(py))?;
     let links = result
         .links
         .iter()
