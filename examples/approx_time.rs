@@ -19,10 +19,13 @@ fn main() {
         std::process::exit(2);
     };
     let offset = args.get(2).map_or("1%", String::as_str);
-    let runs: usize = args.get(3).map_or(Ok(5), |r| r.parse()).unwrap_or_else(|e| {
-        eprintln!("RUNS: {e}");
-        std::process::exit(2)
-    });
+    let runs: usize = args
+        .get(3)
+        .map_or(Ok(5), |r| r.parse())
+        .unwrap_or_else(|e| {
+            eprintln!("RUNS: {e}");
+            std::process::exit(2)
+        });
     let settings = Settings {
         offset: offset.parse().unwrap_or_else(|e| {
             eprintln!("{e}");
