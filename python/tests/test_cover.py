@@ -71,7 +71,7 @@ def test_verify_says_when_balls_do_not_cover():
 
 
 def test_trimesh_input():
-    trimesh = pytest.importorskip("trimesh")  # a declared test dependency: CI installs it
+    import trimesh  # a declared test dependency (CI installs it): missing, the test fails
     path = mesh_path("organic/bunny_closed_1839v.obj")
     v, f = ballcover.load(path)
     # The same arrays as a Trimesh give the same balls.

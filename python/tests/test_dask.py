@@ -34,7 +34,7 @@ def load_recipe():
 
 
 def test_recipe_on_two_workers():
-    pytest.importorskip("distributed")  # a declared test dependency: CI installs it
+    # A declared test dependency (CI installs it): missing, the test fails.
     from distributed import Client, LocalCluster
 
     recipe = load_recipe()
