@@ -44,6 +44,16 @@ pub enum SettingsError {
         "the scale must be a finite number > 0 (0.001 turns millimetres into metres), got {0}"
     )]
     BadScale(f64),
+    /// A [`RoundSettings`] field out of range.
+    #[error("setting `rounds.{name}` must be {want}, got {value}")]
+    BadRounds {
+        /// The field.
+        name: &'static str,
+        /// The range it must be in.
+        want: &'static str,
+        /// The value given.
+        value: f64,
+    },
     /// A tolerance is negative, NaN or infinite.
     #[error("tolerance `{name}` must be a finite number >= 0, got {value}")]
     BadTolerance {
@@ -71,6 +81,37 @@ impl Default for Limits {
             max_vertices: 20_000_000,
             max_faces: 40_000_000,
             max_file_bytes: 4 << 30,
+        }
+    }
+}
+
+/// When the vertex cover is solved in rounds of points
+/// ([`crate::pipeline::rounds`]): the first round covers the first point of
+/// each grid cell `cell_of_offset` times the offset wide, and the points
+/// the balls leave uncovered join the next. Used only when that subset
+/// holds at most `max_fraction` of the points (large offsets against the
+/// point spacing, where the whole incidence matrix is huge); otherwise the
+/// set cover is solved once over all points. The result is a cover of
+/// every point either way, and its bounds are proven.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RoundSettings {
+    /// Grid cell width as a fraction of the offset. Default `0.3` (on the
+    /// SO-ARM101's CAD parts at 5 mm, 0.3 took the least time of 0.3, 0.5,
+    /// 0.7, 1 and 1.5); `0` turns the rounds off. Must be finite and
+    /// `>= 0`.
+    pub cell_of_offset: f64,
+    /// The rounds are used when the first round's points are at most this
+    /// fraction of all points. Default `0.125` (the shared bunny and dragon
+    /// at the paper's offsets, up to 3%, stay above it: their tables are
+    /// solved once); must be in `(0, 1]`.
+    pub max_fraction: f64,
+}
+
+impl Default for RoundSettings {
+    fn default() -> Self {
+        RoundSettings {
+            cell_of_offset: 0.3,
+            max_fraction: 0.125,
         }
     }
 }
@@ -437,6 +478,9 @@ pub struct Settings {
     /// the scaled units. Default `1`; must be finite and positive.
     #[serde(default = "default_scale")]
     pub scale: f64,
+    /// When the vertex cover is solved in rounds of points (large offsets).
+    #[serde(default)]
+    pub rounds: RoundSettings,
 }
 
 fn default_scale() -> f64 {
@@ -461,6 +505,7 @@ impl Default for Settings {
             count_precision: default_count_precision(),
             inside: InsideChoice::Auto,
             scale: default_scale(),
+            rounds: RoundSettings::default(),
         }
     }
 }
@@ -503,6 +548,21 @@ impl Settings {
         }
         if !(self.scale.is_finite() && self.scale > 0.0) {
             return Err(SettingsError::BadScale(self.scale));
+        }
+        let r = &self.rounds;
+        if !(r.cell_of_offset.is_finite() && r.cell_of_offset >= 0.0) {
+            return Err(SettingsError::BadRounds {
+                name: "cell_of_offset",
+                want: "a finite number >= 0",
+                value: r.cell_of_offset,
+            });
+        }
+        if !(r.max_fraction > 0.0 && r.max_fraction <= 1.0) {
+            return Err(SettingsError::BadRounds {
+                name: "max_fraction",
+                want: "in (0, 1]",
+                value: r.max_fraction,
+            });
         }
         Ok(())
     }

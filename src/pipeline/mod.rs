@@ -11,9 +11,11 @@
 //! [`approx_count`] and every row of [`table`] gets what is left of it.
 
 mod count;
+pub mod rounds;
 mod surface;
 
 pub use count::{approx_count, CountSearch};
+pub use rounds::RoundStats;
 
 use crate::candidates::{candidates, CandidateStats, Candidates, CandidatesError};
 use crate::certify::inside::InsideRule;
@@ -117,6 +119,10 @@ pub struct ApproxReport {
     /// With `--cover surface`: balls added for triangles that no candidate
     /// contains (included in `candidates`).
     pub surface_extra_candidates: usize,
+    /// When the vertex cover was solved in rounds of points
+    /// ([`rounds`]): how many, and on how many points (`nonzeros` is then
+    /// the last round's; `greedy_balls` is not computed).
+    pub rounds: Option<RoundStats>,
     /// Quality of the chosen balls (surface coverage, protrusion, volume
     /// ratio), when `Settings::quality` asks for it.
     pub quality: Option<Quality>,
@@ -249,12 +255,27 @@ pub fn cover_candidates(
 ) -> Result<Approximation, PipelineError> {
     let eps = c.stats.eps;
     let t0 = Instant::now();
-    let (inst, all_balls) = cover_instance(mesh, c, settings.target)?;
+    let first = match settings.target {
+        CoverTarget::Vertices => rounds::first_round(&mesh.mesh().positions, eps, settings),
+        CoverTarget::Surface => None,
+    };
+    let by_rounds = match first {
+        Some(first) => rounds::solve_by_rounds(&mesh.mesh().positions, c, settings, first)?,
+        None => None,
+    };
+    let (res, all_balls, round_stats, incidence_ms, cover_ms) = match by_rounds {
+        // The rounds interleave building and solving: their time is all
+        // the cover's.
+        Some((res, stats)) => (res, c.balls.clone(), Some(stats), 0.0, ms(t0)),
+        None => {
+            let (inst, all_balls) = cover_instance(mesh, c, settings.target)?;
+            let incidence_ms = ms(t0);
+            let t1 = Instant::now();
+            let res = cover::solve(&inst, &settings.cover);
+            (res, all_balls, None, incidence_ms, ms(t1))
+        }
+    };
     let extra = all_balls.len() - c.balls.len();
-    let incidence_ms = ms(t0);
-    let t1 = Instant::now();
-    let res = cover::solve(&inst, &settings.cover);
-    let cover_ms = ms(t1);
     let balls: Vec<Ball> = res.chosen.iter().map(|&b| all_balls[b as usize]).collect();
     let t2 = Instant::now();
     let m = mesh.mesh();
@@ -300,6 +321,7 @@ pub fn cover_candidates(
         nonzeros: res.nonzeros,
         target: settings.target,
         surface_extra_candidates: extra,
+        rounds: round_stats,
         warnings: bare_surface_warning(settings.target, quality.as_ref())
             .into_iter()
             .collect(),

@@ -23,6 +23,7 @@ use crate::geom::Ball;
 use crate::mesh::{InvalidMesh, ReadError, TriMesh, ValidMesh};
 use crate::pipeline::{
     approx, approx_count, cover_candidates, verified, Approximation, PipelineError,
+    PipelineTimings, RoundStats,
 };
 use crate::settings::{Offset, Settings};
 
@@ -335,8 +336,15 @@ pub struct LinkResult {
     pub surface_coverage: Option<f64>,
     /// Largest protrusion of the balls beyond the surface (metres).
     pub max_protrusion: Option<f64>,
-    /// Wall time of this link, seconds.
+    /// Wall time of this link, seconds (reading and checking its meshes,
+    /// and covering it).
     pub seconds: f64,
+    /// Reading, placing, joining and checking its meshes, seconds.
+    pub prepare_seconds: f64,
+    /// The pipeline's time per stage, when the link went through it.
+    pub timings_ms: Option<PipelineTimings>,
+    /// The set cover's rounds of points, when it was solved so.
+    pub rounds: Option<RoundStats>,
 }
 
 /// How `--count` split its budget.
@@ -719,7 +727,13 @@ fn pipeline_err(link: &Link) -> impl Fn(PipelineError) -> RobotError + '_ {
     }
 }
 
-fn result_of(link: &Link, solid: &LinkSolid, a: &Approximation, seconds: f64) -> LinkResult {
+fn result_of(
+    link: &Link,
+    solid: &LinkSolid,
+    a: &Approximation,
+    prepare_seconds: f64,
+    seconds: f64,
+) -> LinkResult {
     let q = a.report.quality.as_ref();
     LinkResult {
         name: link.name.clone(),
@@ -734,6 +748,9 @@ fn result_of(link: &Link, solid: &LinkSolid, a: &Approximation, seconds: f64) ->
         surface_coverage: q.map(|q| q.surface_coverage),
         max_protrusion: q.map(|q| q.max_protrusion),
         seconds,
+        prepare_seconds,
+        timings_ms: Some(a.report.timings_ms.clone()),
+        rounds: a.report.rounds.clone(),
     }
 }
 
@@ -760,6 +777,9 @@ fn cover_plan(
                 surface_coverage: None,
                 max_protrusion: None,
                 seconds: prep_s,
+                prepare_seconds: prep_s,
+                timings_ms: None,
+                rounds: None,
             },
             None,
         ),
@@ -777,22 +797,26 @@ fn cover_plan(
                 surface_coverage: Some(1.0),
                 max_protrusion: Some(0.0),
                 seconds: prep_s,
+                prepare_seconds: prep_s,
+                timings_ms: None,
+                rounds: None,
             },
             None,
         ),
         Plan::Fixed(solid, vm, s) => {
             let a = approx(vm, s).map_err(pipeline_err(link))?;
-            (result_of(link, solid, &a, secs(t)), None)
+            (result_of(link, solid, &a, prep_s, secs(t)), None)
         }
         Plan::Count(solid, vm, n) => {
             let (a, _) = approx_count(vm, &settings.pipeline, *n).map_err(pipeline_err(link))?;
-            (result_of(link, solid, &a, secs(t)), None)
+            (result_of(link, solid, &a, prep_s, secs(t)), None)
         }
         Plan::Budget(solid, vm) => {
             let c = candidates(vm, &settings.pipeline)
                 .map_err(|e| pipeline_err(link)(PipelineError::from(e)))?;
             let mut r = result_of_skeleton(link, solid);
             r.seconds = secs(t);
+            r.prepare_seconds = prep_s;
             (r, Some(c))
         }
     })
@@ -812,6 +836,9 @@ fn result_of_skeleton(link: &Link, solid: &LinkSolid) -> LinkResult {
         surface_coverage: None,
         max_protrusion: None,
         seconds: 0.0,
+        prepare_seconds: 0.0,
+        timings_ms: None,
+        rounds: None,
     }
 }
 
@@ -909,6 +936,7 @@ fn run_budget(
                 link,
                 solid,
                 &a,
+                results[*i].prepare_seconds,
                 results[*i].seconds + t.elapsed().as_secs_f64(),
             ))
         })
