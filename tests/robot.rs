@@ -196,15 +196,49 @@ fn check_outputs(dir: &Path, urdf: &Urdf, result: &RobotResult) {
             let robot::Geometry::Sphere { radius } = l.collision[0].geometry else {
                 panic!("not a sphere")
             };
-            // The one ball holds every ball of the link.
+            // The one ball holds every ball of the link, as written.
             let c = l.collision[0].origin.xyz;
+            let reach = |c: [f64; 3]| {
+                r.balls
+                    .iter()
+                    .map(|b| {
+                        let d: f64 = (0..3)
+                            .map(|k| (b.center[k] - c[k]).powi(2))
+                            .sum::<f64>()
+                            .sqrt();
+                        d + b.radius
+                    })
+                    .fold(0.0, f64::max)
+            };
+            assert!(
+                reach(c) <= radius,
+                "link {}: {} > {radius}",
+                l.name,
+                reach(c)
+            );
+            // No larger than the ball about the middle of the balls' box,
+            // and within Jung's factor of half the widest pair.
+            let mut lo = [f64::INFINITY; 3];
+            let mut hi = [f64::NEG_INFINITY; 3];
             for b in &r.balls {
-                let d: f64 = (0..3)
-                    .map(|k| (b.center[k] - c[k]).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
-                assert!(d + b.radius <= radius * (1.0 + 1e-9));
+                for k in 0..3 {
+                    lo[k] = lo[k].min(b.center[k] - b.radius);
+                    hi[k] = hi[k].max(b.center[k] + b.radius);
+                }
             }
+            let mid = std::array::from_fn(|k| 0.5 * (lo[k] + hi[k]));
+            assert!(radius <= reach(mid) * (1.0 + 1e-9), "link {}", l.name);
+            let mut widest: f64 = r.balls.iter().map(|b| b.radius).fold(0.0, f64::max);
+            for a in &r.balls {
+                for b in &r.balls {
+                    let d: f64 = (0..3)
+                        .map(|k| (a.center[k] - b.center[k]).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
+                    widest = widest.max(0.5 * (d + a.radius + b.radius));
+                }
+            }
+            assert!(radius <= 1.2248 * 1.002 * widest, "link {}", l.name);
         }
     }
     let yaml = std::fs::read_to_string(dir.join(&names[2])).unwrap();

@@ -2,6 +2,7 @@
 //! [`predicates`]) the exact predicates that are the only place where
 //! coordinates turn into decisions.
 
+pub mod enclose;
 pub mod exact_circumcenter;
 pub(crate) mod hilbert;
 pub mod kdtree;

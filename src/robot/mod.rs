@@ -19,6 +19,7 @@ use rayon::prelude::*;
 
 use crate::candidates::{candidates, Candidates};
 use crate::export::{fnv1a64, ExportError};
+use crate::geom::enclose::{enclosing_ball, EnclosingBall};
 use crate::geom::Ball;
 use crate::mesh::{InvalidMesh, ReadError, TriMesh, ValidMesh};
 use crate::pipeline::{
@@ -345,6 +346,9 @@ pub struct LinkResult {
     pub timings_ms: Option<PipelineTimings>,
     /// The set cover's rounds of points, when it was solved so.
     pub rounds: Option<RoundStats>,
+    /// The smallest ball (within the bound it carries) that holds all of
+    /// `balls`: the link's ball in `NAME_spherized_1.urdf`.
+    pub enclosing: Option<EnclosingBall>,
 }
 
 /// How `--count` split its budget.
@@ -671,6 +675,9 @@ pub fn spherize(urdf: &Urdf, settings: &RobotSettings) -> Result<RobotResult, Ro
     if let Some(n) = settings.count {
         count_search = Some(run_budget(&mut results, &plans, budget, n, urdf, settings)?);
     }
+    for r in &mut results {
+        r.enclosing = enclosing_ball(&r.balls);
+    }
     let total_balls = results.iter().map(|r| r.balls.len()).sum();
     Ok(RobotResult {
         robot: urdf.name.clone(),
@@ -751,6 +758,7 @@ fn result_of(
         prepare_seconds,
         timings_ms: Some(a.report.timings_ms.clone()),
         rounds: a.report.rounds.clone(),
+        enclosing: None,
     }
 }
 
@@ -780,6 +788,7 @@ fn cover_plan(
                 prepare_seconds: prep_s,
                 timings_ms: None,
                 rounds: None,
+                enclosing: None,
             },
             None,
         ),
@@ -800,6 +809,7 @@ fn cover_plan(
                 prepare_seconds: prep_s,
                 timings_ms: None,
                 rounds: None,
+                enclosing: None,
             },
             None,
         ),
@@ -839,6 +849,7 @@ fn result_of_skeleton(link: &Link, solid: &LinkSolid) -> LinkResult {
         prepare_seconds: 0.0,
         timings_ms: None,
         rounds: None,
+        enclosing: None,
     }
 }
 

@@ -23,7 +23,7 @@ pub fn output_names(robot: &str) -> [String; 5] {
     ]
 }
 
-fn collisions(balls: &[Ball], indent: &str) -> String {
+fn collisions(balls: &[Ball], indent: &str, unit: &str) -> String {
     let mut s = String::new();
     for (i, b) in balls.iter().enumerate() {
         if i > 0 {
@@ -33,7 +33,7 @@ fn collisions(balls: &[Ball], indent: &str) -> String {
         let [x, y, z] = b.center;
         let _ = write!(
             s,
-            "<collision>\n{indent}  <origin xyz=\"{} {} {}\" rpy=\"0 0 0\"/>\n{indent}  <geometry>\n{indent}    <sphere radius=\"{}\"/>\n{indent}  </geometry>\n{indent}</collision>",
+            "<collision>\n{indent}{unit}<origin xyz=\"{} {} {}\" rpy=\"0 0 0\"/>\n{indent}{unit}<geometry>\n{indent}{unit}{unit}<sphere radius=\"{}\"/>\n{indent}{unit}</geometry>\n{indent}</collision>",
             num(x),
             num(y),
             num(z),
@@ -41,6 +41,31 @@ fn collisions(balls: &[Ball], indent: &str) -> String {
         );
     }
     s
+}
+
+/// The file's indentation step: the first element line nested one level
+/// deeper than the line before it that opens an element, less that line's
+/// indentation (two spaces, four, a tab...); two spaces for a file with
+/// no such lines.
+fn indent_unit(text: &str) -> String {
+    let mut prev: Option<&str> = None;
+    for line in text.lines() {
+        let body = line.trim_start();
+        if !body.starts_with('<') || body.starts_with("<?") || body.starts_with("<!") {
+            continue;
+        }
+        let ind = &line[..line.len() - body.len()];
+        if let Some(p) = prev {
+            if ind.len() > p.len() && ind.starts_with(p) {
+                return ind[p.len()..].to_string();
+            }
+        }
+        // Only a line that opens an element and leaves it open can hold
+        // the next line.
+        let opens = !body.starts_with("</") && !body.ends_with("/>") && !body.contains("</");
+        prev = opens.then_some(ind);
+    }
+    "  ".to_string()
 }
 
 /// The indentation of the line holding byte `at`.
@@ -58,6 +83,7 @@ fn indent_at(text: &str, at: usize) -> String {
 /// byte for byte.
 pub fn spherized_urdf(urdf: &Urdf, result: &RobotResult) -> String {
     let text = &urdf.text;
+    let unit = indent_unit(text);
     // (range, replacement), in text order.
     let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
     for (link, r) in urdf.links.iter().zip(&result.links) {
@@ -66,7 +92,7 @@ pub fn spherized_urdf(urdf: &Urdf, result: &RobotResult) -> String {
         }
         if let Some(first) = link.collision.first() {
             let indent = indent_at(text, first.range.start);
-            edits.push((first.range.clone(), collisions(&r.balls, &indent)));
+            edits.push((first.range.clone(), collisions(&r.balls, &indent, &unit)));
             for e in &link.collision[1..] {
                 // Remove the element and the whitespace before it.
                 let start = text[..e.range.start].trim_end().len();
@@ -79,10 +105,10 @@ pub fn spherized_urdf(urdf: &Urdf, result: &RobotResult) -> String {
             };
             let at = link.range.start + close;
             let base = indent_at(text, at);
-            let indent = format!("{base}  ");
+            let indent = format!("{base}{unit}");
             edits.push((
                 at..at,
-                format!("  {}\n{base}", collisions(&r.balls, &indent)),
+                format!("{unit}{}\n{base}", collisions(&r.balls, &indent, &unit)),
             ));
         }
     }
@@ -98,35 +124,11 @@ pub fn spherized_urdf(urdf: &Urdf, result: &RobotResult) -> String {
     out
 }
 
-/// A ball holding all of `balls`: centred at the middle of their box, with
-/// the radius that reaches the farthest (not the smallest such ball).
-pub fn enclosing_ball(balls: &[Ball]) -> Option<Ball> {
-    let first = balls.first()?;
-    let mut lo = first.center;
-    let mut hi = first.center;
-    for b in balls {
-        for k in 0..3 {
-            lo[k] = lo[k].min(b.center[k] - b.radius);
-            hi[k] = hi[k].max(b.center[k] + b.radius);
-        }
-    }
-    let c = [
-        (lo[0] + hi[0]) / 2.0,
-        (lo[1] + hi[1]) / 2.0,
-        (lo[2] + hi[2]) / 2.0,
-    ];
-    let radius = balls
-        .iter()
-        .map(|b| crate::geom::dist2(c, b.center).sqrt() + b.radius)
-        .fold(0.0, f64::max);
-    Some(Ball { center: c, radius })
-}
-
 /// The spherized URDF with one enclosing ball per covered link.
 pub fn spherized_1_urdf(urdf: &Urdf, result: &RobotResult) -> String {
     let mut one = result.clone();
     for l in &mut one.links {
-        l.balls = enclosing_ball(&l.balls).into_iter().collect();
+        l.balls = l.enclosing.map(|e| e.ball).into_iter().collect();
     }
     spherized_urdf(urdf, &one)
 }
@@ -315,4 +317,66 @@ pub fn table(result: &RobotResult) -> String {
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn indent_unit_follows_the_file() {
+        let two = "<?xml version=\"1.0\"?>\n<robot name=\"r\">\n  <link name=\"a\">\n    <visual/>\n  </link>\n</robot>\n";
+        assert_eq!(indent_unit(two), "  ");
+        let four = "<robot name=\"r\">\n    <link name=\"a\"/>\n    <link name=\"b\">\n        <visual/>\n    </link>\n</robot>\n";
+        assert_eq!(indent_unit(four), "    ");
+        let tab = "<robot name=\"r\">\n<link name=\"a\">\n\t<visual/>\n</link>\n</robot>\n";
+        assert_eq!(indent_unit(tab), "\t");
+        assert_eq!(
+            indent_unit("<robot name=\"r\"><link name=\"a\"/></robot>"),
+            "  "
+        );
+    }
+
+    /// The spheres replacing a link's collision are indented as the rest of
+    /// a file indented by four spaces.
+    #[test]
+    fn spherized_urdf_keeps_a_four_space_indent() {
+        let text = "<robot name=\"r\">\n    <link name=\"a\">\n        <collision>\n            <geometry>\n                <box size=\"1 1 1\"/>\n            </geometry>\n        </collision>\n    </link>\n</robot>\n";
+        let urdf = Urdf::parse(text, Path::new("r.urdf")).unwrap();
+        let ball = Ball {
+            center: [0.0; 3],
+            radius: 1.0,
+        };
+        let link = LinkResult {
+            name: "a".into(),
+            source: Some(super::super::LinkSource::Collision),
+            skipped: None,
+            files: Vec::new(),
+            elements: 1,
+            points: 8,
+            balls: vec![ball, ball],
+            offset: 0.1,
+            lower_bound: 1,
+            surface_coverage: None,
+            max_protrusion: None,
+            seconds: 0.0,
+            prepare_seconds: 0.0,
+            timings_ms: None,
+            rounds: None,
+            enclosing: None,
+        };
+        let result = RobotResult {
+            robot: "r".into(),
+            links: vec![link],
+            count_search: None,
+            total_balls: 2,
+            seconds: 0.0,
+        };
+        let out = spherized_urdf(&urdf, &result);
+        let one = "        <collision>\n            <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>\n            <geometry>\n                <sphere radius=\"1\"/>\n            </geometry>\n        </collision>\n";
+        assert_eq!(
+            out,
+            format!("<robot name=\"r\">\n    <link name=\"a\">\n{one}{one}    </link>\n</robot>\n")
+        );
+    }
 }
