@@ -713,3 +713,134 @@ fn unreadable_mesh_names_link_and_file() {
         assert!(top.to_string().contains(link));
     }
 }
+
+// ---- --cache ----
+
+fn panda_path() -> PathBuf {
+    robots_dir().join("example-robot-data/robots/panda_description/urdf/panda.urdf")
+}
+
+fn read_outputs(dir: &Path, robot: &str) -> Vec<String> {
+    robot::write::output_names(robot)[..4]
+        .iter()
+        .map(|n| std::fs::read_to_string(dir.join(n)).unwrap())
+        .collect()
+}
+
+#[test]
+fn cache_reuses_unchanged_links_only() {
+    let s = settings(Offset::Absolute(0.005));
+    let urdf = Urdf::read(&panda_path()).unwrap();
+    let first = robot::spherize(&urdf, &s).unwrap();
+    let dir = temp("cache-first");
+    robot::write::write_outputs(&dir, &urdf, &first).unwrap();
+    assert!(first.links.iter().all(|l| !l.cached));
+    // A second run from the first's folder takes every covered link from
+    // it, and writes the same files.
+    let cached = RobotSettings {
+        cache: Some(dir.clone()),
+        ..s.clone()
+    };
+    let calls = std::sync::atomic::AtomicUsize::new(0);
+    let second = robot::spherize_with_progress(&urdf, &cached, &|_| {
+        calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    })
+    .unwrap();
+    assert_eq!(calls.into_inner(), urdf.links.len());
+    for (a, b) in first.links.iter().zip(&second.links) {
+        assert_eq!(b.cached, a.source.is_some(), "link {}", a.name);
+        assert_eq!(a.balls, b.balls);
+        assert_eq!(a.cache_key, b.cache_key);
+    }
+    let dir2 = temp("cache-second");
+    robot::write::write_outputs(&dir2, &urdf, &second).unwrap();
+    assert_eq!(read_outputs(&dir, "panda"), read_outputs(&dir2, "panda"));
+    // A new offset for one link recomputes that link alone.
+    let one = RobotSettings {
+        link_offset: vec![("panda_link3".into(), Offset::Absolute(0.004))],
+        ..cached.clone()
+    };
+    let third = robot::spherize(&urdf, &one).unwrap();
+    for l in third.links.iter().filter(|l| l.source.is_some()) {
+        assert_eq!(l.cached, l.name != "panda_link3", "link {}", l.name);
+    }
+    let l3 = third
+        .links
+        .iter()
+        .find(|l| l.name == "panda_link3")
+        .unwrap();
+    assert_eq!(l3.offset, 0.004);
+    // So does a changed mesh file: a copy of the robot whose link1 mesh
+    // differs by one byte of its header.
+    let copy = temp("cache-copy");
+    let text = urdf.text.replace(
+        "package://example-robot-data/robots/panda_description/meshes/collision/link1.stl",
+        "link1.stl",
+    );
+    assert_ne!(
+        text, urdf.text,
+        "the Panda's link1 collision mesh name changed"
+    );
+    let stl =
+        robots_dir().join("example-robot-data/robots/panda_description/meshes/collision/link1.stl");
+    let mut bytes = std::fs::read(&stl).unwrap();
+    bytes[0] ^= 1;
+    std::fs::write(copy.join("link1.stl"), &bytes).unwrap();
+    std::fs::write(copy.join("panda.urdf"), &text).unwrap();
+    let moved = Urdf::read(&copy.join("panda.urdf")).unwrap();
+    let fourth = robot::spherize(&moved, &cached).unwrap();
+    for l in fourth.links.iter().filter(|l| l.source.is_some()) {
+        assert_eq!(l.cached, l.name != "panda_link1", "link {}", l.name);
+    }
+}
+
+#[test]
+fn cache_reuses_a_count_budget_whole_or_not_at_all() {
+    let s = RobotSettings {
+        count: Some(100),
+        ..settings(Offset::Percent(1.0))
+    };
+    let urdf = Urdf::read(&panda_path()).unwrap();
+    let first = robot::spherize(&urdf, &s).unwrap();
+    let dir = temp("cache-budget");
+    robot::write::write_outputs(&dir, &urdf, &first).unwrap();
+    let cached = RobotSettings {
+        cache: Some(dir.clone()),
+        ..s.clone()
+    };
+    let second = robot::spherize(&urdf, &cached).unwrap();
+    assert!(second
+        .links
+        .iter()
+        .filter(|l| l.source.is_some())
+        .all(|l| l.cached));
+    assert_eq!(
+        robot::write::curobo_yaml(&first),
+        robot::write::curobo_yaml(&second)
+    );
+    let (a, b) = (first.count_search.unwrap(), second.count_search.unwrap());
+    assert_eq!((a.offset, a.steps.len()), (b.offset, b.steps.len()));
+    // One link taken out of the budget changes the others' share: the
+    // budget is searched again, and only that override is new.
+    let changed = RobotSettings {
+        link_count: vec![("panda_hand".into(), 3)],
+        ..cached
+    };
+    let third = robot::spherize(&urdf, &changed).unwrap();
+    assert!(third.links.iter().all(|l| !l.cached));
+    assert!(third.total_balls <= 100);
+}
+
+#[test]
+fn unreadable_cache_is_an_error_naming_it() {
+    let dir = temp("cache-bad");
+    std::fs::write(dir.join("balls.json"), "{ not json").unwrap();
+    let s = RobotSettings {
+        cache: Some(dir.clone()),
+        ..settings(Offset::Absolute(0.005))
+    };
+    let e = robot::spherize_file(&panda_path(), &s).unwrap_err();
+    assert!(matches!(e, RobotError::Cache { .. }), "{e}");
+    assert!(e.to_string().contains("balls.json"), "{e}");
+    assert!(e.is_file_error());
+}

@@ -136,6 +136,25 @@ fn finish_progress() {
     PROGRESS.with(|p| p.borrow_mut().take());
 }
 
+/// Turns the spinner, if there is one, into a bar over `len` steps named
+/// `what`, and returns a handle that threads can advance.
+fn progress_bar(len: u64, what: &str) -> Option<indicatif::ProgressBar> {
+    PROGRESS.with(|p| {
+        let p = p.borrow();
+        let bar = p.as_ref()?.0.as_ref()?.clone();
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{spinner} {prefix} [{bar:30}] {pos}/{len} {msg}",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_prefix(what.to_string());
+        bar.set_length(len);
+        bar.set_position(0);
+        bar.set_message(String::new());
+        Some(bar)
+    })
+}
+
 /// Names the current stage on the spinner, if there is one.
 fn stage(what: &str) {
     PROGRESS.with(|p| {
@@ -244,6 +263,11 @@ struct RobotArgs {
     cover: ballcover::settings::CoverTarget,
     #[command(flatten)]
     solver: SolverArgs,
+    /// Reuse the links of DIR/balls.json (an earlier output folder) whose
+    /// mesh files, elements and settings are unchanged; the table marks
+    /// them `cached`.
+    #[arg(long, value_name = "DIR")]
+    cache: Option<PathBuf>,
     /// Print the result as JSON on standard output instead of the table.
     #[arg(long)]
     json: bool,
@@ -623,6 +647,7 @@ fn robot(args: RobotArgs) -> anyhow::Result<ExitCode> {
         skip_links: args.skip_link.clone(),
         skip_missing: args.skip_missing,
         ros_package_path: std::env::var("ROS_PACKAGE_PATH").ok(),
+        cache: args.cache.clone(),
         pipeline,
         ..RobotSettings::default()
     };
@@ -640,8 +665,18 @@ fn robot(args: RobotArgs) -> anyhow::Result<ExitCode> {
         let (n, o) = split_pair("--link-offset", v)?;
         settings.link_offset.push((n, robot::parse_length(&o)?));
     }
-    stage("covering the links");
-    let out = robot::spherize_file(&args.urdf, &settings).and_then(|(urdf, result)| {
+    stage("reading the URDF");
+    let out = robot::Urdf::read(&args.urdf).and_then(|urdf| {
+        let bar = progress_bar(urdf.links.len() as u64, "links");
+        let result = robot::spherize_with_progress(&urdf, &settings, &|link| {
+            if let Some(b) = &bar {
+                b.inc(1);
+                b.set_message(format!("{link} done"));
+            }
+        })?;
+        Ok((urdf, result))
+    });
+    let out = out.and_then(|(urdf, result)| {
         let written = match &args.output {
             Some(dir) => robot::write::write_outputs(dir, &urdf, &result)?,
             None => Vec::new(),

@@ -21,7 +21,7 @@ use super::{dist2, Ball, Point3};
 pub const ENCLOSE_ITERATIONS: usize = 20_000;
 
 /// The enclosing ball and how far from the smallest it can be.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EnclosingBall {
     /// A ball holding every input ball.
     pub ball: Ball,

@@ -51,7 +51,7 @@ pub enum PipelineError {
 }
 
 /// Time per stage, in milliseconds.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PipelineTimings {
     /// Delaunay tetrahedralization.
     pub delaunay: f64,

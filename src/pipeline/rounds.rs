@@ -26,7 +26,7 @@ use rayon::prelude::*;
 use super::PipelineError;
 
 /// What the rounds did.
-#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct RoundStats {
     /// Set covers solved (the last with the lower bounds).
     pub rounds: usize,

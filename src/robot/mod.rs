@@ -12,6 +12,7 @@ pub mod resolve;
 pub mod urdf;
 pub mod write;
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -35,6 +36,14 @@ pub use urdf::{Element, Geometry, Joint, Link, Pose, Urdf};
 /// URDF line where it can.
 #[derive(Debug, thiserror::Error)]
 pub enum RobotError {
+    /// A `--cache` file is not a `balls.json` ballcover can read.
+    #[error("--cache: {} is not a ballcover robot balls.json: {message}", path.display())]
+    Cache {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// A file could not be read.
     #[error("cannot read {}: {error}", path.display())]
     Io {
@@ -161,6 +170,7 @@ impl RobotError {
         matches!(
             self,
             RobotError::Io { .. }
+                | RobotError::Cache { .. }
                 | RobotError::MissingFile { .. }
                 | RobotError::Unresolved { .. }
                 | RobotError::MeshRead { .. }
@@ -205,6 +215,10 @@ pub struct RobotSettings {
     /// The pipeline's settings; its `offset` is each link's offset (a
     /// percentage of the link's box, or metres).
     pub pipeline: Settings,
+    /// `--cache DIR`: reuse the links of `DIR/balls.json` whose cache key
+    /// (mesh files' hashes, elements, settings, ballcover version) is
+    /// unchanged.
+    pub cache: Option<PathBuf>,
 }
 
 /// Parses an offset for robots: a percentage of a link's box (`1%`) or a
@@ -248,7 +262,7 @@ pub fn parse_length(s: &str) -> Result<Offset, RobotError> {
 }
 
 /// Where a link's solid comes from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LinkSource {
     /// Its `<collision>` elements.
@@ -274,7 +288,7 @@ impl LinkSource {
 }
 
 /// A mesh file a link was built from.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct SourceFile {
     /// The path read.
     pub path: PathBuf,
@@ -298,7 +312,7 @@ pub struct LinkSolid {
 }
 
 /// Why a link has no balls.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Skip {
     /// The link has no collision or visual geometry.
@@ -313,7 +327,7 @@ pub enum Skip {
 }
 
 /// One link's result.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct LinkResult {
     /// The link's name.
     pub name: String,
@@ -349,10 +363,18 @@ pub struct LinkResult {
     /// The smallest ball (within the bound it carries) that holds all of
     /// `balls`: the link's ball in `NAME_spherized_1.urdf`.
     pub enclosing: Option<EnclosingBall>,
+    /// What a rerun with `--cache` compares ([`link_key`]); none for a
+    /// skipped link.
+    #[serde(default)]
+    pub cache_key: Option<String>,
+    /// Taken from the cache (`--cache`) rather than computed; `seconds` is
+    /// then this run's, the other times those of the run that computed it.
+    #[serde(default)]
+    pub cached: bool,
 }
 
 /// How `--count` split its budget.
-#[derive(Clone, Debug, serde::Serialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct RobotCountSearch {
     /// The budget asked for.
     pub target: usize,
@@ -504,6 +526,35 @@ fn read_collada(path: &Path, link: &str) -> Result<TriMesh, RobotError> {
     Ok(mesh)
 }
 
+/// The elements of `link` that are covered, and where they come from;
+/// `None` for a link without geometry.
+fn link_elements(link: &Link, geometry: GeometrySource) -> Option<(&[Element], LinkSource)> {
+    Some(
+        match (geometry, link.collision.is_empty(), link.visual.is_empty()) {
+            (_, true, true) => return None,
+            (GeometrySource::Collision, false, _) => (&link.collision[..], LinkSource::Collision),
+            (GeometrySource::Collision, true, false) => {
+                (&link.visual[..], LinkSource::VisualFallback)
+            }
+            (GeometrySource::Visual, _, false) => (&link.visual[..], LinkSource::Visual),
+            (GeometrySource::Visual, false, true) => {
+                (&link.collision[..], LinkSource::CollisionFallback)
+            }
+        },
+    )
+}
+
+/// The radius of a link that is one `<sphere>` (passed through as is).
+fn lone_sphere(elements: &[Element]) -> Option<f64> {
+    match elements {
+        [e] => match e.geometry {
+            Geometry::Sphere { radius } => Some(radius),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
 /// A link's elements read and joined in the link frame; `Ok(None)` when
 /// the link has no geometry, `Err(Skip::Missing)` inside `Ok(Err(..))` when
 /// a file is missing and `--skip-missing` is set.
@@ -513,20 +564,11 @@ pub fn link_solid(
     resolver: &Resolver,
     settings: &RobotSettings,
 ) -> Result<Result<LinkSolid, Skip>, RobotError> {
-    let (elements, source) = match (
-        settings.geometry,
-        link.collision.is_empty(),
-        link.visual.is_empty(),
-    ) {
-        (_, true, true) => return Ok(Err(Skip::NoGeometry)),
-        (GeometrySource::Collision, false, _) => (&link.collision, LinkSource::Collision),
-        (GeometrySource::Collision, true, false) => (&link.visual, LinkSource::VisualFallback),
-        (GeometrySource::Visual, _, false) => (&link.visual, LinkSource::Visual),
-        (GeometrySource::Visual, false, true) => (&link.collision, LinkSource::CollisionFallback),
+    let Some((elements, source)) = link_elements(link, settings.geometry) else {
+        return Ok(Err(Skip::NoGeometry));
     };
-    if let [e] = elements.as_slice()
-        && let Geometry::Sphere { radius } = e.geometry
-    {
+    if let Some(radius) = lone_sphere(elements) {
+        let e = &elements[0];
         return Ok(Ok(LinkSolid {
             source,
             mesh: TriMesh::default(),
@@ -602,6 +644,7 @@ enum Plan {
     Fixed(LinkSolid, ValidMesh, Settings),
     Count(LinkSolid, ValidMesh, usize),
     Budget(LinkSolid, ValidMesh),
+    Cached(Box<LinkResult>),
 }
 
 fn check_link_names(urdf: &Urdf, option: &str, names: &[&str]) -> Result<(), RobotError> {
@@ -618,6 +661,16 @@ fn check_link_names(urdf: &Urdf, option: &str, names: &[&str]) -> Result<(), Rob
 
 /// Covers every link of `urdf` (read from `urdf.path`).
 pub fn spherize(urdf: &Urdf, settings: &RobotSettings) -> Result<RobotResult, RobotError> {
+    spherize_with_progress(urdf, settings, &|_| {})
+}
+
+/// [`spherize`], calling `progress` with each link's name as it is done
+/// (from any thread; in no fixed order).
+pub fn spherize_with_progress(
+    urdf: &Urdf,
+    settings: &RobotSettings,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<RobotResult, RobotError> {
     let t0 = Instant::now();
     settings
         .pipeline
@@ -645,12 +698,81 @@ pub fn spherize(urdf: &Urdf, settings: &RobotSettings) -> Result<RobotResult, Ro
         settings.packages.clone(),
         settings.ros_package_path.as_deref(),
     );
+    let cache = match &settings.cache {
+        Some(dir) => read_cache(dir)?,
+        None => CacheFile::default(),
+    };
+    // Every link's key (cheap: the files are hashed, not parsed). A link in
+    // the `--count` budget depends on every link (the budget is shared),
+    // so its key holds all of theirs.
+    let own: Vec<Option<(String, bool)>> = urdf
+        .links
+        .par_iter()
+        .map(|link| link_key(link, &resolver, settings))
+        .collect();
+    let group = settings.count.map(|n| {
+        let mut all = format!("budget {n}\n");
+        for k in &own {
+            all.push_str(k.as_ref().map_or("-", |(k, _)| k.as_str()));
+            all.push('\n');
+        }
+        format!("{:016x}", fnv1a64(all.as_bytes()))
+    });
+    let keys: Vec<Option<String>> = own
+        .iter()
+        .map(|k| {
+            k.as_ref().map(|(k, budget)| match (&group, budget) {
+                (Some(g), true) => format!("{:016x}", fnv1a64(format!("{k} {g}").as_bytes())),
+                _ => k.clone(),
+            })
+        })
+        .collect();
+    let is_budget: Vec<bool> = own
+        .iter()
+        .map(|k| k.as_ref().is_some_and(|k| k.1))
+        .collect();
+    let mut reuse: Vec<Option<LinkResult>> = urdf
+        .links
+        .iter()
+        .zip(&keys)
+        .map(|(link, key)| {
+            let key = key.as_ref()?;
+            cache
+                .links
+                .iter()
+                .find(|l| l.name == link.name && l.cache_key.as_ref() == Some(key))
+                .cloned()
+        })
+        .collect();
+    // The budget's links are reused together, with the search, or not at
+    // all.
+    let budget_cached = is_budget.iter().any(|&b| b)
+        && cache.count_search.is_some()
+        && is_budget
+            .iter()
+            .zip(&reuse)
+            .all(|(&b, r)| !b || r.is_some());
+    if !budget_cached {
+        for (r, &b) in reuse.iter_mut().zip(&is_budget) {
+            if b {
+                *r = None;
+            }
+        }
+    }
     let timed: Vec<Result<(Plan, f64), RobotError>> = urdf
         .links
         .par_iter()
-        .map(|link| {
+        .zip(reuse)
+        .map(|(link, reused)| {
             let t = Instant::now();
-            plan(urdf, link, &resolver, settings).map(|p| (p, t.elapsed().as_secs_f64()))
+            let p = match reused {
+                Some(mut r) => {
+                    r.cached = true;
+                    Ok(Plan::Cached(Box::new(r)))
+                }
+                None => plan(urdf, link, &resolver, settings),
+            };
+            p.map(|p| (p, t.elapsed().as_secs_f64()))
         })
         .collect();
     let mut plans = Vec::with_capacity(timed.len());
@@ -660,7 +782,11 @@ pub fn spherize(urdf: &Urdf, settings: &RobotSettings) -> Result<RobotResult, Ro
     let covered: Vec<Result<(LinkResult, Option<Candidates>), RobotError>> = plans
         .par_iter()
         .zip(&urdf.links)
-        .map(|((p, prep_s), link)| cover_plan(link, p, *prep_s, settings))
+        .map(|((p, prep_s), link)| {
+            let r = cover_plan(link, p, *prep_s, settings);
+            progress(&link.name);
+            r
+        })
         .collect();
     let mut results = Vec::with_capacity(covered.len());
     let mut budget = Vec::new();
@@ -673,7 +799,14 @@ pub fn spherize(urdf: &Urdf, settings: &RobotSettings) -> Result<RobotResult, Ro
     }
     let mut count_search = None;
     if let Some(n) = settings.count {
-        count_search = Some(run_budget(&mut results, &plans, budget, n, urdf, settings)?);
+        count_search = Some(if budget_cached {
+            cache.count_search.clone().expect("checked above")
+        } else {
+            run_budget(&mut results, &plans, budget, n, urdf, settings)?
+        });
+    }
+    for (r, k) in results.iter_mut().zip(keys) {
+        r.cache_key = k;
     }
     for r in &mut results {
         r.enclosing = enclosing_ball(&r.balls);
@@ -759,6 +892,8 @@ fn result_of(
         timings_ms: Some(a.report.timings_ms.clone()),
         rounds: a.report.rounds.clone(),
         enclosing: None,
+        cache_key: None,
+        cached: false,
     }
 }
 
@@ -771,6 +906,11 @@ fn cover_plan(
     let t = Instant::now();
     let secs = |t: Instant| prep_s + t.elapsed().as_secs_f64();
     Ok(match plan {
+        Plan::Cached(r) => {
+            let mut r = (**r).clone();
+            r.seconds = prep_s;
+            (r, None)
+        }
         Plan::Skip(skip) => (
             LinkResult {
                 name: link.name.clone(),
@@ -789,6 +929,8 @@ fn cover_plan(
                 timings_ms: None,
                 rounds: None,
                 enclosing: None,
+                cache_key: None,
+                cached: false,
             },
             None,
         ),
@@ -810,6 +952,8 @@ fn cover_plan(
                 timings_ms: None,
                 rounds: None,
                 enclosing: None,
+                cache_key: None,
+                cached: false,
             },
             None,
         ),
@@ -850,6 +994,8 @@ fn result_of_skeleton(link: &Link, solid: &LinkSolid) -> LinkResult {
         timings_ms: None,
         rounds: None,
         enclosing: None,
+        cache_key: None,
+        cached: false,
     }
 }
 
@@ -961,6 +1107,86 @@ fn run_budget(
         offset: eps,
         steps,
     })
+}
+
+/// What a `--cache` folder's `balls.json` holds that a rerun can reuse.
+#[derive(Default)]
+struct CacheFile {
+    links: Vec<LinkResult>,
+    count_search: Option<RobotCountSearch>,
+}
+
+/// Reads `dir/balls.json`; none there is an empty cache. A link entry that
+/// does not read as one (another version's) is left out: it will not
+/// match.
+fn read_cache(dir: &Path) -> Result<CacheFile, RobotError> {
+    let path = dir.join("balls.json");
+    if !path.exists() {
+        return Ok(CacheFile::default());
+    }
+    let text = std::fs::read_to_string(&path).map_err(|error| RobotError::Io {
+        path: path.clone(),
+        error,
+    })?;
+    let bad = |message: String| RobotError::Cache {
+        path: path.clone(),
+        message,
+    };
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    let links = v
+        .get("links")
+        .and_then(|l| l.as_array())
+        .ok_or_else(|| bad("it has no `links` list".into()))?;
+    Ok(CacheFile {
+        links: links
+            .iter()
+            .filter_map(|l| serde_json::from_value(l.clone()).ok())
+            .collect(),
+        count_search: v
+            .get("count_search")
+            .and_then(|c| serde_json::from_value(c.clone()).ok()),
+    })
+}
+
+/// A link's cache key: the FNV-1a 64 hash (hex) of the ballcover version,
+/// which elements are covered (with their origins and geometry), each mesh
+/// file's resolved path and content hash, the link's own offset or count,
+/// and every pipeline setting. With it, whether the link is in the
+/// `--count` budget. `None` for a link that is skipped, has no geometry, or
+/// names a file that cannot be found (planning it reports why).
+pub fn link_key(
+    link: &Link,
+    resolver: &Resolver,
+    settings: &RobotSettings,
+) -> Option<(String, bool)> {
+    if settings.skip_links.contains(&link.name) {
+        return None;
+    }
+    let (elements, source) = link_elements(link, settings.geometry)?;
+    let mut k = format!(
+        "ballcover {}\nsource {source:?}\n",
+        env!("CARGO_PKG_VERSION")
+    );
+    for e in elements {
+        let _ = writeln!(k, "element {:?} {:?}", e.origin, e.geometry);
+        if let Geometry::Mesh { filename, .. } = &e.geometry {
+            let file = resolver.resolve(filename).ok()?;
+            let bytes = std::fs::read(&file).ok()?;
+            let _ = writeln!(k, "file {} {:016x}", file.display(), fnv1a64(&bytes));
+        }
+    }
+    let sphere = lone_sphere(elements).is_some();
+    let budget = if let Some((_, n)) = settings.link_count.iter().find(|(l, _)| *l == link.name) {
+        let _ = writeln!(k, "count {n}");
+        false
+    } else if let Some((_, o)) = settings.link_offset.iter().find(|(l, _)| *l == link.name) {
+        let _ = writeln!(k, "offset {o:?}");
+        false
+    } else {
+        !sphere && settings.count.is_some()
+    };
+    k.push_str(&serde_json::to_string(&settings.pipeline).ok()?);
+    Some((format!("{:016x}", fnv1a64(k.as_bytes())), budget))
 }
 
 /// Reads `path` and covers the robot: [`Urdf::read`] then [`spherize`].

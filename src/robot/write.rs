@@ -255,7 +255,7 @@ pub fn table(result: &RobotResult) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<24} {:<22} {:>7} {:>6} {:>9} {:>9} {:>10} {:>8}",
+        "{:<24} {:<30} {:>7} {:>6} {:>9} {:>9} {:>10} {:>8}",
         "link", "source", "points", "balls", "offset", "surface", "protrude", "time"
     );
     for l in &result.links {
@@ -271,11 +271,16 @@ pub fn table(result: &RobotResult) -> String {
             (None, Some(src)) => src.name().to_string(),
             (None, None) => String::new(),
         };
+        let source = if l.cached {
+            format!("{source}, cached")
+        } else {
+            source
+        };
         let pct = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.1}%", 100.0 * v));
         let mm = |v: f64| format!("{:.2}mm", 1e3 * v);
         let _ = writeln!(
             s,
-            "{:<24} {:<22} {:>7} {:>6} {:>9} {:>9} {:>10} {:>7.0}ms",
+            "{:<24} {:<30} {:>7} {:>6} {:>9} {:>9} {:>10} {:>7.0}ms",
             l.name,
             source,
             l.points,
@@ -293,9 +298,12 @@ pub fn table(result: &RobotResult) -> String {
     let points: usize = result.links.iter().map(|l| l.points).sum();
     let _ = writeln!(
         s,
-        "{:<24} {:<22} {:>7} {:>6} {:>9} {:>9} {:>10} {:>7.0}ms",
+        "{:<24} {:<30} {:>7} {:>6} {:>9} {:>9} {:>10} {:>7.0}ms",
         "total",
-        format!("{} links", result.links.len()),
+        match result.links.iter().filter(|l| l.cached).count() {
+            0 => format!("{} links", result.links.len()),
+            k => format!("{} links, {k} cached", result.links.len()),
+        },
         points,
         result.total_balls,
         result
