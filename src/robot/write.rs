@@ -372,6 +372,8 @@ mod tests {
             timings_ms: None,
             rounds: None,
             enclosing: None,
+            cache_key: None,
+            cached: false,
         };
         let result = RobotResult {
             robot: "r".into(),
