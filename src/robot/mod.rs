@@ -647,6 +647,18 @@ enum Plan {
     Cached(Box<LinkResult>),
 }
 
+impl Plan {
+    /// The sample points of the link's solid (0 for nothing to cover).
+    fn points(&self) -> usize {
+        match self {
+            Plan::Fixed(_, vm, _) | Plan::Count(_, vm, _) | Plan::Budget(_, vm) => {
+                vm.mesh().positions.len()
+            }
+            Plan::Skip(_) | Plan::Sphere(_) | Plan::Cached(_) => 0,
+        }
+    }
+}
+
 fn check_link_names(urdf: &Urdf, option: &str, names: &[&str]) -> Result<(), RobotError> {
     for n in names {
         if !urdf.links.iter().any(|l| l.name == *n) {
@@ -779,15 +791,24 @@ pub fn spherize_with_progress(
     for r in timed {
         plans.push(r?);
     }
-    let covered: Vec<Result<(LinkResult, Option<Candidates>), RobotError>> = plans
-        .par_iter()
-        .zip(&urdf.links)
-        .map(|((p, prep_s), link)| {
+    // The links are taken largest first, each by the next free worker
+    // (a queue, not halves of the list), so that a large link does not
+    // start last; results go back into URDF order.
+    let mut order: Vec<usize> = (0..plans.len()).collect();
+    order.sort_by_key(|&i| (std::cmp::Reverse(plans[i].0.points()), i));
+    let mut done: Vec<(usize, Result<(LinkResult, Option<Candidates>), RobotError>)> = order
+        .into_iter()
+        .par_bridge()
+        .map(|i| {
+            let ((p, prep_s), link) = (&plans[i], &urdf.links[i]);
             let r = cover_plan(link, p, *prep_s, settings);
             progress(&link.name);
-            r
+            (i, r)
         })
         .collect();
+    done.sort_by_key(|(i, _)| *i);
+    let covered: Vec<Result<(LinkResult, Option<Candidates>), RobotError>> =
+        done.into_iter().map(|(_, r)| r).collect();
     let mut results = Vec::with_capacity(covered.len());
     let mut budget = Vec::new();
     for (i, r) in covered.into_iter().enumerate() {
