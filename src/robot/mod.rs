@@ -647,6 +647,10 @@ enum Plan {
     Cached(Box<LinkResult>),
 }
 
+/// One link covered: its result, and its candidates when it is in the
+/// `--count` budget.
+type Covered = Result<(LinkResult, Option<Candidates>), RobotError>;
+
 impl Plan {
     /// The sample points of the link's solid (0 for nothing to cover).
     fn points(&self) -> usize {
@@ -796,7 +800,7 @@ pub fn spherize_with_progress(
     // start last; results go back into URDF order.
     let mut order: Vec<usize> = (0..plans.len()).collect();
     order.sort_by_key(|&i| (std::cmp::Reverse(plans[i].0.points()), i));
-    let mut done: Vec<(usize, Result<(LinkResult, Option<Candidates>), RobotError>)> = order
+    let mut done: Vec<(usize, Covered)> = order
         .into_iter()
         .par_bridge()
         .map(|i| {
@@ -807,8 +811,7 @@ pub fn spherize_with_progress(
         })
         .collect();
     done.sort_by_key(|(i, _)| *i);
-    let covered: Vec<Result<(LinkResult, Option<Candidates>), RobotError>> =
-        done.into_iter().map(|(_, r)| r).collect();
+    let covered: Vec<Covered> = done.into_iter().map(|(_, r)| r).collect();
     let mut results = Vec::with_capacity(covered.len());
     let mut budget = Vec::new();
     for (i, r) in covered.into_iter().enumerate() {
