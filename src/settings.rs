@@ -56,6 +56,16 @@ pub enum SettingsError {
         crate::cover::HIGHS_BUILD_HINT
     )]
     NoHighs,
+    /// A [`RoundSettings`] field out of range.
+    #[error("setting `rounds.{name}` must be {want}, got {value}")]
+    BadRounds {
+        /// The field.
+        name: &'static str,
+        /// The range it must be in.
+        want: &'static str,
+        /// The value given.
+        value: f64,
+    },
     /// A tolerance is negative, NaN or infinite.
     #[error("tolerance `{name}` must be a finite number >= 0, got {value}")]
     BadTolerance {
@@ -104,6 +114,37 @@ impl Default for Limits {
             max_file_bytes: 4 << 30,
             max_sample_points: default_max_sample_points(),
             auto_sample_points: default_auto_sample_points(),
+        }
+    }
+}
+
+/// When the vertex cover is solved in rounds of points
+/// ([`crate::pipeline::rounds`]): the first round covers the first point of
+/// each grid cell `cell_of_offset` times the offset wide, and the points
+/// the balls leave uncovered join the next. Used only when that subset
+/// holds at most `max_fraction` of the points (large offsets against the
+/// point spacing, where the whole incidence matrix is huge); otherwise the
+/// set cover is solved once over all points. The result is a cover of
+/// every point either way, and its bounds are proven.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RoundSettings {
+    /// Grid cell width as a fraction of the offset. Default `0.3` (on the
+    /// SO-ARM101's CAD parts at 5 mm, 0.3 took the least time of 0.3, 0.5,
+    /// 0.7, 1 and 1.5); `0` turns the rounds off. Must be finite and
+    /// `>= 0`.
+    pub cell_of_offset: f64,
+    /// The rounds are used when the first round's points are at most this
+    /// fraction of all points. Default `0.125` (the shared bunny and dragon
+    /// at the paper's offsets, up to 3%, stay above it: their tables are
+    /// solved once); must be in `(0, 1]`.
+    pub max_fraction: f64,
+}
+
+impl Default for RoundSettings {
+    fn default() -> Self {
+        RoundSettings {
+            cell_of_offset: 0.3,
+            max_fraction: 0.125,
         }
     }
 }
@@ -533,11 +574,14 @@ pub struct Settings {
     pub spacing: Spacing,
     /// With `--cover surface`: after the cover, each chosen ball shrinks to
     /// the radius its share of the triangles needs (each triangle goes to
-    /// the chosen ball that holds it with the most room), and a ball left
-    /// with no share is dropped. The balls are checked again after. Default
+    /// the chosen ball that holds it with the most room; a ball left with no
+    /// share keeps its radius). The balls are checked again after. Default
     /// `true`; `false` keeps the paper's radius (pole radius plus offset).
     #[serde(default = "default_shrink")]
     pub shrink: bool,
+    /// When the vertex cover is solved in rounds of points (large offsets).
+    #[serde(default)]
+    pub rounds: RoundSettings,
 }
 
 fn default_shrink() -> bool {
@@ -568,6 +612,7 @@ impl Default for Settings {
             scale: default_scale(),
             spacing: Spacing::Auto,
             shrink: default_shrink(),
+            rounds: RoundSettings::default(),
         }
     }
 }
@@ -617,6 +662,21 @@ impl Settings {
         }
         if !(self.scale.is_finite() && self.scale > 0.0) {
             return Err(SettingsError::BadScale(self.scale));
+        }
+        let r = &self.rounds;
+        if !(r.cell_of_offset.is_finite() && r.cell_of_offset >= 0.0) {
+            return Err(SettingsError::BadRounds {
+                name: "cell_of_offset",
+                want: "a finite number >= 0",
+                value: r.cell_of_offset,
+            });
+        }
+        if !(r.max_fraction > 0.0 && r.max_fraction <= 1.0) {
+            return Err(SettingsError::BadRounds {
+                name: "max_fraction",
+                want: "in (0, 1]",
+                value: r.max_fraction,
+            });
         }
         Ok(())
     }

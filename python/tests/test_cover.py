@@ -45,11 +45,28 @@ def test_the_independent_check_can_fail():
 def test_surface_cover_holds_every_triangle():
     v, f = ballcover.load(mesh_path("organic/decimated_knight_502v.off"))
     r = ballcover.cover(v, f, cover="surface", offset="2%")
-    # Each triangle's three corners in one ball (enough by convexity).
-    d = np.linalg.norm(v[f][:, :, None, :] - r.centers[None, None, :, :], axis=3)
-    inside = (d <= r.radii[None, None, :] * (1 + 1e-12)).all(axis=1)
-    assert inside.any(axis=1).all()
-    assert ballcover.verify(v, f, r.centers, r.radii, cover="surface")["valid"]
+    sampling = r.report["sampling"]
+    assert sampling["added"] > 0 and sampling["spacing"] > 0
+    # Points spread over every triangle (a barycentric grid, corners
+    # included), each in some ball: plain NumPy, no ballcover code.
+    k = 12
+    i, j = np.meshgrid(np.arange(k + 1), np.arange(k + 1))
+    keep = i + j <= k
+    u, w = i[keep] / k, j[keep] / k
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    pts = (a[:, None, :] + u[None, :, None] * (b - a)[:, None, :]
+           + w[None, :, None] * (c - a)[:, None, :]).reshape(-1, 3)
+    covered = np.zeros(len(pts), bool)
+    for x, rad in zip(r.centers, r.radii):
+        covered |= np.linalg.norm(pts - x, axis=1) <= rad * (1 + 1e-12)
+    assert covered.all(), f"{(~covered).sum()} surface points outside every ball"
+    # The certified check, cutting the triangles as the sampling did.
+    assert ballcover.verify(v, f, r.centers, r.radii, cover="surface",
+                            spacing=sampling["spacing"])["valid"]
+    # Without the spacing, the midpoint splitting still certifies it or
+    # says it could not: it never calls a covered surface bare.
+    plain = ballcover.verify(v, f, r.centers, r.radii, cover="surface")
+    assert plain["verdict"]["surface_check"]["uncovered"] == 0
 
 
 def test_count_meets_the_budget_and_reports_the_search():

@@ -446,12 +446,17 @@ fn ray_triangle(x: Point3, d: Point3, t: &[Point3; 3]) -> Crossing {
 pub fn winding_brute_force(positions: &[Point3], triangles: &[[u32; 3]], q: Point3) -> f64 {
     let mut sum = 0.0;
     for t in triangles {
-        // A face with a repeated vertex has no area; in f64 its formula
-        // can still come out as 0 / -0 and give a whole hemisphere.
+        // A face with no area (a repeated vertex, coincident or collinear
+        // corners) subtends no solid angle, but in f64 its formula can come
+        // out as atan2(0, -x) and give a whole hemisphere (a query on the
+        // degenerate face's line does so).
         if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
             continue;
         }
         let p = t.map(|i| positions[i as usize]);
+        if geom::cross(geom::sub(p[1], p[0]), geom::sub(p[2], p[0])) == [0.0; 3] {
+            continue;
+        }
         let [a, b, c] = p.map(|x| geom::sub(x, q));
         let (la, lb, lc) = (geom::norm(a), geom::norm(b), geom::norm(c));
         let det = geom::dot(a, geom::cross(b, c));
