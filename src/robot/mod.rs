@@ -327,7 +327,7 @@ pub enum Skip {
 }
 
 /// One link's result.
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct LinkResult {
     /// The link's name.
     pub name: String,
@@ -950,11 +950,7 @@ fn cover_plan(
                 max_protrusion: None,
                 seconds: prep_s,
                 prepare_seconds: prep_s,
-                timings_ms: None,
-                rounds: None,
-                enclosing: None,
-                cache_key: None,
-                cached: false,
+                ..LinkResult::default()
             },
             None,
         ),
@@ -973,11 +969,7 @@ fn cover_plan(
                 max_protrusion: Some(0.0),
                 seconds: prep_s,
                 prepare_seconds: prep_s,
-                timings_ms: None,
-                rounds: None,
-                enclosing: None,
-                cache_key: None,
-                cached: false,
+                ..LinkResult::default()
             },
             None,
         ),
@@ -1011,15 +1003,7 @@ fn result_of_skeleton(link: &Link, solid: &LinkSolid) -> LinkResult {
         balls: Vec::new(),
         offset: 0.0,
         lower_bound: 0,
-        surface_coverage: None,
-        max_protrusion: None,
-        seconds: 0.0,
-        prepare_seconds: 0.0,
-        timings_ms: None,
-        rounds: None,
-        enclosing: None,
-        cache_key: None,
-        cached: false,
+        ..LinkResult::default()
     }
 }
 

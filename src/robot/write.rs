@@ -365,15 +365,7 @@ mod tests {
             balls: vec![ball, ball],
             offset: 0.1,
             lower_bound: 1,
-            surface_coverage: None,
-            max_protrusion: None,
-            seconds: 0.0,
-            prepare_seconds: 0.0,
-            timings_ms: None,
-            rounds: None,
-            enclosing: None,
-            cache_key: None,
-            cached: false,
+            ..LinkResult::default()
         };
         let result = RobotResult {
             robot: "r".into(),
