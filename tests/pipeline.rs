@@ -176,9 +176,10 @@ fn deterministic_across_thread_counts() {
     assert_eq!(one, run(2));
 }
 
-/// `--cover surface`: on every closed mesh each triangle lies inside one
-/// chosen ball (exact corner test, brute force), so the whole surface is
-/// covered; the extra balls it costs are printed.
+/// `--cover surface`: on every closed mesh each triangle (each part of it,
+/// where the sampling cut it) lies inside one chosen ball (exact corner
+/// test, brute force), so the whole surface is covered; the extra balls it
+/// costs are printed.
 #[test]
 fn surface_cover_verifies_on_every_closed_mesh() {
     use ballcover::certify::coverage::triangles_not_in_one_ball;
@@ -196,11 +197,26 @@ fn surface_cover_verifies_on_every_closed_mesh() {
         };
         let (a, checked) = approx_checked(&name, &v, &surf);
         against_optimum += checked as usize;
+        // With the automatic sampling the input triangles were cut at the
+        // spacing: each part (a triangle of the refined mesh, made again
+        // here) lies inside one ball, by brute force; and the certified
+        // check on the mesh as given agrees.
         let m = v.mesh();
+        let fine = match a.report.sampling.spacing {
+            Some(sp) => ballcover::refine::split_long_edges(m, sp),
+            None => m.clone(),
+        };
         assert!(
-            triangles_not_in_one_ball(&m.positions, &m.triangles, &a.balls).is_empty(),
+            triangles_not_in_one_ball(&fine.positions, &fine.triangles, &a.balls).is_empty(),
             "{name}"
         );
+        let c = ballcover::certify::surface::check_surface(
+            &m.positions,
+            &m.triangles,
+            &a.balls,
+            a.report.sampling.spacing,
+        );
+        assert!(c.covered(), "{name}: {c:?}");
         let b = approx(&v, &vert).unwrap();
         lines.push(format!(
             "{name}: vertices {} balls, surface {} balls (+{}), {} extra candidates",
