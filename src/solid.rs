@@ -305,7 +305,12 @@ impl WindingNumber {
         let sum: f64 = self
             .tris
             .iter()
-            .filter(|t| !t.cap)
+            // A face without area subtends nothing, but its f64 formula
+            // can give a hemisphere from a query on its line.
+            .filter(|t| {
+                !t.cap
+                    && geom::cross(geom::sub(t.p[1], t.p[0]), geom::sub(t.p[2], t.p[0])) != [0.0; 3]
+            })
             .map(|t| {
                 let [a, b, c] = t.p.map(|p| geom::sub(p, q));
                 let (la, lb, lc) = (geom::norm(a), geom::norm(b), geom::norm(c));
@@ -587,8 +592,30 @@ fn cap_solid_angle(t: [Point3; 3], q: Point3) -> Option<f64> {
     if predicates::orient3d(t[0], t[1], t[2], q) == 0.0 && on_closed_triangle(t, q) {
         return None;
     }
+    // Within rounding of the closed triangle (a query rounded onto a cap's
+    // chord, as a fuzz input had), the f64 formula divides noise by noise:
+    // both its numerator and its denominator vanish there.
+    let [a, b, c] = t.map(|p| geom::sub(p, q));
+    let scale = geom::norm(a) * geom::norm(b) * geom::norm(c);
+    let det = geom::dot(a, geom::cross(b, c));
+    let denom = scale
+        + geom::dot(a, b) * geom::norm(c)
+        + geom::dot(a, c) * geom::norm(b)
+        + geom::dot(b, c) * geom::norm(a);
+    if det.abs() <= CAP_ILL_CONDITIONED * scale && denom <= CAP_ILL_CONDITIONED * scale {
+        return None;
+    }
     Some(solid_angle(t, q, plane_side(t, q)))
 }
+
+/// A cap triangle's f64 solid angle is not used (the mesh's solid angles
+/// are summed directly instead, [`WindingNumber::winding`]) where both the
+/// formula's numerator and its denominator are within this fraction of
+/// `|a| |b| |c|` of zero (or the denominator is negative): the query is
+/// then within rounding of the closed triangle. Not a tolerance of the
+/// result: it chooses between two evaluations of the same winding number,
+/// the direct one being the well-conditioned one there.
+const CAP_ILL_CONDITIONED: f64 = 1e-9;
 
 /// `q`, known to lie in `t`'s plane, is inside `t` or on its boundary
 /// (exact: in a coordinate plane where `t` does not project flat).
