@@ -2,10 +2,7 @@
 
 use std::time::Instant;
 
-use super::{
-    cover_candidates, remaining_s, sampled_candidates, verified, Approximation, PipelineError,
-};
-use crate::candidates::candidates;
+use super::{remaining_s, verified, Approximation, PipelineError, SharedPoles};
 use crate::mesh::ValidMesh;
 use crate::sample;
 use crate::settings::{Offset, Settings, SettingsError};
@@ -60,32 +57,10 @@ pub fn approx_count(
     settings.validate()?;
     let longest = mesh.report().bbox_longest_edge;
     let follows = sample::follows_offset(settings);
-    // The poles once, unless the sampling follows the offset.
-    let shared = if follows {
-        None
-    } else {
-        let (work, sampling) = sample::sample(mesh, settings, settings.offset.length(longest))?;
-        let poles = candidates(&work, settings)?;
-        Some((work, poles, sampling))
-    };
+    let shared = SharedPoles::new(mesh, settings)?;
     // `factor`: the automatic spacing over the offset, when it follows it.
-    let run = |pct: f64, s: &Settings, factor: f64| -> Result<Approximation, PipelineError> {
-        let eps = Offset::Percent(pct).length(longest);
-        let mut a = match &shared {
-            Some((work, poles, sampling)) => {
-                let mut a = cover_candidates(work, &poles.with_offset(eps, pct), s)?;
-                a.report.sampling = sampling.clone();
-                a
-            }
-            None => {
-                let (work, c, sampling) = sampled_candidates(mesh, s, eps, pct, factor)?;
-                let mut a = cover_candidates(&work, &c, s)?;
-                a.report.sampling = sampling;
-                a
-            }
-        };
-        a.report.offset_percent = pct;
-        Ok(a)
+    let run = |pct: f64, s: &Settings, factor: f64| {
+        shared.cover_at(mesh, s, Offset::Percent(pct).length(longest), pct, factor)
     };
     let mut fast = settings.clone();
     fast.quality = None;

@@ -187,20 +187,56 @@ pub fn approx(mesh: &ValidMesh, settings: &Settings) -> Result<Approximation, Pi
     verified(mesh, settings, a)
 }
 
-/// The sampled mesh and its candidates at offset `eps` (mesh units,
-/// `pct` percent of the longest box edge), with what the sampling did.
-/// `auto_factor` is [`Spacing::Auto`](crate::settings::Spacing::Auto)'s
-/// spacing over the offset.
-pub(crate) fn sampled_candidates<'m>(
-    mesh: &'m ValidMesh,
-    settings: &Settings,
-    eps: f64,
-    pct: f64,
-    auto_factor: f64,
-) -> Result<(Cow<'m, ValidMesh>, Candidates, Sampling), PipelineError> {
-    let (work, sampling) = sample::sample_at(mesh, settings, eps, auto_factor)?;
-    let c = candidates(&work, settings)?.with_offset(eps, pct);
-    Ok((work, c, sampling))
+/// The poles that several offsets share (the rows of [`table`], the steps
+/// of [`approx_count`]): computed once on the sampled mesh, unless the
+/// sampling follows the offset ([`sample::follows_offset`]); then each
+/// offset samples and computes its own.
+pub(crate) struct SharedPoles<'m>(Option<(Cow<'m, ValidMesh>, Candidates, Sampling)>);
+
+impl<'m> SharedPoles<'m> {
+    pub(crate) fn new(mesh: &'m ValidMesh, settings: &Settings) -> Result<Self, PipelineError> {
+        if sample::follows_offset(settings) {
+            return Ok(SharedPoles(None));
+        }
+        let eps = settings.offset.length(mesh.report().bbox_longest_edge);
+        let (work, sampling) = sample::sample(mesh, settings, eps)?;
+        let poles = candidates(&work, settings)?;
+        Ok(SharedPoles(Some((work, poles, sampling))))
+    }
+
+    /// Candidate balls computed once (0 when each offset has its own).
+    pub(crate) fn candidates(&self) -> usize {
+        self.0.as_ref().map_or(0, |(_, poles, _)| poles.balls.len())
+    }
+
+    /// The set cover of `mesh` at offset `eps` (`pct` percent of the
+    /// longest box edge); `auto_factor` is the automatic spacing over the
+    /// offset when the sampling follows it.
+    pub(crate) fn cover_at(
+        &self,
+        mesh: &ValidMesh,
+        settings: &Settings,
+        eps: f64,
+        pct: f64,
+        auto_factor: f64,
+    ) -> Result<Approximation, PipelineError> {
+        let mut a = match &self.0 {
+            Some((work, poles, sampling)) => {
+                let mut a = cover_candidates(work, &poles.with_offset(eps, pct), settings)?;
+                a.report.sampling = sampling.clone();
+                a
+            }
+            None => {
+                let (work, sampling) = sample::sample_at(mesh, settings, eps, auto_factor)?;
+                let c = candidates(&work, settings)?.with_offset(eps, pct);
+                let mut a = cover_candidates(&work, &c, settings)?;
+                a.report.sampling = sampling;
+                a
+            }
+        };
+        a.report.offset_percent = pct;
+        Ok(a)
+    }
 }
 
 /// The balls at `settings.offset`, or with `count` the balls at the
@@ -576,15 +612,7 @@ pub fn table(
     settings.validate()?;
     let longest = mesh.report().bbox_longest_edge;
     let t0 = Instant::now();
-    // The poles once for all rows, unless the sampling follows the offset.
-    let shared = if sample::follows_offset(settings) {
-        None
-    } else {
-        let eps = settings.offset.length(longest);
-        let (work, sampling) = sample::sample(mesh, settings, eps)?;
-        let poles = candidates(&work, settings)?;
-        Some((work, poles, sampling))
-    };
+    let shared = SharedPoles::new(mesh, settings)?;
     let candidate_seconds = t0.elapsed().as_secs_f64();
     let budget = Instant::now();
     let mut rows = Vec::with_capacity(offsets.len());
@@ -597,20 +625,7 @@ pub fn table(
             ..settings.clone()
         };
         row_settings.cover.time_limit_s = remaining_s(budget, settings.cover.time_limit_s);
-        let a = match &shared {
-            Some((work, poles, sampling)) => {
-                let mut a = cover_candidates(work, &poles.with_offset(eps, pct), &row_settings)?;
-                a.report.sampling = sampling.clone();
-                a
-            }
-            None => {
-                let (work, c, sampling) =
-                    sampled_candidates(mesh, &row_settings, eps, pct, sample::AUTO_SPACING)?;
-                let mut a = cover_candidates(&work, &c, &row_settings)?;
-                a.report.sampling = sampling;
-                a
-            }
-        };
+        let a = shared.cover_at(mesh, &row_settings, eps, pct, sample::AUTO_SPACING)?;
         let cover_seconds = t.elapsed().as_secs_f64();
         let r = &a.report;
         rows.push(TableRow {
@@ -632,7 +647,7 @@ pub fn table(
         });
     }
     Ok(Table {
-        candidates: shared.as_ref().map_or(0, |(_, poles, _)| poles.balls.len()),
+        candidates: shared.candidates(),
         candidate_seconds,
         rows,
     })
