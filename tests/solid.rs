@@ -172,6 +172,42 @@ fn oracle_winding_number_agrees_with_brute_force() {
     }
 }
 
+/// Fuzz find (`winding/found_centre_on_the_line_of_a_boundary_edge`): a
+/// point on the line through a boundary edge, beyond it, lies in the plane
+/// of that edge's cone triangle for every apex, so moving the apex never
+/// helped and the oracle left the point undecided (the pipeline then
+/// refused a ball centred there). Off the triangle, the angle is zero and
+/// decided.
+#[test]
+fn oracle_decides_points_on_the_line_of_a_boundary_edge() {
+    use ballcover::certify::inside::InsideRule;
+    // A tetrahedron without its bottom face: the boundary is the bottom
+    // triangle's three edges.
+    let positions: Vec<Point3> = vec![
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.3, 0.3, 1.0],
+    ];
+    let triangles = vec![[0, 1, 3], [1, 2, 3], [2, 0, 3]];
+    let o = InsideOracle::with_rule(&positions, &triangles, InsideRule::Winding);
+    let mut decided = 0;
+    for (a, b) in [(0usize, 1usize), (1, 2), (2, 0)] {
+        for t in [-2.0, -0.5, 1.5, 3.0] {
+            let q: Point3 =
+                [0, 1, 2].map(|k| positions[a][k] + t * (positions[b][k] - positions[a][k]));
+            let w = o.winding(q).unwrap_or_else(|| panic!("undecided at {q:?}"));
+            let brute = winding_brute_force(&positions, &triangles, q);
+            assert!(
+                (w - brute).abs() < 1e-9,
+                "at {q:?}: oracle {w} brute {brute}"
+            );
+            decided += 1;
+        }
+    }
+    assert_eq!(decided, 12);
+}
+
 /// A hole large enough for the caps' far-field tree: `side` (which decides
 /// by the tree's bounded estimate where it can) agrees with brute force
 /// wherever brute force is clear of the level tolerance.

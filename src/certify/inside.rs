@@ -203,7 +203,7 @@ impl InsideOracle {
 
     /// The cone's signed crossings with the ray from `x` along `d`, and its
     /// solid angle at `x`; `None` when a cone triangle nearly passes
-    /// through `x`.
+    /// through `x` (it is near its plane, and not clearly off the triangle).
     fn cone(&self, x: Point3, d: Point3, o: Point3) -> Option<(f64, f64)> {
         let (mut cross, mut angle) = (0.0, 0.0);
         for &(a, b, k) in &self.boundary {
@@ -211,11 +211,19 @@ impl InsideOracle {
             let [p, q, r] = t.map(|v| geom::sub(v, x));
             let (lp, lq, lr) = (geom::norm(p), geom::norm(q), geom::norm(r));
             let det = geom::dot(p, geom::cross(q, r));
-            if det.abs() <= MARGIN * lp * lq * lr {
-                return None;
-            }
             let denom =
                 lp * lq * lr + geom::dot(p, q) * lr + geom::dot(p, r) * lq + geom::dot(q, r) * lp;
+            // `x` (nearly) in the cone triangle's plane. Off the triangle the
+            // denominator is clearly positive and the angle is (nearly) zero
+            // whatever the sign of `det`; only on or near the triangle
+            // (a denominator near zero or negative: an angle near ±2π) is
+            // the sign of `det` the answer, and too close to trust. Moving
+            // the apex cannot help when `x` is on the line of a boundary
+            // edge: every apex's triangle over that edge then holds `x` in
+            // its plane.
+            if det.abs() <= MARGIN * lp * lq * lr && denom <= MARGIN * lp * lq * lr {
+                return None;
+            }
             angle += k * 2.0 * det.atan2(denom);
             match ray_triangle(x, d, &t) {
                 Crossing::Yes(s) => cross += k * f64::from(s),
