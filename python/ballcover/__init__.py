@@ -57,6 +57,8 @@ __all__ = [
     "dataset_row",
     "verify",
     "robot",
+    "save",
+    "read_balls",
     "BallcoverError",
     "BallcoverWarning",
     "BallsError",
@@ -114,6 +116,20 @@ class Cover:
 
     def __len__(self) -> int:
         return int(self.radii.shape[0])
+
+    def save(
+        self,
+        path: Union[str, "os.PathLike[str]"],
+        *,
+        format: Optional[str] = None,
+        link: str = "base_link",
+        subdivisions: int = 2,
+    ) -> None:
+        """Writes the balls as ``ballcover approx -o PATH`` does (see
+        :func:`save`); a JSON file also holds the report under ``report``,
+        so ``ballcover verify`` and :func:`read_balls` read it back."""
+        save(path, self.centers, self.radii, format=format, link=link,
+             subdivisions=subdivisions, _report=self.report)
 
     def row(self) -> Dict[str, Any]:
         """One flat row for a table of many meshes (see the dataset recipe):
@@ -480,6 +496,16 @@ def verify(
     or ``radii`` not ``(k,)``.
     """
     v, f, name = _mesh(vertices, faces, source)
+    c, r = _balls(centers, radii)
+    text = _native.verify(
+        v, f, c, r, name, _choice(cover, "cover"), bool(fix_orientation),
+        _choice(inside, "inside"), float(scale),
+        None if spacing is None else float(spacing),
+    )
+    return json.loads(text)
+
+
+def _balls(centers: Any, radii: Any) -> Tuple[np.ndarray, np.ndarray]:
     c = _points(centers, "centers", BallsError)
     r = _as_array(radii, "radii")
     if r.dtype.kind not in "fiu" or r.ndim != 1 or r.shape[0] != c.shape[0]:
@@ -487,13 +513,44 @@ def verify(
             f"radii: expected shape ({c.shape[0]},) of real numbers (one per centre), "
             f"got {r.shape} of dtype {r.dtype}"
         )
-    r = np.ascontiguousarray(r, dtype=np.float64)
-    text = _native.verify(
-        v, f, c, r, name, _choice(cover, "cover"), bool(fix_orientation),
-        _choice(inside, "inside"), float(scale),
-        None if spacing is None else float(spacing),
-    )
-    return json.loads(text)
+    return c, np.ascontiguousarray(r, dtype=np.float64)
+
+
+def save(
+    path: Union[str, "os.PathLike[str]"],
+    centers: Any,
+    radii: Any,
+    *,
+    format: Optional[str] = None,
+    link: str = "base_link",
+    subdivisions: int = 2,
+    _report: Optional[Dict[str, Any]] = None,
+) -> None:
+    """Writes balls to ``path`` with the command line's writers, whole or
+    not at all (an existing file is replaced only once the new one is
+    complete).
+
+    ``format`` is one of ``json``, ``txt``, ``csv``, ``sph``, ``yaml``
+    (cuRobo's ``collision_spheres``), ``urdf``, ``ply``, ``obj``, ``gltf``,
+    ``glb``; ``None`` takes it from the extension. ``link`` names the link
+    of YAML and URDF (and the mesh of glTF); ``subdivisions`` is the
+    icosphere level of the mesh formats. Raises :class:`SettingsError` for
+    an unknown format, :class:`BallsError` for a non-finite ball or a
+    negative radius, :class:`WriteError` when the file cannot be written.
+    """
+    c, r = _balls(centers, radii)
+    if isinstance(subdivisions, bool) or not isinstance(subdivisions, int) or subdivisions < 0:
+        raise SettingsError(f"subdivisions: expected an integer >= 0, got {subdivisions!r}")
+    extra = None if _report is None else json.dumps({"report": _report})
+    _native.save(os.fspath(path), c, r, format, str(link), subdivisions, extra)
+
+
+def read_balls(path: Union[str, "os.PathLike[str]"]) -> Tuple[np.ndarray, np.ndarray]:
+    """The balls of a ball file, as ``(centers, radii)`` arrays: any format
+    ``ballcover verify`` reads (``json``, ``sph``, ``txt``, ``csv``,
+    ``yaml``, ``urdf``). Raises :class:`ReadError` with the file and line.
+    """
+    return _native.read_balls(os.fspath(path))
 
 
 def _pairs(m: Optional[Mapping[str, Any]], name: str) -> List[Tuple[str, Any]]:

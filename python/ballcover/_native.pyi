@@ -69,3 +69,13 @@ def robot(
 ) -> Tuple[
     List[Tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64]]], str, List[str], List[str]
 ]: ...
+def save(
+    path: str,
+    centers: np.ndarray,
+    radii: np.ndarray,
+    format: Optional[str],
+    link: str,
+    subdivisions: int,
+    extra: Optional[str],
+) -> None: ...
+def read_balls(path: str) -> Tuple[np.ndarray, np.ndarray]: ...

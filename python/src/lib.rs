@@ -217,10 +217,7 @@ fn valid(mesh: TriMesh, settings: &Settings) -> Result<ValidMesh, Failure> {
 }
 
 /// `(n, 3)` and `(n,)` arrays of balls.
-fn balls_out<'py>(
-    py: Python<'py>,
-    balls: &[Ball],
-) -> (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>) {
+fn balls_out<'py>(py: Python<'py>, balls: &[Ball]) -> BallArrays<'py> {
     let centers: Vec<f64> = balls.iter().flat_map(|b| b.center).collect();
     let radii: Vec<f64> = balls.iter().map(|b| b.radius).collect();
     let centers =
@@ -529,6 +526,89 @@ fn spherize_robot<'py>(
     Ok((links, json, written, warnings))
 }
 
+fn export_error(e: ballcover::export::ExportError) -> Failure {
+    use ballcover::export::ExportError as E;
+    let class = match &e {
+        E::BadBall { .. } => "BallsError",
+        E::UnknownFormat { .. } | E::NoFormat { .. } | E::Option(_) => "SettingsError",
+        _ => "WriteError",
+    };
+    Failure::new(class, e.to_string())
+}
+
+/// The CLI's ball writers: `path` whole or not at all, in `format` (or the
+/// extension's). `extra` is JSON text of fields written after `balls` in a
+/// JSON file (the report).
+#[pyfunction]
+#[pyo3(signature = (path, centers, radii, format, link, subdivisions, extra))]
+#[allow(clippy::too_many_arguments)]
+fn save(
+    py: Python<'_>,
+    path: PathBuf,
+    centers: PyReadonlyArray2<'_, f64>,
+    radii: PyReadonlyArray1<'_, f64>,
+    format: Option<&str>,
+    link: String,
+    subdivisions: u32,
+    extra: Option<String>,
+) -> PyResult<()> {
+    use ballcover::export::{self, ExportOptions, Format};
+    let c = points(&centers, "centers");
+    let radii: Vec<f64> = radii.as_array().iter().copied().collect();
+    let format = format.map(|f| f.parse::<Format>());
+    let run = move || -> Result<(), Failure> {
+        let c = c.map_err(|f| Failure::new("BallsError", f.message))?;
+        if c.len() != radii.len() {
+            return Err(Failure::new(
+                "BallsError",
+                format!(
+                    "centers has {} rows but radii has {} entries: one radius per centre",
+                    c.len(),
+                    radii.len()
+                ),
+            ));
+        }
+        let format = format.transpose().map_err(export_error)?;
+        let extra = match extra {
+            Some(text) => Some(serde_json::from_str(&text).map_err(|e| {
+                Failure::new("SettingsError", format!("the report is not JSON: {e}"))
+            })?),
+            None => None,
+        };
+        let balls: Vec<Ball> = c
+            .into_iter()
+            .zip(radii)
+            .map(|(center, radius)| Ball { center, radius })
+            .collect();
+        let opts = ExportOptions {
+            link,
+            extra,
+            subdivisions,
+            ..ExportOptions::default()
+        };
+        export::check_ball_output(&path, format, &[]).map_err(export_error)?;
+        export::write_file(&path, format, &balls, &opts, &[]).map_err(export_error)
+    };
+    py.detach(run).map_err(|f| f.into_pyerr(py))
+}
+
+/// Centres `(k, 3)` and radii `(k,)`.
+type BallArrays<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
+
+/// The balls of a ball file of any format the CLI reads (json, sph, txt,
+/// csv, yaml, urdf).
+#[pyfunction]
+fn read_balls<'py>(py: Python<'py>, path: PathBuf) -> PyResult<BallArrays<'py>> {
+    let balls = py
+        .detach(|| ballcover::export::read_balls(&path))
+        .map_err(|e| {
+            Failure::new("ReadError", e.to_string())
+                .with("source", path.display().to_string().into())
+                .into_pyerr(py)
+        })?;
+    Ok(balls_out(py, &balls))
+}
+
 /// The library's version, for reports and `ballcover.__version__`.
 #[pyfunction]
 fn version() -> &'static str {
@@ -542,6 +622,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(cover, m)?)?;
     m.add_function(wrap_pyfunction!(verify, m)?)?;
     m.add_function(wrap_pyfunction!(spherize_robot, m)?)?;
+    m.add_function(wrap_pyfunction!(save, m)?)?;
+    m.add_function(wrap_pyfunction!(read_balls, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     Ok(())
 }
