@@ -44,10 +44,81 @@ fn certified_protrusion_bounds_the_sampled_one() {
                 q.certified_protrusion >= a.report.eps * 0.999,
                 "{rel}: below the offset"
             );
+            // The cuRobo-named figures are ordered as their definitions say.
+            assert!(
+                q.mean_protrusion <= q.p95_protrusion + tol && q.p95_protrusion <= q.max_protrusion
+            );
+            assert!(
+                q.mean_surface_gap <= q.p95_surface_gap + tol
+                    && q.p95_surface_gap <= q.max_surface_gap
+            );
+            assert!(
+                (0.0..=1.0).contains(&q.protrusion_fraction)
+                    && (0.0..=1.0).contains(&q.solid_coverage)
+            );
+            if q.surface_coverage == 1.0 {
+                assert_eq!(
+                    q.max_surface_gap, 0.0,
+                    "{rel} {offset}: no sample uncovered"
+                );
+            } else {
+                assert!(
+                    q.max_surface_gap > 0.0,
+                    "{rel} {offset}: uncovered samples have a gap"
+                );
+            }
             seen += 1;
         }
     }
     assert_eq!(seen, 15);
+}
+
+/// The cuRobo-named figures on cases worked by hand: the unit cube with
+/// one ball at its centre, inside it (radius 0.3) and around it (radius 1).
+#[test]
+fn named_metrics_match_closed_forms_on_a_cube() {
+    use ballcover::certify::inside::InsideRule;
+    use ballcover::certify::metrics::{quality, MetricSettings};
+    use ballcover::geom::Ball;
+    let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
+    let q = |radius: f64| {
+        let b = [Ball {
+            center: [0.5; 3],
+            radius,
+        }];
+        let s = MetricSettings::default();
+        quality(
+            &cube.positions,
+            &cube.triangles,
+            1.0,
+            &b,
+            &s,
+            InsideRule::Parity,
+        )
+    };
+    let inner = q(0.3);
+    assert_eq!(inner.surface_coverage, 0.0);
+    assert_eq!(inner.protrusion_fraction, 0.0);
+    assert_eq!(inner.max_protrusion, 0.0);
+    // The ball holds 4/3 pi 0.3^3 = 0.1131 of the cube.
+    let solid = 4.0 / 3.0 * std::f64::consts::PI * 0.027;
+    assert!(
+        (inner.solid_coverage - solid).abs() < 0.01,
+        "{}",
+        inner.solid_coverage
+    );
+    // Gaps run from 0.2 (face centres) to sqrt(3)/2 - 0.3 (corners).
+    let corner = 3f64.sqrt() / 2.0 - 0.3;
+    assert!(inner.max_surface_gap <= corner + 1e-12 && inner.max_surface_gap > corner - 0.02);
+    assert!(inner.mean_surface_gap > 0.2 && inner.mean_surface_gap < inner.p95_surface_gap);
+    let outer = q(1.0);
+    assert_eq!(outer.surface_coverage, 1.0);
+    assert_eq!((outer.mean_surface_gap, outer.max_surface_gap), (0.0, 0.0));
+    assert_eq!(outer.protrusion_fraction, 1.0);
+    assert_eq!(outer.solid_coverage, 1.0);
+    // Every point of the sphere is 1 from the centre; the cube's surface
+    // is at most sqrt(3)/2 from it, at least 0.5.
+    assert!(outer.max_protrusion <= 0.5 + 1e-9 && outer.mean_protrusion > 1.0 - corner - 0.3);
 }
 
 #[test]

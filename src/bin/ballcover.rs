@@ -1222,12 +1222,18 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
 
 fn quality_text(q: &ballcover::certify::metrics::Quality) -> String {
     format!(
-        "coverage           vertices {:.2}%, surface {:.2}% (sampled)\nprotrusion         max {:.6}, mean {:.6} (beyond the mesh surface, sampled); at most {:.6} (certified)\nvolume ratio       {:.3} (union of balls / mesh); excess {:.3} (union outside the mesh / mesh)\n",
+        "coverage           vertices {:.2}%, surface {:.2}%, solid {:.2}% (sampled)\nsurface gap        max {:.6}, mean {:.6}, p95 {:.6} (uncovered surface samples to the balls)\nprotrusion         max {:.6}, mean {:.6}, p95 {:.6} (beyond the mesh surface, sampled); at most {:.6} (certified); {:.2}% of the union's surface outside the mesh\nvolume ratio       {:.3} (union of balls / mesh); excess {:.3} (union outside the mesh / mesh)\n",
         100.0 * q.vertex_coverage,
         100.0 * q.surface_coverage,
+        100.0 * q.solid_coverage,
+        q.max_surface_gap,
+        q.mean_surface_gap,
+        q.p95_surface_gap,
         q.max_protrusion,
         q.mean_protrusion,
+        q.p95_protrusion,
         q.certified_protrusion,
+        100.0 * q.protrusion_fraction,
         q.volume_ratio,
         q.excess_volume
     )

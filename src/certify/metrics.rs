@@ -22,6 +22,15 @@ pub struct MetricSettings {
     /// Sample points in the union's bounding box for the volume ratio.
     /// Default 200 000.
     pub volume_samples: usize,
+    /// Uncovered surface samples whose distance to the balls is measured
+    /// for the surface gap (evenly spread over all uncovered ones).
+    /// Default 20 000.
+    #[serde(default = "default_gap_samples")]
+    pub gap_samples: usize,
+}
+
+fn default_gap_samples() -> usize {
+    MetricSettings::default().gap_samples
 }
 
 impl Default for MetricSettings {
@@ -30,6 +39,7 @@ impl Default for MetricSettings {
             surface_samples: 200_000,
             sphere_samples: 64,
             volume_samples: 200_000,
+            gap_samples: 20_000,
         }
     }
 }
@@ -56,6 +66,23 @@ pub struct Quality {
     /// Mean of that distance over the union-boundary samples outside the
     /// mesh (0 when none is outside).
     pub mean_protrusion: f64,
+    /// 95th percentile of that distance (0 when none is outside).
+    pub p95_protrusion: f64,
+    /// Fraction of the samples on the union's boundary that lie outside
+    /// the mesh (cuRobo's "protrusion").
+    pub protrusion_fraction: f64,
+    /// Fraction of the mesh's solid inside the union (cuRobo's
+    /// "coverage"): the union's sampled volume less its sampled part
+    /// outside the mesh, over the mesh volume.
+    pub solid_coverage: f64,
+    /// Mean distance from the surface samples outside every ball to the
+    /// nearest ball (0 when all are covered).
+    pub mean_surface_gap: f64,
+    /// 95th percentile of that distance.
+    pub p95_surface_gap: f64,
+    /// Largest of that distance: the largest uncovered gap, sampled (the
+    /// certified check of a surface cover reports its own).
+    pub max_surface_gap: f64,
     /// Volume of the union of balls over the volume of the mesh.
     pub volume_ratio: f64,
     /// Volume of the union of balls outside the mesh over the volume of
@@ -113,6 +140,7 @@ pub fn quality(
             .any(|(b, ball)| Some(b as usize) != skip && ball.contains(x))
     };
     let vertex_coverage = fraction(positions.par_iter().map(|&p| covers(p, None)));
+    let gaps = SurfaceGap::new(balls);
 
     // Surface samples, by area, at least one per triangle.
     let areas: Vec<f64> = triangles
@@ -123,24 +151,41 @@ pub fn quality(
         })
         .collect();
     let total_area: f64 = areas.iter().sum();
-    let surface_coverage = fraction((0..triangles.len()).into_par_iter().flat_map_iter(|t| {
-        let n = ((areas[t] / total_area.max(f64::MIN_POSITIVE)) * s.surface_samples as f64)
-            .ceil()
-            .max(1.0) as usize;
-        let [a, b, c] = triangles[t].map(|i| positions[i as usize]);
-        let mut rng = Rng(t as u64);
-        (0..n)
-            .map(|_| {
-                let (mut u, mut v) = (rng.next(), rng.next());
-                if u + v > 1.0 {
-                    u = 1.0 - u;
-                    v = 1.0 - v;
-                }
-                let x = [0, 1, 2].map(|k| a[k] + u * (b[k] - a[k]) + v * (c[k] - a[k]));
-                covers(x, None)
-            })
-            .collect::<Vec<bool>>()
-    }));
+    // The surface samples, each with whether a ball holds it.
+    let samples: Vec<(Point3, bool)> = (0..triangles.len())
+        .into_par_iter()
+        .flat_map_iter(|t| {
+            let n = ((areas[t] / total_area.max(f64::MIN_POSITIVE)) * s.surface_samples as f64)
+                .ceil()
+                .max(1.0) as usize;
+            let [a, b, c] = triangles[t].map(|i| positions[i as usize]);
+            let mut rng = Rng(t as u64);
+            (0..n)
+                .map(|_| {
+                    let (mut u, mut v) = (rng.next(), rng.next());
+                    if u + v > 1.0 {
+                        u = 1.0 - u;
+                        v = 1.0 - v;
+                    }
+                    let x = [0, 1, 2].map(|k| a[k] + u * (b[k] - a[k]) + v * (c[k] - a[k]));
+                    (x, covers(x, None))
+                })
+                .collect::<Vec<(Point3, bool)>>()
+        })
+        .collect();
+    let surface_coverage = fraction(samples.par_iter().map(|s| s.1));
+    // The gaps of at most `gap_samples` of the uncovered samples, evenly
+    // spread over them.
+    let uncovered = samples.iter().filter(|s| !s.1).count();
+    let stride = uncovered.div_ceil(s.gap_samples.max(1)).max(1);
+    let picked: Vec<Point3> = samples
+        .iter()
+        .filter(|s| !s.1)
+        .step_by(stride)
+        .map(|s| s.0)
+        .collect();
+    let mut gap: Vec<f64> = picked.par_iter().map(|&x| gaps.distance(x)).collect();
+    let (mean_surface_gap, p95_surface_gap, max_surface_gap) = mean_p95_max(&mut gap);
 
     // Protrusion: samples on each sphere that are on the union's boundary
     // (in no other ball) and outside the mesh.
@@ -148,27 +193,26 @@ pub fn quality(
         .sphere_samples
         .min((s.surface_samples / balls.len().max(1)).max(MIN_SPHERE_SAMPLES));
     let dirs = sphere_directions(per_ball);
-    let outside: Vec<f64> = (0..balls.len())
+    // Per sample on the union's boundary: `None` inside the mesh, else
+    // its distance to the surface.
+    let boundary: Vec<Option<f64>> = (0..balls.len())
         .into_par_iter()
         .flat_map_iter(|i| {
             let ball = balls[i];
             dirs.iter()
                 .filter_map(|d| {
                     let x = [0, 1, 2].map(|k| ball.center[k] + ball.radius * d[k]);
-                    if covers(x, Some(i)) || oracle.classify(x) == Verdict::Inside {
+                    if covers(x, Some(i)) {
                         return None;
                     }
-                    Some(oracle.distance(x))
+                    Some((oracle.classify(x) != Verdict::Inside).then(|| oracle.distance(x)))
                 })
-                .collect::<Vec<f64>>()
+                .collect::<Vec<Option<f64>>>()
         })
         .collect();
-    let max_protrusion = outside.iter().copied().fold(0.0, f64::max);
-    let mean_protrusion = if outside.is_empty() {
-        0.0
-    } else {
-        outside.iter().sum::<f64>() / outside.len() as f64
-    };
+    let protrusion_fraction = 1.0 - fraction(boundary.par_iter().map(Option::is_none));
+    let mut outside: Vec<f64> = boundary.into_iter().flatten().collect();
+    let (mean_protrusion, p95_protrusion, max_protrusion) = mean_p95_max(&mut outside);
 
     // Volume of the union by sampling its bounding box.
     let (lo, hi) = Ball::bounding_box(balls);
@@ -203,14 +247,108 @@ pub fn quality(
         .par_iter()
         .map(|b| b.radius - oracle.distance(b.center))
         .reduce(|| 0.0, f64::max);
+    let volume_ratio = union_volume / volume;
     Quality {
         certified_protrusion,
         vertex_coverage,
         surface_coverage,
         max_protrusion,
         mean_protrusion,
-        volume_ratio: union_volume / volume,
+        p95_protrusion,
+        protrusion_fraction,
+        // Both terms are estimates from the same samples: the difference
+        // is clamped to what a fraction can be.
+        solid_coverage: (volume_ratio - excess_volume).clamp(0.0, 1.0),
+        mean_surface_gap,
+        p95_surface_gap,
+        max_surface_gap,
+        volume_ratio,
         excess_volume,
+    }
+}
+
+/// Mean, 95th percentile (nearest rank) and largest value; zeros for none.
+/// Sorts `v`.
+fn mean_p95_max(v: &mut [f64]) -> (f64, f64, f64) {
+    if v.is_empty() {
+        return (0.0, 0.0, 0.0);
+    }
+    v.sort_unstable_by(f64::total_cmp);
+    let n = v.len();
+    let rank = ((0.95 * n as f64).ceil() as usize).clamp(1, n);
+    (v.iter().sum::<f64>() / n as f64, v[rank - 1], v[n - 1])
+}
+
+/// Distances from points to the nearest ball of a set (`|x - c| - r`,
+/// at least 0). The balls are grouped by radius (within a factor of two),
+/// each group in a kd-tree over its centres searched out to its largest
+/// radius plus a growing guess of the answer: one big ball does not make
+/// every search return every centre.
+struct SurfaceGap {
+    groups: Vec<(crate::geom::kdtree::KdTree, Vec<Ball>, f64)>,
+    start: f64,
+}
+
+impl SurfaceGap {
+    fn new(balls: &[Ball]) -> Self {
+        let mut by_class: std::collections::BTreeMap<i32, Vec<Ball>> = Default::default();
+        for b in balls
+            .iter()
+            .filter(|b| b.radius.is_finite() && b.radius >= 0.0)
+        {
+            let class = if b.radius > 0.0 {
+                b.radius.log2().floor() as i32
+            } else {
+                i32::MIN
+            };
+            by_class.entry(class).or_default().push(*b);
+        }
+        let groups = by_class
+            .into_values()
+            .map(|g| {
+                let centres: Vec<Point3> = g.iter().map(|b| b.center).collect();
+                let max_radius = g.iter().map(|b| b.radius).fold(0.0, f64::max);
+                (crate::geom::kdtree::KdTree::new(&centres), g, max_radius)
+            })
+            .collect();
+        let (lo, hi) = Ball::bounding_box(balls);
+        let extent = geom::norm(geom::sub(hi, lo));
+        SurfaceGap {
+            groups,
+            // A first guess of a gap: a thousandth of the union's size.
+            start: if extent > 0.0 && extent.is_finite() {
+                extent / 1e3
+            } else {
+                1.0
+            },
+        }
+    }
+
+    /// The gap at `x`; infinity when there are no balls.
+    fn distance(&self, x: Point3) -> f64 {
+        if self.groups.is_empty() {
+            return f64::INFINITY;
+        }
+        let mut guess = self.start;
+        let mut near = Vec::new();
+        loop {
+            let mut best = f64::INFINITY;
+            // Any ball whose surface is within `guess` of `x` has its
+            // centre within `guess` plus its group's largest radius.
+            for (tree, balls, max_radius) in &self.groups {
+                let reach = guess + max_radius;
+                near.clear();
+                tree.within(x, reach * reach, &mut near);
+                for &b in &near {
+                    let ball = balls[b as usize];
+                    best = best.min(geom::dist2(x, ball.center).sqrt() - ball.radius);
+                }
+            }
+            if best <= guess || !guess.is_finite() {
+                return best.max(0.0);
+            }
+            guess *= 4.0;
+        }
     }
 }
 
