@@ -2,6 +2,7 @@
 //! stage's typed error. Hitting a time or node limit is not an error: the
 //! set-cover result carries it as a status.
 
+use crate::batch::BatchError;
 use crate::candidates::CandidatesError;
 use crate::cover::CoverError;
 use crate::delaunay::DelaunayError;
@@ -41,6 +42,10 @@ pub enum Error {
     /// A robot (URDF) could not be read or covered.
     #[error(transparent)]
     Robot(#[from] RobotError),
+    /// A batch could not run (one mesh's failure is its summary row, not
+    /// this).
+    #[error(transparent)]
+    Batch(#[from] BatchError),
 }
 
 /// Result with the library's [`Error`].

@@ -6,6 +6,7 @@
 
 #![warn(missing_docs)]
 
+pub mod batch;
 pub mod candidates;
 pub mod certify;
 pub mod cover;

@@ -209,6 +209,76 @@ enum Command {
     /// folder.
     #[command(after_help = ROBOT_EXIT_CODES)]
     Robot(RobotArgs),
+    /// Cover many meshes in one run, as `approx` covers each: one output
+    /// per mesh in OUT_DIR, `summary.csv` and `summary.jsonl` there, meshes
+    /// in parallel, outputs that are up to date skipped.
+    ///
+    /// INPUTS are mesh files, folders (searched recursively for .obj, .stl,
+    /// .ply and .off; hidden entries and OUT_DIR skipped) and list files:
+    /// `@FILE`, or any file ending in .txt or .lst, with one mesh or folder
+    /// per line, relative to the list's folder (blank lines and `#` lines
+    /// skipped). Each output is the mesh's path below the deepest folder
+    /// that holds every mesh, with the format's extension
+    /// (`OUT_DIR/organic/bunny.json`); meshes that would share a name keep
+    /// their own extension too (`a.obj.json`, `a.off.json`).
+    ///
+    /// Resumable: beside each output a stamp (`.NAME.batch.json`) records
+    /// the settings' hash, the mesh's size and content hash, and the
+    /// output's; a mesh whose stamp matches, whose output is intact and not
+    /// older than the mesh, is `skipped` (--force redoes it). A mesh that
+    /// fails is reported with its error and the others go on; it has no
+    /// output afterwards.
+    ///
+    /// --jobs meshes run at a time (default: the number of cores), the
+    /// largest files first; each mesh's own parallel work shares the same
+    /// --jobs threads, so the cores are never oversubscribed. Rows are in
+    /// input order whatever --jobs is. --time-limit applies to each mesh.
+    #[command(after_help = BATCH_EXIT_CODES)]
+    Batch(BatchArgs),
+}
+
+const BATCH_EXIT_CODES: &str = "\
+Exit codes:
+  0  every mesh is covered (`ok`) or its output was up to date (`skipped`)
+  1  some mesh failed (it could not be read, does not meet the
+     preconditions, or its output could not be written): the summary and
+     standard error say which and why; the others were done
+  2  the command line is wrong, an input folder or list cannot be read, no
+     mesh was found, or OUT_DIR or the summary cannot be written
+  3  some mesh hit an internal error (its balls failed their own check, a
+     proven bound exceeded the cover, or the pipeline panicked: a bug);
+     the others were done";
+
+#[derive(Args, Debug)]
+struct BatchArgs {
+    /// Mesh files, folders and list files (`@FILE`, or a .txt / .lst file).
+    #[arg(required = true, value_name = "INPUTS")]
+    inputs: Vec<PathBuf>,
+    /// The output folder (created if missing).
+    #[arg(short = 'o', long, value_name = "OUT_DIR")]
+    output: PathBuf,
+    #[command(flatten)]
+    read: ReadArgs,
+    #[command(flatten)]
+    compute: ComputeArgs,
+    /// Format of every ball file, as for `approx --to`: json (with the
+    /// report, the settings and the source mesh's hash), txt, csv, sph,
+    /// yaml, urdf, ply, obj, gltf, glb.
+    #[arg(long = "to", default_value = "json", value_name = "FORMAT")]
+    to: ballcover::export::Format,
+    /// Link name for the yaml and urdf formats.
+    #[arg(long, default_value = "base_link", value_name = "NAME")]
+    link: String,
+    /// Meshes at a time, and threads in all. Default: the number of cores.
+    #[arg(long, short = 'j', value_name = "N", value_parser = ballcover::settings::parse_count)]
+    jobs: Option<usize>,
+    /// Redo every mesh, even those whose output is up to date.
+    #[arg(long)]
+    force: bool,
+    /// Print the summary's JSON lines on standard output instead of the
+    /// table.
+    #[arg(long)]
+    json: bool,
 }
 
 const ROBOT_EXIT_CODES: &str = "\
@@ -278,6 +348,14 @@ struct InputArgs {
     /// The mesh file: OBJ, STL (ASCII or binary), PLY (ASCII or binary) or
     /// OFF. `-` reads standard input (then --format is required).
     mesh: PathBuf,
+    #[command(flatten)]
+    read: ReadArgs,
+}
+
+/// How a mesh is read and which mesh is accepted; shared by every command
+/// that reads meshes (`batch` applies them to each).
+#[derive(Args, Debug)]
+struct ReadArgs {
     /// The file format, when the extension does not tell (or for `-`).
     #[arg(long, value_name = "obj|stl|ply|off")]
     format: Option<MeshFormat>,
@@ -656,7 +734,117 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Render(args) => render(args),
         Command::Demo(args) => demo(args),
         Command::Robot(args) => robot(args),
+        Command::Batch(args) => batch(args),
     }
+}
+
+fn batch(args: BatchArgs) -> anyhow::Result<ExitCode> {
+    use ballcover::batch::{self, BatchSettings, MeshStatus};
+    let mut pipeline = args.read.settings()?;
+    args.compute.apply(&mut pipeline)?;
+    pipeline.validate()?;
+    let settings = BatchSettings {
+        pipeline,
+        count: args.compute.count,
+        mesh_format: args.read.format,
+        format: args.to,
+        link: args.link.clone(),
+        jobs: args.jobs.unwrap_or(0),
+        force: args.force,
+    };
+    stage("finding the meshes");
+    let result = batch::plan(&args.inputs, &args.output, &settings).and_then(|plan| {
+        for p in &plan.repeated {
+            eprintln!(
+                "warning: {} is named more than once; it is covered once",
+                p.display()
+            );
+        }
+        let bar = progress_bar(plan.meshes.len() as u64, "meshes");
+        batch::run_plan(&plan, &args.output, &settings, &|row| {
+            if let Some(b) = &bar {
+                b.inc(1);
+                b.set_message(format!("{} {}", row.status, row.mesh));
+            }
+        })
+    });
+    finish_progress();
+    let result = match result {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Ok(ExitCode::from(2));
+        }
+    };
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        for r in &result.rows {
+            serde_json::to_writer(&mut out, r)?;
+            writeln!(out)?;
+        }
+    } else {
+        let b = |x: Option<usize>| x.map_or("-".to_string(), |v| v.to_string());
+        writeln!(
+            out,
+            "{:<8} {:>7} {:>7} {:>8} {:>8}  mesh",
+            "status", "balls", "LB", "points", "seconds"
+        )?;
+        for r in &result.rows {
+            writeln!(
+                out,
+                "{:<8} {:>7} {:>7} {:>8} {:>8.2}  {}",
+                r.status.to_string(),
+                b(r.balls),
+                b(r.lower_bound),
+                b(r.points),
+                r.seconds,
+                r.mesh
+            )?;
+        }
+        writeln!(
+            out,
+            "{} meshes: {} ok, {} skipped, {} failed, in {:.1} s with {} jobs",
+            result.rows.len(),
+            result.count(MeshStatus::Ok),
+            result.count(MeshStatus::Skipped),
+            result.count(MeshStatus::Failed),
+            result.seconds,
+            result.jobs
+        )?;
+        writeln!(
+            out,
+            "summary written to {} and {}",
+            result.summary[0].display(),
+            result.summary[1].display()
+        )?;
+    }
+    let warned = result
+        .rows
+        .iter()
+        .filter(|r| !r.warnings.is_empty())
+        .count();
+    if warned > 0 {
+        eprintln!(
+            "warning: {warned} meshes have warnings (the summary's `warnings` column says which)"
+        );
+    }
+    for r in &result.rows {
+        if let Some(e) = &r.error {
+            // Most errors name the file already.
+            if e.contains(&r.mesh) {
+                eprintln!("error: {e}");
+            } else {
+                eprintln!("error: {}: {e}", r.mesh);
+            }
+        }
+    }
+    Ok(ExitCode::from(if result.internal_error() {
+        3
+    } else if result.count(MeshStatus::Failed) > 0 {
+        1
+    } else {
+        0
+    }))
 }
 
 fn split_pair(option: &str, v: &str) -> anyhow::Result<(String, String)> {
@@ -763,7 +951,7 @@ thread_local! {
 fn read_input(input: &InputArgs, settings: &Settings) -> anyhow::Result<TriMesh> {
     stage("reading the mesh");
     if input.mesh.as_os_str() == "-" {
-        let Some(format) = input.format else {
+        let Some(format) = input.read.format else {
             bail!("reading a mesh from standard input (`-`) needs --format obj|stl|ply|off");
         };
         let limit = settings.limits.max_file_bytes;
@@ -778,7 +966,7 @@ fn read_input(input: &InputArgs, settings: &Settings) -> anyhow::Result<TriMesh>
         STDIN_SOURCE.with(|s| *s.borrow_mut() = Some(SourceInfo::of_bytes("<stdin>", &bytes)));
         Ok(mesh::load_bytes(&bytes, format, "<stdin>", settings)?)
     } else {
-        Ok(mesh::load(&input.mesh, input.format, settings)?)
+        Ok(mesh::load(&input.mesh, input.read.format, settings)?)
     }
 }
 
@@ -791,14 +979,21 @@ fn source_info(input: &InputArgs) -> anyhow::Result<SourceInfo> {
 }
 
 fn settings_for(input: &InputArgs) -> anyhow::Result<Settings> {
-    let settings = Settings {
-        fix_orientation: input.fix_orientation,
-        inside: input.inside,
-        scale: input.scale,
-        ..Settings::default()
-    };
-    settings.validate()?;
-    Ok(settings)
+    input.read.settings()
+}
+
+impl ReadArgs {
+    /// The default settings with these reading options.
+    fn settings(&self) -> anyhow::Result<Settings> {
+        let settings = Settings {
+            fix_orientation: self.fix_orientation,
+            inside: self.inside,
+            scale: self.scale,
+            ..Settings::default()
+        };
+        settings.validate()?;
+        Ok(settings)
+    }
 }
 
 fn check(args: CheckArgs) -> anyhow::Result<ExitCode> {
@@ -1179,9 +1374,11 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
         if format == ballcover::export::Format::Json {
             extra = source_info(&args.input)?.json_fields();
         }
-        extra.insert("settings".to_string(), serde_json::to_value(&settings)?);
-        extra.insert("report".to_string(), serde_json::to_value(&a.report)?);
-        extra.insert("count_search".to_string(), serde_json::to_value(&search)?);
+        extra.extend(ballcover::pipeline::ball_file_fields(
+            &settings,
+            &a.report,
+            search.as_ref(),
+        ));
         let opts = ballcover::export::ExportOptions {
             link: args.link.clone(),
             extra: Some(serde_json::Value::Object(extra)),

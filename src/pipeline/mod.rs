@@ -279,6 +279,40 @@ pub fn report_json(report: &ApproxReport, search: Option<&CountSearch>) -> serde
     v
 }
 
+/// The fields a ball file of `approx -o` (and of `batch`) carries besides
+/// its balls: `settings`, `report` and `count_search` (`null` without a
+/// `--count` search). The JSON format adds the source mesh's record
+/// ([`SourceInfo::json_fields`](crate::export::SourceInfo::json_fields)).
+///
+/// ```
+/// use ballcover::{mesh::ValidMesh, pipeline, shapes, Settings};
+/// let s = Settings { quality: None, ..Settings::default() };
+/// let cube = ValidMesh::new(shapes::cuboid([0.0; 3], [1.0; 3]), &s).unwrap();
+/// let a = pipeline::approx(&cube, &s).unwrap();
+/// let f = pipeline::ball_file_fields(&s, &a.report, None);
+/// assert_eq!(f["report"]["ball_count"], a.report.balls);
+/// assert!(f["count_search"].is_null());
+/// ```
+pub fn ball_file_fields(
+    settings: &Settings,
+    report: &ApproxReport,
+    search: Option<&CountSearch>,
+) -> serde_json::Map<String, serde_json::Value> {
+    // Plain data: serializing it into a `Value` cannot fail.
+    let value = |v: serde_json::Result<serde_json::Value>| v.unwrap_or(serde_json::Value::Null);
+    let mut m = serde_json::Map::new();
+    m.insert(
+        "settings".to_string(),
+        value(serde_json::to_value(settings)),
+    );
+    m.insert("report".to_string(), value(serde_json::to_value(report)));
+    m.insert(
+        "count_search".to_string(),
+        value(serde_json::to_value(search)),
+    );
+    m
+}
+
 /// Checks balls from anywhere (a file, another tool, a user's arrays)
 /// against a mesh as `ballcover verify` does: [`verify_cover`] with the
 /// mesh's inside rule and `settings`' surface tolerance and target, no
