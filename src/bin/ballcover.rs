@@ -17,9 +17,10 @@ Exit codes (each command's --help lists its own):
   1  the mesh does not meet the preconditions (closed, manifold, one shell,
      consistently and outwardly oriented, no degenerate faces); for `verify`,
      also: a vertex or triangle is uncovered or a centre is outside the mesh;
-     for `candidates --check-labels`, a label check failed
+     for `candidates --check-labels`, a label check failed; for `batch`,
+     some mesh failed (the summary says which; the others were done)
   2  a file could not be read or written, or the command line is wrong
-  3  internal error (`approx`, `table`, `render`, `demo`): the balls failed
+  3  internal error (`approx`, `table`, `render`, `demo`, `batch`): the balls failed
      their own independent check, or a proven lower bound exceeds the cover
      found (a bug: the message says which; no ball file is written)";
 
