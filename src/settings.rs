@@ -66,6 +66,12 @@ pub enum SettingsError {
         /// The value given.
         value: f64,
     },
+    /// A `--memory-limit` that is not `auto`, `off` or a size.
+    #[error("memory limit `{given}` must be `auto`, `off`, or a size like `8G`, `500M` or `2000000000` (bytes)")]
+    BadMemoryLimit {
+        /// The text given.
+        given: String,
+    },
     /// A tolerance is negative, NaN or infinite.
     #[error("tolerance `{name}` must be a finite number >= 0, got {value}")]
     BadTolerance {
@@ -96,6 +102,142 @@ pub struct Limits {
     /// cover of a robot link at 8 to 20 balls stays well under a second.
     #[serde(default = "default_auto_sample_points")]
     pub auto_sample_points: u64,
+    /// The most memory a set cover may take (`--memory-limit`): before
+    /// the incidence matrix is built its size is estimated
+    /// ([`crate::pipeline::MemoryEstimate`]) and a job above the limit is
+    /// refused with the offset that would fit. Default
+    /// [`MemoryLimit::Auto`] (90% of the memory available then).
+    #[serde(default)]
+    pub memory_limit: MemoryLimit,
+}
+
+/// The most memory one set cover may take (`--memory-limit`), checked
+/// against an estimate before its incidence matrix is built
+/// ([`crate::pipeline::MemoryEstimate`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MemoryLimit {
+    /// [`AUTO_MEMORY_FRACTION`] of the memory available when the check
+    /// runs (`MemAvailable` of `/proc/meminfo`, else `MemTotal`); no limit
+    /// where neither can be read.
+    #[default]
+    Auto,
+    /// No limit.
+    Off,
+    /// This many bytes.
+    Bytes(u64),
+}
+
+/// The share of the available memory that [`MemoryLimit::Auto`] allows:
+/// most of it, with room left for the rest of the machine and for the
+/// estimate's error (the estimates were 1.03 to 1.19 times the measured
+/// peaks, see [`crate::pipeline::BYTES_PER_NONZERO`]).
+pub const AUTO_MEMORY_FRACTION: f64 = 0.9;
+
+impl MemoryLimit {
+    /// The limit in bytes now (`None`: no limit).
+    pub fn bytes(self) -> Option<u64> {
+        match self {
+            MemoryLimit::Bytes(b) => Some(b),
+            MemoryLimit::Off => None,
+            MemoryLimit::Auto => {
+                let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+                let field = |name: &str| {
+                    info.lines()
+                        .find_map(|l| l.strip_prefix(name))
+                        .and_then(|rest| {
+                            rest.trim()
+                                .trim_end_matches("kB")
+                                .trim()
+                                .parse::<u64>()
+                                .ok()
+                        })
+                };
+                let kb = field("MemAvailable:").or_else(|| field("MemTotal:"))?;
+                Some((kb as f64 * 1024.0 * AUTO_MEMORY_FRACTION) as u64)
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for MemoryLimit {
+    type Err = SettingsError;
+    /// `auto`, `off`, or a size: a number of bytes with an optional
+    /// suffix `K`, `M`, `G` or `T` (powers of 1024; `B`, `iB` and lower
+    /// case are accepted too).
+    ///
+    /// ```
+    /// use ballcover::settings::MemoryLimit;
+    /// assert_eq!("8G".parse::<MemoryLimit>().unwrap(), MemoryLimit::Bytes(8 << 30));
+    /// assert_eq!("500M".parse::<MemoryLimit>().unwrap(), MemoryLimit::Bytes(500 << 20));
+    /// assert_eq!("1.5GiB".parse::<MemoryLimit>().unwrap(), MemoryLimit::Bytes(3 << 29));
+    /// assert_eq!("4096".parse::<MemoryLimit>().unwrap(), MemoryLimit::Bytes(4096));
+    /// assert_eq!("auto".parse::<MemoryLimit>().unwrap(), MemoryLimit::Auto);
+    /// assert!("0".parse::<MemoryLimit>().is_err());
+    /// assert!("8X".parse::<MemoryLimit>().is_err());
+    /// ```
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = || SettingsError::BadMemoryLimit {
+            given: s.to_string(),
+        };
+        let t = s.trim();
+        match t {
+            "auto" => return Ok(MemoryLimit::Auto),
+            "off" | "none" => return Ok(MemoryLimit::Off),
+            _ => {}
+        }
+        let lower = t.to_ascii_lowercase();
+        let body = lower
+            .strip_suffix("ib")
+            .or_else(|| lower.strip_suffix('b'))
+            .unwrap_or(&lower);
+        let (num, scale) = match body.chars().last() {
+            Some('k') => (&body[..body.len() - 1], 1u64 << 10),
+            Some('m') => (&body[..body.len() - 1], 1 << 20),
+            Some('g') => (&body[..body.len() - 1], 1 << 30),
+            Some('t') => (&body[..body.len() - 1], 1 << 40),
+            _ => (body, 1),
+        };
+        let v: f64 = num.trim().parse().map_err(|_| bad())?;
+        let bytes = v * scale as f64;
+        if !(bytes.is_finite() && bytes >= 1.0 && bytes < u64::MAX as f64) {
+            return Err(bad());
+        }
+        Ok(MemoryLimit::Bytes(bytes as u64))
+    }
+}
+
+impl std::fmt::Display for MemoryLimit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MemoryLimit::Auto => f.write_str("auto"),
+            MemoryLimit::Off => f.write_str("off"),
+            MemoryLimit::Bytes(b) => f.write_str(&display_bytes(*b)),
+        }
+    }
+}
+
+/// A size for people to read: `512 B`, `1.5 KiB`, `740 MiB`, `2.1 GiB`.
+///
+/// ```
+/// assert_eq!(ballcover::settings::display_bytes(3 << 29), "1.5 GiB");
+/// assert_eq!(ballcover::settings::display_bytes(100), "100 B");
+/// ```
+pub fn display_bytes(b: u64) -> String {
+    let units = ["B", "KiB", "MiB", "GiB", "TiB"];
+    let mut v = b as f64;
+    let mut k = 0;
+    while v >= 1024.0 && k + 1 < units.len() {
+        v /= 1024.0;
+        k += 1;
+    }
+    if k == 0 {
+        format!("{b} B")
+    } else if v >= 100.0 {
+        format!("{v:.0} {}", units[k])
+    } else {
+        format!("{} {}", display_number((v * 10.0).round() / 10.0), units[k])
+    }
 }
 
 fn default_max_sample_points() -> u64 {
@@ -114,6 +256,7 @@ impl Default for Limits {
             max_file_bytes: 4 << 30,
             max_sample_points: default_max_sample_points(),
             auto_sample_points: default_auto_sample_points(),
+            memory_limit: MemoryLimit::Auto,
         }
     }
 }
@@ -636,6 +779,12 @@ impl Settings {
             if value == 0 {
                 return Err(SettingsError::ZeroLimit { name, value });
             }
+        }
+        if self.limits.memory_limit == MemoryLimit::Bytes(0) {
+            return Err(SettingsError::ZeroLimit {
+                name: "limits.memory_limit",
+                value: 0,
+            });
         }
         self.offset.check()?;
         if let Spacing::Max(o) = self.spacing {

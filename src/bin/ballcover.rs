@@ -492,6 +492,14 @@ struct ComputeArgs {
     sampling: SamplingArgs,
     #[command(flatten)]
     solver: SolverArgs,
+    /// The most memory the set cover may take: before its incidence matrix
+    /// is built, the peak is estimated (from the points of a sample of the
+    /// candidate balls) and a job above the limit is refused, with the
+    /// offset that would fit. A size (`8G`, `500M`, bytes; powers of 1024),
+    /// `off`, or `auto`: 90% of the memory available (MemAvailable in
+    /// /proc/meminfo) when the check runs.
+    #[arg(long, default_value = "auto", value_name = "auto|off|SIZE")]
+    memory_limit: ballcover::settings::MemoryLimit,
 }
 
 /// How densely the surface is sampled, and whether surface-cover balls
@@ -1154,6 +1162,7 @@ impl ComputeArgs {
     fn apply(&self, settings: &mut Settings) -> anyhow::Result<()> {
         settings.offset = self.eps.offset;
         settings.target = self.cover;
+        settings.limits.memory_limit = self.memory_limit;
         self.sampling.apply(settings);
         self.solver.apply(settings)
     }
@@ -1534,6 +1543,16 @@ fn approx_text(r: &ballcover::pipeline::ApproxReport, settings: &Settings) -> St
     }
     if let Some(q) = &r.quality {
         s += &quality_text(q);
+    }
+    if let Some(m) = &r.memory {
+        s += &format!(
+            "memory             estimated peak {} ({} incidence nonzeros estimated, {} actual); limit {}\n",
+            ballcover::settings::display_bytes(m.peak_bytes),
+            display_number(m.nonzeros.round()),
+            r.nonzeros,
+            m.limit_bytes
+                .map_or("none".to_string(), ballcover::settings::display_bytes)
+        );
     }
     s += &format!(
         "time (ms)          delaunay {:.0} (meanwhile self-intersections {:.0}), voronoi {:.0}, labels {:.0}, candidates {:.0}, incidence {:.0}, cover {:.0}, total {:.0}\n",

@@ -129,6 +129,41 @@ pub fn incidence(
     Instance::from_sorted_csr_both(points.len(), off, idx, point_off, point_idx)
 }
 
+/// An estimate of the nonzeros of [`incidence`]`(points, balls, eps, _)`
+/// from `tree` (a [`KdTree`] of `points`): the points of `sample` balls
+/// spread evenly over the list (every k-th, so deterministic) are counted,
+/// not listed, and their mean taken for every ball. Exact when `sample`
+/// is at least the number of balls (generators aside, which lie on their
+/// ball's sphere and so are counted already but for rounding).
+///
+/// ```
+/// use ballcover::cover::{estimate_nonzeros, incidence};
+/// use ballcover::geom::{kdtree::KdTree, Ball};
+/// let pts: Vec<[f64; 3]> = (0..50).map(|i| [i as f64, 0.0, 0.0]).collect();
+/// let balls: Vec<Ball> = (0..50).map(|i| Ball { center: [i as f64, 0.0, 0.0], radius: 1.0 }).collect();
+/// let exact = incidence(&pts, &balls, 0.5, &[]).unwrap().nonzeros();
+/// assert_eq!(estimate_nonzeros(&KdTree::new(&pts), &balls, 0.5, 100), exact as f64);
+/// ```
+pub fn estimate_nonzeros(tree: &KdTree, balls: &[Ball], eps: f64, sample: usize) -> f64 {
+    if balls.is_empty() {
+        return 0.0;
+    }
+    let step = balls.len().div_ceil(sample.max(1));
+    let picked: Vec<&Ball> = balls.iter().step_by(step).collect();
+    let total: usize = picked
+        .par_iter()
+        .map(|b| {
+            let r = b.radius + eps;
+            if r.is_finite() && r >= 0.0 {
+                tree.count_within(b.center, r * r)
+            } else {
+                0
+            }
+        })
+        .sum();
+    total as f64 / picked.len() as f64 * balls.len() as f64
+}
+
 /// Balls per chunk of the incidence queries.
 const CHUNK: usize = 128;
 

@@ -90,7 +90,7 @@ impl Lcg {
 pub use exact::{solve_exact, ExactResult};
 pub use greedy::greedy;
 pub use hybrid::{solve, CoverResult, CoverStats, CoverTimings, OverheadBounds, Status};
-pub use incidence::incidence;
+pub use incidence::{estimate_nonzeros, incidence};
 pub use instance::Instance;
 pub use reduce::{reduce, Reduction, ReductionStats};
 pub use settings::{CoverSettings, CoverSettingsError, Engine, PickRule, HIGHS_BUILD_HINT};

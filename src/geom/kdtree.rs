@@ -126,6 +126,58 @@ impl KdTree {
     }
 }
 
+impl KdTree {
+    /// The number of points `p` with `|p - c|^2 <= r2`: what
+    /// [`KdTree::within`] would append, counted without listing them (a
+    /// node inside the ball adds its size at once), for estimating the
+    /// size of an incidence matrix before building it.
+    ///
+    /// ```
+    /// use ballcover::geom::kdtree::KdTree;
+    /// let pts: Vec<[f64; 3]> = (0..100).map(|i| [i as f64, 0.0, 0.0]).collect();
+    /// let tree = KdTree::new(&pts);
+    /// assert_eq!(tree.count_within([10.0, 0.0, 0.0], 4.0), 5);
+    /// assert_eq!(tree.count_within([50.0, 0.0, 0.0], 1e6), 100);
+    /// ```
+    pub fn count_within(&self, c: Point3, r2: f64) -> usize {
+        if self.nodes.is_empty() || r2.is_nan() || r2 < 0.0 {
+            return 0;
+        }
+        // The same traversal and margins as `within`, so the two agree.
+        let inner = r2 * (1.0 - 1e-9);
+        let mut stack = [0u32; 64];
+        let mut top = 1usize;
+        let mut n = 0;
+        while top > 0 {
+            top -= 1;
+            let node = &self.nodes[stack[top] as usize];
+            let (mut dmin, mut dmax) = (0.0, 0.0);
+            for ((&lo, &hi), &ck) in node.lo.iter().zip(&node.hi).zip(&c) {
+                let d = max(max(lo - ck, ck - hi), 0.0);
+                dmin += d * d;
+                let f = max((ck - lo).abs(), (hi - ck).abs());
+                dmax += f * f;
+            }
+            if dmin > r2 {
+                continue;
+            }
+            let (s, e) = (node.start as usize, node.end as usize);
+            if dmax <= inner {
+                n += e - s;
+            } else if node.left == NONE {
+                n += (s..e)
+                    .filter(|&i| crate::geom::dist2(self.points[i], c) <= r2)
+                    .count();
+            } else {
+                stack[top] = node.right;
+                stack[top + 1] = node.left;
+                top += 2;
+            }
+        }
+        n
+    }
+}
+
 /// The larger of `a` and `b` by one comparison (one instruction, where
 /// `f64::max` also orders NaN). Only for the node bounds of
 /// [`KdTree::within`]: with a NaN centre every bound is NaN or 0 either
@@ -200,6 +252,7 @@ mod tests {
                 .filter(|&i| crate::geom::dist2(pts[i as usize], c) <= r2)
                 .collect();
             assert_eq!(got, want);
+            assert_eq!(tree.count_within(c, r2), want.len());
         }
     }
 }

@@ -11,10 +11,12 @@
 //! [`approx_count`] and every row of [`table`] gets what is left of it.
 
 mod count;
+mod memory;
 pub mod rounds;
 mod surface;
 
 pub use count::{approx_count, CountSearch};
+pub use memory::{MemoryEstimate, BYTES_PER_NONZERO, SAMPLE_BALLS, SURFACE_NONZERO_FACTOR};
 pub use rounds::RoundStats;
 
 use crate::candidates::{candidates, CandidateStats, Candidates, CandidatesError};
@@ -45,6 +47,26 @@ pub enum PipelineError {
     /// The surface could not be sampled as asked (`--spacing`).
     #[error(transparent)]
     Sample(#[from] crate::sample::SampleError),
+    /// The estimated peak memory of the set cover is above
+    /// `Settings::limits.memory_limit`: refused before the incidence
+    /// matrix is built, with what would fit.
+    #[error("{}", memory::refusal(*estimate, *limit, *nonzeros, *points, *balls, *offset_percent, *fitting_offset_percent))]
+    MemoryLimit {
+        /// The estimated peak, in bytes.
+        estimate: u64,
+        /// The limit, in bytes.
+        limit: u64,
+        /// The estimated incidence nonzeros.
+        nonzeros: f64,
+        /// Sample points.
+        points: usize,
+        /// Candidate balls.
+        balls: usize,
+        /// The offset asked for, in percent of the longest box edge.
+        offset_percent: f64,
+        /// The largest offset whose estimate fits (`None`: none does).
+        fitting_offset_percent: Option<f64>,
+    },
     /// The chosen balls failed the independent check (an internal error:
     /// never the input's fault). No ball is returned.
     #[error("internal error: the chosen balls failed the independent check: {reason}")]
@@ -125,6 +147,10 @@ pub struct ApproxReport {
     pub offset_percent: f64,
     /// Nonzeros of the incidence matrix.
     pub nonzeros: usize,
+    /// The memory estimate made before the incidence matrix was built
+    /// (`None` when the cover was solved in rounds, whose instances are
+    /// built round by round).
+    pub memory: Option<MemoryEstimate>,
     /// What was covered.
     pub target: CoverTarget,
     /// With `--cover surface`: balls added for triangles that no candidate
@@ -455,11 +481,13 @@ pub fn cover_candidates(
         Some(first) => rounds::solve_by_rounds(&mesh.mesh().positions, c, settings, first)?,
         None => None,
     };
+    let mut memory = None;
     let (res, all_balls, inst, round_stats, incidence_ms, solve_ms) = match by_rounds {
         // The rounds interleave building and solving: their time is all
         // the cover's.
         Some((res, stats)) => (res, c.balls.clone(), None, Some(stats), 0.0, ms(t0)),
         None => {
+            memory = Some(memory::check(&mesh.mesh().positions, c, settings)?);
             let (inst, all_balls) = cover_instance(mesh, c, settings.target)?;
             let incidence_ms = ms(t0);
             let t1 = Instant::now();
@@ -535,6 +563,7 @@ pub fn cover_candidates(
         eps,
         offset_percent: c.stats.offset_percent,
         nonzeros: res.nonzeros,
+        memory,
         target: settings.target,
         surface_extra_candidates: extra,
         rounds: round_stats,
