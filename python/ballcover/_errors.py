@@ -58,6 +58,13 @@ class RobotError(BallcoverError, ValueError):
     to a link that does not exist) or a link's solid is refused."""
 
 
+class MemoryLimitError(BallcoverError, MemoryError):
+    """The set cover's estimated peak memory is above the memory limit
+    (``Settings.limits.memory_limit``, 90% of the available memory by
+    default): refused before it starts. The message gives the estimate, the
+    limit and the largest offset that would fit."""
+
+
 class InternalError(BallcoverError, RuntimeError):
     """A bug in ballcover: the computed balls failed their own independent
     check, or a proven lower bound exceeds the cover found. Nothing wrong
@@ -79,6 +86,7 @@ __all__ = [
     "ReadError",
     "WriteError",
     "RobotError",
+    "MemoryLimitError",
     "InternalError",
     "BallcoverWarning",
 ]

@@ -100,6 +100,8 @@ fn pipeline_error(e: PipelineError) -> Failure {
         PipelineError::Candidates(c @ CandidatesError::EmptySolid { .. }) => {
             Failure::new("MeshError", c.to_string())
         }
+        // Refused for its size before it started: not a bug.
+        e @ PipelineError::MemoryLimit { .. } => Failure::new("MemoryLimitError", e.to_string()),
         // Everything else is a bug (a ball set that failed its own check,
         // a Delaunay failure): the CLI's exit 3.
         other => Failure::new("InternalError", other.to_string()),
