@@ -2,7 +2,7 @@
 //! `tests/regressions.rs`).
 
 use ballcover::mesh::{read_bytes, MeshFormat};
-use ballcover::settings::Limits;
+use ballcover::settings::{Limits, MemoryLimit};
 use std::collections::HashSet;
 
 /// Small limits, so that a declared count cannot make a run slow.
@@ -12,6 +12,7 @@ pub const LIMITS: Limits = Limits {
     max_file_bytes: 1 << 20,
     max_sample_points: 1 << 16,
     auto_sample_points: 1 << 12,
+    memory_limit: MemoryLimit::Auto,
 };
 
 fn canonical_bits(x: f64) -> u64 {
