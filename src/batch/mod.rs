@@ -177,20 +177,31 @@ impl BatchSettings {
 
     /// A hash (16 hexadecimal digits) of everything that decides an
     /// output's content: the ballcover version, the pipeline settings, the
-    /// count, the formats and the link name (not `jobs` or `force`).
+    /// count, the formats and the link name (not `jobs`, `force` or the
+    /// memory limit, which decide what is done, not what an output holds).
     ///
     /// ```
     /// use ballcover::batch::BatchSettings;
     /// let a = BatchSettings::default();
     /// let b = BatchSettings { jobs: 7, ..BatchSettings::default() };
     /// let c = BatchSettings { count: Some(10), ..BatchSettings::default() };
+    /// let mut d = BatchSettings::default();
+    /// d.pipeline.limits.memory_limit = "1G".parse().unwrap();
+    /// let mut e = BatchSettings::default();
+    /// e.pipeline.offset = "2%".parse().unwrap();
     /// assert_eq!(a.hash(), b.hash());
+    /// assert_eq!(a.hash(), d.hash());
     /// assert_ne!(a.hash(), c.hash());
+    /// assert_ne!(a.hash(), e.hash());
     /// ```
     pub fn hash(&self) -> String {
+        // The memory limit decides whether a mesh is done, never what its
+        // output holds: a run with another limit reuses the outputs.
+        let mut pipeline = self.pipeline.clone();
+        pipeline.limits.memory_limit = crate::settings::MemoryLimit::Auto;
         // Settings hold plain numbers, strings and enums: serializing them
         // cannot fail.
-        let pipeline = serde_json::to_string(&self.pipeline).unwrap_or_default();
+        let pipeline = serde_json::to_string(&pipeline).unwrap_or_default();
         let key = format!(
             "ballcover {}\n{pipeline}\ncount {:?}\nmesh format {:?}\nformat {}\nlink {}\n",
             env!("CARGO_PKG_VERSION"),
