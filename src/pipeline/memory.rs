@@ -47,6 +47,9 @@ pub struct MemoryEstimate {
     pub peak_bytes: u64,
     /// The limit it was checked against (`None`: no limit).
     pub limit_bytes: Option<u64>,
+    /// Time the estimate took, in milliseconds (part of the incidence's
+    /// time in the report).
+    pub estimate_ms: f64,
 }
 
 /// `(resident, peak so far)` of this process, in bytes, from
@@ -73,8 +76,18 @@ pub(crate) fn check(
     c: &Candidates,
     settings: &Settings,
 ) -> Result<MemoryEstimate, PipelineError> {
+    let t = std::time::Instant::now();
     let eps = c.stats.eps;
-    let (poles, _) = c.pole_balls();
+    // The pole balls alone (the generators are not needed to count).
+    let poles: Vec<crate::geom::Ball> = c
+        .balls
+        .iter()
+        .zip(&c.pole_radius)
+        .map(|(b, &radius)| crate::geom::Ball {
+            center: b.center,
+            radius,
+        })
+        .collect();
     let tree = KdTree::new(points);
     let (rss, hwm) = resident();
     let factor = match settings.target {
@@ -89,6 +102,7 @@ pub(crate) fn check(
         resident_bytes: rss,
         peak_bytes: peak(nonzeros),
         limit_bytes: limit,
+        estimate_ms: t.elapsed().as_secs_f64() * 1e3,
     };
     let Some(limit) = limit.filter(|&l| estimate.peak_bytes > l) else {
         return Ok(estimate);

@@ -487,6 +487,8 @@ pub fn cover_candidates(
         // the cover's.
         Some((res, stats)) => (res, c.balls.clone(), None, Some(stats), 0.0, ms(t0)),
         None => {
+            // Before the incidence, whose size it estimates; its time is
+            // counted with the incidence's.
             memory = Some(memory::check(&mesh.mesh().positions, c, settings)?);
             let (inst, all_balls) = cover_instance(mesh, c, settings.target)?;
             let incidence_ms = ms(t0);
