@@ -162,6 +162,10 @@ fn a_bad_mesh_is_reported_and_the_rest_are_done() {
         }
     }
     assert_eq!(rows[1]["error_kind"], "invalid");
+    // The refusal's text has several lines; the CSV row stays one line.
+    assert!(rows[1]["error"].as_str().unwrap().contains('\n'));
+    let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert_eq!(csv.lines().count(), rows.len() + 1);
     let garbage = rows[2]["error"].as_str().unwrap();
     assert!(garbage.contains("line 3"), "names the line: {garbage}");
     assert_eq!(rows[2]["error_kind"], "read");

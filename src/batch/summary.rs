@@ -49,7 +49,17 @@ fn num(v: Option<f64>) -> String {
     v.map_or(String::new(), roundtrip_number)
 }
 
-/// One row of `summary.csv` (without the line break).
+/// `text` on one line: its lines, trimmed, joined by ` | `.
+fn one_line(text: &str) -> String {
+    text.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(" | ")
+}
+
+/// One row of `summary.csv` (without the line break; a multi-line error
+/// is joined into one line by ` | `).
 pub fn csv_line(r: &MeshRow) -> String {
     let cells = [
         r.mesh.clone(),
@@ -70,7 +80,9 @@ pub fn csv_line(r: &MeshRow) -> String {
         num(r.max_protrusion),
         num(r.volume_ratio),
         format!("{:.3}", r.seconds),
-        opt(&r.error),
+        // One line per row, for tools that read CSV by lines; the JSON
+        // lines keep the text as it was.
+        r.error.as_deref().map_or(String::new(), one_line),
         r.warnings.join(" | "),
     ];
     cells.iter().map(|c| field(c)).collect::<Vec<_>>().join(",")
@@ -173,6 +185,7 @@ mod tests {
         assert_eq!(field("plain"), "plain");
         assert_eq!(field("a,b"), "\"a,b\"");
         assert_eq!(field("say \"x\"\nnext"), "\"say \"\"x\"\"\nnext\"");
+        assert_eq!(one_line("a: b\n  c, d\n"), "a: b | c, d");
     }
 
     #[test]
