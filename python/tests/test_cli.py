@@ -14,9 +14,10 @@ from conftest import mesh_path
 
 
 def without_times(x):
-    """The report with every timing removed (they differ run to run)."""
+    """The report with every timing and the memory estimate removed (they
+    differ run to run: the time taken, the memory the process held)."""
     if isinstance(x, dict):
-        return {k: without_times(v) for k, v in x.items() if k not in ("timings_ms",)}
+        return {k: without_times(v) for k, v in x.items() if k not in ("timings_ms", "memory")}
     if isinstance(x, list):
         return [without_times(v) for v in x]
     return x

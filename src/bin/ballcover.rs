@@ -773,7 +773,11 @@ fn batch(args: BatchArgs) -> anyhow::Result<ExitCode> {
         batch::run_plan(&plan, &args.output, &settings, &|row| {
             if let Some(b) = &bar {
                 b.inc(1);
-                b.set_message(format!("{} {}", row.status, row.mesh));
+                // The file name alone: a whole path would wrap the line.
+                let name = Path::new(&row.mesh)
+                    .file_name()
+                    .map_or(row.mesh.clone(), |n| n.to_string_lossy().into_owned());
+                b.set_message(format!("{} {name}", row.status));
             }
         })
     });
