@@ -786,6 +786,20 @@ fn highs_engine_matches_exhaustive() {
     }
 }
 
+/// The HiGHS engine is there exactly in a build with the feature (CI runs
+/// this file's `highs` tests in both builds).
+#[test]
+fn highs_engine_availability_follows_the_feature() {
+    use ballcover::cover::Engine;
+    assert!(Engine::BranchAndBound.available());
+    assert_eq!(Engine::Highs.available(), cfg!(feature = "highs"));
+    let s = CoverSettings {
+        engine: Engine::Highs,
+        ..CoverSettings::default()
+    };
+    assert_eq!(s.validate().is_ok(), cfg!(feature = "highs"));
+}
+
 #[cfg(not(feature = "highs"))]
 #[test]
 fn highs_engine_is_rejected_without_the_feature() {

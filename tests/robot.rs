@@ -306,7 +306,28 @@ fn panda_count_budget_is_met() {
         count: Some(100),
         ..settings(Offset::Percent(1.0))
     };
-    let (_, result) = robot::spherize_file(&urdf_path, &s).unwrap();
+    let urdf = robot::Urdf::read(&urdf_path).unwrap();
+    // Every step of the search is reported as it is made, in order.
+    let events = std::sync::Mutex::new(Vec::new());
+    let result = robot::spherize_with_progress(&urdf, &s, &|p| {
+        if let robot::RobotProgress::CountStep {
+            step,
+            offset,
+            balls,
+            ..
+        } = p
+        {
+            events.lock().unwrap().push((step, offset, balls));
+        }
+    })
+    .unwrap();
+    let events = events.into_inner().unwrap();
+    let steps = &result.count_search.as_ref().unwrap().steps;
+    assert!(steps.len() >= 3, "{steps:?}");
+    assert_eq!(events.len(), steps.len());
+    for (k, ((step, offset, balls), (o, b))) in events.iter().zip(steps).enumerate() {
+        assert_eq!((*step, *offset, *balls), (k + 1, *o, *b));
+    }
     assert!(result.total_balls <= 100, "{}", result.total_balls);
     assert!(result.total_balls >= 80, "{}", result.total_balls);
     let search = result.count_search.as_ref().unwrap();

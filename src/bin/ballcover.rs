@@ -907,10 +907,22 @@ fn robot(args: RobotArgs) -> anyhow::Result<ExitCode> {
     stage("reading the URDF");
     let out = robot::Urdf::read(&args.urdf).and_then(|urdf| {
         let bar = progress_bar(urdf.links.len() as u64, "links");
-        let result = robot::spherize_with_progress(&urdf, &settings, &|link| {
-            if let Some(b) = &bar {
-                b.inc(1);
-                b.set_message(format!("{link} done"));
+        let result = robot::spherize_with_progress(&urdf, &settings, &|p| {
+            let Some(b) = &bar else { return };
+            match p {
+                robot::RobotProgress::LinkDone(link) => {
+                    b.inc(1);
+                    b.set_message(format!("{link} done"));
+                }
+                robot::RobotProgress::CountStep {
+                    step,
+                    offset,
+                    balls,
+                    target,
+                } => b.set_message(format!(
+                    "--count search, step {step}: {balls} balls at {:.3} mm (budget {target})",
+                    1e3 * offset
+                )),
             }
         })?;
         Ok((urdf, result))

@@ -256,21 +256,3 @@ impl CoverSettings {
         Ok(())
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The HiGHS engine is there exactly in a build with the feature (CI
-    /// runs `cover::` unit tests in both builds).
-    #[test]
-    fn engine_availability_follows_the_feature() {
-        assert!(Engine::BranchAndBound.available());
-        assert_eq!(Engine::Highs.available(), cfg!(feature = "highs"));
-        let s = CoverSettings {
-            engine: Engine::Highs,
-            ..CoverSettings::default()
-        };
-        assert_eq!(s.validate().is_ok(), cfg!(feature = "highs"));
-    }
-}

@@ -680,12 +680,32 @@ pub fn spherize(urdf: &Urdf, settings: &RobotSettings) -> Result<RobotResult, Ro
     spherize_with_progress(urdf, settings, &|_| {})
 }
 
-/// [`spherize`], calling `progress` with each link's name as it is done
-/// (from any thread; in no fixed order).
+/// What [`spherize_with_progress`] reports as it goes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RobotProgress<'a> {
+    /// A link is covered (from any thread; in no fixed order).
+    LinkDone(&'a str),
+    /// A step of the `--count` search over all links: the common offset
+    /// tried (metres), the balls it gives over the searched links, and the
+    /// number they must not exceed.
+    CountStep {
+        /// Steps so far, this one included.
+        step: usize,
+        /// The offset tried.
+        offset: f64,
+        /// Balls at that offset.
+        balls: usize,
+        /// The budget of the searched links.
+        target: usize,
+    },
+}
+
+/// [`spherize`], calling `progress` as each link is done and at each step
+/// of the `--count` search.
 pub fn spherize_with_progress(
     urdf: &Urdf,
     settings: &RobotSettings,
-    progress: &(dyn Fn(&str) + Sync),
+    progress: &(dyn Fn(RobotProgress<'_>) + Sync),
 ) -> Result<RobotResult, RobotError> {
     let t0 = Instant::now();
     settings
@@ -806,7 +826,7 @@ pub fn spherize_with_progress(
         .map(|i| {
             let ((p, prep_s), link) = (&plans[i], &urdf.links[i]);
             let r = cover_plan(link, p, *prep_s, settings);
-            progress(&link.name);
+            progress(RobotProgress::LinkDone(&link.name));
             (i, r)
         })
         .collect();
@@ -826,7 +846,7 @@ pub fn spherize_with_progress(
         count_search = Some(if budget_cached {
             cache.count_search.clone().expect("checked above")
         } else {
-            run_budget(&mut results, &plans, budget, n, urdf, settings)?
+            run_budget(&mut results, &plans, budget, n, urdf, settings, progress)?
         });
     }
     for (r, k) in results.iter_mut().zip(keys) {
@@ -1017,6 +1037,7 @@ fn run_budget(
     n: usize,
     urdf: &Urdf,
     settings: &RobotSettings,
+    progress: &(dyn Fn(RobotProgress<'_>) + Sync),
 ) -> Result<RobotCountSearch, RobotError> {
     let fixed: usize = results.iter().map(|r| r.balls.len()).sum();
     let target = n.saturating_sub(fixed);
@@ -1031,6 +1052,7 @@ fn run_budget(
     fast.quality = None;
     fast.cover.greedy_baseline = false;
     fast.cover.lp_bound = false;
+    let step = std::cell::Cell::new(0usize);
     let total_at = |eps: f64| -> Result<usize, RobotError> {
         let counts: Vec<Result<usize, RobotError>> = budget
             .par_iter()
@@ -1043,7 +1065,15 @@ fn run_budget(
                     .map_err(pipeline_err(link))
             })
             .collect();
-        counts.into_iter().sum()
+        let balls = counts.into_iter().sum::<Result<usize, RobotError>>()?;
+        step.set(step.get() + 1);
+        progress(RobotProgress::CountStep {
+            step: step.get(),
+            offset: eps,
+            balls,
+            target,
+        });
+        Ok(balls)
     };
     let mut steps = Vec::new();
     let largest = meshes

@@ -296,6 +296,19 @@ pub fn table(result: &RobotResult) -> String {
         );
     }
     let points: usize = result.links.iter().map(|l| l.points).sum();
+    // The total's surface and protrusion are the worst link's: a robot
+    // is as well covered as its barest link, and sticks out as far as its
+    // furthest ball.
+    let worst_surface = result
+        .links
+        .iter()
+        .filter_map(|l| l.surface_coverage.map(|v| (v, &l.name)))
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    let worst_protrusion = result
+        .links
+        .iter()
+        .filter_map(|l| l.max_protrusion.map(|v| (v, &l.name)))
+        .max_by(|a, b| a.0.total_cmp(&b.0));
     let _ = writeln!(
         s,
         "{:<24} {:<30} {:>7} {:>6} {:>9} {:>9} {:>10} {:>7.0}ms",
@@ -310,10 +323,17 @@ pub fn table(result: &RobotResult) -> String {
             .count_search
             .as_ref()
             .map_or("".to_string(), |c| format!("{:.2}mm", 1e3 * c.offset)),
-        "",
-        "",
+        worst_surface.map_or(String::new(), |w| format!("{:.1}%", 100.0 * w.0)),
+        worst_protrusion.map_or(String::new(), |w| format!("{:.2}mm", 1e3 * w.0)),
         1e3 * result.seconds
     );
+    if let (Some(su), Some(pr)) = (worst_surface, worst_protrusion) {
+        let _ = writeln!(
+            s,
+            "surface and protrusion of the total: the lowest coverage ({}) and the largest protrusion ({}) over the links",
+            su.1, pr.1
+        );
+    }
     if let Some(c) = &result.count_search {
         let _ = writeln!(
             s,
@@ -379,6 +399,42 @@ mod tests {
         assert_eq!(
             out,
             format!("<robot name=\"r\">\n    <link name=\"a\">\n{one}{one}    </link>\n</robot>\n")
+        );
+    }
+
+    /// The total line gives the barest link's surface coverage and the
+    /// furthest protrusion, and says whose they are.
+    #[test]
+    fn total_line_names_the_worst_surface_and_protrusion() {
+        let link = |name: &str, surface: f64, protrusion: f64| LinkResult {
+            name: name.into(),
+            source: Some(super::super::LinkSource::Collision),
+            points: 10,
+            offset: 0.005,
+            surface_coverage: Some(surface),
+            max_protrusion: Some(protrusion),
+            ..LinkResult::default()
+        };
+        let result = RobotResult {
+            robot: "r".into(),
+            links: vec![
+                link("a", 0.95, 0.012),
+                link("b", 0.99, 0.019),
+                link("c", 0.97, 0.004),
+            ],
+            count_search: None,
+            total_balls: 0,
+            seconds: 1.0,
+        };
+        let t = table(&result);
+        let total = t.lines().find(|l| l.starts_with("total")).unwrap();
+        assert!(
+            total.contains("95.0%") && total.contains("19.00mm"),
+            "{total}"
+        );
+        assert!(
+            t.contains("the lowest coverage (a) and the largest protrusion (b)"),
+            "{t}"
         );
     }
 }
