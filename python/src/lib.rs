@@ -404,21 +404,7 @@ fn verify(
     let input = (points(&vertices, "vertices"), self::faces(&faces));
     let run = move || -> Result<String, Failure> {
         let (v, f, c) = (input.0?, input.1?, c?);
-        if c.len() != radii.len() {
-            return Err(Failure::new(
-                "BallsError",
-                format!(
-                    "centers has {} rows but radii has {} entries: one radius per centre",
-                    c.len(),
-                    radii.len()
-                ),
-            ));
-        }
-        let balls: Vec<Ball> = c
-            .into_iter()
-            .zip(radii)
-            .map(|(center, radius)| Ball { center, radius })
-            .collect();
+        let balls = balls_in(c, radii)?;
         let mut settings = input_settings(fix_orientation, inside, scale)?;
         settings.target = parse::<CoverTarget>(cover)?;
         let m = mesh::load_arrays(&v, &f, &source, &settings).map_err(read_error)?;
@@ -528,6 +514,25 @@ fn spherize_robot<'py>(
     Ok((links, json, written, warnings))
 }
 
+/// Balls from centres and radii, one radius per centre.
+fn balls_in(centers: Vec<Point3>, radii: Vec<f64>) -> Result<Vec<Ball>, Failure> {
+    if centers.len() != radii.len() {
+        return Err(Failure::new(
+            "BallsError",
+            format!(
+                "centers has {} rows but radii has {} entries: one radius per centre",
+                centers.len(),
+                radii.len()
+            ),
+        ));
+    }
+    Ok(centers
+        .into_iter()
+        .zip(radii)
+        .map(|(center, radius)| Ball { center, radius })
+        .collect())
+}
+
 fn export_error(e: ballcover::export::ExportError) -> Failure {
     use ballcover::export::ExportError as E;
     let class = match &e {
@@ -560,16 +565,7 @@ fn save(
     let format = format.map(|f| f.parse::<Format>());
     let run = move || -> Result<(), Failure> {
         let c = c.map_err(|f| Failure::new("BallsError", f.message))?;
-        if c.len() != radii.len() {
-            return Err(Failure::new(
-                "BallsError",
-                format!(
-                    "centers has {} rows but radii has {} entries: one radius per centre",
-                    c.len(),
-                    radii.len()
-                ),
-            ));
-        }
+        let balls = balls_in(c, radii)?;
         let format = format.transpose().map_err(export_error)?;
         let extra = match extra {
             Some(text) => Some(serde_json::from_str(&text).map_err(|e| {
@@ -577,11 +573,6 @@ fn save(
             })?),
             None => None,
         };
-        let balls: Vec<Ball> = c
-            .into_iter()
-            .zip(radii)
-            .map(|(center, radius)| Ball { center, radius })
-            .collect();
         let opts = ExportOptions {
             link,
             extra,

@@ -84,6 +84,31 @@ impl KdTree {
     /// assert_eq!(out, vec![8, 9, 10, 11, 12]);
     /// ```
     pub fn within(&self, c: Point3, r2: f64, out: &mut Vec<u32>) {
+        self.visit(c, r2, |ids| out.extend_from_slice(ids));
+    }
+
+    /// The number of points `p` with `|p - c|^2 <= r2`: what
+    /// [`KdTree::within`] would append, counted without listing them (a
+    /// node inside the ball adds its size at once), for estimating the
+    /// size of an incidence matrix before building it.
+    ///
+    /// ```
+    /// use ballcover::geom::kdtree::KdTree;
+    /// let pts: Vec<[f64; 3]> = (0..100).map(|i| [i as f64, 0.0, 0.0]).collect();
+    /// let tree = KdTree::new(&pts);
+    /// assert_eq!(tree.count_within([10.0, 0.0, 0.0], 4.0), 5);
+    /// assert_eq!(tree.count_within([50.0, 0.0, 0.0], 1e6), 100);
+    /// ```
+    pub fn count_within(&self, c: Point3, r2: f64) -> usize {
+        let mut n = 0;
+        self.visit(c, r2, |ids| n += ids.len());
+        n
+    }
+
+    /// The traversal of [`KdTree::within`]: `take` gets the ids of a node
+    /// inside the ball at once, and each point of a leaf that passes the
+    /// per-point test alone.
+    fn visit(&self, c: Point3, r2: f64, mut take: impl FnMut(&[u32])) {
         if self.nodes.is_empty() || r2.is_nan() || r2 < 0.0 {
             return;
         }
@@ -110,11 +135,11 @@ impl KdTree {
             }
             let (s, e) = (node.start as usize, node.end as usize);
             if dmax <= inner {
-                out.extend_from_slice(&self.ids[s..e]);
+                take(&self.ids[s..e]);
             } else if node.left == NONE {
                 for i in s..e {
                     if crate::geom::dist2(self.points[i], c) <= r2 {
-                        out.push(self.ids[i]);
+                        take(std::slice::from_ref(&self.ids[i]));
                     }
                 }
             } else {
@@ -123,58 +148,6 @@ impl KdTree {
                 top += 2;
             }
         }
-    }
-}
-
-impl KdTree {
-    /// The number of points `p` with `|p - c|^2 <= r2`: what
-    /// [`KdTree::within`] would append, counted without listing them (a
-    /// node inside the ball adds its size at once), for estimating the
-    /// size of an incidence matrix before building it.
-    ///
-    /// ```
-    /// use ballcover::geom::kdtree::KdTree;
-    /// let pts: Vec<[f64; 3]> = (0..100).map(|i| [i as f64, 0.0, 0.0]).collect();
-    /// let tree = KdTree::new(&pts);
-    /// assert_eq!(tree.count_within([10.0, 0.0, 0.0], 4.0), 5);
-    /// assert_eq!(tree.count_within([50.0, 0.0, 0.0], 1e6), 100);
-    /// ```
-    pub fn count_within(&self, c: Point3, r2: f64) -> usize {
-        if self.nodes.is_empty() || r2.is_nan() || r2 < 0.0 {
-            return 0;
-        }
-        // The same traversal and margins as `within`, so the two agree.
-        let inner = r2 * (1.0 - 1e-9);
-        let mut stack = [0u32; 64];
-        let mut top = 1usize;
-        let mut n = 0;
-        while top > 0 {
-            top -= 1;
-            let node = &self.nodes[stack[top] as usize];
-            let (mut dmin, mut dmax) = (0.0, 0.0);
-            for ((&lo, &hi), &ck) in node.lo.iter().zip(&node.hi).zip(&c) {
-                let d = max(max(lo - ck, ck - hi), 0.0);
-                dmin += d * d;
-                let f = max((ck - lo).abs(), (hi - ck).abs());
-                dmax += f * f;
-            }
-            if dmin > r2 {
-                continue;
-            }
-            let (s, e) = (node.start as usize, node.end as usize);
-            if dmax <= inner {
-                n += e - s;
-            } else if node.left == NONE {
-                n += (s..e)
-                    .filter(|&i| crate::geom::dist2(self.points[i], c) <= r2)
-                    .count();
-            } else {
-                stack[top] = node.right;
-                stack[top + 1] = node.left;
-                top += 2;
-            }
-        }
-        n
     }
 }
 
