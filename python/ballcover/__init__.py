@@ -358,6 +358,7 @@ def cover(
     threads: Optional[int] = None,
     spacing: Optional[Offset] = None,
     shrink: bool = True,
+    memory_limit: Optional[str] = None,
 ) -> Cover:
     """Covers a mesh with few balls: ``ballcover approx`` on arrays.
 
@@ -387,6 +388,10 @@ def cover(
       ``offset``). The report's ``sampling`` says how many points were added.
     - ``shrink``: with ``cover="surface"``, shrink each ball to what its
       share of the triangles needs (default ``True``).
+    - ``memory_limit``: refuse, before it starts, a set cover whose
+      estimated peak memory is above this (``"8G"``, ``"500M"``, ``"off"``;
+      ``None``: ``"auto"``, 90% of the memory available), raising
+      :class:`MemoryLimitError` with the offset that would fit.
     - ``source``: the name messages give the mesh (default ``<arrays>``).
     - ``threads``: threads for this call. ``None`` (default): the library's
       shared pool, one thread per core, which one call keeps busy.
@@ -418,6 +423,7 @@ def cover(
         _threads(threads),
         _option_text(spacing, "spacing"),
         bool(shrink),
+        _option_text(memory_limit, "memory_limit"),
     )
     _warn(warns)
     return Cover(centers=centers, radii=radii, report=json.loads(report), source=name)

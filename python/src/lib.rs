@@ -307,7 +307,7 @@ type CoverOut<'py> = (
 #[pyfunction]
 #[pyo3(signature = (vertices, faces, source, offset, count, cover, engine, time_limit,
                     highs_time_limit, fix_orientation, inside, scale, metrics, threads,
-                    spacing, shrink))]
+                    spacing, shrink, memory_limit))]
 #[allow(clippy::too_many_arguments)]
 fn cover<'py>(
     py: Python<'py>,
@@ -327,6 +327,7 @@ fn cover<'py>(
     threads: Option<usize>,
     spacing: Option<&str>,
     shrink: bool,
+    memory_limit: Option<&str>,
 ) -> PyResult<CoverOut<'py>> {
     let input = (points(&vertices, "vertices"), self::faces(&faces));
     let run = move || -> Result<(Vec<Ball>, String, Vec<String>), Failure> {
@@ -342,6 +343,10 @@ fn cover<'py>(
                 .map_err(settings_error)?;
         }
         settings.shrink = shrink;
+        if let Some(m) = memory_limit {
+            settings.limits.memory_limit =
+                m.parse::<settings::MemoryLimit>().map_err(settings_error)?;
+        }
         let count = count
             .map(|c| settings::parse_count(c).map_err(settings_error))
             .transpose()?;

@@ -150,3 +150,16 @@ def test_robot_errors(tmp_path):
         ballcover.robot(tmp_path / "missing.urdf")
     with pytest.raises(ballcover.SettingsError, match="geometry `inertial`"):
         ballcover.robot(bad, geometry="inertial")
+
+
+def test_memory_limit_refuses_up_front_and_names_what_fits():
+    v, f = ballcover.load(mesh_path("organic/bunny_closed_3485v.off"))
+    with pytest.raises(ballcover.MemoryLimitError, match="memory") as e:
+        ballcover.cover(v, f, offset="3%", memory_limit="1M", metrics=False)
+    assert isinstance(e.value, MemoryError)
+    with pytest.raises(ballcover.SettingsError):
+        ballcover.cover(v, f, memory_limit="lots")
+    # "off" and a generous limit run as without one.
+    a = ballcover.cover(v, f, offset="3%", memory_limit="off", metrics=False)
+    b = ballcover.cover(v, f, offset="3%", memory_limit="20G", metrics=False)
+    assert np.array_equal(a.radii, b.radii) and len(a) > 0
