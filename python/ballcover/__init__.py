@@ -206,26 +206,24 @@ def _option_text(value: Any, name: str) -> Optional[str]:
         ) from None
 
 
+def _whole(value: Any, name: str) -> int:
+    """A whole number (not a bool), or a :class:`SettingsError` naming the option."""
+    if not isinstance(value, bool):
+        try:
+            return operator.index(value)
+        except TypeError:
+            pass
+    raise SettingsError(f"{name}: expected a whole number, got {value!r}")
+
+
 def _count_text(count: Any) -> Optional[str]:
-    if count is None:
-        return None
-    if isinstance(count, bool):
-        raise SettingsError(f"count: expected a whole number, got {count!r}")
-    try:
-        return str(operator.index(count))
-    except TypeError:
-        raise SettingsError(f"count: expected a whole number, got {count!r}") from None
+    return None if count is None else str(_whole(count, "count"))
 
 
 def _threads(threads: Any) -> Optional[int]:
     if threads is None:
         return None
-    if isinstance(threads, bool):
-        raise SettingsError(f"threads: expected a whole number, got {threads!r}")
-    try:
-        n = operator.index(threads)
-    except TypeError:
-        raise SettingsError(f"threads: expected a whole number, got {threads!r}") from None
+    n = _whole(threads, "threads")
     if n < 1:
         raise SettingsError(f"threads must be at least 1 (or None for one per core), got {n}")
     return n
@@ -547,10 +545,11 @@ def save(
     negative radius, :class:`WriteError` when the file cannot be written.
     """
     c, r = _balls(centers, radii)
-    if isinstance(subdivisions, bool) or not isinstance(subdivisions, int) or subdivisions < 0:
-        raise SettingsError(f"subdivisions: expected an integer >= 0, got {subdivisions!r}")
+    level = _whole(subdivisions, "subdivisions")
+    if level < 0:
+        raise SettingsError(f"subdivisions: expected a whole number >= 0, got {subdivisions!r}")
     extra = None if _report is None else json.dumps({"report": _report})
-    _native.save(os.fspath(path), c, r, format, str(link), subdivisions, extra)
+    _native.save(os.fspath(path), c, r, format, str(link), level, extra)
 
 
 def read_balls(path: Union[str, "os.PathLike[str]"]) -> Tuple[np.ndarray, np.ndarray]:

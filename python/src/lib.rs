@@ -548,8 +548,8 @@ fn export_error(e: ballcover::export::ExportError) -> Failure {
     Failure::new(class, e.to_string())
 }
 
-/// The CLI's ball writers: `path` whole or not at all, in `format` (or the
-/// extension's). `extra` is JSON text of fields written after `balls` in a
+/// The CLI's ball writers: `path` whole or not at all (`-`: standard
+/// output), in `format` (or the extension's). `extra` is JSON text of fields written after `balls` in a
 /// JSON file (the report).
 #[pyfunction]
 #[pyo3(signature = (path, centers, radii, format, link, subdivisions, extra))]
@@ -584,8 +584,7 @@ fn save(
             subdivisions,
             ..ExportOptions::default()
         };
-        export::check_ball_output(&path, format, &[]).map_err(export_error)?;
-        export::write_file(&path, format, &balls, &opts, &[]).map_err(export_error)
+        export::write_balls_to(&path, format, &balls, &opts, &[]).map_err(export_error)
     };
     py.detach(run).map_err(|f| f.into_pyerr(py))
 }

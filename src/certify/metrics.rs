@@ -140,7 +140,6 @@ pub fn quality(
             .any(|(b, ball)| Some(b as usize) != skip && ball.contains(x))
     };
     let vertex_coverage = fraction(positions.par_iter().map(|&p| covers(p, None)));
-    let gaps = SurfaceGap::new(balls);
 
     // Surface samples, by area, at least one per triangle.
     let areas: Vec<f64> = triangles
@@ -184,7 +183,12 @@ pub fn quality(
         .step_by(stride)
         .map(|s| s.0)
         .collect();
-    let mut gap: Vec<f64> = picked.par_iter().map(|&x| gaps.distance(x)).collect();
+    let mut gap: Vec<f64> = if picked.is_empty() {
+        Vec::new()
+    } else {
+        let gaps = SurfaceGap::new(balls);
+        picked.par_iter().map(|&x| gaps.distance(x)).collect()
+    };
     let (mean_surface_gap, p95_surface_gap, max_surface_gap) = mean_p95_max(&mut gap);
 
     // Protrusion: samples on each sphere that are on the union's boundary
