@@ -362,3 +362,49 @@ fn scale_converts_millimetres() {
         );
     }
 }
+
+/// Regression (fuzz find `winding/found_self_intersecting_shell_after_repairs`):
+/// a closed manifold shell that passes through itself took the paper's
+/// exact ray shooting under `--inside auto`, whose labels are wrong where
+/// the surface runs inside itself, and the final check refused a ball
+/// centred outside. Such a shell now takes the winding number, found by
+/// the self-intersection search that runs beside Delaunay.
+#[test]
+fn a_self_intersecting_closed_shell_takes_the_winding_number() {
+    // A cube with a corner pushed through a face (too few points for a
+    // cover: the decision only).
+    let mut folded = shapes::cuboid([0.0; 3], [1.0; 3]);
+    folded.positions[7] = [-0.5, 0.6, 0.7];
+    let v = ValidMesh::new(folded, &quick()).unwrap();
+    assert_eq!(v.report().inside_method, Some(InsideMethod::Exact));
+    assert_eq!(v.inside(), InsideMethod::Winding);
+    // Spindle tori: the tube wider than the ring, one closed manifold shell
+    // that overlaps itself around the axis.
+    for (name, m) in [
+        ("spindle torus", shapes::torus(0.6, 1.0, 32, 16)),
+        ("fine spindle torus", shapes::torus(0.9, 1.0, 64, 32)),
+    ] {
+        let (v, balls) = cover_checked(name, m.clone(), &quick());
+        assert!(v.report().valid, "{name}: valid as given");
+        assert_eq!(v.inside(), InsideMethod::Winding, "{name}");
+        let r = v.final_report(false);
+        assert_eq!(r.inside_method, Some(InsideMethod::Winding), "{name}");
+        assert!(r.self_intersecting_triangles.unwrap() > 0, "{name}");
+        assert!(!balls.is_empty());
+        // `--inside exact` is a request: the exact path, as before.
+        let exact = Settings {
+            inside: InsideChoice::Exact,
+            ..quick()
+        };
+        let e = ValidMesh::new(m, &exact).unwrap();
+        assert_eq!(e.inside(), InsideMethod::Exact, "{name}");
+        assert_eq!(
+            e.final_report(false).inside_method,
+            Some(InsideMethod::Exact)
+        );
+    }
+    // A shell that does not cross itself keeps the exact path.
+    let ring = ValidMesh::new(shapes::torus(2.0, 0.5, 24, 12), &quick()).unwrap();
+    assert_eq!(ring.inside(), InsideMethod::Exact);
+    assert_eq!(ring.final_report(true).self_intersecting_triangles, Some(0));
+}

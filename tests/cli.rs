@@ -511,16 +511,23 @@ fn render_and_plot_write_pngs() {
 
 #[test]
 fn self_intersecting_mesh_gets_a_warning() {
-    let o = ballcover(&[
-        "approx",
-        &data("robots/panda_visual/link2.obj"),
-        "--offset",
-        "1%",
-    ]);
+    let link = data("robots/panda_visual/link2.obj");
+    // By default a closed shell that crosses itself takes the winding
+    // number, and stderr says why.
+    let o = ballcover(&["approx", &link, "--offset", "1%"]);
     assert_eq!(code(&o), 0);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("triangles cross other triangles"),
+        err.contains("triangles cross other triangles") && err.contains("winding number"),
+        "stderr: {err}"
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("the generalized winding number"));
+    // The exact path on request: warned that labels can be wrong there.
+    let o = ballcover(&["approx", &link, "--offset", "1%", "--inside", "exact"]);
+    assert_eq!(code(&o), 0);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("triangles cross other triangles") && err.contains("ill-defined"),
         "stderr: {err}"
     );
     // A clean mesh gets none.

@@ -280,13 +280,7 @@ fn check(
         let settings = input_settings(fix_orientation, inside, scale)?;
         let m = mesh::load_arrays(&v, &f, &source, &settings).map_err(read_error)?;
         let report = match ValidMesh::new(m, &settings) {
-            Ok(valid) => {
-                let mut r = valid.report().clone();
-                if self_intersections {
-                    r.self_intersecting_triangles = Some(valid.self_intersections().len());
-                }
-                r
-            }
+            Ok(valid) => valid.final_report(self_intersections),
             Err(invalid) => *invalid.report,
         };
         Ok(serde_json::to_string(&report).expect("the report serializes"))

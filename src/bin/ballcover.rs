@@ -366,10 +366,10 @@ struct ReadArgs {
     #[arg(long)]
     fix_orientation: bool,
     /// How inside is decided. `auto`: the paper's exact ray shooting for
-    /// one closed, manifold, outward shell (after dropping degenerate and
-    /// repeated faces), else the generalized winding number, which takes
-    /// several shells (their union), holes, non-manifold edges and flipped
-    /// shells. `exact`: refuse any mesh the paper's method does not take.
+    /// one closed, manifold, outward shell that does not cross itself
+    /// (after dropping degenerate and repeated faces), else the generalized
+    /// winding number, which takes several shells (their union), holes,
+    /// non-manifold edges, flipped and self-intersecting shells. `exact`: refuse any mesh the paper's method does not take.
     /// `winding`: the winding number for every mesh.
     #[arg(long, value_name = "auto|exact|winding", default_value = "auto")]
     inside: ballcover::settings::InsideChoice,
@@ -1025,13 +1025,7 @@ fn check(args: CheckArgs) -> anyhow::Result<ExitCode> {
     let settings = settings_for(&args.input)?;
     let mesh = read_input(&args.input, &settings)?;
     let report = match mesh::ValidMesh::new(mesh, &settings) {
-        Ok(valid) => {
-            let mut r = valid.report().clone();
-            if args.self_intersections {
-                r.self_intersecting_triangles = Some(valid.self_intersections().len());
-            }
-            r
-        }
+        Ok(valid) => valid.final_report(args.self_intersections),
         Err(invalid) => *invalid.report,
     };
     finish_progress();
@@ -1063,8 +1057,18 @@ fn valid_input(
 /// inside and outside are ill-defined.
 fn warn_if_self_intersecting(mesh: &mesh::ValidMesh) {
     // The winding number is defined across crossings (overlapping shells
-    // cross by nature): nothing to warn about there.
+    // cross by nature): nothing to warn about there, except why a closed
+    // shell did not take the exact path.
     if mesh.inside() == mesh::InsideMethod::Winding {
+        if mesh.report().inside_method == Some(mesh::InsideMethod::Exact) {
+            let n = mesh.self_intersections().len();
+            eprintln!(
+                "note: {n} triangles cross other triangles (first: triangle {}): the closed shell \
+                 crosses itself, so inside is taken by the generalized winding number (`--inside \
+                 exact` forces the paper's ray shooting)",
+                mesh.self_intersections()[0]
+            );
+        }
         return;
     }
     let n = mesh.self_intersections().len();
@@ -1484,7 +1488,7 @@ fn inside_text(r: &ballcover::pipeline::ApproxReport) -> String {
         mesh::InsideMethod::Winding => {
             let near = r.candidate_stats.labels.winding_near_level;
             let mut s =
-                "inside             the generalized winding number (`check` lists the repairs)\n"
+"inside             the generalized winding number (`check` says why: its repairs, or a shell that crosses itself)\n"
                     .to_string();
             if near > 0 {
                 s += &format!(
@@ -1886,10 +1890,12 @@ fn report_text(r: &CheckReport) -> String {
         yes_no(r.oriented)
     );
     if let Some(n) = r.self_intersecting_triangles.filter(|&n| n > 0) {
-        s += &format!(
-            "warning            {} triangles cross other triangles (inside is ill-defined there)\n",
-            n
-        );
+        let why = if r.inside_method == Some(mesh::InsideMethod::Winding) {
+            "inside is taken by the winding number, which is defined across them"
+        } else {
+            "inside is ill-defined there"
+        };
+        s += &format!("warning            {n} triangles cross other triangles ({why})\n");
     }
     if r.orientation_fixed {
         s += "orientation        was inward; every triangle flipped (--fix-orientation)\n";

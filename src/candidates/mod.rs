@@ -272,8 +272,8 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
     };
 
     let t0 = Instant::now();
-    if mesh.inside() == InsideMethod::Winding {
-        return winding_candidates(mesh, settings, stats, t0);
+    if mesh.inside_before_crossings() == InsideMethod::Winding {
+        return winding_candidates(mesh, settings, stats, t0, None);
     }
     let (dt, labeller) = delaunay_beside(m, &mut stats, || {
         // The self-intersection search last: most of it is a parallel
@@ -286,6 +286,12 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
         labeller.with_self_intersections(mesh.self_intersections())
     });
     let dt = dt?;
+    if mesh.inside() == InsideMethod::Winding {
+        // `--inside auto` and a shell that crosses itself (found beside
+        // Delaunay): the winding number, on the same tetrahedralization.
+        stats.self_intersecting_triangles = mesh.self_intersections().len();
+        return winding_candidates(mesh, settings, stats, t0, Some(dt));
+    }
     stats.voronoi_vertices = dt.num_finite_tets();
     stats.self_intersecting_triangles = mesh.self_intersections().len();
 
@@ -407,18 +413,30 @@ fn voronoi_vertices(dt: &Delaunay) -> (Vec<Point3>, (Vec<f64>, Vec<bool>)) {
         .unzip()
 }
 
-/// [`candidates`] on the winding-number path.
+/// [`candidates`] on the winding-number path; `built` is the
+/// tetrahedralization when the exact path had made it before turning here.
 fn winding_candidates(
     mesh: &ValidMesh,
     settings: &Settings,
     mut stats: CandidateStats,
     t0: Instant,
+    built: Option<Delaunay>,
 ) -> Result<Candidates, CandidatesError> {
     let m = mesh.mesh();
-    let (dt, wn) = delaunay_beside(m, &mut stats, || {
-        WindingNumber::new(&m.positions, &m.triangles)
-    });
-    let dt = dt?;
+    let (dt, wn) = match built {
+        Some(dt) => {
+            let t = Instant::now();
+            let wn = WindingNumber::new(&m.positions, &m.triangles);
+            stats.timings_ms.prepare += ms(t);
+            (dt, wn)
+        }
+        None => {
+            let (dt, wn) = delaunay_beside(m, &mut stats, || {
+                WindingNumber::new(&m.positions, &m.triangles)
+            });
+            (dt?, wn)
+        }
+    };
     stats.voronoi_vertices = dt.num_finite_tets();
     let t1 = Instant::now();
     let (centres, (_, far)) = voronoi_vertices(&dt);

@@ -293,8 +293,18 @@ fn clean(mesh: &mut TriMesh, settings: &Settings) {
 pub struct ValidMesh {
     mesh: TriMesh,
     report: CheckReport,
+    /// The method chosen from the mesh's topology; [`ValidMesh::inside`]
+    /// turns it to the winding number when `crossings_decide` and the shell
+    /// crosses itself.
     inside: InsideMethod,
-    /// Found on first use: `check` does not need them, the labels do.
+    /// The exact path was chosen by `--inside auto`, not asked for: a shell
+    /// that crosses itself then takes the winding number instead (the ray
+    /// shooting assumes the surface bounds a solid; the winding number is
+    /// defined across crossings).
+    crossings_decide: bool,
+    /// Found on first use: `check` does not need them, the labels do (the
+    /// exact path searches for them beside Delaunay, so deciding on them
+    /// costs no extra time there).
     self_intersections: std::sync::OnceLock<Vec<u32>>,
 }
 
@@ -337,7 +347,9 @@ impl ValidMesh {
     /// - Any other mesh, under `Auto` or `Winding`, gets the repairs of
     ///   [`repair::repair_for_winding`]; if the result is a valid closed
     ///   manifold it takes the exact path under `Auto`, else the winding
-    ///   number's ([`InsideMethod::Winding`]). Refused: no faces, non-finite
+    ///   number's ([`InsideMethod::Winding`]).
+    /// - Under `Auto`, an exact-path shell that crosses itself takes the
+    ///   winding number too; that is found later (see [`ValidMesh::inside`]). Refused: no faces, non-finite
     ///   coordinates, no face with an area, all vertices in one plane.
     ///
     /// ```
@@ -365,6 +377,7 @@ impl ValidMesh {
                 mesh,
                 report,
                 inside,
+                crossings_decide: inside == InsideMethod::Exact && choice == InsideChoice::Auto,
                 self_intersections: std::sync::OnceLock::new(),
             })
         };
@@ -444,9 +457,51 @@ impl ValidMesh {
         accept(repaired, r, inside)
     }
 
-    /// How this mesh's inside is decided.
+    /// How this mesh's inside is decided. Under `--inside auto`, a closed
+    /// manifold shell that crosses itself takes the winding number: the
+    /// first call then runs the self-intersection search (see
+    /// [`self_intersections`](Self::self_intersections)).
+    ///
+    /// ```
+    /// use ballcover::{mesh::{InsideMethod, ValidMesh}, shapes, Settings};
+    /// let cube = shapes::cuboid([0.0; 3], [1.0; 3]);
+    /// let v = ValidMesh::new(cube.clone(), &Settings::default()).unwrap();
+    /// assert_eq!(v.inside(), InsideMethod::Exact);
+    /// // The corner (1, 1, 1) pushed through the face x = 0: still one
+    /// // closed manifold shell, but one that passes through itself.
+    /// let mut folded = cube;
+    /// folded.positions[7] = [-0.5, 0.6, 0.7];
+    /// let v = ValidMesh::new(folded, &Settings::default()).unwrap();
+    /// assert_eq!(v.report().inside_method, Some(InsideMethod::Exact));
+    /// assert_eq!(v.inside(), InsideMethod::Winding);
+    /// assert!(v.final_report(false).self_intersecting_triangles.unwrap() > 0);
+    /// ```
     pub fn inside(&self) -> InsideMethod {
+        if self.crossings_decide && !self.self_intersections().is_empty() {
+            return InsideMethod::Winding;
+        }
         self.inside
+    }
+
+    /// The method chosen before the self-intersection search: what
+    /// [`inside`](Self::inside) returns unless
+    /// `--inside auto` chose the exact path and the mesh crosses itself. Lets a stage start the search beside other work.
+    pub(crate) fn inside_before_crossings(&self) -> InsideMethod {
+        self.inside
+    }
+
+    /// The check report with the final inside method (which may run the
+    /// self-intersection search, see [`inside`](Self::inside)) and, when
+    /// `count_crossings` or the crossings decided the method, the number of
+    /// self-intersecting triangles.
+    pub fn final_report(&self, count_crossings: bool) -> CheckReport {
+        let mut r = self.report.clone();
+        let inside = self.inside();
+        r.inside_method = Some(inside);
+        if count_crossings || inside != self.inside {
+            r.self_intersecting_triangles = Some(self.self_intersections().len());
+        }
+        r
     }
 
     /// The mesh.
@@ -455,6 +510,8 @@ impl ValidMesh {
     }
 
     /// The check report (of the file: its defects, and the repairs made).
+    /// Its `inside_method` is the choice before the self-intersection
+    /// search; [`final_report`](Self::final_report) has the final one.
     pub fn report(&self) -> &CheckReport {
         &self.report
     }
