@@ -56,7 +56,8 @@ pub struct Sampling {
     pub coarsened: bool,
     /// Vertices of the mesh.
     pub vertices: usize,
-    /// Points added on its edges and triangles.
+    /// Points added on its edges and triangles (distinct: copies at one
+    /// position, where the mesh crosses itself, are one point).
     pub added: usize,
 }
 
@@ -250,8 +251,11 @@ pub fn sample_at<'m>(
             },
         ));
     };
-    let fine = refine::split_long_edges(mesh.mesh(), s);
-    let added = fine.positions.len() - vertices;
+    let mut fine = refine::split_long_edges(mesh.mesh(), s);
+    // Where the mesh crosses itself, two split edges can share a midpoint
+    // (or a midpoint can fall on a vertex): one point, as Delaunay needs.
+    crate::mesh::weld_identical(&mut fine);
+    let added = fine.positions.len().saturating_sub(vertices);
     let sampling = Sampling {
         spacing: Some(s),
         coarsened,

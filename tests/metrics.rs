@@ -34,16 +34,15 @@ fn certified_protrusion_bounds_the_sampled_one() {
             // Samples on the spheres lie on them: within round-off of the
             // bound, never above it.
             let tol = 1e-9 * v.report().bbox_longest_edge;
+            let certified = q
+                .certified_protrusion
+                .expect("closed meshes have the bound");
             assert!(
-                q.max_protrusion <= q.certified_protrusion + tol,
-                "{rel} {offset} {target:?}: sampled {} > certified {}",
+                q.max_protrusion <= certified + tol,
+                "{rel} {offset} {target:?}: sampled {} > certified {certified}",
                 q.max_protrusion,
-                q.certified_protrusion
             );
-            assert!(
-                q.certified_protrusion >= a.report.eps * 0.999,
-                "{rel}: below the offset"
-            );
+            assert!(certified >= a.report.eps * 0.999, "{rel}: below the offset");
             // The cuRobo-named figures are ordered as their definitions say.
             assert!(
                 q.mean_protrusion <= q.p95_protrusion + tol && q.p95_protrusion <= q.max_protrusion
@@ -155,4 +154,31 @@ fn a_vertex_cover_that_leaves_the_surface_bare_warns() {
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(r["warnings"].as_array().unwrap().len(), 1);
     assert!(r["quality"]["certified_protrusion"].as_f64().unwrap() > 0.0);
+}
+
+/// Regression: on an open mesh the solid ends across the holes, away from
+/// every triangle, so `r - d` bounds nothing there (the half tunnel's balls
+/// reached 2.5 beyond its triangles against a "certified" 0.21). The bound
+/// is withheld on meshes with a boundary, and given on closed ones.
+#[test]
+fn no_certified_protrusion_on_a_mesh_with_holes() {
+    let s = Settings {
+        offset: "1%".parse().unwrap(),
+        ..Settings::default()
+    };
+    let m = mesh::load(&testdata::mesh_path("broken/halftunnel_open.off"), None, &s).unwrap();
+    let v = ValidMesh::new(m, &s).unwrap();
+    let a = pipeline::approx(&v, &s).unwrap();
+    let q = a.report.quality.as_ref().unwrap();
+    assert_eq!(q.certified_protrusion, None);
+    // The reason it cannot hold: balls reach far beyond every triangle.
+    assert!(q.max_protrusion > 2.0 * a.report.eps, "{q:?}");
+    let m = mesh::load(
+        &testdata::mesh_path("organic/bunny_closed_453v.obj"),
+        None,
+        &s,
+    )
+    .unwrap();
+    let a = pipeline::approx(&ValidMesh::new(m, &s).unwrap(), &s).unwrap();
+    assert!(a.report.quality.unwrap().certified_protrusion.is_some());
 }

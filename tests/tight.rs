@@ -70,10 +70,10 @@ fn counted_surface_covers_of_robot_links_are_certified() {
             b.report.quality.as_ref().unwrap(),
         );
         assert!(
-            qa.certified_protrusion < qb.certified_protrusion,
+            qa.certified_protrusion.unwrap() < qb.certified_protrusion.unwrap(),
             "{rel}: sampled {} vs unsampled {}",
-            qa.certified_protrusion,
-            qb.certified_protrusion
+            qa.certified_protrusion.unwrap(),
+            qb.certified_protrusion.unwrap()
         );
     }
 }
@@ -274,4 +274,37 @@ fn surface_check_cuts_like_the_refinement() {
     );
     assert!(!without.covered());
     assert!(without.uncovered > 0);
+}
+
+/// Regression (`broken/not_convex.obj` at 1% with `--cover surface`:
+/// "points 9703 and 10984 coincide", exit 2): where a mesh crosses itself,
+/// two split edges can share a midpoint, and Delaunay refuses coincident
+/// points. The sampling welds them; the cover is certified on the mesh as
+/// given.
+#[test]
+fn crossing_edges_give_one_sample_point_at_their_shared_midpoint() {
+    // A cube whose top face is triangulated both ways: its diagonals 4-7
+    // and 5-6 cross at their midpoints.
+    let mut m = shapes::cuboid([0.0; 3], [1.0; 3]);
+    m.triangles.extend([[4, 5, 6], [5, 7, 6]]);
+    let shared = testdata::mesh_path("broken/not_convex.obj");
+    let s0 = Settings::default();
+    let not_convex = mesh::load(&shared, None, &s0).unwrap();
+    for (name, m, offset) in [("doubled top", m, "10%"), ("not_convex", not_convex, "1%")] {
+        let s = Settings {
+            offset: offset.parse().unwrap(),
+            target: CoverTarget::Surface,
+            ..Settings::default()
+        };
+        let v = ValidMesh::new(m, &s).unwrap();
+        let eps = s.offset.length(v.report().bbox_longest_edge);
+        let (fine, sampling) = sample::sample(&v, &s, eps).unwrap();
+        let p = &fine.mesh().positions;
+        let distinct: std::collections::HashSet<[u64; 3]> =
+            p.iter().map(|q| q.map(|c| (c + 0.0).to_bits())).collect();
+        assert_eq!(distinct.len(), p.len(), "{name}: coincident sample points");
+        assert_eq!(p.len(), sampling.vertices + sampling.added, "{name}");
+        let a = pipeline::approx(&v, &s).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(certified(&v, &a), "{name}: not certified");
+    }
 }

@@ -1449,7 +1449,7 @@ fn approx(args: ApproxArgs) -> anyhow::Result<ExitCode> {
 
 fn quality_text(q: &ballcover::certify::metrics::Quality) -> String {
     format!(
-        "coverage           vertices {:.2}%, surface {:.2}%, solid {:.2}% (sampled)\nsurface gap        max {:.6}, mean {:.6}, p95 {:.6} (uncovered surface samples to the balls)\nprotrusion         max {:.6}, mean {:.6}, p95 {:.6} (beyond the mesh surface, sampled); at most {:.6} (certified); {:.2}% of the union's surface outside the mesh\nvolume ratio       {:.3} (union of balls / mesh); excess {:.3} (union outside the mesh / mesh)\n",
+        "coverage           vertices {:.2}%, surface {:.2}%, solid {:.2}% (sampled)\nsurface gap        max {:.6}, mean {:.6}, p95 {:.6} (uncovered surface samples to the balls)\nprotrusion         max {:.6}, mean {:.6}, p95 {:.6} (beyond the mesh surface, sampled); {}; {:.2}% of the union's surface outside the mesh\nvolume ratio       {:.3} (union of balls / mesh); excess {:.3} (union outside the mesh / mesh)\n",
         100.0 * q.vertex_coverage,
         100.0 * q.surface_coverage,
         100.0 * q.solid_coverage,
@@ -1459,7 +1459,11 @@ fn quality_text(q: &ballcover::certify::metrics::Quality) -> String {
         q.max_protrusion,
         q.mean_protrusion,
         q.p95_protrusion,
-        q.certified_protrusion,
+        match q.certified_protrusion {
+            Some(c) => format!("at most {c:.6} (certified)"),
+            None => "no certified bound (the mesh has a boundary: the solid ends across its holes)"
+                .to_string(),
+        },
         100.0 * q.protrusion_fraction,
         q.volume_ratio,
         q.excess_volume

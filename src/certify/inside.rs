@@ -234,6 +234,15 @@ impl InsideOracle {
         Some((cross, angle))
     }
 
+    /// Whether the triangles form a cycle (every edge's uses cancel: no
+    /// boundary chain, as for closed shells, however many or overlapping).
+    /// Then inside and outside change only across a triangle, so a segment
+    /// from inside to outside crosses the surface; across a hole they do
+    /// not.
+    pub fn is_cycle(&self) -> bool {
+        self.boundary.is_empty()
+    }
+
     /// Length of the diagonal of the triangles' bounding box.
     pub fn diagonal(&self) -> f64 {
         self.diagonal

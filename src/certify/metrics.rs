@@ -92,9 +92,11 @@ pub struct Quality {
     /// A proven bound on how far the union reaches beyond the surface:
     /// the largest `r - d` over the balls, with `d` the distance from the
     /// centre to the surface (a ball centred inside sticks out by at most
-    /// that), in mesh units; not sampled.
+    /// that), in mesh units; not sampled. `None` for a mesh with a
+    /// boundary (holes, odd non-manifold edges): there the solid ends
+    /// across the holes, away from every triangle, and no such bound holds.
     #[serde(default)]
-    pub certified_protrusion: f64,
+    pub certified_protrusion: Option<f64>,
 }
 
 /// A deterministic generator (SplitMix64), so the figures are repeatable.
@@ -247,10 +249,12 @@ pub fn quality(
     };
     let union_volume = per_sample * inside as f64;
     let excess_volume = per_sample * (EXCESS_STRIDE * outside_mesh) as f64 / volume;
-    let certified_protrusion = balls
-        .par_iter()
-        .map(|b| b.radius - oracle.distance(b.center))
-        .reduce(|| 0.0, f64::max);
+    let certified_protrusion = oracle.is_cycle().then(|| {
+        balls
+            .par_iter()
+            .map(|b| b.radius - oracle.distance(b.center))
+            .reduce(|| 0.0, f64::max)
+    });
     let volume_ratio = union_volume / volume;
     Quality {
         certified_protrusion,

@@ -82,6 +82,44 @@ pub fn merge_close_vertices(mesh: &mut TriMesh, relative: f64) -> usize {
             grid.entry(c).or_default().push(v as u32);
         }
     }
+    apply_representatives(mesh, &rep)
+}
+
+/// Merges every vertex with the first one at the bit-identical position
+/// (`-0.0` and `0.0` alike), as the readers weld. Refinement can make such
+/// copies where a mesh crosses itself (the midpoints of two crossing
+/// diagonals coincide) and Delaunay refuses coincident points. Returns the
+/// number merged away.
+///
+/// ```
+/// use ballcover::mesh::{weld_identical, TriMesh};
+/// let mut m = TriMesh::from_parts(
+///     vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-0.0, 0.0, 0.0]],
+///     vec![[0, 1, 2], [3, 2, 1]],
+///     "copies",
+/// );
+/// assert_eq!(weld_identical(&mut m), 1);
+/// assert_eq!(m.triangles[1], [0, 2, 1]);
+/// ```
+pub fn weld_identical(mesh: &mut TriMesh) -> usize {
+    let n = mesh.positions.len();
+    let mut first: HashMap<[u64; 3], u32, BuildHasherDefault<KeyHasher>> =
+        HashMap::with_capacity_and_hasher(n, Default::default());
+    let rep: Vec<u32> = (0..n)
+        .map(|v| {
+            // `+ 0.0` turns -0.0 into 0.0, so both get one key.
+            let key = mesh.positions[v].map(|c| (c + 0.0).to_bits());
+            *first.entry(key).or_insert(v as u32)
+        })
+        .collect();
+    apply_representatives(mesh, &rep)
+}
+
+/// Keeps each vertex `v` with `rep[v] == v` (in order), maps every other to
+/// `rep[v]` (an earlier kept vertex) and drops it; returns the number
+/// dropped (added to `mesh.provenance.merged_vertices`).
+fn apply_representatives(mesh: &mut TriMesh, rep: &[u32]) -> usize {
+    let n = mesh.positions.len();
     let merged = rep
         .iter()
         .enumerate()

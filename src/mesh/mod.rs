@@ -12,7 +12,7 @@ use crate::geom::Point3;
 use std::fmt;
 
 pub use intersect::self_intersecting_triangles;
-pub use merge::{merge_close_vertices, snap_tiny_coordinates};
+pub use merge::{merge_close_vertices, snap_tiny_coordinates, weld_identical};
 pub use read::{read_arrays, read_bytes, read_path, At, MeshFormat, ReadError};
 pub use repair::{InsideMethod, Repair, RepairKind};
 pub use validate::{validate, validate_with, CheckReport, Defect, DefectKind};
