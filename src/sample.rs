@@ -273,6 +273,8 @@ pub fn sample_at<'m>(
         fix_orientation: false,
         ..settings.clone()
     };
-    let fine = ValidMesh::new(fine, &same).map_err(|e| SampleError::Refused(e.to_string()))?;
+    let fine = ValidMesh::new(fine, &same)
+        .map_err(|e| SampleError::Refused(e.to_string()))?
+        .refining(mesh);
     Ok((std::borrow::Cow::Owned(fine), sampling))
 }

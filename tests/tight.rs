@@ -308,3 +308,40 @@ fn crossing_edges_give_one_sample_point_at_their_shared_midpoint() {
         assert!(certified(&v, &a), "{name}: not certified");
     }
 }
+
+/// Regression (`broken/soup.stl` with `--cover surface`: over 20 minutes at
+/// 1%): the winding number of the sampled mesh was built on the refined
+/// triangles, whose caps over the holes follow every added boundary vertex.
+/// A sampled mesh now decides inside on the mesh it refines (the same
+/// surface, so the same solid, and the one the final check certifies
+/// against): every pole's centre has a brute-force winding number of at
+/// least 1/2 on the accepted coarse triangles.
+#[test]
+fn a_sampled_open_mesh_decides_inside_on_its_coarse_triangles() {
+    use ballcover::certify::inside::{winding_brute_force, InsideOracle};
+    for rel in ["broken/soup.stl", "broken/teapot_open.stl"] {
+        let s = Settings {
+            offset: "3%".parse().unwrap(),
+            target: CoverTarget::Surface,
+            ..Settings::default()
+        };
+        let v = load(rel);
+        let eps = s.offset.length(v.report().bbox_longest_edge);
+        let (fine, sampling) = sample::sample(&v, &s, eps).unwrap();
+        assert!(sampling.added > 0, "{rel}");
+        assert_eq!(fine.solid_mesh().triangles, v.mesh().triangles, "{rel}");
+        assert!(fine.mesh().triangles.len() > v.mesh().triangles.len());
+        let c = ballcover::candidates::candidates(&fine, &s).unwrap();
+        assert!(!c.balls.is_empty());
+        let m = v.mesh();
+        let oracle = InsideOracle::new(&m.positions, &m.triangles);
+        let near = s.tolerances.on_surface_relative * oracle.diagonal();
+        for b in c.balls.iter().step_by(7) {
+            if oracle.distance(b.center) <= near {
+                continue;
+            }
+            let w = winding_brute_force(&m.positions, &m.triangles, b.center);
+            assert!(w >= 0.5 - 1e-9, "{rel}: a pole at winding number {w}");
+        }
+    }
+}

@@ -423,16 +423,18 @@ fn winding_candidates(
     built: Option<Delaunay>,
 ) -> Result<Candidates, CandidatesError> {
     let m = mesh.mesh();
+    // A sampled mesh's solid is its coarse mesh's: one winding number.
+    let solid = mesh.solid_mesh();
     let (dt, wn) = match built {
         Some(dt) => {
             let t = Instant::now();
-            let wn = WindingNumber::new(&m.positions, &m.triangles);
+            let wn = WindingNumber::new(&solid.positions, &solid.triangles);
             stats.timings_ms.prepare += ms(t);
             (dt, wn)
         }
         None => {
             let (dt, wn) = delaunay_beside(m, &mut stats, || {
-                WindingNumber::new(&m.positions, &m.triangles)
+                WindingNumber::new(&solid.positions, &solid.triangles)
             });
             (dt?, wn)
         }
@@ -458,7 +460,7 @@ fn winding_candidates(
     if settings.check_labels {
         let t3 = Instant::now();
         stats.label_check = Some(check_winding_labels(
-            m,
+            solid,
             &centres,
             &far,
             &wn,

@@ -306,6 +306,11 @@ pub struct ValidMesh {
     /// exact path searches for them beside Delaunay, so deciding on them
     /// costs no extra time there).
     self_intersections: std::sync::OnceLock<Vec<u32>>,
+    /// For a sampled mesh (`sample`): the mesh it refines, which bounds the
+    /// same solid with far fewer triangles; its winding number is the
+    /// refined one's, and much cheaper where the surface has boundary
+    /// (the caps over the holes follow the boundary's vertices).
+    solid: Option<std::sync::Arc<TriMesh>>,
 }
 
 /// A mesh ballcover refuses, with the full report.
@@ -379,6 +384,7 @@ impl ValidMesh {
                 inside,
                 crossings_decide: inside == InsideMethod::Exact && choice == InsideChoice::Auto,
                 self_intersections: std::sync::OnceLock::new(),
+                solid: None,
             })
         };
         let exact_or_winding = if choice == InsideChoice::Winding {
@@ -507,6 +513,25 @@ impl ValidMesh {
     /// The mesh.
     pub fn mesh(&self) -> &TriMesh {
         &self.mesh
+    }
+
+    /// The triangles whose winding number decides inside: the mesh itself,
+    /// or for a sampled mesh the one it refines (the same surface, so the
+    /// same solid, with fewer triangles).
+    pub fn solid_mesh(&self) -> &TriMesh {
+        self.solid.as_deref().unwrap_or(&self.mesh)
+    }
+
+    /// Marks `self` as a refinement of `coarse` (the same surface, more
+    /// vertices): inside is then decided on `coarse`'s triangles.
+    pub(crate) fn refining(mut self, coarse: &ValidMesh) -> ValidMesh {
+        self.solid = Some(
+            coarse
+                .solid
+                .clone()
+                .unwrap_or_else(|| std::sync::Arc::new(coarse.mesh.clone())),
+        );
+        self
     }
 
     /// The check report (of the file: its defects, and the repairs made).
