@@ -471,7 +471,7 @@ fn check_winding_labels(
         .into_par_iter()
         .map(|t| {
             let ours = !far[t] && wn.side(centres[t], level) == crate::solid::Side::Inside;
-            let theirs = (!far[t] && oracle.distance(centres[t]) > margin)
+            let theirs = (!far[t] && oracle.distance_within(centres[t], margin).is_none())
                 .then(|| oracle.winding(centres[t]));
             (ours, theirs)
         })
@@ -975,8 +975,10 @@ fn check_labels(
         .map(|t| {
             let p = *dt.tet_vertices(t).iter().min().expect("four vertices");
             let ours = with_scratch(|s| label_tet(voronoi, labeller, &unknown, t, p, s));
-            let theirs =
-                (oracle.distance(centres[t]) > margin).then(|| oracle.classify(centres[t]));
+            let theirs = oracle
+                .distance_within(centres[t], margin)
+                .is_none()
+                .then(|| oracle.classify(centres[t]));
             (ours, theirs)
         })
         .collect();

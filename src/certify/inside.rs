@@ -156,7 +156,12 @@ impl InsideOracle {
                 first: 0,
                 count: 0,
             });
-            oracle.build(0, 0, oracle.tris.len());
+            let centroids: Vec<Point3> = oracle
+                .tris
+                .iter()
+                .map(|t| [0, 1, 2].map(|k| t[0][k] + t[1][k] + t[2][k]))
+                .collect();
+            oracle.build(&centroids, 0, 0, oracle.tris.len());
         }
         oracle
     }
@@ -239,12 +244,9 @@ impl InsideOracle {
         self.diagonal
     }
 
-    fn centroid(&self, t: u32, k: usize) -> f64 {
-        let tri = &self.tris[t as usize];
-        tri[0][k] + tri[1][k] + tri[2][k]
-    }
-
-    fn build(&mut self, node: usize, start: usize, end: usize) {
+    /// `centroids[t]`: the sum of triangle `t`'s corners (three times
+    /// its centroid), which orders the triangles along the split axis.
+    fn build(&mut self, centroids: &[Point3], node: usize, start: usize, end: usize) {
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
         for &t in &self.order[start..end] {
             for p in &self.tris[t as usize] {
@@ -268,8 +270,8 @@ impl InsideOracle {
         let mid = (start + end) / 2;
         let mut order = std::mem::take(&mut self.order);
         order[start..end].select_nth_unstable_by(mid - start, |&a, &b| {
-            self.centroid(a, axis)
-                .total_cmp(&self.centroid(b, axis))
+            centroids[a as usize][axis]
+                .total_cmp(&centroids[b as usize][axis])
                 .then(a.cmp(&b))
         });
         self.order = order;
@@ -284,8 +286,8 @@ impl InsideOracle {
         self.nodes.push(empty);
         self.nodes[node].first = left as u32;
         self.nodes[node].count = 0;
-        self.build(left, start, mid);
-        self.build(left + 1, mid, end);
+        self.build(centroids, left, start, mid);
+        self.build(centroids, left + 1, mid, end);
     }
 
     /// Inside, outside, or undecided (every direction nearly degenerate).
@@ -318,15 +320,15 @@ impl InsideOracle {
         }
         let inv = d.map(|c| 1.0 / c);
         let (mut count, mut signed) = (0, 0i64);
-        let mut stack = vec![0usize];
+        let mut stack = Stack::new(0u32);
         while let Some(n) = stack.pop() {
-            let node = &self.nodes[n];
+            let node = &self.nodes[n as usize];
             if !ray_hits_box(x, inv, node.lo, node.hi) {
                 continue;
             }
             if node.count == 0 {
-                stack.push(node.first as usize);
-                stack.push(node.first as usize + 1);
+                stack.push(node.first);
+                stack.push(node.first + 1);
                 continue;
             }
             for &t in &self.order[node.first as usize..(node.first + node.count) as usize] {
@@ -345,29 +347,59 @@ impl InsideOracle {
 
     /// Distance from `x` to the nearest point of the surface.
     pub fn distance(&self, x: Point3) -> f64 {
+        self.nearest2(x, f64::INFINITY).sqrt()
+    }
+
+    /// [`Self::distance`] when it is at most `limit`, else `None`: the same
+    /// number, found by a search that never opens a node farther than
+    /// `limit` (a point deep inside asked "is the surface within this
+    /// tolerance?" meets only the few boxes around it).
+    ///
+    /// ```
+    /// use ballcover::certify::inside::InsideOracle;
+    /// let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
+    /// let oracle = InsideOracle::new(&cube.positions, &cube.triangles);
+    /// let x = [0.5, 0.5, 0.9];
+    /// assert_eq!(oracle.distance_within(x, 0.2), Some(oracle.distance(x)));
+    /// assert_eq!(oracle.distance_within(x, 0.05), None);
+    /// ```
+    pub fn distance_within(&self, x: Point3, limit: f64) -> Option<f64> {
+        // Widened by a relative 1e-9 so that the rounding of a box's or a
+        // triangle's squared distance never skips a triangle at `limit`;
+        // the answer is then decided on the distance itself.
+        let d = self.nearest2(x, limit * limit * (1.0 + 1e-9)).sqrt();
+        (d <= limit).then_some(d)
+    }
+
+    /// The smallest squared distance from `x` to a triangle, exactly as
+    /// over all of them when it is at most `cap2`; nodes farther than
+    /// `cap2` are not opened (so above it, any value above `cap2`).
+    fn nearest2(&self, x: Point3, cap2: f64) -> f64 {
         if self.nodes.is_empty() {
             return f64::INFINITY;
         }
         let mut best2 = f64::INFINITY;
-        let mut stack = vec![0usize];
-        while let Some(n) = stack.pop() {
-            let node = &self.nodes[n];
-            if box_dist2(x, node.lo, node.hi) > best2 {
+        // Each node with its box's squared distance, found when pushed.
+        let mut stack =
+            Stack::<(u32, f64)>::new((0, box_dist2(x, self.nodes[0].lo, self.nodes[0].hi)));
+        while let Some((n, d2)) = stack.pop() {
+            if d2 > best2.min(cap2) {
                 continue;
             }
+            let node = &self.nodes[n as usize];
             if node.count == 0 {
-                let (l, r) = (node.first as usize, node.first as usize + 1);
+                let (l, r) = (node.first, node.first + 1);
                 let (dl, dr) = (
-                    box_dist2(x, self.nodes[l].lo, self.nodes[l].hi),
-                    box_dist2(x, self.nodes[r].lo, self.nodes[r].hi),
+                    box_dist2(x, self.nodes[l as usize].lo, self.nodes[l as usize].hi),
+                    box_dist2(x, self.nodes[r as usize].lo, self.nodes[r as usize].hi),
                 );
                 // Nearer child last, so it is searched first.
                 if dl < dr {
-                    stack.push(r);
-                    stack.push(l);
+                    stack.push((r, dr));
+                    stack.push((l, dl));
                 } else {
-                    stack.push(l);
-                    stack.push(r);
+                    stack.push((l, dl));
+                    stack.push((r, dr));
                 }
                 continue;
             }
@@ -376,7 +408,38 @@ impl InsideOracle {
                 best2 = best2.min(geom::dist2(x, q));
             }
         }
-        best2.sqrt()
+        best2
+    }
+}
+
+/// The depth-first stack of a search of the hierarchy, with no heap
+/// allocation: every split halves its range, so a hierarchy over fewer
+/// than 2^32 triangles is under 32 levels deep, and a depth-first search
+/// holds at most one pending sibling per level besides the node it opens.
+struct Stack<T> {
+    items: [T; STACK_DEPTH],
+    len: usize,
+}
+
+/// Room of [`Stack`]: twice the deepest hierarchy.
+const STACK_DEPTH: usize = 64;
+
+impl<T: Copy> Stack<T> {
+    fn new(first: T) -> Self {
+        Stack {
+            items: [first; STACK_DEPTH],
+            len: 1,
+        }
+    }
+
+    fn push(&mut self, x: T) {
+        self.items[self.len] = x;
+        self.len += 1;
+    }
+
+    fn pop(&mut self) -> Option<T> {
+        self.len = self.len.checked_sub(1)?;
+        Some(self.items[self.len])
     }
 }
 
@@ -476,26 +539,35 @@ pub fn winding_brute_force(positions: &[Point3], triangles: &[[u32; 3]], q: Poin
 }
 
 /// Every directed edge that the triangles run along more often one way
-/// than the other, with the difference: the boundary chain.
+/// than the other, with the difference: the boundary chain, in the order
+/// of the edges' (smaller, larger) vertex indices.
 fn boundary_chain(positions: &[Point3], triangles: &[[u32; 3]]) -> Vec<(Point3, Point3, f64)> {
-    let mut net: std::collections::BTreeMap<(u32, u32), i64> = std::collections::BTreeMap::new();
+    // Every side of every triangle keyed by its endpoints in order, +1 run
+    // along the key and -1 against it: sorted, each key's run sums to the
+    // edge's net multiplicity (a sort, not a map: a mesh has 3 sides a
+    // triangle).
+    let mut sides: Vec<(u64, i64)> = Vec::with_capacity(3 * triangles.len());
     for t in triangles {
         if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
             continue;
         }
         for k in 0..3 {
             let (a, b) = (t[k], t[(k + 1) % 3]);
-            *net.entry((a.min(b), a.max(b))).or_default() += if a < b { 1 } else { -1 };
+            let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+            sides.push((key, if a < b { 1 } else { -1 }));
         }
     }
-    net.into_iter()
-        .filter(|&(_, n)| n != 0)
-        .map(|((a, b), n)| {
-            let (pa, pb) = (positions[a as usize], positions[b as usize]);
-            if n > 0 {
-                (pa, pb, n as f64)
-            } else {
-                (pb, pa, -n as f64)
+    sides.sort_unstable_by_key(|s| s.0);
+    sides
+        .chunk_by(|x, y| x.0 == y.0)
+        .filter_map(|run| {
+            let n: i64 = run.iter().map(|s| s.1).sum();
+            let (a, b) = ((run[0].0 >> 32) as usize, (run[0].0 & 0xFFFF_FFFF) as usize);
+            let (pa, pb) = (positions[a], positions[b]);
+            match n.cmp(&0) {
+                std::cmp::Ordering::Equal => None,
+                std::cmp::Ordering::Greater => Some((pa, pb, n as f64)),
+                std::cmp::Ordering::Less => Some((pb, pa, -n as f64)),
             }
         })
         .collect()
@@ -561,4 +633,27 @@ fn closest_on_triangle(x: Point3, t: &[Point3; 3]) -> Point3 {
         a[1] + ab[1] * v + ac[1] * w,
         a[2] + ab[2] * v + ac[2] * w,
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The bounded search finds the same distance as the full one when it
+    /// is within the limit, and nothing otherwise.
+    #[test]
+    fn distance_within_is_the_distance_up_to_the_limit() {
+        let mesh = crate::shapes::torus(1.0, 0.4, 24, 12);
+        let oracle = InsideOracle::new(&mesh.positions, &mesh.triangles);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        for _ in 0..5000 {
+            let x: Point3 = [0, 1, 2].map(|_| rng.gen_range(-1.6..1.6));
+            let d = oracle.distance(x);
+            let limit = rng.gen_range(0.0..1.0);
+            let want = (d <= limit).then_some(d);
+            assert_eq!(oracle.distance_within(x, limit), want, "{x:?} {limit}");
+            assert_eq!(oracle.distance_within(x, d), Some(d));
+        }
+    }
 }

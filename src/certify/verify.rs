@@ -202,7 +202,10 @@ pub fn verify_cover(
     let near = settings.on_surface_relative * oracle.diagonal();
     let verdicts: Vec<Option<Verdict>> = balls
         .par_iter()
-        .map(|b| (finite(b) && oracle.distance(b.center) > near).then(|| oracle.classify(b.center)))
+        .map(|b| {
+            (finite(b) && oracle.distance_within(b.center, near).is_none())
+                .then(|| oracle.classify(b.center))
+        })
         .collect();
     let outside: Vec<usize> = (0..balls.len())
         .filter(|&i| verdicts[i] == Some(Verdict::Outside))
