@@ -3,7 +3,7 @@
 //! mesh) and the volume ratio. Independent of the pipeline: it uses only
 //! the mesh, the balls, and the [`InsideOracle`].
 
-use super::ballgrid::BallGrid;
+use super::ballgrid::CoverGrid;
 use super::inside::{InsideOracle, InsideRule, Verdict};
 use crate::geom::{self, Ball, Point3};
 use rayon::prelude::*;
@@ -133,12 +133,11 @@ pub fn quality(
     s: &MetricSettings,
     rule: InsideRule,
 ) -> Quality {
-    let grid = BallGrid::new(balls);
-    let oracle = InsideOracle::with_rule(positions, triangles, rule);
-    let covers = |x: Point3, skip: Option<usize>| {
-        grid.near_indexed(x)
-            .any(|(b, ball)| Some(b as usize) != skip && ball.contains(x))
-    };
+    let (grid, oracle) = rayon::join(
+        || CoverGrid::new(balls),
+        || InsideOracle::with_rule(positions, triangles, rule),
+    );
+    let covers = |x: Point3, skip: Option<usize>| grid.covers_except(x, skip.map(|i| i as u32));
     let vertex_coverage = fraction(positions.par_iter().map(|&p| covers(p, None)));
 
     // Surface samples, by area, at least one per triangle.
@@ -159,17 +158,15 @@ pub fn quality(
                 .max(1.0) as usize;
             let [a, b, c] = triangles[t].map(|i| positions[i as usize]);
             let mut rng = Rng(t as u64);
-            (0..n)
-                .map(|_| {
-                    let (mut u, mut v) = (rng.next(), rng.next());
-                    if u + v > 1.0 {
-                        u = 1.0 - u;
-                        v = 1.0 - v;
-                    }
-                    let x = [0, 1, 2].map(|k| a[k] + u * (b[k] - a[k]) + v * (c[k] - a[k]));
-                    (x, covers(x, None))
-                })
-                .collect::<Vec<(Point3, bool)>>()
+            (0..n).map(move |_| {
+                let (mut u, mut v) = (rng.next(), rng.next());
+                if u + v > 1.0 {
+                    u = 1.0 - u;
+                    v = 1.0 - v;
+                }
+                let x = [0, 1, 2].map(|k| a[k] + u * (b[k] - a[k]) + v * (c[k] - a[k]));
+                (x, covers(x, None))
+            })
         })
         .collect();
     let surface_coverage = fraction(samples.par_iter().map(|s| s.1));
@@ -186,8 +183,7 @@ pub fn quality(
     let mut gap: Vec<f64> = if picked.is_empty() {
         Vec::new()
     } else {
-        let gaps = SurfaceGap::new(balls);
-        picked.par_iter().map(|&x| gaps.distance(x)).collect()
+        picked.par_iter().map(|&x| grid.gap(x)).collect()
     };
     let (mean_surface_gap, p95_surface_gap, max_surface_gap) = mean_p95_max(&mut gap);
 
@@ -197,25 +193,25 @@ pub fn quality(
         .sphere_samples
         .min((s.surface_samples / balls.len().max(1)).max(MIN_SPHERE_SAMPLES));
     let dirs = sphere_directions(per_ball);
-    // Per sample on the union's boundary: `None` inside the mesh, else
-    // its distance to the surface.
-    let boundary: Vec<Option<f64>> = (0..balls.len())
+    // Per sample on the union's boundary: its ball, and `None` inside the
+    // mesh, else its distance to the surface.
+    let (covers, oracle) = (&covers, &oracle);
+    let boundary: Vec<(u32, Option<f64>)> = (0..balls.len())
         .into_par_iter()
         .flat_map_iter(|i| {
             let ball = balls[i];
-            dirs.iter()
-                .filter_map(|d| {
-                    let x = [0, 1, 2].map(|k| ball.center[k] + ball.radius * d[k]);
-                    if covers(x, Some(i)) {
-                        return None;
-                    }
-                    Some((oracle.classify(x) != Verdict::Inside).then(|| oracle.distance(x)))
-                })
-                .collect::<Vec<Option<f64>>>()
+            dirs.iter().filter_map(move |d| {
+                let x = [0, 1, 2].map(|k| ball.center[k] + ball.radius * d[k]);
+                if covers(x, Some(i)) {
+                    return None;
+                }
+                let out = (oracle.classify(x) != Verdict::Inside).then(|| oracle.distance(x));
+                Some((i as u32, out))
+            })
         })
         .collect();
-    let protrusion_fraction = 1.0 - fraction(boundary.par_iter().map(Option::is_none));
-    let mut outside: Vec<f64> = boundary.into_iter().flatten().collect();
+    let protrusion_fraction = 1.0 - fraction(boundary.par_iter().map(|b| b.1.is_none()));
+    let mut outside: Vec<f64> = boundary.iter().filter_map(|b| b.1).collect();
     let (mean_protrusion, p95_protrusion, max_protrusion) = mean_p95_max(&mut outside);
 
     // Volume of the union by sampling its bounding box.
@@ -247,10 +243,7 @@ pub fn quality(
     };
     let union_volume = per_sample * inside as f64;
     let excess_volume = per_sample * (EXCESS_STRIDE * outside_mesh) as f64 / volume;
-    let certified_protrusion = balls
-        .par_iter()
-        .map(|b| b.radius - oracle.distance(b.center))
-        .reduce(|| 0.0, f64::max);
+    let certified_protrusion = certified_protrusion(balls, oracle, &boundary);
     let volume_ratio = union_volume / volume;
     Quality {
         certified_protrusion,
@@ -271,6 +264,54 @@ pub fn quality(
     }
 }
 
+/// Balls whose bound is computed first in [`certified_protrusion`]: those
+/// whose sphere samples reach farthest outside (a ball centred inside
+/// has a bound at least its reach, so these are likely the largest). Any
+/// number gives the same maximum; a good first one prunes the rest.
+const CERTIFIED_SEEDS: usize = 16;
+
+/// The largest `r - d` over the balls (at least 0), `d` the distance from
+/// the centre to the surface. Exactly the maximum over every ball, found
+/// without every distance: the balls with the farthest sampled protrusion
+/// (`boundary`: ball and outside distance per sample) give a first
+/// maximum `m`; any other ball can only raise it if its surface is within
+/// `r - m` of its centre, and a search bounded by that opens few nodes
+/// (none when `r <= m`).
+fn certified_protrusion(
+    balls: &[Ball],
+    oracle: &InsideOracle,
+    boundary: &[(u32, Option<f64>)],
+) -> f64 {
+    let bound = |b: &Ball| b.radius - oracle.distance(b.center);
+    let mut reach: Vec<(f64, u32)> = boundary
+        .iter()
+        .filter_map(|&(b, out)| out.map(|d| (d, b)))
+        .collect();
+    reach.sort_unstable_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+    let mut seeds: Vec<u32> = Vec::new();
+    for (_, b) in reach {
+        if !seeds.contains(&b) {
+            seeds.push(b);
+            if seeds.len() == CERTIFIED_SEEDS {
+                break;
+            }
+        }
+    }
+    let first = seeds
+        .par_iter()
+        .map(|&b| bound(&balls[b as usize]))
+        .reduce(|| 0.0, f64::max);
+    balls
+        .par_iter()
+        .filter(|b| b.radius > first)
+        .filter_map(|b| {
+            oracle
+                .distance_within(b.center, b.radius - first)
+                .map(|d| b.radius - d)
+        })
+        .reduce(|| first, f64::max)
+}
+
 /// Mean, 95th percentile (nearest rank) and largest value; zeros for none.
 /// Sorts `v`.
 fn mean_p95_max(v: &mut [f64]) -> (f64, f64, f64) {
@@ -281,79 +322,6 @@ fn mean_p95_max(v: &mut [f64]) -> (f64, f64, f64) {
     let n = v.len();
     let rank = ((0.95 * n as f64).ceil() as usize).clamp(1, n);
     (v.iter().sum::<f64>() / n as f64, v[rank - 1], v[n - 1])
-}
-
-/// Distances from points to the nearest ball of a set (`|x - c| - r`,
-/// at least 0). The balls are grouped by radius (within a factor of two),
-/// each group in a kd-tree over its centres searched out to its largest
-/// radius plus a growing guess of the answer: one big ball does not make
-/// every search return every centre.
-struct SurfaceGap {
-    groups: Vec<(crate::geom::kdtree::KdTree, Vec<Ball>, f64)>,
-    start: f64,
-}
-
-impl SurfaceGap {
-    fn new(balls: &[Ball]) -> Self {
-        let mut by_class: std::collections::BTreeMap<i32, Vec<Ball>> = Default::default();
-        for b in balls
-            .iter()
-            .filter(|b| b.radius.is_finite() && b.radius >= 0.0)
-        {
-            let class = if b.radius > 0.0 {
-                b.radius.log2().floor() as i32
-            } else {
-                i32::MIN
-            };
-            by_class.entry(class).or_default().push(*b);
-        }
-        let groups = by_class
-            .into_values()
-            .map(|g| {
-                let centres: Vec<Point3> = g.iter().map(|b| b.center).collect();
-                let max_radius = g.iter().map(|b| b.radius).fold(0.0, f64::max);
-                (crate::geom::kdtree::KdTree::new(&centres), g, max_radius)
-            })
-            .collect();
-        let (lo, hi) = Ball::bounding_box(balls);
-        let extent = geom::norm(geom::sub(hi, lo));
-        SurfaceGap {
-            groups,
-            // A first guess of a gap: a thousandth of the union's size.
-            start: if extent > 0.0 && extent.is_finite() {
-                extent / 1e3
-            } else {
-                1.0
-            },
-        }
-    }
-
-    /// The gap at `x`; infinity when there are no balls.
-    fn distance(&self, x: Point3) -> f64 {
-        if self.groups.is_empty() {
-            return f64::INFINITY;
-        }
-        let mut guess = self.start;
-        let mut near = Vec::new();
-        loop {
-            let mut best = f64::INFINITY;
-            // Any ball whose surface is within `guess` of `x` has its
-            // centre within `guess` plus its group's largest radius.
-            for (tree, balls, max_radius) in &self.groups {
-                let reach = guess + max_radius;
-                near.clear();
-                tree.within(x, reach * reach, &mut near);
-                for &b in &near {
-                    let ball = balls[b as usize];
-                    best = best.min(geom::dist2(x, ball.center).sqrt() - ball.radius);
-                }
-            }
-            if best <= guess || !guess.is_finite() {
-                return best.max(0.0);
-            }
-            guess *= 4.0;
-        }
-    }
 }
 
 fn fraction(it: impl ParallelIterator<Item = bool>) -> f64 {
