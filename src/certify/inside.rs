@@ -239,6 +239,22 @@ impl InsideOracle {
         Some((cross, angle))
     }
 
+    /// Has the mesh no boundary chain (every edge run as often each way)?
+    /// Then the winding number is a whole number off the surface and the
+    /// parity is the same along every ray: both are constant on any
+    /// connected set the surface does not meet.
+    ///
+    /// ```
+    /// use ballcover::certify::inside::InsideOracle;
+    /// let mut cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
+    /// assert!(InsideOracle::new(&cube.positions, &cube.triangles).closed());
+    /// cube.triangles.pop();
+    /// assert!(!InsideOracle::new(&cube.positions, &cube.triangles).closed());
+    /// ```
+    pub fn closed(&self) -> bool {
+        self.boundary.is_empty()
+    }
+
     /// Length of the diagonal of the triangles' bounding box.
     pub fn diagonal(&self) -> f64 {
         self.diagonal

@@ -219,23 +219,35 @@ pub fn quality(
     let box_volume: f64 = (0..3).map(|k| (hi[k] - lo[k]).max(0.0)).product();
     let chunks = 64usize;
     let per = s.volume_samples.div_ceil(chunks);
-    let (inside, outside_mesh): (usize, usize) = (0..chunks)
+    // Per chunk: the samples in the union, and those of them (one in
+    // `EXCESS_STRIDE`) to classify against the mesh.
+    let chunked: Vec<(usize, Vec<Point3>)> = (0..chunks)
         .into_par_iter()
         .map(|c| {
             let mut rng = Rng(0x5EED ^ c as u64);
-            let (mut inside, mut outside) = (0, 0);
+            let (mut inside, mut probes) = (0, Vec::new());
             for i in 0..per {
                 let x = [0, 1, 2].map(|k| lo[k] + rng.next() * (hi[k] - lo[k]));
                 if covers(x, None) {
                     inside += 1;
-                    if i % EXCESS_STRIDE == 0 && oracle.classify(x) == Verdict::Outside {
-                        outside += 1;
+                    if i % EXCESS_STRIDE == 0 {
+                        probes.push(x);
                     }
                 }
             }
-            (inside, outside)
+            (inside, probes)
         })
-        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        .collect();
+    let inside: usize = chunked.iter().map(|c| c.0).sum();
+    let probes: Vec<Point3> = chunked.into_iter().flat_map(|c| c.1).collect();
+    let inner = inner_balls(balls, oracle, probes.len());
+    let outside_mesh = probes
+        .par_iter()
+        .filter(|&&x| {
+            !inner.as_ref().is_some_and(|g| g.covers_except(x, None))
+                && oracle.classify(x) == Verdict::Outside
+        })
+        .count();
     let per_sample = if balls.is_empty() {
         0.0
     } else {
@@ -262,6 +274,37 @@ pub fn quality(
         volume_ratio,
         excess_volume,
     }
+}
+
+/// [`inner_balls`] is worth building when the samples to classify are at
+/// least this many times the balls: each ball costs a ray and a distance
+/// query (about two rays), each sample it answers saves a ray.
+pub const INNER_BALLS_PER_PROBE: usize = 2;
+
+/// Balls inside the mesh, for the excess volume's inside test: around
+/// each ball's centre that is inside, out to just under its distance from
+/// the surface. No surface passes through one, so on a closed mesh
+/// (no boundary chain: parity and winding number are the same on both
+/// sides of nothing) every point of it is on the centre's side, inside,
+/// and needs no ray. `None` on a mesh with a boundary (the winding number
+/// varies away from the surface) and when there are not
+/// [`INNER_BALLS_PER_PROBE`] times more samples than balls.
+fn inner_balls(balls: &[Ball], oracle: &InsideOracle, probes: usize) -> Option<CoverGrid> {
+    if !oracle.closed() || balls.len() * INNER_BALLS_PER_PROBE > probes {
+        return None;
+    }
+    let inner: Vec<Ball> = balls
+        .par_iter()
+        .filter(|b| oracle.classify(b.center) == Verdict::Inside)
+        .map(|b| Ball {
+            center: b.center,
+            // Shrunk by a relative 1e-9: a point the ball contains (its
+            // squared distance rounded) is then strictly nearer than the
+            // surface.
+            radius: oracle.distance(b.center) * (1.0 - 1e-9),
+        })
+        .collect();
+    Some(CoverGrid::new(&inner))
 }
 
 /// Balls whose bound is computed first in [`certified_protrusion`]: those
