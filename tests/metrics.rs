@@ -119,6 +119,24 @@ fn named_metrics_match_closed_forms_on_a_cube() {
     // Every point of the sphere is 1 from the centre; the cube's surface
     // is at most sqrt(3)/2 from it, at least 0.5.
     assert!(outer.max_protrusion <= 0.5 + 1e-9 && outer.mean_protrusion > 1.0 - corner - 0.3);
+    // The volumes (one ball: its inner ball, out to the faces at 0.5,
+    // answers the samples near the centre without a ray). The union is
+    // 4/3 pi, all of it but the cube outside; the sampling errors (200 000
+    // samples in the union's box of 8, 1 in 4 of those in the union
+    // classified) are about 0.009 and 0.011, so 0.05 is over 4 of them.
+    let ball = 4.0 / 3.0 * std::f64::consts::PI;
+    assert!(
+        (outer.volume_ratio - ball).abs() < 0.05,
+        "{}",
+        outer.volume_ratio
+    );
+    assert!(
+        (outer.excess_volume - (ball - 1.0)).abs() < 0.05,
+        "{}",
+        outer.excess_volume
+    );
+    // A ball inside the cube has no part outside it, exactly.
+    assert_eq!(inner.excess_volume, 0.0);
 }
 
 #[test]
