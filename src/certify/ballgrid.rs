@@ -110,12 +110,7 @@ impl<'a> BallGrid<'a> {
 
     /// The cell along axis `k` of coordinate `x`, clamped into the grid.
     fn index(&self, x: f64, k: usize) -> usize {
-        let i = ((x - self.lo[k]) / self.cell).floor();
-        if i.is_nan() || i < 0.0 {
-            0
-        } else {
-            (i as usize).min(self.dims[k] - 1)
-        }
+        cell_index(x, self.lo[k], self.cell, self.dims[k])
     }
 
     /// The balls that may hold `p`: its cell's and the big ones; none when
@@ -158,8 +153,9 @@ impl<'a> BallGrid<'a> {
 
 /// Cells per ball that [`CoverGrid`] aims at. Finer cells mean shorter
 /// lists for the points no ball holds whole, and more cells for each
-/// sphere to cross (the build's cost); on the bunny's 12 789 medial balls
-/// at 0.00001%, 2 to 4 cost least in all (8: a tenth more).
+/// sphere to cross (the build's cost). On the bunny's 12 789 medial balls
+/// at 0.00001% (CPU time of 8 metric runs, on a loaded machine), 1 to 4
+/// cost within the noise of each other and 8 about a tenth more.
 const COVER_CELLS_PER_BALL: f64 = 4.0;
 
 /// Most cells along one axis of [`CoverGrid`] (at most 96³ cells).
