@@ -286,10 +286,11 @@ fn table_rows_share_one_time_budget() {
     };
     let alone = table(&v, &s, &[Offset::Percent(0.1)]).unwrap();
     assert!(alone.rows[0].result.cover.stats.exact_solved > 0);
-    s.cover.time_limit_s = 0.05;
+    // Well under the first row's cover alone (about 0.05 s on 2 cores).
+    s.cover.time_limit_s = 0.01;
     let t = table(&v, &s, &[Offset::Percent(1.0), Offset::Percent(0.1)]).unwrap();
     assert!(
-        t.rows[0].cover_seconds > 0.05,
+        t.rows[0].cover_seconds > 0.01,
         "{}",
         t.rows[0].cover_seconds
     );

@@ -189,6 +189,11 @@ impl InsideOracle {
         o
     }
 
+    /// The rule [`classify`](Self::classify) decides by.
+    pub fn rule(&self) -> InsideRule {
+        self.rule
+    }
+
     /// The generalized winding number at `x`, or `None` when every ray
     /// direction and apex came too close to a degenerate crossing.
     pub fn winding(&self, x: Point3) -> Option<f64> {

@@ -135,10 +135,33 @@ pub fn quality(
     s: &MetricSettings,
     rule: InsideRule,
 ) -> Quality {
-    let (grid, oracle) = rayon::join(
-        || CoverGrid::new(balls),
-        || InsideOracle::with_rule(positions, triangles, rule),
-    );
+    let oracle = InsideOracle::with_rule(positions, triangles, rule);
+    quality_with(&oracle, positions, triangles, volume, balls, s)
+}
+
+/// [`quality`] with an oracle already built over the same triangles (and
+/// with the rule to decide by): the pipeline builds one for the final
+/// check and the metrics.
+///
+/// ```
+/// use ballcover::certify::inside::InsideOracle;
+/// use ballcover::certify::metrics::{quality_with, MetricSettings};
+/// use ballcover::geom::Ball;
+/// let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
+/// let oracle = InsideOracle::new(&cube.positions, &cube.triangles);
+/// let ball = [Ball { center: [0.5; 3], radius: 0.9 }];
+/// let q = quality_with(&oracle, &cube.positions, &cube.triangles, 1.0, &ball, &MetricSettings::default());
+/// assert_eq!(q.surface_coverage, 1.0);
+/// ```
+pub fn quality_with(
+    oracle: &InsideOracle,
+    positions: &[Point3],
+    triangles: &[[u32; 3]],
+    volume: f64,
+    balls: &[Ball],
+    s: &MetricSettings,
+) -> Quality {
+    let grid = CoverGrid::new(balls);
     let covers = |x: Point3, skip: Option<usize>| grid.covers_except(x, skip.map(|i| i as u32));
     let vertex_coverage = fraction(positions.par_iter().map(|&p| covers(p, None)));
 
@@ -197,7 +220,7 @@ pub fn quality(
     let dirs = sphere_directions(per_ball);
     // Per sample on the union's boundary: its ball, and `None` inside the
     // mesh, else its distance to the surface.
-    let (covers, oracle) = (&covers, &oracle);
+    let covers = &covers;
     let boundary: Vec<(u32, Option<f64>)> = (0..balls.len())
         .into_par_iter()
         .flat_map_iter(|i| {

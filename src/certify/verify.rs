@@ -171,6 +171,36 @@ pub fn verify_cover(
     balls: &[Ball],
     settings: &VerifySettings,
 ) -> CoverVerdict {
+    let oracle = InsideOracle::with_rule(positions, triangles, settings.inside);
+    verify_cover_with(&oracle, positions, triangles, balls, settings)
+}
+
+/// [`verify_cover`] with an oracle already built over the same triangles
+/// (the pipeline builds one for the check and the metrics). It decides
+/// centres by the oracle's rule, which must be `settings.inside`.
+///
+/// ```
+/// use ballcover::certify::inside::InsideOracle;
+/// use ballcover::certify::verify::{verify_cover_with, VerifySettings};
+/// use ballcover::geom::Ball;
+/// let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
+/// let s = VerifySettings::default();
+/// let oracle = InsideOracle::with_rule(&cube.positions, &cube.triangles, s.inside);
+/// let whole = [Ball { center: [0.5; 3], radius: 0.9 }];
+/// assert!(verify_cover_with(&oracle, &cube.positions, &cube.triangles, &whole, &s).valid);
+/// ```
+pub fn verify_cover_with(
+    oracle: &InsideOracle,
+    positions: &[Point3],
+    triangles: &[[u32; 3]],
+    balls: &[Ball],
+    settings: &VerifySettings,
+) -> CoverVerdict {
+    assert_eq!(
+        oracle.rule(),
+        settings.inside,
+        "verify_cover_with: the oracle's rule is not the settings' rule"
+    );
     let finite = |b: &Ball| {
         b.radius >= 0.0 && b.radius.is_finite() && b.center.iter().all(|c| c.is_finite())
     };
@@ -198,7 +228,6 @@ pub fn verify_cover(
             .reduce(|| f64::NEG_INFINITY, f64::max)
     };
 
-    let oracle = InsideOracle::with_rule(positions, triangles, settings.inside);
     let near = settings.on_surface_relative * oracle.diagonal();
     let verdicts: Vec<Option<Verdict>> = balls
         .par_iter()

@@ -20,9 +20,9 @@ pub use memory::{MemoryEstimate, BYTES_PER_NONZERO, SAMPLE_BALLS, SURFACE_NONZER
 pub use rounds::RoundStats;
 
 use crate::candidates::{candidates, CandidateStats, Candidates, CandidatesError};
-use crate::certify::inside::InsideRule;
-use crate::certify::metrics::{quality, Quality};
-use crate::certify::verify::{verify_cover, CoverVerdict, VerifySettings};
+use crate::certify::inside::{InsideOracle, InsideRule};
+use crate::certify::metrics::{quality_with, Quality};
+use crate::certify::verify::{verify_cover_with, CoverVerdict, VerifySettings};
 use crate::cover::{self, CoverError, CoverResult, OverheadBounds, Status};
 use crate::geom::Ball;
 use crate::mesh::{InsideMethod, ValidMesh};
@@ -357,14 +357,16 @@ pub fn verify_balls(
         inside: inside_rule(mesh),
         spacing,
     };
-    let v = verify_cover(&m.positions, &m.triangles, balls, &check);
-    let q = quality(
+    let checker = Checker::new(mesh);
+    let oracle = checker.oracle();
+    let v = verify_cover_with(oracle, &m.positions, &m.triangles, balls, &check);
+    let q = quality_with(
+        oracle,
         &m.positions,
         &m.triangles,
         mesh.report().volume,
         balls,
         &crate::certify::metrics::MetricSettings::default(),
-        inside_rule(mesh),
     );
     (v, q)
 }
@@ -404,39 +406,94 @@ pub fn inside_rule(mesh: &ValidMesh) -> InsideRule {
     }
 }
 
-/// `a` if its balls pass the independent check ([`verify_cover`]: every
-/// sample point covered, every centre inside or on the surface, no radius
-/// above the box diagonal plus the offset, and with the surface target
-/// every triangle in one ball), else [`PipelineError::Unverified`]. Every
-/// function here that returns balls ends with it, so a wrong ball is never
-/// returned, and so never written.
+/// The final check and the metrics of ball sets on one mesh as given,
+/// with one inside oracle over its triangles, built on first use and
+/// shared by every ball set checked here (the rows of a table, a link's
+/// result): the check and the metrics decide inside the same way, and pay
+/// for the hierarchy once.
+pub(crate) struct Checker<'m> {
+    mesh: &'m ValidMesh,
+    oracle: std::sync::OnceLock<InsideOracle>,
+}
+
+impl<'m> Checker<'m> {
+    pub(crate) fn new(mesh: &'m ValidMesh) -> Self {
+        Checker {
+            mesh,
+            oracle: std::sync::OnceLock::new(),
+        }
+    }
+
+    fn oracle(&self) -> &InsideOracle {
+        self.oracle.get_or_init(|| {
+            let m = self.mesh.mesh();
+            InsideOracle::with_rule(&m.positions, &m.triangles, inside_rule(self.mesh))
+        })
+    }
+
+    /// `a` if its balls pass the independent check ([`verify_cover`]:
+    /// every sample point covered, every centre inside or on the surface,
+    /// no radius above the box diagonal plus the offset, and with the
+    /// surface target every triangle in one ball), with the quality figures
+    /// when `settings.quality` asks for them, else
+    /// [`PipelineError::Unverified`]. Every function here that returns
+    /// balls ends with it, so a wrong ball is never returned, and so never
+    /// written.
+    pub(crate) fn finish(
+        &self,
+        settings: &Settings,
+        mut a: Approximation,
+    ) -> Result<Approximation, PipelineError> {
+        let t = Instant::now();
+        let mesh = self.mesh;
+        let m = mesh.mesh();
+        let r = mesh.report();
+        let diagonal = crate::geom::dist2(r.bbox_min, r.bbox_max).sqrt();
+        let check = VerifySettings {
+            on_surface_relative: settings.tolerances.on_surface_relative,
+            surface: settings.target == CoverTarget::Surface,
+            // A pole ball before the offset is empty of sample points, so
+            // no larger than the diagonal; the margin is for its rounding.
+            max_radius: Some((diagonal + a.report.eps) * (1.0 + 1e-9)),
+            inside: inside_rule(mesh),
+            spacing: a.report.sampling.spacing,
+        };
+        let verdict =
+            verify_cover_with(self.oracle(), &m.positions, &m.triangles, &a.balls, &check);
+        a.report.timings_ms.verify = ms(t);
+        if let Some(reason) = verdict.failure() {
+            return Err(PipelineError::Unverified {
+                reason,
+                verdict: Box::new(verdict),
+            });
+        }
+        if let Some(q) = &settings.quality {
+            let t = Instant::now();
+            let quality = quality_with(
+                self.oracle(),
+                &m.positions,
+                &m.triangles,
+                r.volume,
+                &a.balls,
+                q,
+            );
+            a.report.timings_ms.quality = ms(t);
+            a.report
+                .warnings
+                .extend(bare_surface_warning(settings.target, Some(&quality)));
+            a.report.quality = Some(quality);
+        }
+        Ok(a)
+    }
+}
+
+/// [`Checker::finish`] for one ball set.
 pub(crate) fn verified(
     mesh: &ValidMesh,
     settings: &Settings,
-    mut a: Approximation,
+    a: Approximation,
 ) -> Result<Approximation, PipelineError> {
-    let t = Instant::now();
-    let m = mesh.mesh();
-    let r = mesh.report();
-    let diagonal = crate::geom::dist2(r.bbox_min, r.bbox_max).sqrt();
-    let check = VerifySettings {
-        on_surface_relative: settings.tolerances.on_surface_relative,
-        surface: settings.target == CoverTarget::Surface,
-        // A pole ball before the offset is empty of sample points, so no
-        // larger than the diagonal; the margin is for its rounding.
-        max_radius: Some((diagonal + a.report.eps) * (1.0 + 1e-9)),
-        inside: inside_rule(mesh),
-        spacing: a.report.sampling.spacing,
-    };
-    let verdict = verify_cover(&m.positions, &m.triangles, &a.balls, &check);
-    a.report.timings_ms.verify = ms(t);
-    match verdict.failure() {
-        None => Ok(a),
-        Some(reason) => Err(PipelineError::Unverified {
-            reason,
-            verdict: Box::new(verdict),
-        }),
-    }
+    Checker::new(mesh).finish(settings, a)
 }
 
 /// The set-cover instance of `target` over computed candidates, and the
@@ -465,7 +522,9 @@ pub fn cover_instance(
 }
 
 /// The set-cover stage over computed candidates (the offset is the one the
-/// candidates were built with).
+/// candidates were built with). Its result is not yet checked and has no
+/// quality figures: [`approx`] and [`table`] add both, on the mesh as
+/// given, with one inside oracle.
 pub fn cover_candidates(
     mesh: &ValidMesh,
     c: &Candidates,
@@ -519,18 +578,6 @@ pub fn cover_candidates(
         })
     });
     let cover_ms = solve_ms + ms(t1);
-    let t2 = Instant::now();
-    let quality = settings.quality.as_ref().map(|q| {
-        quality(
-            &m.positions,
-            &m.triangles,
-            mesh.report().volume,
-            &balls,
-            q,
-            inside_rule(mesh),
-        )
-    });
-    let quality_ms = ms(t2);
     let t = &c.stats.timings_ms;
     let timings_ms = PipelineTimings {
         delaunay: t.delaunay,
@@ -541,7 +588,7 @@ pub fn cover_candidates(
         incidence: incidence_ms,
         cover: cover_ms,
         total: t.total + incidence_ms + cover_ms,
-        quality: quality_ms,
+        quality: 0.0,
         verify: 0.0,
     };
     let report = ApproxReport {
@@ -569,10 +616,8 @@ pub fn cover_candidates(
         target: settings.target,
         surface_extra_candidates: extra,
         rounds: round_stats,
-        warnings: bare_surface_warning(settings.target, quality.as_ref())
-            .into_iter()
-            .collect(),
-        quality,
+        warnings: Vec::new(),
+        quality: None,
         candidate_stats: c.stats.clone(),
         timings_ms,
     };
@@ -630,7 +675,8 @@ pub struct TableRow {
     /// (off by default in `ballcover table`: `--metrics`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub quality: Option<Quality>,
-    /// Seconds of this row's set cover (incidence, solve, quality).
+    /// Seconds of this row's set cover (incidence, solve, the final check
+    /// and the quality figures).
     pub cover_seconds: f64,
     /// The whole pipeline for this row alone: `cover_seconds` plus the
     /// candidate stage (computed once, added to every row).
@@ -679,6 +725,7 @@ pub fn table(
     let t0 = Instant::now();
     let shared = SharedPoles::new(mesh, settings)?;
     let candidate_seconds = t0.elapsed().as_secs_f64();
+    let checker = Checker::new(mesh);
     let budget = Instant::now();
     let mut rows = Vec::with_capacity(offsets.len());
     for &offset in offsets {
@@ -691,6 +738,7 @@ pub fn table(
         };
         row_settings.cover.time_limit_s = remaining_s(budget, settings.cover.time_limit_s);
         let a = shared.cover_at(mesh, &row_settings, eps, pct, sample::AUTO_SPACING)?;
+        let a = checker.finish(&row_settings, a)?;
         let cover_seconds = t.elapsed().as_secs_f64();
         let r = &a.report;
         rows.push(TableRow {
