@@ -24,21 +24,9 @@ pub(crate) struct BallGrid<'a> {
 impl<'a> BallGrid<'a> {
     pub(crate) fn new(balls: &'a [Ball]) -> Self {
         let (lo, hi) = Ball::bounding_box(balls);
-        let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
         // About one ball per cell, within the cap.
         let per_axis = ((balls.len() as f64).cbrt().ceil() as usize).clamp(1, GRID_CELLS_PER_AXIS);
-        let cell = if extent > 0.0 {
-            extent / per_axis as f64
-        } else {
-            1.0
-        };
-        let dims = [0, 1, 2].map(|k| {
-            if balls.is_empty() {
-                1
-            } else {
-                (((hi[k] - lo[k]) / cell).floor() as usize + 1).min(per_axis)
-            }
-        });
+        let (cell, dims) = grid_shape(lo, hi, per_axis, balls.is_empty());
         let total = dims[0] * dims[1] * dims[2];
         let mut grid = BallGrid {
             balls,
@@ -194,21 +182,9 @@ impl CoverGrid {
         };
         let good: Vec<Ball> = balls.iter().copied().filter(finite).collect();
         let (lo, hi) = Ball::bounding_box(&good);
-        let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
         let per_axis = ((good.len() as f64 * COVER_CELLS_PER_BALL).cbrt().ceil() as usize)
             .clamp(1, COVER_CELLS_PER_AXIS);
-        let cell = if extent > 0.0 {
-            extent / per_axis as f64
-        } else {
-            1.0
-        };
-        let dims = [0, 1, 2].map(|k| {
-            if good.is_empty() {
-                1
-            } else {
-                (((hi[k] - lo[k]) / cell).floor() as usize + 1).min(per_axis)
-            }
-        });
+        let (cell, dims) = grid_shape(lo, hi, per_axis, good.is_empty());
         let total = dims[0] * dims[1] * dims[2];
         let index = |x: f64, k: usize| cell_index(x, lo[k], cell, dims[k]);
         // Largest first: a point is most often in one of them, a search
@@ -464,6 +440,26 @@ impl CoverGrid {
         }
         best.max(0.0)
     }
+}
+
+/// The cube cells of a grid over the box `lo..hi`: their side, `per_axis`
+/// of them along the longest side, and how many along each axis (one
+/// cell when there is nothing to hold).
+fn grid_shape(lo: Point3, hi: Point3, per_axis: usize, empty: bool) -> (f64, [usize; 3]) {
+    let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
+    let cell = if extent > 0.0 {
+        extent / per_axis as f64
+    } else {
+        1.0
+    };
+    let dims = [0, 1, 2].map(|k| {
+        if empty {
+            1
+        } else {
+            (((hi[k] - lo[k]) / cell).floor() as usize + 1).min(per_axis)
+        }
+    });
+    (cell, dims)
 }
 
 /// The cell along one axis of coordinate `x`, clamped into `0..dim`.
