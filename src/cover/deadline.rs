@@ -27,7 +27,6 @@ impl Deadline {
     }
 
     /// Seconds left (infinite without a deadline).
-    #[cfg_attr(not(feature = "highs"), allow(dead_code))]
     pub(crate) fn remaining_s(&self) -> f64 {
         self.0.map_or(f64::INFINITY, |d| {
             d.saturating_duration_since(Instant::now()).as_secs_f64()

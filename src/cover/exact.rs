@@ -43,6 +43,9 @@ struct Search<'a> {
     allowed: Vec<bool>,
     chosen: Vec<u32>,
     best: Vec<u32>,
+    /// Only covers with fewer balls than this are of interest (the
+    /// incumbent's size, or less when the caller knows a better cover).
+    cap: usize,
     nodes: u64,
     limit: u64,
     deadline: Deadline,
@@ -147,12 +150,13 @@ impl Search<'_> {
 
     fn node(&mut self, unc: &[u64]) {
         if unc.iter().all(|&x| x == 0) {
-            if self.chosen.len() < self.best.len() {
+            if self.chosen.len() < self.cap {
                 self.best = self.chosen.clone();
+                self.cap = self.best.len();
             }
             return;
         }
-        if self.chosen.len() + 1 >= self.best.len() {
+        if self.chosen.len() + 1 >= self.cap {
             return;
         }
         self.nodes += 1;
@@ -163,7 +167,7 @@ impl Search<'_> {
         let Some((lb, p)) = self.bound(unc) else {
             return;
         };
-        if self.chosen.len() + lb >= self.best.len() {
+        if self.chosen.len() + lb >= self.cap {
             return;
         }
         // Children: the allowed balls of `p`, each with the bound of the
@@ -188,9 +192,7 @@ impl Search<'_> {
             // least `L(u) + max(0, rc_b)` balls (the Lagrangian with `x_b`
             // fixed to 1), so `b` cannot lead to a better cover here, nor in
             // a later sibling (whose covers are covers of this node).
-            if use_u
-                && self.chosen.len() + ceil_bound(lagr + rc.max(0.0), self.tol) >= self.best.len()
-            {
+            if use_u && self.chosen.len() + ceil_bound(lagr + rc.max(0.0), self.tol) >= self.cap {
                 self.allowed[b as usize] = false;
                 continue;
             }
@@ -221,6 +223,22 @@ pub(crate) fn bnb(
     tol: f64,
     lp_iterations: usize,
 ) -> Bnb {
+    bnb_below(s, node_limit, deadline, tol, lp_iterations, usize::MAX)
+}
+
+/// [`bnb`] for covers of fewer than `cap` balls only: the search prunes at
+/// `min(cap, greedy)`. The result is the best cover found; when no cover
+/// below `cap` exists (or none was found within the limits) it is the
+/// greedy cover, which may have `cap` balls or more. With `proven`, the
+/// result is optimal, or no cover of fewer than `cap` balls exists.
+pub(crate) fn bnb_below(
+    s: &Sub,
+    node_limit: u64,
+    deadline: Deadline,
+    tol: f64,
+    lp_iterations: usize,
+    cap: usize,
+) -> Bnb {
     let w = s.np().div_ceil(64);
     let mut bits = vec![0u64; s.nb() * w];
     for b in 0..s.nb() {
@@ -232,13 +250,15 @@ pub(crate) fn bnb(
     for p in 0..s.np() {
         unc[p / 64] |= 1u64 << (p % 64);
     }
+    let best = greedy_sub(s);
     let mut search = Search {
         s,
         w,
         bits,
         allowed: vec![true; s.nb()],
         chosen: Vec::new(),
-        best: greedy_sub(s),
+        cap: cap.min(best.len()),
+        best,
         nodes: 0,
         limit: node_limit,
         deadline,
@@ -256,16 +276,9 @@ pub(crate) fn bnb(
     } else {
         search.bound(&unc).map_or(0, |(lb, _)| lb)
     };
-    if root_lb < search.best.len() && lp_iterations > 0 {
+    if root_lb < search.cap && lp_iterations > 0 {
         let mut u = shares(s);
-        let l = subgradient(
-            s,
-            &mut u,
-            search.best.len() as f64,
-            lp_iterations,
-            deadline,
-            None,
-        );
+        let l = subgradient(s, &mut u, search.cap as f64, lp_iterations, deadline, None);
         root_lb = root_lb.max(ceil_bound(l, tol));
         search.u = u;
     }
@@ -274,8 +287,11 @@ pub(crate) fn bnb(
     best.sort_unstable();
     let proven = !search.aborted;
     Bnb {
-        lower: if proven {
+        lower: if proven && best.len() <= cap {
             best.len()
+        } else if proven {
+            // No cover below `cap`: the optimum is at least `cap`.
+            root_lb.max(cap).min(best.len())
         } else {
             root_lb.min(best.len())
         },

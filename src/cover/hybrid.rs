@@ -57,6 +57,8 @@ use super::exact::bnb;
 use super::greedy::{best_ball, greedy, greedy_sub};
 use super::improve::two_for_one;
 use super::instance::Instance;
+use super::ipm::ipm_bound;
+use super::lns::{lns, LnsLimits};
 use super::reduce::{reduce_sub, Dirty, ReductionStats};
 use super::settings::{CoverSettings, Engine, PickRule};
 use super::sub::Sub;
@@ -81,6 +83,19 @@ pub enum Status {
     /// [`CoverResult::error`] says which bound failed. Checked in every
     /// build, never clamped.
     InternalError,
+}
+
+/// One report of the anytime mode ([`CoverSettings::anytime`]): the best
+/// cover so far and the best proven lower bound. Never `count <
+/// lower_bound`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Progress {
+    /// Balls of the best cover found so far (a valid cover).
+    pub count: usize,
+    /// The best proven lower bound on the optimum.
+    pub lower_bound: usize,
+    /// Seconds since [`solve`] started.
+    pub elapsed_s: f64,
 }
 
 /// Overheads `|B_f| - OPT` proven by each method of Section 3 (`None` where
@@ -116,6 +131,8 @@ pub struct CoverTimings {
     pub pick_ms: f64,
     /// The two-for-one swaps after the hybrid.
     pub improve_ms: f64,
+    /// The anytime mode's large-neighbourhood search.
+    pub lns_ms: f64,
     /// Everything in [`solve`].
     pub total_ms: f64,
 }
@@ -153,6 +170,16 @@ pub struct CoverStats {
     pub highs_mip_optimal: usize,
     /// ... of which stopped by the time limit.
     pub highs_mip_time_limit: usize,
+    /// Neighbourhoods re-solved by the anytime mode's large-neighbourhood
+    /// search ([`CoverSettings::anytime`]).
+    pub lns_neighbourhoods: usize,
+    /// ... of which re-covered with fewer balls.
+    pub lns_improvements: usize,
+    /// Branch-and-bound nodes of that search.
+    pub lns_nodes: u64,
+    /// Components whose LP bound the anytime mode's interior-point solve
+    /// computed.
+    pub ipm_solves: usize,
     /// Components whose LP bound came from HiGHS's LP (optimal status,
     /// verified duals).
     pub highs_lp_optimal: usize,
@@ -493,6 +520,18 @@ impl Run<'_> {
 /// assert!(r.lower_bound <= r.count);
 /// ```
 pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
+    solve_with_progress(inst, settings, &super::report_progress)
+}
+
+/// [`solve`], reporting the anytime mode's progress to `on_progress`
+/// instead of the global hook ([`set_progress_hook`](super::set_progress_hook)):
+/// once when the search starts, then after each improvement. Without
+/// [`CoverSettings::anytime`] nothing is reported.
+pub fn solve_with_progress(
+    inst: &Instance,
+    settings: &CoverSettings,
+    on_progress: &dyn Fn(&Progress),
+) -> CoverResult {
     let start = Instant::now();
     let mut fixed;
     let settings = if settings.bound_tolerance.is_finite() && settings.bound_tolerance >= 0.0 {
@@ -600,6 +639,8 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
     let t = Instant::now();
     let mut lp_total = forced_before_greedy;
     let mut combined = forced_before_greedy;
+    // Per component of R: its LP bound, its other bounds, its count.
+    let mut comp_bounds: Vec<(usize, usize, usize)> = Vec::with_capacity(rest.len());
     for ((c, _, exact_lower), &(count_c, k_c, lp)) in rest.iter().zip(&per_comp) {
         let lp_c = if settings.lp_bound {
             let l = lp.unwrap_or_else(|| run.lp_bound(c, count_c as f64, lp_deadline));
@@ -607,10 +648,35 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
         } else {
             0
         };
+        let other = (count_c - k_c).max(*exact_lower);
         lp_total += lp_c;
-        combined += lp_c.max(count_c - k_c).max(*exact_lower);
+        combined += lp_c.max(other);
+        comp_bounds.push((lp_c, other, count_c));
     }
     bounds_time += t.elapsed();
+    if settings.anytime {
+        let t = Instant::now();
+        let (lp_gain, combined_gain) = anytime(
+            &mut run,
+            &rest,
+            &per_comp,
+            &mut comp_bounds,
+            forced_before_greedy,
+            &|count, lower| {
+                on_progress(&Progress {
+                    count,
+                    lower_bound: lower,
+                    elapsed_s: start.elapsed().as_secs_f64(),
+                })
+            },
+            &mut timings,
+        );
+        lp_total += lp_gain;
+        combined += combined_gain;
+        bounds_time += t
+            .elapsed()
+            .saturating_sub(Duration::from_secs_f64(timings.lns_ms / 1e3));
+    }
 
     run.chosen.sort_unstable();
     let picks = run.picks;
@@ -628,8 +694,8 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
         run.stats.swaps = swaps;
         timings.improve_ms = ms(t.elapsed());
     }
-    let count = run.chosen.len();
     let lb4 = forced_before_greedy + ceil_bound(share_total, settings.bound_tolerance);
+    let count = run.chosen.len();
     let verdict = judge(
         count,
         &LowerBounds {
@@ -662,6 +728,139 @@ pub fn solve(inst: &Instance, settings: &CoverSettings) -> CoverResult {
         stats: run.stats,
         timings,
     }
+}
+
+/// The anytime mode ([`CoverSettings::anytime`]) on the components of R,
+/// after the hybrid covered them: first the interior-point LP bound of
+/// each component whose bounds leave a gap (largest gaps first, within
+/// [`CoverSettings::ipm_time_share`] of the time left), then the
+/// large-neighbourhood search on each component's own reduced matrix, from
+/// the hybrid's cover of it (largest gaps first, each with a share of the
+/// time left proportional to its gap). `run.chosen` keeps the balls chosen
+/// before R (`..forced`) and then each component's balls in turn, as the
+/// hybrid left them; the improved covers replace them in place. Returns how
+/// much the LP and the combined bounds rose.
+#[allow(clippy::too_many_arguments)]
+fn anytime(
+    run: &mut Run,
+    rest: &[(Sub, bool, usize)],
+    per_comp: &[(usize, usize, Option<f64>)],
+    comp_bounds: &mut [(usize, usize, usize)],
+    forced: usize,
+    report: &dyn Fn(usize, usize),
+    timings: &mut CoverTimings,
+) -> (usize, usize) {
+    let settings = run.settings;
+    let lower =
+        |cb: &[(usize, usize, usize)]| forced + cb.iter().map(|&(l, o, _)| l.max(o)).sum::<usize>();
+    // Each component's balls in `run.chosen`.
+    let mut ranges = Vec::with_capacity(rest.len());
+    let mut at = forced;
+    for &(count_c, _, _) in per_comp {
+        ranges.push(at..at + count_c);
+        at += count_c;
+    }
+    let gap = |cb: &(usize, usize, usize)| cb.2.saturating_sub(cb.0.max(cb.1));
+    let mut order: Vec<usize> = (0..rest.len())
+        .filter(|&i| gap(&comp_bounds[i]) > 0)
+        .collect();
+    order.sort_by_key(|&i| (std::cmp::Reverse(gap(&comp_bounds[i])), i));
+    if order.is_empty() || run.deadline.passed() {
+        return (0, 0);
+    }
+    let total = run.chosen.len();
+    report(total, lower(comp_bounds));
+    let (mut lp_gain, mut combined_gain) = (0, 0);
+    let ipm_deadline = Deadline::after(
+        Instant::now(),
+        settings.ipm_time_share * run.deadline.remaining_s().min(1e9),
+    );
+    for &i in &order {
+        let (lp_c, other, _) = comp_bounds[i];
+        let c = &rest[i].0;
+        if c.nnz() > settings.ipm_max_nonzeros || ipm_deadline.passed() {
+            continue;
+        }
+        let start: Vec<usize> = run.chosen[ranges[i].clone()]
+            .iter()
+            .filter_map(|b| c.balls.binary_search(b).ok())
+            .collect();
+        if let Some(l) = ipm_bound(c, &start, ipm_deadline, settings.ipm_dual_margin) {
+            run.stats.ipm_solves += 1;
+            let l = ceil_bound(l, settings.bound_tolerance);
+            if l > lp_c {
+                lp_gain += l - lp_c;
+                combined_gain += l.max(other) - lp_c.max(other);
+                comp_bounds[i].0 = l;
+                report(total, lower(comp_bounds));
+            }
+        }
+    }
+    let t = Instant::now();
+    let mut count = total;
+    let gaps: usize = order.iter().map(|&i| gap(&comp_bounds[i])).sum();
+    let mut gaps_left = gaps;
+    for &i in &order {
+        let g = gap(&comp_bounds[i]);
+        if g == 0 || run.deadline.passed() {
+            gaps_left -= g;
+            continue;
+        }
+        let c = &rest[i].0;
+        // The component's own matrix, as an instance.
+        let lists: Vec<Vec<u32>> = (0..c.nb()).map(|b| c.ball(b).to_vec()).collect();
+        let Ok(local) = Instance::from_ball_lists(c.np(), &lists) else {
+            continue;
+        };
+        let start: Vec<u32> = run.chosen[ranges[i].clone()]
+            .iter()
+            .filter_map(|b| c.balls.binary_search(b).ok().map(|k| k as u32))
+            .collect();
+        if super::verify::verify(&local, &start).is_err() {
+            // Cannot happen: the hybrid covers each component with its own
+            // balls. Leave it as it is.
+            gaps_left -= g;
+            continue;
+        }
+        let share = run.deadline.remaining_s().min(1e9) * g as f64 / gaps_left.max(1) as f64;
+        gaps_left -= g;
+        let deadline = Deadline::after(Instant::now(), share);
+        let limits = LnsLimits {
+            free_balls: settings.lns_free_balls,
+            node_limit: settings.lns_node_limit,
+            node_budget: settings
+                .anytime_node_budget
+                .saturating_sub(run.stats.lns_nodes),
+            lower_bound: comp_bounds[i].0.max(comp_bounds[i].1),
+            tol: settings.bound_tolerance,
+            lp_iterations: settings.exact_lp_iterations,
+        };
+        if settings.anytime_node_budget > 0 && limits.node_budget == 0 {
+            break;
+        }
+        let base = count - start.len();
+        let lb = lower(comp_bounds);
+        let o = lns(&local, &start, limits, deadline, &mut |n| {
+            report(base + n, lb)
+        });
+        run.stats.lns_neighbourhoods += o.neighbourhoods;
+        run.stats.lns_improvements += o.improvements;
+        run.stats.lns_nodes += o.nodes;
+        if o.chosen.len() < start.len() {
+            count = base + o.chosen.len();
+            // Replace the component's balls in place: the new ones, then
+            // fillers dropped below (a range keeps its length until then).
+            let new: Vec<u32> = o.chosen.iter().map(|&b| c.balls[b as usize]).collect();
+            let r = ranges[i].clone();
+            for (k, slot) in r.clone().enumerate() {
+                run.chosen[slot] = new.get(k).copied().unwrap_or(u32::MAX);
+            }
+        }
+    }
+    run.chosen.retain(|&b| b != u32::MAX);
+    run.time_hit |= run.deadline.passed();
+    timings.lns_ms = ms(t.elapsed());
+    (lp_gain, combined_gain)
 }
 
 /// The lower bounds on the optimum that one solve proved, each claimed

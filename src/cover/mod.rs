@@ -66,6 +66,8 @@ mod hybrid;
 mod improve;
 mod incidence;
 mod instance;
+mod ipm;
+mod lns;
 mod reduce;
 mod settings;
 mod sub;
@@ -89,12 +91,39 @@ impl Lcg {
 
 pub use exact::{solve_exact, ExactResult};
 pub use greedy::greedy;
-pub use hybrid::{solve, CoverResult, CoverStats, CoverTimings, OverheadBounds, Status};
+pub use hybrid::{
+    solve, solve_with_progress, CoverResult, CoverStats, CoverTimings, OverheadBounds, Progress,
+    Status,
+};
 pub use incidence::{estimate_nonzeros, incidence};
 pub use instance::Instance;
 pub use reduce::{reduce, Reduction, ReductionStats};
 pub use settings::{CoverSettings, CoverSettingsError, Engine, PickRule, HIGHS_BUILD_HINT};
 pub use verify::{verify, verify_geometric, GeometricCheck, VerifyError};
+
+/// A receiver of the anytime mode's reports (see [`set_progress_hook`]).
+pub type ProgressHook = Box<dyn Fn(&Progress) + Send + Sync>;
+
+static PROGRESS_HOOK: std::sync::RwLock<Option<ProgressHook>> = std::sync::RwLock::new(None);
+
+/// Sets (or with `None` clears) the process-wide receiver of the anytime
+/// mode's progress ([`CoverSettings::anytime`]): every [`solve`] calls it
+/// when its search starts and after each improvement, from the solving
+/// thread. The CLI prints these lines on stderr. [`solve_with_progress`]
+/// takes a receiver per call instead.
+pub fn set_progress_hook(hook: Option<ProgressHook>) {
+    *PROGRESS_HOOK.write().unwrap_or_else(|e| e.into_inner()) = hook;
+}
+
+pub(crate) fn report_progress(p: &Progress) {
+    if let Some(h) = PROGRESS_HOOK
+        .read()
+        .unwrap_or_else(|e| e.into_inner())
+        .as_ref()
+    {
+        h(p);
+    }
+}
 
 /// Why an instance could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -101,6 +101,70 @@ pub struct CoverSettings {
     /// Lagrangian ascent), never an error. Default 5.
     #[serde(default = "default_highs_time_limit_s")]
     pub highs_time_limit_s: f64,
+    /// The anytime mode (the CLI's `--time-limit` turns it on): after the
+    /// hybrid, spend what is left of [`time_limit_s`](Self::time_limit_s)
+    /// on a near-exact LP bound of each large component (an interior-point
+    /// solve whose duals are verified as a Lagrangian bound) and on
+    /// large-neighbourhood search (free the chosen balls of a region,
+    /// re-solve it exactly), reporting each improvement through the
+    /// progress hook ([`set_progress_hook`](super::set_progress_hook)).
+    /// Deterministic when it ends by
+    /// [`anytime_node_budget`](Self::anytime_node_budget), not when it ends
+    /// by the time limit. Default `false` (the hybrid alone, as fast as
+    /// before).
+    #[serde(default)]
+    pub anytime: bool,
+    /// Total branch-and-bound nodes the large-neighbourhood search may
+    /// spend (0: no budget, only the time limit ends it). A run that ends
+    /// by this budget is deterministic. Default 0.
+    #[serde(default)]
+    pub anytime_node_budget: u64,
+    /// Chosen balls freed per neighbourhood at the start of the
+    /// large-neighbourhood search (it adapts: more after neighbourhoods
+    /// solved fast without a gain, fewer after node-limit hits). Default 10.
+    #[serde(default = "default_lns_free_balls")]
+    pub lns_free_balls: usize,
+    /// Branch-and-bound node limit of one neighbourhood. Default 5000.
+    #[serde(default = "default_lns_node_limit")]
+    pub lns_node_limit: u64,
+    /// The interior-point LP bound is computed for components with at most
+    /// this many nonzeros (larger ones keep the Lagrangian bound: there the
+    /// solves of the column generation take seconds each, and the time is
+    /// better spent on the search). Default 250000.
+    #[serde(default = "default_ipm_max_nonzeros")]
+    pub ipm_max_nonzeros: usize,
+    /// Relative margin taken off the interior-point duals before they are
+    /// evaluated as a Lagrangian bound: `u <- u (1 - margin)`, so duals a
+    /// hair infeasible in the solver's own accuracy become feasible (the
+    /// bound is valid for any `u >= 0` anyway; this only keeps it from
+    /// losing to the infeasibility penalty). Default 1e-7.
+    #[serde(default = "default_ipm_dual_margin")]
+    pub ipm_dual_margin: f64,
+    /// In the anytime mode, the interior-point bounds may use this fraction
+    /// of what is left of the time limit after the hybrid (the rest goes
+    /// to the search). Default 0.5.
+    #[serde(default = "default_ipm_time_share")]
+    pub ipm_time_share: f64,
+}
+
+fn default_ipm_time_share() -> f64 {
+    0.5
+}
+
+fn default_lns_free_balls() -> usize {
+    10
+}
+
+fn default_lns_node_limit() -> u64 {
+    5000
+}
+
+fn default_ipm_max_nonzeros() -> usize {
+    250_000
+}
+
+fn default_ipm_dual_margin() -> f64 {
+    1e-7
 }
 
 fn default_swap_rounds() -> usize {
@@ -213,6 +277,13 @@ impl Default for CoverSettings {
             engine: Engine::BranchAndBound,
             highs_max_balls: default_highs_max_balls(),
             highs_time_limit_s: default_highs_time_limit_s(),
+            anytime: false,
+            anytime_node_budget: 0,
+            lns_free_balls: default_lns_free_balls(),
+            lns_node_limit: default_lns_node_limit(),
+            ipm_max_nonzeros: default_ipm_max_nonzeros(),
+            ipm_dual_margin: default_ipm_dual_margin(),
+            ipm_time_share: default_ipm_time_share(),
         }
     }
 }
@@ -249,6 +320,18 @@ impl CoverSettings {
         }
         if !self.engine.available() {
             return err("engine", "this build has no HiGHS (cargo feature `highs`)");
+        }
+        if self.lns_free_balls < 2 {
+            return err("lns_free_balls", "must be at least 2");
+        }
+        if self.lns_node_limit == 0 {
+            return err("lns_node_limit", "must be at least 1");
+        }
+        if !(self.ipm_time_share.is_finite() && (0.0..=1.0).contains(&self.ipm_time_share)) {
+            return err("ipm_time_share", "must be in [0, 1]");
+        }
+        if !(self.ipm_dual_margin.is_finite() && (0.0..0.5).contains(&self.ipm_dual_margin)) {
+            return err("ipm_dual_margin", "must be in [0, 0.5)");
         }
         if !(self.bound_tolerance.is_finite() && (0.0..0.5).contains(&self.bound_tolerance)) {
             return err("bound_tolerance", "must be in [0, 0.5)");
