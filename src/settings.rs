@@ -845,6 +845,10 @@ pub struct SolverOptions {
     /// With the HiGHS engine, the limit of each HiGHS solve, in seconds;
     /// `None` keeps [`CoverSettings::highs_time_limit_s`](crate::cover::CoverSettings::highs_time_limit_s)'s default.
     pub highs_time_limit_s: Option<f64>,
+    /// The anytime mode ([`CoverSettings::anytime`](crate::cover::CoverSettings::anytime)):
+    /// spend the time limit improving the cover and its bound. Default
+    /// `false`.
+    pub anytime: bool,
 }
 
 impl Default for SolverOptions {
@@ -854,6 +858,7 @@ impl Default for SolverOptions {
             engine: c.engine,
             time_limit_s: c.time_limit_s,
             highs_time_limit_s: None,
+            anytime: c.anytime,
         }
     }
 }
@@ -875,6 +880,7 @@ impl SolverOptions {
         use crate::cover::Engine;
         settings.cover.engine = self.engine;
         settings.cover.time_limit_s = self.time_limit_s;
+        settings.cover.anytime = self.anytime;
         let mut warning = None;
         if let Some(t) = self.highs_time_limit_s {
             if !Engine::Highs.available() {

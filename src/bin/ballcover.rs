@@ -430,11 +430,15 @@ struct SolverArgs {
     /// Wall-clock limit of all the set covers of the command together, in
     /// seconds (every `--count` step and every `table` row gets what is
     /// left): when it is reached the rest is finished greedily, and the
-    /// report says so.
+    /// report says so. Given to `approx`, `render` or `batch` without
+    /// `--count`, it also turns on the anytime mode: the cover's budget is
+    /// spent improving the cover (large-neighbourhood search) and the
+    /// lower bound (an interior-point LP), each improvement printed on
+    /// standard error with the best count and bound. Default 60 (without
+    /// the anytime mode).
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true,
-          value_parser = ballcover::settings::parse_seconds,
-          default_value_t = ballcover::cover::CoverSettings::default().time_limit_s)]
-    time_limit: f64,
+          value_parser = ballcover::settings::parse_seconds)]
+    time_limit: Option<f64>,
 }
 
 impl SolverArgs {
@@ -444,8 +448,11 @@ impl SolverArgs {
     fn apply(&self, settings: &mut Settings) -> anyhow::Result<()> {
         let options = ballcover::settings::SolverOptions {
             engine: self.engine,
-            time_limit_s: self.time_limit,
+            time_limit_s: self
+                .time_limit
+                .unwrap_or(ballcover::cover::CoverSettings::default().time_limit_s),
             highs_time_limit_s: self.highs_time_limit,
+            anytime: false,
         };
         if let Some(w) = options.apply(settings)? {
             eprintln!("warning: {w}");
@@ -1180,7 +1187,17 @@ impl ComputeArgs {
         settings.target = self.cover;
         settings.limits.memory_limit = self.memory_limit;
         self.sampling.apply(settings);
-        self.solver.apply(settings)
+        self.solver.apply(settings)?;
+        if self.solver.time_limit.is_some() && self.count.is_none() {
+            settings.cover.anytime = true;
+            ballcover::cover::set_progress_hook(Some(Box::new(|p| {
+                eprintln!(
+                    "cover: {} balls, lower bound {} ({:.2} s)",
+                    p.count, p.lower_bound, p.elapsed_s
+                )
+            })));
+        }
+        Ok(())
     }
 
     /// The balls at the offset, or (`--count`) at the offset the search
