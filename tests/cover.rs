@@ -3,8 +3,8 @@
 //! determinism. Case counts: `BALLCOVER_CASES` (default 200).
 
 use ballcover::cover::{
-    greedy, incidence, reduce, solve, solve_exact, verify, verify_geometric, CoverError,
-    CoverResult, CoverSettings, Instance, PickRule, Status,
+    greedy, incidence, reduce, solve, solve_exact, solve_with_progress, verify, verify_geometric,
+    CoverError, CoverResult, CoverSettings, Instance, PickRule, Progress, Status,
 };
 use ballcover::geom::{dist2, Ball, Point3};
 use rand::{Rng, SeedableRng};
@@ -179,6 +179,102 @@ fn picky_lagrangian() -> CoverSettings {
         pick_rule: PickRule::Lagrangian,
         pick_lp_reuse: 2,
         ..picky()
+    }
+}
+
+/// As [`picky`], in the anytime mode with a node budget (deterministic):
+/// the interior-point LP bound and the large-neighbourhood search run on
+/// every component the hybrid left with a gap.
+fn picky_anytime() -> CoverSettings {
+    CoverSettings {
+        anytime: true,
+        anytime_node_budget: 20_000,
+        lns_free_balls: 3,
+        ..picky()
+    }
+}
+
+/// Solves in the anytime mode, collecting the progress reports, and checks
+/// them: never a count below its bound, bounds at most the optimum, counts
+/// never rising, and the result at most the last report.
+fn solve_anytime(inst: &Instance, settings: &CoverSettings, opt: usize, what: &str) -> CoverResult {
+    let reports = std::sync::Mutex::new(Vec::<Progress>::new());
+    let r = solve_with_progress(inst, settings, &|p| reports.lock().unwrap().push(*p));
+    let reports = reports.into_inner().unwrap();
+    for p in &reports {
+        assert!(p.count >= p.lower_bound, "{what}: report {p:?}");
+        assert!(
+            p.lower_bound <= opt,
+            "{what}: report {p:?} above optimum {opt}"
+        );
+        assert!(p.count >= opt, "{what}: report {p:?} below optimum {opt}");
+    }
+    assert!(
+        reports.windows(2).all(|w| w[1].count <= w[0].count),
+        "{what}: {reports:?}"
+    );
+    if let Some(last) = reports.last() {
+        assert!(r.count <= last.count, "{what}: {} after {last:?}", r.count);
+    }
+    check_result(inst, &r, opt, what);
+    r
+}
+
+/// The anytime mode (issue 21) against exhaustive search: valid covers,
+/// bounds (the interior-point LP among them) at most the optimum, reports
+/// never below their bound, and with a node budget the same result twice.
+#[test]
+fn anytime_matches_exhaustive_random() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2121);
+    let mut searched = 0;
+    for i in 0..cases() {
+        let inst = random_instance(&mut rng);
+        let opt = exhaustive(&inst);
+        let what = format!("case {i}");
+        let a = solve_anytime(&inst, &picky_anytime(), opt, &what);
+        let b = solve(&inst, &picky_anytime());
+        assert_eq!(a.chosen, b.chosen, "{what}: not deterministic");
+        assert_eq!(a.lower_bound, b.lower_bound, "{what}");
+        searched += usize::from(a.stats.lns_neighbourhoods > 0);
+    }
+    assert!(searched > 0, "the search never ran");
+}
+
+/// The anytime mode on geometric instances, a few hundred balls: reports
+/// and result checked as above against the exact optimum; its count is
+/// never above the default run's.
+#[test]
+fn anytime_on_geometric_instances() {
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    for i in 0..cases().min(20) {
+        let g = random_geometric(&mut rng, 120, 400, i % 2 == 0);
+        let inst = incidence(&g.points, &g.balls, g.eps, &g.generators).unwrap();
+        let exact = solve_exact(&inst, &CoverSettings::default());
+        if !exact.proven {
+            continue;
+        }
+        let what = format!("geometric case {i}");
+        let s = CoverSettings {
+            anytime: true,
+            anytime_node_budget: 50_000,
+            exact_max_balls: 8,
+            ..CoverSettings::default()
+        };
+        let a = solve_anytime(&inst, &s, exact.count, &what);
+        let d = solve(
+            &inst,
+            &CoverSettings {
+                exact_max_balls: 8,
+                ..CoverSettings::default()
+            },
+        );
+        assert!(
+            a.count <= d.count,
+            "{what}: {} > default {}",
+            a.count,
+            d.count
+        );
+        assert!(a.lower_bound >= d.lower_bound.min(a.count), "{what}");
     }
 }
 
@@ -607,7 +703,7 @@ fn bounds_on_real_meshes(
 #[test]
 fn bounds_hold_on_real_mesh_components() {
     let (components, whole) = bounds_on_real_meshes(
-        &[picky(), picky_lagrangian()],
+        &[picky(), picky_lagrangian(), picky_anytime()],
         &[CoverSettings::default(), picky()],
     );
     assert!(components >= 50, "only {components} components checked");

@@ -654,6 +654,31 @@ pub fn solve_with_progress(
         comp_bounds.push((lp_c, other, count_c));
     }
     bounds_time += t.elapsed();
+    let picks = run.picks;
+    // Theorem 3 on the cover as the hybrid built it.
+    let lb3 = run.chosen.len() - picks;
+    // The default finish: redundant balls dropped, two-for-one swaps.
+    let finish = |run: &mut Run, chosen: &[u32], deadline: Deadline| {
+        let mut c = chosen.to_vec();
+        c.sort_unstable();
+        let mut removed = 0;
+        if settings.remove_redundant && picks > 0 {
+            let before = c.len();
+            c = remove_redundant(inst, &c);
+            removed = before - c.len();
+        }
+        let mut swaps = 0;
+        if settings.swap_rounds > 0 && picks > 0 {
+            (c, swaps) = two_for_one(inst, &c, settings.swap_rounds, deadline);
+        }
+        run.stats.redundant_removed = removed;
+        run.stats.swaps = swaps;
+        c
+    };
+    let t = Instant::now();
+    let (hybrid_cover, deadline) = (run.chosen.clone(), run.deadline);
+    let finished = finish(&mut run, &hybrid_cover, deadline);
+    timings.improve_ms = ms(t.elapsed());
     if settings.anytime {
         let t = Instant::now();
         let (lp_gain, combined_gain) = anytime(
@@ -670,29 +695,28 @@ pub fn solve_with_progress(
                 })
             },
             &mut timings,
+            finished.len(),
         );
         lp_total += lp_gain;
         combined += combined_gain;
         bounds_time += t
             .elapsed()
             .saturating_sub(Duration::from_secs_f64(timings.lns_ms / 1e3));
-    }
-
-    run.chosen.sort_unstable();
-    let picks = run.picks;
-    // Theorem 3 on the cover as the hybrid built it.
-    let lb3 = run.chosen.len() - picks;
-    if settings.remove_redundant && picks > 0 {
-        let before = run.chosen.len();
-        run.chosen = remove_redundant(inst, &run.chosen);
-        run.stats.redundant_removed = before - run.chosen.len();
-    }
-    if settings.swap_rounds > 0 && picks > 0 {
-        let t = Instant::now();
-        let (c, swaps) = two_for_one(inst, &run.chosen, settings.swap_rounds, run.deadline);
-        run.chosen = c;
-        run.stats.swaps = swaps;
-        timings.improve_ms = ms(t.elapsed());
+        // The search's cover, finished too (the swaps are bounded by their
+        // rounds, not by the passed deadline), unless the default finish
+        // of the hybrid's cover is smaller.
+        let (stats_redundant, stats_swaps) = (run.stats.redundant_removed, run.stats.swaps);
+        let searched_cover = run.chosen.clone();
+        let searched = finish(&mut run, &searched_cover, Deadline::none());
+        if searched.len() < finished.len() {
+            run.chosen = searched;
+        } else {
+            run.chosen = finished;
+            run.stats.redundant_removed = stats_redundant;
+            run.stats.swaps = stats_swaps;
+        }
+    } else {
+        run.chosen = finished;
     }
     let lb4 = forced_before_greedy + ceil_bound(share_total, settings.bound_tolerance);
     let count = run.chosen.len();
@@ -749,6 +773,7 @@ fn anytime(
     forced: usize,
     report: &dyn Fn(usize, usize),
     timings: &mut CoverTimings,
+    finished: usize,
 ) -> (usize, usize) {
     let settings = run.settings;
     let lower =
@@ -769,6 +794,13 @@ fn anytime(
         return (0, 0);
     }
     let total = run.chosen.len();
+    // Reports name the best cover known: the search's, or the default
+    // finish of the hybrid's (`finished` balls) while that is smaller.
+    let best = std::cell::Cell::new(total.min(finished));
+    let report = |count: usize, lower: usize| {
+        best.set(best.get().min(count));
+        report(best.get(), lower)
+    };
     report(total, lower(comp_bounds));
     let (mut lp_gain, mut combined_gain) = (0, 0);
     let ipm_deadline = Deadline::after(
@@ -841,7 +873,9 @@ fn anytime(
         let base = count - start.len();
         let lb = lower(comp_bounds);
         let o = lns(&local, &start, limits, deadline, &mut |n| {
-            report(base + n, lb)
+            if base + n < best.get() {
+                report(base + n, lb)
+            }
         });
         run.stats.lns_neighbourhoods += o.neighbourhoods;
         run.stats.lns_improvements += o.improvements;
