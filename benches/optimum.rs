@@ -158,6 +158,19 @@ fn main() {
         let d = solve(&inst, &CoverSettings::default());
         let d_s = t.elapsed().as_secs_f64();
         verify(&inst, &d.chosen).expect("default result is a cover");
+        let verbose = std::env::var_os("BALLCOVER_BENCH_VERBOSE").is_some();
+        if verbose {
+            eprintln!(
+                "{} {}%: {} points, {} balls, {} nonzeros",
+                row.mesh,
+                row.offset_pct,
+                inst.num_points(),
+                inst.num_balls(),
+                inst.nonzeros()
+            );
+            eprintln!("    default stats {:?}", d.stats);
+            eprintln!("    default timings {:?}", d.timings);
+        }
         let ceil_lp = row.lp.map(|l| l.ceil() as usize);
         let small = row.milp_optimal;
         let goal_a = if small {
@@ -176,8 +189,7 @@ fn main() {
             let a = solve(&inst, &s);
             let a_s = t.elapsed().as_secs_f64();
             verify(&inst, &a.chosen).expect("anytime result is a cover");
-            if std::env::var_os("BALLCOVER_BENCH_VERBOSE").is_some() {
-                eprintln!("    default stats {:?}", d.stats);
+            if verbose {
                 eprintln!("    anytime stats {:?}", a.stats);
                 eprintln!("    anytime timings {:?}", a.timings);
             }

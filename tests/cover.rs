@@ -278,6 +278,71 @@ fn anytime_on_geometric_instances() {
     }
 }
 
+/// The default small-instance search (`small_search_*`): it runs only
+/// within both size limits and with a node budget, reports nothing, is
+/// deterministic, and never gives more balls or a lower bound than the
+/// hybrid alone; the bounds stay at most the exact optimum.
+#[test]
+fn small_search_follows_its_limits() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2122);
+    let mut searched = 0;
+    for i in 0..cases().min(20) {
+        let g = random_geometric(&mut rng, 120, 400, i % 2 == 1);
+        let inst = incidence(&g.points, &g.balls, g.eps, &g.generators).unwrap();
+        let exact = solve_exact(&inst, &CoverSettings::default());
+        if !exact.proven {
+            continue;
+        }
+        let what = format!("geometric case {i}");
+        let on = CoverSettings {
+            exact_max_balls: 8,
+            ..CoverSettings::default()
+        };
+        let reports = std::sync::Mutex::new(0usize);
+        let a = solve_with_progress(&inst, &on, &|_| *reports.lock().unwrap() += 1);
+        assert_eq!(
+            *reports.lock().unwrap(),
+            0,
+            "{what}: reports without --time-limit"
+        );
+        check_result(&inst, &a, exact.count, &what);
+        let b = solve(&inst, &on);
+        assert_eq!(a.chosen, b.chosen, "{what}: not deterministic");
+        assert_eq!(a.lower_bound, b.lower_bound, "{what}");
+        assert!(
+            a.stats.lns_nodes <= on.small_search_node_budget + on.lns_node_limit,
+            "{what}: {} nodes",
+            a.stats.lns_nodes
+        );
+        searched += usize::from(a.stats.lns_neighbourhoods > 0);
+        let off = [
+            CoverSettings {
+                small_search_node_budget: 0,
+                ..on.clone()
+            },
+            CoverSettings {
+                small_search_max_balls: a.stats.reduced_balls.saturating_sub(1),
+                ..on.clone()
+            },
+            CoverSettings {
+                small_search_max_nonzeros: a.stats.reduced_nonzeros.saturating_sub(1),
+                ..on.clone()
+            },
+        ];
+        for s in &off {
+            let h = solve(&inst, s);
+            check_result(&inst, &h, exact.count, &what);
+            if a.stats.reduced_balls > 0 {
+                assert_eq!(h.stats.lns_nodes, 0, "{what}: searched beyond the limits");
+                assert_eq!(h.stats.ipm_solves, 0, "{what}");
+            }
+            assert!(a.count <= h.count, "{what}: {} > {}", a.count, h.count);
+            assert!(a.lower_bound >= h.lower_bound, "{what}");
+        }
+    }
+    assert!(searched > 0, "the small search never ran");
+}
+
 #[test]
 fn exact_matches_exhaustive_random() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
@@ -316,21 +381,28 @@ fn exact_matches_exhaustive_random() {
             &format!("random case {case} (all-uncovered picks)"),
         );
         // The two-for-one swaps only ever shrink the cover and leave the
-        // lower bounds alone.
+        // lower bounds alone (compared without the small-instance search,
+        // which starts from either cover).
+        let quiet = CoverSettings {
+            small_search_node_budget: 0,
+            ..picky()
+        };
+        let q = solve(&inst, &quiet);
+        check_result(&inst, &q, opt, &format!("random case {case} (no search)"));
         let n = solve(
             &inst,
             &CoverSettings {
                 swap_rounds: 0,
-                ..picky()
+                ..quiet
             },
         );
         check_result(&inst, &n, opt, &format!("random case {case} (no swaps)"));
         assert!(
-            p.count + p.stats.swaps <= n.count,
+            q.count + q.stats.swaps <= n.count,
             "case {case}: at least one ball fewer per swap"
         );
-        assert_eq!(p.lower_bound, n.lower_bound, "case {case}");
-        swapped += p.stats.swaps;
+        assert_eq!(q.lower_bound, n.lower_bound, "case {case}");
+        swapped += q.stats.swaps;
         if p.count > p.greedy_count.unwrap() {
             worse += 1;
         }

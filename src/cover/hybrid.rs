@@ -679,8 +679,19 @@ pub fn solve_with_progress(
     let (hybrid_cover, deadline) = (run.chosen.clone(), run.deadline);
     let finished = finish(&mut run, &hybrid_cover, deadline);
     timings.improve_ms = ms(t.elapsed());
-    if settings.anytime {
+    // Small instances get the same steps without the anytime mode, within
+    // a node budget (see `CoverSettings::small_search_max_nonzeros`).
+    let small_search = !settings.anytime
+        && settings.small_search_node_budget > 0
+        && run.stats.reduced_nonzeros <= settings.small_search_max_nonzeros
+        && run.stats.reduced_balls <= settings.small_search_max_balls;
+    if settings.anytime || small_search {
         let t = Instant::now();
+        let budget = if settings.anytime {
+            settings.anytime_node_budget
+        } else {
+            settings.small_search_node_budget
+        };
         let (lp_gain, combined_gain) = anytime(
             &mut run,
             &rest,
@@ -688,14 +699,17 @@ pub fn solve_with_progress(
             &mut comp_bounds,
             forced_before_greedy,
             &|count, lower| {
-                on_progress(&Progress {
-                    count,
-                    lower_bound: lower,
-                    elapsed_s: start.elapsed().as_secs_f64(),
-                })
+                if settings.anytime {
+                    on_progress(&Progress {
+                        count,
+                        lower_bound: lower,
+                        elapsed_s: start.elapsed().as_secs_f64(),
+                    })
+                }
             },
             &mut timings,
             finished.len(),
+            budget,
         );
         lp_total += lp_gain;
         combined += combined_gain;
@@ -754,7 +768,8 @@ pub fn solve_with_progress(
     }
 }
 
-/// The anytime mode ([`CoverSettings::anytime`]) on the components of R,
+/// The anytime mode ([`CoverSettings::anytime`]), or the small-instance
+/// search with `node_budget` nodes (0: none), on the components of R,
 /// after the hybrid covered them: first the interior-point LP bound of
 /// each component whose bounds leave a gap (largest gaps first, within
 /// [`CoverSettings::ipm_time_share`] of the time left), then the
@@ -774,6 +789,7 @@ fn anytime(
     report: &dyn Fn(usize, usize),
     timings: &mut CoverTimings,
     finished: usize,
+    node_budget: u64,
 ) -> (usize, usize) {
     let settings = run.settings;
     let lower =
@@ -860,14 +876,12 @@ fn anytime(
         let limits = LnsLimits {
             free_balls: settings.lns_free_balls,
             node_limit: settings.lns_node_limit,
-            node_budget: settings
-                .anytime_node_budget
-                .saturating_sub(run.stats.lns_nodes),
+            node_budget: node_budget.saturating_sub(run.stats.lns_nodes),
             lower_bound: comp_bounds[i].0.max(comp_bounds[i].1),
             tol: settings.bound_tolerance,
             lp_iterations: settings.exact_lp_iterations,
         };
-        if settings.anytime_node_budget > 0 && limits.node_budget == 0 {
+        if node_budget > 0 && limits.node_budget == 0 {
             break;
         }
         let base = count - start.len();

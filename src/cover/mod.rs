@@ -25,6 +25,20 @@
 //! paper's greedy pick by default; [`PickRule::Lagrangian`] is a stronger,
 //! slower option (Theorem 3 holds for any pick).
 //!
+//! Anytime mode ([`CoverSettings::anytime`], the CLI's explicit
+//! `--time-limit`): after the hybrid, the time left goes to an
+//! interior-point LP bound per component (`ipm`: column generation with
+//! the pure-Rust `clarabel` solver; its duals are only multipliers whose
+//! Lagrangian value is evaluated exactly, so the bound is valid whatever
+//! the solver's accuracy) and to large-neighbourhood search (`lns`: free
+//! the chosen balls of a region, re-solve the region by branch and bound
+//! for fewer balls). Each improvement is reported ([`Progress`], through
+//! [`solve_with_progress`] or [`set_progress_hook`]). Instances whose first
+//! reduction leaves at most [`CoverSettings::small_search_max_nonzeros`]
+//! nonzeros and [`CoverSettings::small_search_max_balls`] balls get the
+//! same steps by default (no reports), within
+//! [`CoverSettings::small_search_node_budget`] nodes.
+//!
 //! Engines ([`CoverSettings::engine`]): the default
 //! [`Engine::BranchAndBound`] is pure Rust (branch and bound for small
 //! components, Lagrangian ascent plus a dual-feasible repair for the LP
@@ -37,7 +51,9 @@
 //! Determinism: every list is sorted, every tie is broken by the lowest
 //! index, parallel loops only compute order-independent results, so the
 //! same input gives the same output on any number of threads. (Time limits
-//! are the exception: a run that hits one depends on the machine.)
+//! are the exception: a run that hits one depends on the machine; the
+//! anytime mode is deterministic when its node budget, not its time limit,
+//! ends it.)
 //!
 //! Settings: [`solve`] uses the settings as given; call
 //! [`CoverSettings::validate`] first (a negative tolerance is replaced by

@@ -111,7 +111,8 @@ pub struct CoverSettings {
     /// Deterministic when it ends by
     /// [`anytime_node_budget`](Self::anytime_node_budget), not when it ends
     /// by the time limit. Default `false` (the hybrid alone, as fast as
-    /// before).
+    /// before, but for the small-instance search of
+    /// [`small_search_max_nonzeros`](Self::small_search_max_nonzeros)).
     #[serde(default)]
     pub anytime: bool,
     /// Total branch-and-bound nodes the large-neighbourhood search may
@@ -140,11 +141,52 @@ pub struct CoverSettings {
     /// losing to the infeasibility penalty). Default 1e-7.
     #[serde(default = "default_ipm_dual_margin")]
     pub ipm_dual_margin: f64,
-    /// In the anytime mode, the interior-point bounds may use this fraction
+    /// In the anytime mode (and the small-instance search, see
+    /// [`small_search_max_nonzeros`](Self::small_search_max_nonzeros)),
+    /// the interior-point bounds may use this fraction
     /// of what is left of the time limit after the hybrid (the rest goes
     /// to the search). Default 0.5.
     #[serde(default = "default_ipm_time_share")]
     pub ipm_time_share: f64,
+    /// Without the anytime mode, an instance whose first reduction leaves
+    /// at most this many nonzeros and at most
+    /// [`small_search_max_balls`](Self::small_search_max_balls) balls still
+    /// gets the anytime mode's steps (the interior-point LP bound, the
+    /// large-neighbourhood search), within
+    /// [`small_search_node_budget`](Self::small_search_node_budget) nodes
+    /// and the time limit, no progress reports. The search's cost does not
+    /// shrink with the instance (the node budget is fixed) while the
+    /// hybrid's does, so it is kept to instances where it takes under a
+    /// second; larger ones keep the hybrid alone, as fast as before. Any
+    /// value is valid (0: only instances that the reductions solve).
+    /// Default 50000.
+    #[serde(default = "default_small_search_max_nonzeros")]
+    pub small_search_max_nonzeros: usize,
+    /// The other size limit of that search: balls left by the first
+    /// reduction. The interior-point solves grow with the balls (and with
+    /// the points, about as many), not only with the nonzeros: a reduced
+    /// matrix of few nonzeros but many balls (a large mesh at a small
+    /// offset) costs the interior-point bound about a second. Any value is
+    /// valid. Default 3000.
+    #[serde(default = "default_small_search_max_balls")]
+    pub small_search_max_balls: usize,
+    /// Branch-and-bound nodes of that search (0: no search without the
+    /// anytime mode; any value is valid). Deterministic unless the time
+    /// limit ends it. Default 50000.
+    #[serde(default = "default_small_search_node_budget")]
+    pub small_search_node_budget: u64,
+}
+
+fn default_small_search_max_nonzeros() -> usize {
+    50_000
+}
+
+fn default_small_search_max_balls() -> usize {
+    3_000
+}
+
+fn default_small_search_node_budget() -> u64 {
+    50_000
 }
 
 fn default_ipm_time_share() -> f64 {
@@ -284,6 +326,9 @@ impl Default for CoverSettings {
             ipm_max_nonzeros: default_ipm_max_nonzeros(),
             ipm_dual_margin: default_ipm_dual_margin(),
             ipm_time_share: default_ipm_time_share(),
+            small_search_max_nonzeros: default_small_search_max_nonzeros(),
+            small_search_max_balls: default_small_search_max_balls(),
+            small_search_node_budget: default_small_search_node_budget(),
         }
     }
 }
@@ -333,6 +378,9 @@ impl CoverSettings {
         if !(self.ipm_dual_margin.is_finite() && (0.0..0.5).contains(&self.ipm_dual_margin)) {
             return err("ipm_dual_margin", "must be in [0, 0.5)");
         }
+        // `anytime_node_budget`, `ipm_max_nonzeros` and the
+        // `small_search_*` limits are valid at any value (0 turns the
+        // budget off, the search off, or the interior-point bound off).
         if !(self.bound_tolerance.is_finite() && (0.0..0.5).contains(&self.bound_tolerance)) {
             return err("bound_tolerance", "must be in [0, 0.5)");
         }
