@@ -157,8 +157,10 @@ pub struct CoverSettings {
     /// and the time limit, no progress reports. The search's cost does not
     /// shrink with the instance (the node budget is fixed) while the
     /// hybrid's does, so it is kept to instances where it takes under a
-    /// second; larger ones keep the hybrid alone, as fast as before. Any
-    /// value is valid (0: only instances that the reductions solve).
+    /// second; larger ones keep the hybrid alone, as fast as before. (The
+    /// pipeline turns it off in the steps of a count search and in the
+    /// rounds of `pipeline::rounds`.) Any value is valid (0: only instances
+    /// that the reductions solve).
     /// Default 50000.
     #[serde(default = "default_small_search_max_nonzeros")]
     pub small_search_max_nonzeros: usize,

@@ -33,7 +33,9 @@ pub struct CountSearch {
 /// [`Settings::count_precision`]) whose result has at most `n` balls, and
 /// that result. The poles are computed once; each
 /// step of the search is a set cover at another offset (without the
-/// greedy baseline and the LP bound, which only the final run computes).
+/// greedy baseline, the LP bound and the small-instance search of
+/// [`CoverSettings::small_search_max_nonzeros`](crate::cover::CoverSettings::small_search_max_nonzeros),
+/// which only the final run computes).
 /// The count is not strictly monotone in the offset, so the search keeps
 /// the smallest offset it saw meet the target. All the set covers share
 /// one time budget, `settings.cover.time_limit_s`: each gets what is left.
@@ -66,6 +68,9 @@ pub fn approx_count(
     fast.quality = None;
     fast.cover.greedy_baseline = false;
     fast.cover.lp_bound = false;
+    // The steps are drafts: the small-instance search, like the LP bound,
+    // is left to the final run (its fixed cost would be paid per step).
+    fast.cover.small_search_node_budget = 0;
     let mut steps = Vec::new();
     let budget = Instant::now();
     let limit = settings.cover.time_limit_s;

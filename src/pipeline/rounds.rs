@@ -164,6 +164,11 @@ pub fn solve_by_rounds(
         let mut cs = settings.cover.clone();
         cs.greedy_baseline = false;
         cs.lp_bound = with_bounds && settings.cover.lp_bound;
+        // No small-instance search (`CoverSettings::small_search_max_nonzeros`):
+        // the rounds are for large point sets, whose thinned instances only
+        // look small, and the search's fixed cost per solve would be paid
+        // per round and per link (the SO-ARM101 at 5 mm: 3.9 s -> 8.9 s).
+        cs.small_search_node_budget = 0;
         cs.time_limit_s = super::remaining_s(start, settings.cover.time_limit_s);
         let res = cover::solve(&inst, &cs);
         let covered = covered_by(&tree, n, &poles, &generators, eps, &res.chosen, &mut out);

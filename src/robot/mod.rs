@@ -1052,6 +1052,8 @@ fn run_budget(
     fast.quality = None;
     fast.cover.greedy_baseline = false;
     fast.cover.lp_bound = false;
+    // Drafts, as the single mesh's count search: no small-instance search.
+    fast.cover.small_search_node_budget = 0;
     let step = std::cell::Cell::new(0usize);
     let total_at = |eps: f64| -> Result<usize, RobotError> {
         let counts: Vec<Result<usize, RobotError>> = budget
