@@ -3,8 +3,8 @@
 //! determinism. Case counts: `BALLCOVER_CASES` (default 200).
 
 use ballcover::cover::{
-    greedy, incidence, reduce, solve, solve_exact, verify, verify_geometric, CoverError,
-    CoverResult, CoverSettings, Instance, PickRule, Status,
+    greedy, incidence, reduce, solve, solve_exact, solve_with_progress, verify, verify_geometric,
+    CoverError, CoverResult, CoverSettings, Instance, PickRule, Progress, Status,
 };
 use ballcover::geom::{dist2, Ball, Point3};
 use rand::{Rng, SeedableRng};
@@ -182,6 +182,167 @@ fn picky_lagrangian() -> CoverSettings {
     }
 }
 
+/// As [`picky`], in the anytime mode with a node budget (deterministic):
+/// the interior-point LP bound and the large-neighbourhood search run on
+/// every component the hybrid left with a gap.
+fn picky_anytime() -> CoverSettings {
+    CoverSettings {
+        anytime: true,
+        anytime_node_budget: 20_000,
+        lns_free_balls: 3,
+        ..picky()
+    }
+}
+
+/// Solves in the anytime mode, collecting the progress reports, and checks
+/// them: never a count below its bound, bounds at most the optimum, counts
+/// never rising, and the result at most the last report.
+fn solve_anytime(inst: &Instance, settings: &CoverSettings, opt: usize, what: &str) -> CoverResult {
+    let reports = std::sync::Mutex::new(Vec::<Progress>::new());
+    let r = solve_with_progress(inst, settings, &|p| reports.lock().unwrap().push(*p));
+    let reports = reports.into_inner().unwrap();
+    for p in &reports {
+        assert!(p.count >= p.lower_bound, "{what}: report {p:?}");
+        assert!(
+            p.lower_bound <= opt,
+            "{what}: report {p:?} above optimum {opt}"
+        );
+        assert!(p.count >= opt, "{what}: report {p:?} below optimum {opt}");
+    }
+    assert!(
+        reports.windows(2).all(|w| w[1].count <= w[0].count),
+        "{what}: {reports:?}"
+    );
+    if let Some(last) = reports.last() {
+        assert!(r.count <= last.count, "{what}: {} after {last:?}", r.count);
+    }
+    check_result(inst, &r, opt, what);
+    r
+}
+
+/// The anytime mode (issue 21) against exhaustive search: valid covers,
+/// bounds (the interior-point LP among them) at most the optimum, reports
+/// never below their bound, and with a node budget the same result twice.
+#[test]
+fn anytime_matches_exhaustive_random() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2121);
+    let mut searched = 0;
+    for i in 0..cases() {
+        let inst = random_instance(&mut rng);
+        let opt = exhaustive(&inst);
+        let what = format!("case {i}");
+        let a = solve_anytime(&inst, &picky_anytime(), opt, &what);
+        let b = solve(&inst, &picky_anytime());
+        assert_eq!(a.chosen, b.chosen, "{what}: not deterministic");
+        assert_eq!(a.lower_bound, b.lower_bound, "{what}");
+        searched += usize::from(a.stats.lns_neighbourhoods > 0);
+    }
+    assert!(searched > 0, "the search never ran");
+}
+
+/// The anytime mode on geometric instances, a few hundred balls: reports
+/// and result checked as above against the exact optimum; its count is
+/// never above the default run's.
+#[test]
+fn anytime_on_geometric_instances() {
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    for i in 0..cases().min(20) {
+        let g = random_geometric(&mut rng, 120, 400, i % 2 == 0);
+        let inst = incidence(&g.points, &g.balls, g.eps, &g.generators).unwrap();
+        let exact = solve_exact(&inst, &CoverSettings::default());
+        if !exact.proven {
+            continue;
+        }
+        let what = format!("geometric case {i}");
+        let s = CoverSettings {
+            anytime: true,
+            anytime_node_budget: 50_000,
+            exact_max_balls: 8,
+            ..CoverSettings::default()
+        };
+        let a = solve_anytime(&inst, &s, exact.count, &what);
+        let d = solve(
+            &inst,
+            &CoverSettings {
+                exact_max_balls: 8,
+                ..CoverSettings::default()
+            },
+        );
+        assert!(
+            a.count <= d.count,
+            "{what}: {} > default {}",
+            a.count,
+            d.count
+        );
+        assert!(a.lower_bound >= d.lower_bound.min(a.count), "{what}");
+    }
+}
+
+/// The default small-instance search (`small_search_*`): it runs only
+/// within both size limits and with a node budget, reports nothing, is
+/// deterministic, and never gives more balls or a lower bound than the
+/// hybrid alone; the bounds stay at most the exact optimum.
+#[test]
+fn small_search_follows_its_limits() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2122);
+    let mut searched = 0;
+    for i in 0..cases().min(20) {
+        let g = random_geometric(&mut rng, 120, 400, i % 2 == 1);
+        let inst = incidence(&g.points, &g.balls, g.eps, &g.generators).unwrap();
+        let exact = solve_exact(&inst, &CoverSettings::default());
+        if !exact.proven {
+            continue;
+        }
+        let what = format!("geometric case {i}");
+        let on = CoverSettings {
+            exact_max_balls: 8,
+            ..CoverSettings::default()
+        };
+        let reports = std::sync::Mutex::new(0usize);
+        let a = solve_with_progress(&inst, &on, &|_| *reports.lock().unwrap() += 1);
+        assert_eq!(
+            *reports.lock().unwrap(),
+            0,
+            "{what}: reports without --time-limit"
+        );
+        check_result(&inst, &a, exact.count, &what);
+        let b = solve(&inst, &on);
+        assert_eq!(a.chosen, b.chosen, "{what}: not deterministic");
+        assert_eq!(a.lower_bound, b.lower_bound, "{what}");
+        assert!(
+            a.stats.lns_nodes <= on.small_search_node_budget + on.lns_node_limit,
+            "{what}: {} nodes",
+            a.stats.lns_nodes
+        );
+        searched += usize::from(a.stats.lns_neighbourhoods > 0);
+        let off = [
+            CoverSettings {
+                small_search_node_budget: 0,
+                ..on.clone()
+            },
+            CoverSettings {
+                small_search_max_balls: a.stats.reduced_balls.saturating_sub(1),
+                ..on.clone()
+            },
+            CoverSettings {
+                small_search_max_nonzeros: a.stats.reduced_nonzeros.saturating_sub(1),
+                ..on.clone()
+            },
+        ];
+        for s in &off {
+            let h = solve(&inst, s);
+            check_result(&inst, &h, exact.count, &what);
+            if a.stats.reduced_balls > 0 {
+                assert_eq!(h.stats.lns_nodes, 0, "{what}: searched beyond the limits");
+                assert_eq!(h.stats.ipm_solves, 0, "{what}");
+            }
+            assert!(a.count <= h.count, "{what}: {} > {}", a.count, h.count);
+            assert!(a.lower_bound >= h.lower_bound, "{what}");
+        }
+    }
+    assert!(searched > 0, "the small search never ran");
+}
+
 #[test]
 fn exact_matches_exhaustive_random() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
@@ -220,21 +381,28 @@ fn exact_matches_exhaustive_random() {
             &format!("random case {case} (all-uncovered picks)"),
         );
         // The two-for-one swaps only ever shrink the cover and leave the
-        // lower bounds alone.
+        // lower bounds alone (compared without the small-instance search,
+        // which starts from either cover).
+        let quiet = CoverSettings {
+            small_search_node_budget: 0,
+            ..picky()
+        };
+        let q = solve(&inst, &quiet);
+        check_result(&inst, &q, opt, &format!("random case {case} (no search)"));
         let n = solve(
             &inst,
             &CoverSettings {
                 swap_rounds: 0,
-                ..picky()
+                ..quiet
             },
         );
         check_result(&inst, &n, opt, &format!("random case {case} (no swaps)"));
         assert!(
-            p.count + p.stats.swaps <= n.count,
+            q.count + q.stats.swaps <= n.count,
             "case {case}: at least one ball fewer per swap"
         );
-        assert_eq!(p.lower_bound, n.lower_bound, "case {case}");
-        swapped += p.stats.swaps;
+        assert_eq!(q.lower_bound, n.lower_bound, "case {case}");
+        swapped += q.stats.swaps;
         if p.count > p.greedy_count.unwrap() {
             worse += 1;
         }
@@ -607,7 +775,7 @@ fn bounds_on_real_meshes(
 #[test]
 fn bounds_hold_on_real_mesh_components() {
     let (components, whole) = bounds_on_real_meshes(
-        &[picky(), picky_lagrangian()],
+        &[picky(), picky_lagrangian(), picky_anytime()],
         &[CoverSettings::default(), picky()],
     );
     assert!(components >= 50, "only {components} components checked");

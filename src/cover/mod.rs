@@ -25,6 +25,20 @@
 //! paper's greedy pick by default; [`PickRule::Lagrangian`] is a stronger,
 //! slower option (Theorem 3 holds for any pick).
 //!
+//! Anytime mode ([`CoverSettings::anytime`], the CLI's explicit
+//! `--time-limit`): after the hybrid, the time left goes to an
+//! interior-point LP bound per component (`ipm`: column generation with
+//! the pure-Rust `clarabel` solver; its duals are only multipliers whose
+//! Lagrangian value is evaluated exactly, so the bound is valid whatever
+//! the solver's accuracy) and to large-neighbourhood search (`lns`: free
+//! the chosen balls of a region, re-solve the region by branch and bound
+//! for fewer balls). Each improvement is reported ([`Progress`], through
+//! [`solve_with_progress`] or [`set_progress_hook`]). Instances whose first
+//! reduction leaves at most [`CoverSettings::small_search_max_nonzeros`]
+//! nonzeros and [`CoverSettings::small_search_max_balls`] balls get the
+//! same steps by default (no reports), within
+//! [`CoverSettings::small_search_node_budget`] nodes.
+//!
 //! Engines ([`CoverSettings::engine`]): the default
 //! [`Engine::BranchAndBound`] is pure Rust (branch and bound for small
 //! components, Lagrangian ascent plus a dual-feasible repair for the LP
@@ -37,7 +51,9 @@
 //! Determinism: every list is sorted, every tie is broken by the lowest
 //! index, parallel loops only compute order-independent results, so the
 //! same input gives the same output on any number of threads. (Time limits
-//! are the exception: a run that hits one depends on the machine.)
+//! are the exception: a run that hits one depends on the machine; the
+//! anytime mode is deterministic when its node budget, not its time limit,
+//! ends it.)
 //!
 //! Settings: [`solve`] uses the settings as given; call
 //! [`CoverSettings::validate`] first (a negative tolerance is replaced by
@@ -66,6 +82,8 @@ mod hybrid;
 mod improve;
 mod incidence;
 mod instance;
+mod ipm;
+mod lns;
 mod reduce;
 mod settings;
 mod sub;
@@ -89,12 +107,39 @@ impl Lcg {
 
 pub use exact::{solve_exact, ExactResult};
 pub use greedy::greedy;
-pub use hybrid::{solve, CoverResult, CoverStats, CoverTimings, OverheadBounds, Status};
+pub use hybrid::{
+    solve, solve_with_progress, CoverResult, CoverStats, CoverTimings, OverheadBounds, Progress,
+    Status,
+};
 pub use incidence::{estimate_nonzeros, incidence};
 pub use instance::Instance;
 pub use reduce::{reduce, Reduction, ReductionStats};
 pub use settings::{CoverSettings, CoverSettingsError, Engine, PickRule, HIGHS_BUILD_HINT};
 pub use verify::{verify, verify_geometric, GeometricCheck, VerifyError};
+
+/// A receiver of the anytime mode's reports (see [`set_progress_hook`]).
+pub type ProgressHook = Box<dyn Fn(&Progress) + Send + Sync>;
+
+static PROGRESS_HOOK: std::sync::RwLock<Option<ProgressHook>> = std::sync::RwLock::new(None);
+
+/// Sets (or with `None` clears) the process-wide receiver of the anytime
+/// mode's progress ([`CoverSettings::anytime`]): every [`solve`] calls it
+/// when its search starts and after each improvement, from the solving
+/// thread. The CLI prints these lines on stderr. [`solve_with_progress`]
+/// takes a receiver per call instead.
+pub fn set_progress_hook(hook: Option<ProgressHook>) {
+    *PROGRESS_HOOK.write().unwrap_or_else(|e| e.into_inner()) = hook;
+}
+
+pub(crate) fn report_progress(p: &Progress) {
+    if let Some(h) = PROGRESS_HOOK
+        .read()
+        .unwrap_or_else(|e| e.into_inner())
+        .as_ref()
+    {
+        h(p);
+    }
+}
 
 /// Why an instance could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -101,6 +101,114 @@ pub struct CoverSettings {
     /// Lagrangian ascent), never an error. Default 5.
     #[serde(default = "default_highs_time_limit_s")]
     pub highs_time_limit_s: f64,
+    /// The anytime mode (the CLI's `--time-limit` turns it on): after the
+    /// hybrid, spend what is left of [`time_limit_s`](Self::time_limit_s)
+    /// on a near-exact LP bound of each large component (an interior-point
+    /// solve whose duals are verified as a Lagrangian bound) and on
+    /// large-neighbourhood search (free the chosen balls of a region,
+    /// re-solve it exactly), reporting each improvement through the
+    /// progress hook ([`set_progress_hook`](super::set_progress_hook)).
+    /// Deterministic when it ends by
+    /// [`anytime_node_budget`](Self::anytime_node_budget), not when it ends
+    /// by the time limit. Default `false` (the hybrid alone, as fast as
+    /// before, but for the small-instance search of
+    /// [`small_search_max_nonzeros`](Self::small_search_max_nonzeros)).
+    #[serde(default)]
+    pub anytime: bool,
+    /// Total branch-and-bound nodes the large-neighbourhood search may
+    /// spend (0: no budget, only the time limit ends it). A run that ends
+    /// by this budget is deterministic. Default 0.
+    #[serde(default)]
+    pub anytime_node_budget: u64,
+    /// Chosen balls freed per neighbourhood at the start of the
+    /// large-neighbourhood search (it adapts: more after neighbourhoods
+    /// solved fast without a gain, fewer after node-limit hits). Default 10.
+    #[serde(default = "default_lns_free_balls")]
+    pub lns_free_balls: usize,
+    /// Branch-and-bound node limit of one neighbourhood. Default 5000.
+    #[serde(default = "default_lns_node_limit")]
+    pub lns_node_limit: u64,
+    /// The interior-point LP bound is computed for components with at most
+    /// this many nonzeros (larger ones keep the Lagrangian bound: there the
+    /// solves of the column generation take seconds each, and the time is
+    /// better spent on the search). Default 250000.
+    #[serde(default = "default_ipm_max_nonzeros")]
+    pub ipm_max_nonzeros: usize,
+    /// Relative margin taken off the interior-point duals before they are
+    /// evaluated as a Lagrangian bound: `u <- u (1 - margin)`, so duals a
+    /// hair infeasible in the solver's own accuracy become feasible (the
+    /// bound is valid for any `u >= 0` anyway; this only keeps it from
+    /// losing to the infeasibility penalty). Default 1e-7.
+    #[serde(default = "default_ipm_dual_margin")]
+    pub ipm_dual_margin: f64,
+    /// In the anytime mode (and the small-instance search, see
+    /// [`small_search_max_nonzeros`](Self::small_search_max_nonzeros)),
+    /// the interior-point bounds may use this fraction
+    /// of what is left of the time limit after the hybrid (the rest goes
+    /// to the search). Default 0.5.
+    #[serde(default = "default_ipm_time_share")]
+    pub ipm_time_share: f64,
+    /// Without the anytime mode, an instance whose first reduction leaves
+    /// at most this many nonzeros and at most
+    /// [`small_search_max_balls`](Self::small_search_max_balls) balls still
+    /// gets the anytime mode's steps (the interior-point LP bound, the
+    /// large-neighbourhood search), within
+    /// [`small_search_node_budget`](Self::small_search_node_budget) nodes
+    /// and the time limit, no progress reports. The search's cost does not
+    /// shrink with the instance (the node budget is fixed) while the
+    /// hybrid's does, so it is kept to instances where it takes under a
+    /// second; larger ones keep the hybrid alone, as fast as before. (The
+    /// pipeline turns it off in the steps of a count search and in the
+    /// rounds of `pipeline::rounds`.) Any value is valid (0: only instances
+    /// that the reductions solve).
+    /// Default 50000.
+    #[serde(default = "default_small_search_max_nonzeros")]
+    pub small_search_max_nonzeros: usize,
+    /// The other size limit of that search: balls left by the first
+    /// reduction. The interior-point solves grow with the balls (and with
+    /// the points, about as many), not only with the nonzeros: a reduced
+    /// matrix of few nonzeros but many balls (a large mesh at a small
+    /// offset) costs the interior-point bound about a second. Any value is
+    /// valid. Default 3000.
+    #[serde(default = "default_small_search_max_balls")]
+    pub small_search_max_balls: usize,
+    /// Branch-and-bound nodes of that search (0: no search without the
+    /// anytime mode; any value is valid). Deterministic unless the time
+    /// limit ends it. Default 50000.
+    #[serde(default = "default_small_search_node_budget")]
+    pub small_search_node_budget: u64,
+}
+
+fn default_small_search_max_nonzeros() -> usize {
+    50_000
+}
+
+fn default_small_search_max_balls() -> usize {
+    3_000
+}
+
+fn default_small_search_node_budget() -> u64 {
+    50_000
+}
+
+fn default_ipm_time_share() -> f64 {
+    0.5
+}
+
+fn default_lns_free_balls() -> usize {
+    10
+}
+
+fn default_lns_node_limit() -> u64 {
+    5000
+}
+
+fn default_ipm_max_nonzeros() -> usize {
+    250_000
+}
+
+fn default_ipm_dual_margin() -> f64 {
+    1e-7
 }
 
 fn default_swap_rounds() -> usize {
@@ -213,6 +321,16 @@ impl Default for CoverSettings {
             engine: Engine::BranchAndBound,
             highs_max_balls: default_highs_max_balls(),
             highs_time_limit_s: default_highs_time_limit_s(),
+            anytime: false,
+            anytime_node_budget: 0,
+            lns_free_balls: default_lns_free_balls(),
+            lns_node_limit: default_lns_node_limit(),
+            ipm_max_nonzeros: default_ipm_max_nonzeros(),
+            ipm_dual_margin: default_ipm_dual_margin(),
+            ipm_time_share: default_ipm_time_share(),
+            small_search_max_nonzeros: default_small_search_max_nonzeros(),
+            small_search_max_balls: default_small_search_max_balls(),
+            small_search_node_budget: default_small_search_node_budget(),
         }
     }
 }
@@ -250,6 +368,21 @@ impl CoverSettings {
         if !self.engine.available() {
             return err("engine", "this build has no HiGHS (cargo feature `highs`)");
         }
+        if self.lns_free_balls < 2 {
+            return err("lns_free_balls", "must be at least 2");
+        }
+        if self.lns_node_limit == 0 {
+            return err("lns_node_limit", "must be at least 1");
+        }
+        if !(self.ipm_time_share.is_finite() && (0.0..=1.0).contains(&self.ipm_time_share)) {
+            return err("ipm_time_share", "must be in [0, 1]");
+        }
+        if !(self.ipm_dual_margin.is_finite() && (0.0..0.5).contains(&self.ipm_dual_margin)) {
+            return err("ipm_dual_margin", "must be in [0, 0.5)");
+        }
+        // `anytime_node_budget`, `ipm_max_nonzeros` and the
+        // `small_search_*` limits are valid at any value (0 turns the
+        // budget off, the search off, or the interior-point bound off).
         if !(self.bound_tolerance.is_finite() && (0.0..0.5).contains(&self.bound_tolerance)) {
             return err("bound_tolerance", "must be in [0, 0.5)");
         }
