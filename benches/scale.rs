@@ -115,9 +115,20 @@ fn main() {
                 };
                 let ok = ok_time && ok_memory && ok_greedy && v["error"].is_null();
                 missed += usize::from(!ok);
+                // A refused or failed row has no balls: its goals are missed.
+                let goals = if v["error"].is_null() {
+                    format!(
+                        "time {} memory {} count {}",
+                        if ok_time { "ok" } else { "MISSED" },
+                        if ok_memory { "ok" } else { "MISSED" },
+                        if ok_greedy { "ok" } else { "MISSED" },
+                    )
+                } else {
+                    "MISSED".to_string()
+                };
                 let show = |x: Option<u64>| x.map_or("-".to_string(), |x| x.to_string());
                 println!(
-                    "{:>9} {:>9} {:>7.1} {:>8} {:>8} {:>8} {:>8.1} {:>8.2} {:>7} {:>12}  time {} memory {} count {}{}",
+                    "{:>9} {:>9} {:>7.1} {:>8} {:>8} {:>8} {:>8.1} {:>8.2} {:>7} {:>12}  {}{}",
                     v["vertices"],
                     v["offset"].as_str().unwrap_or("?"),
                     v["generate_seconds"].as_f64().unwrap_or(f64::NAN),
@@ -130,9 +141,7 @@ fn main() {
                         .as_f64()
                         .map_or("-".to_string(), |e| format!("{:.2}", e / 1e9)),
                     v["status"].as_str().unwrap_or("?"),
-                    if ok_time { "ok" } else { "MISSED" },
-                    if ok_memory { "ok" } else { "MISSED" },
-                    if ok_greedy { "ok" } else { "MISSED" },
+                    goals,
                     v["error"]
                         .as_str()
                         .map_or(String::new(), |e| format!("  error: {e}")),
