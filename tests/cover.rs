@@ -1011,3 +1011,53 @@ fn incidence_on_a_mesh_matches_the_plain_construction() {
     let plain = Instance::from_ball_lists(inst.num_points(), &lists).unwrap();
     assert!(inst == plain);
 }
+
+/// Regression (the scale bench: a million-point bunny at 0.00001% ran past
+/// five minutes with the default 60 s limit): past the time limit, the
+/// hybrid finished its large components pick by pick, each pick copying,
+/// reducing and splitting the whole component. It now finishes what is
+/// left with the plain greedy in one pass. Here on one component that no
+/// reduction touches (3x3 windows on a torus of points, optimum m²/9):
+/// with no time at all, and with a little, the result is a cover with
+/// sound bounds, reported as a time limit (or proven optimal), the same on
+/// a second run, and the greedy picks account for every ball (Theorem 3).
+/// The time it saves is the scale bench's to show.
+#[test]
+fn a_time_limit_finishes_a_large_component_with_the_plain_greedy() {
+    let m = 150usize;
+    let id = |i: usize, j: usize| ((i % m) * m + (j % m)) as u32;
+    let lists: Vec<Vec<u32>> = (0..m * m)
+        .map(|b| {
+            let (i, j) = (b / m, b % m);
+            let mut l: Vec<u32> = (0..9)
+                .map(|k| id(i + m - 1 + k / 3, j + m - 1 + k % 3))
+                .collect();
+            l.sort_unstable();
+            l
+        })
+        .collect();
+    let inst = Instance::from_ball_lists(m * m, &lists).unwrap();
+    let opt = m * m / 9;
+    for limit in [0.0, 0.02] {
+        let s = CoverSettings {
+            time_limit_s: limit,
+            ..CoverSettings::default()
+        };
+        let r = solve(&inst, &s);
+        let what = format!("torus {m}x{m}, time limit {limit} s");
+        check_result(&inst, &r, opt, &what);
+        // The plain greedy tiles this torus perfectly, and the share bound
+        // proves it: optimal is the better status then.
+        assert!(
+            matches!(r.status, Status::TimeLimit | Status::Optimal),
+            "{what}: {:?}",
+            r.status
+        );
+        assert_eq!(r.stats.components, 1, "{what}: one component");
+        assert!(
+            r.greedy_picks + r.forced_before_greedy >= r.count - r.stats.swaps,
+            "{what}"
+        );
+        assert_eq!(solve(&inst, &s).chosen.len(), r.count, "{what}");
+    }
+}

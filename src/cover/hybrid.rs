@@ -481,6 +481,20 @@ impl Run<'_> {
         };
         let mut stack: Vec<(Sub, usize)> = vec![(s, first)];
         while let Some((c, retry_below)) = stack.pop() {
+            // Past the time limit, what is left of each component is
+            // finished by the plain greedy in one pass over its incidence,
+            // not pick by pick with a reduction and a split after each
+            // (each costs the whole component: quadratic on a component of
+            // a million points). Every ball it takes counts as a greedy
+            // pick, so Theorem 3 still holds.
+            if self.deadline.passed() {
+                self.time_hit = true;
+                let picks = greedy_sub(&c);
+                self.picks += picks.len();
+                self.chosen
+                    .extend(picks.iter().map(|&b| c.balls[b as usize]));
+                continue;
+            }
             let mut retry = retry_below;
             if self.small(&c, retry) {
                 if self.try_exact(&c) {
