@@ -202,21 +202,8 @@ mod tests {
     #[test]
     fn random_covers_stay_covers() {
         let mut rng = crate::cover::Lcg(1);
-        let mut next = |n: u64| rng.next(n);
         for _ in 0..200 {
-            let n = 5 + next(40) as u32;
-            let m = 3 + next(40) as usize;
-            let mut lists: Vec<Vec<u32>> = (0..m)
-                .map(|_| {
-                    let c = next(n as u64) as u32;
-                    let w = 1 + next(10) as u32;
-                    (c..(c + w).min(n)).collect()
-                })
-                .collect();
-            for p in 0..n {
-                lists.push(vec![p]);
-            }
-            let inst = Instance::from_ball_lists(n as usize, &lists).unwrap();
+            let (n, m, inst) = rng.intervals((5, 3), 40, 10);
             // A poor, overlapping cover: every other interval and every
             // singleton (points covered by exactly two chosen balls are
             // what a swap must not lose).

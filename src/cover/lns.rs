@@ -404,21 +404,8 @@ mod tests {
     #[test]
     fn keeps_a_cover_and_is_deterministic_with_a_node_budget() {
         let mut rng = crate::cover::Lcg(5);
-        let mut next = |n: u64| rng.next(n);
         for _ in 0..40 {
-            let n = 30 + next(200) as u32;
-            let m = 20 + next(200) as usize;
-            let mut lists: Vec<Vec<u32>> = (0..m)
-                .map(|_| {
-                    let c = next(n as u64) as u32;
-                    let w = 1 + next(12) as u32;
-                    (c..(c + w).min(n)).collect()
-                })
-                .collect();
-            for p in 0..n {
-                lists.push(vec![p]);
-            }
-            let inst = Instance::from_ball_lists(n as usize, &lists).unwrap();
+            let (n, m, inst) = rng.intervals((30, 20), 200, 12);
             // A poor start: every singleton.
             let start: Vec<u32> = (m as u32..m as u32 + n).collect();
             let limits = LnsLimits {

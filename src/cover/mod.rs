@@ -103,6 +103,33 @@ impl Lcg {
             .wrapping_add(1442695040888963407);
         (self.0 >> 33) % n
     }
+
+    /// A random instance of intervals: `m` intervals of 1 to `max_width`
+    /// consecutive points among `n` (`m` and `n` drawn above the given
+    /// floors, below floor plus `spread`), then one singleton ball per
+    /// point (balls `m..m + n`), so that it always has a cover.
+    pub(crate) fn intervals(
+        &mut self,
+        floor: (u32, usize),
+        spread: u64,
+        max_width: u64,
+    ) -> (u32, usize, Instance) {
+        let n = floor.0 + self.next(spread) as u32;
+        let m = floor.1 + self.next(spread) as usize;
+        let mut lists: Vec<Vec<u32>> = (0..m)
+            .map(|_| {
+                let c = self.next(n as u64) as u32;
+                let w = 1 + self.next(max_width) as u32;
+                (c..(c + w).min(n)).collect()
+            })
+            .collect();
+        for p in 0..n {
+            lists.push(vec![p]);
+        }
+        let inst =
+            Instance::from_ball_lists(n as usize, &lists).expect("intervals are an instance");
+        (n, m, inst)
+    }
 }
 
 pub use exact::{solve_exact, ExactResult};
