@@ -59,7 +59,7 @@ use super::improve::two_for_one;
 use super::instance::Instance;
 use super::ipm::ipm_bound;
 use super::lns::{lns, LnsLimits};
-use super::reduce::{reduce_sub, Dirty, ReductionStats};
+use super::reduce::{reduce_sub_until, Dirty, ReductionStats};
 use super::settings::{CoverSettings, Engine, PickRule};
 use super::sub::Sub;
 
@@ -456,7 +456,7 @@ impl Run<'_> {
     fn reduce<'s>(&mut self, s: Sub<'s>, dirty: Option<Dirty>) -> Sub<'s> {
         let t = Instant::now();
         let mut st = ReductionStats::default();
-        let r = reduce_sub(s, &mut self.chosen, &mut st, dirty);
+        let r = reduce_sub_until(s, &mut self.chosen, &mut st, dirty, self.deadline);
         self.stats.reductions.add(&st);
         self.t_reduce += t.elapsed();
         r

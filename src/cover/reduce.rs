@@ -20,6 +20,7 @@
 
 use rayon::prelude::*;
 
+use super::deadline::Deadline;
 use super::instance::Instance;
 use super::sub::Sub;
 
@@ -116,6 +117,20 @@ pub(crate) fn reduce_sub<'a>(
     stats: &mut ReductionStats,
     dirty: Option<Dirty>,
 ) -> Sub<'a> {
+    reduce_sub_until(s, forced, stats, dirty, Deadline::none())
+}
+
+/// [`reduce_sub`] that stops at `deadline`: elements not yet tested when
+/// it passes are kept (keeping an element is always sound; the result is
+/// then a valid instance, not a fixpoint, and later reductions of it with
+/// dirty flags may miss relations, never find false ones).
+pub(crate) fn reduce_sub_until<'a>(
+    s: Sub<'a>,
+    forced: &mut Vec<u32>,
+    stats: &mut ReductionStats,
+    dirty: Option<Dirty>,
+    deadline: Deadline,
+) -> Sub<'a> {
     let full = dirty.is_none();
     let (mut db, mut dp) = dirty.unwrap_or_else(|| (vec![true; s.nb()], vec![true; s.np()]));
     let mut s = s;
@@ -128,6 +143,9 @@ pub(crate) fn reduce_sub<'a>(
     // point's), and the elements whose sets changed are flagged dirty for
     // the next pass.
     loop {
+        if deadline.passed() {
+            return s;
+        }
         stats.passes += 1;
         if s.is_empty() {
             return s;
@@ -163,6 +181,7 @@ pub(crate) fn reduce_sub<'a>(
             &db,
             hash,
             Direction::RemoveContained,
+            deadline,
         );
         if ident + dom > 0 {
             stats.identical_balls += ident;
@@ -189,6 +208,7 @@ pub(crate) fn reduce_sub<'a>(
             &dp,
             hash,
             Direction::RemoveContaining,
+            deadline,
         );
         if ident + dom > 0 {
             stats.identical_points += ident;
@@ -300,6 +320,7 @@ fn removable<'a, F, G, H, L>(
     dirty: &[bool],
     hash: bool,
     dir: Direction,
+    deadline: Deadline,
 ) -> (usize, usize, Vec<bool>)
 where
     F: Fn(usize) -> &'a [u32] + Sync,
@@ -380,6 +401,9 @@ where
                     .par_iter()
                     .copied()
                     .filter(|&e| {
+                        if deadline.passed() {
+                            return false;
+                        }
                         let e = e as usize;
                         let l = list(e);
                         let Some(piv) = pivots(e) else {
@@ -422,7 +446,7 @@ where
                     .par_iter()
                     .map(|&e| {
                         let e = e as usize;
-                        if removed[e] {
+                        if removed[e] || deadline.passed() {
                             return Vec::new();
                         }
                         let l = list(e);
@@ -491,6 +515,39 @@ mod tests {
         let r = reduce_sub(s, &mut forced, &mut stats, None);
         assert!(forced.is_empty(), "rule 1 fired on a fixpoint");
         assert_eq!((r.nb(), r.np()), (nb, np), "rules 2/3 fired: {stats:?}");
+    }
+
+    /// A reduction stopped by its deadline keeps what it did not test: with
+    /// the deadline already passed nothing is removed or forced, and with
+    /// none it is the full reduction.
+    #[test]
+    fn a_passed_deadline_keeps_everything() {
+        let mut rng = Lcg(777);
+        for _ in 0..100 {
+            let inst = random_instance(&mut rng);
+            let (mut forced, mut stats) = (Vec::new(), ReductionStats::default());
+            let past = Deadline::after(std::time::Instant::now(), 0.0);
+            let r = reduce_sub_until(
+                Sub::from_instance(&inst),
+                &mut forced,
+                &mut stats,
+                None,
+                past,
+            );
+            assert!(forced.is_empty());
+            assert_eq!((r.nb(), r.np()), (inst.num_balls(), inst.num_points()));
+            let (mut f1, mut s1) = (Vec::new(), ReductionStats::default());
+            let a = reduce_sub_until(
+                Sub::from_instance(&inst),
+                &mut f1,
+                &mut s1,
+                None,
+                Deadline::none(),
+            );
+            let (mut f2, mut s2) = (Vec::new(), ReductionStats::default());
+            let b = reduce_sub(Sub::from_instance(&inst), &mut f2, &mut s2, None);
+            assert_eq!((f1, a.balls, a.points), (f2, b.balls, b.points));
+        }
     }
 
     /// The dirty-flag argument: reducing incrementally after a pick reaches
