@@ -286,14 +286,13 @@ pub fn candidates(mesh: &ValidMesh, settings: &Settings) -> Result<Candidates, C
         labeller.with_self_intersections(mesh.self_intersections())
     });
     let dt = dt?;
+    stats.self_intersecting_triangles = mesh.self_intersections().len();
     if mesh.inside() == InsideMethod::Winding {
         // `--inside auto` and a shell that crosses itself (found beside
         // Delaunay): the winding number, on the same tetrahedralization.
-        stats.self_intersecting_triangles = mesh.self_intersections().len();
         return winding_candidates(mesh, settings, stats, t0, Some(dt));
     }
     stats.voronoi_vertices = dt.num_finite_tets();
-    stats.self_intersecting_triangles = mesh.self_intersections().len();
 
     let t1 = Instant::now();
     // A Voronoi vertex outside the points' bounding box is outside the

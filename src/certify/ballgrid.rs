@@ -72,13 +72,7 @@ impl<'a> BallGrid<'a> {
         grid.members = vec![0; grid.start[total] as usize];
         // Largest balls first in every list: a point is most often in one
         // of them, and a search stops at the first ball that holds it.
-        let mut by_size: Vec<u32> = (0..balls.len() as u32).collect();
-        by_size.sort_by(|&a, &b| {
-            balls[b as usize]
-                .radius
-                .total_cmp(&balls[a as usize].radius)
-                .then(a.cmp(&b))
-        });
+        let by_size = largest_first(balls);
         for &b in &by_size {
             if let Some(r) = &ranges[b as usize] {
                 each(r, &mut |c| {
@@ -190,13 +184,7 @@ impl CoverGrid {
         // Largest first: a point is most often in one of them, a search
         // stops at the first that holds it, and the `full` slots keep the
         // largest.
-        let mut by_size: Vec<u32> = (0..balls.len() as u32).collect();
-        by_size.sort_by(|&a, &b| {
-            balls[b as usize]
-                .radius
-                .total_cmp(&balls[a as usize].radius)
-                .then(a.cmp(&b))
-        });
+        let by_size = largest_first(balls);
         // Per ball (in size order): `None` for the big list, else the
         // cells it crosses and the rows of cells it holds whole
         // (`(first cell, count)` along the last axis).
@@ -440,6 +428,18 @@ impl CoverGrid {
         }
         best.max(0.0)
     }
+}
+
+/// The ball indices, largest radius first (ties: lowest index).
+fn largest_first(balls: &[Ball]) -> Vec<u32> {
+    let mut by_size: Vec<u32> = (0..balls.len() as u32).collect();
+    by_size.sort_by(|&a, &b| {
+        balls[b as usize]
+            .radius
+            .total_cmp(&balls[a as usize].radius)
+            .then(a.cmp(&b))
+    });
+    by_size
 }
 
 /// The cube cells of a grid over the box `lo..hi`: their side, `per_axis`

@@ -107,9 +107,9 @@ pub fn weld_identical(mesh: &mut TriMesh) -> usize {
         HashMap::with_capacity_and_hasher(n, Default::default());
     let rep: Vec<u32> = (0..n)
         .map(|v| {
-            // `+ 0.0` turns -0.0 into 0.0, so both get one key.
-            let key = mesh.positions[v].map(|c| (c + 0.0).to_bits());
-            *first.entry(key).or_insert(v as u32)
+            *first
+                .entry(super::read::weld::weld_key(mesh.positions[v]))
+                .or_insert(v as u32)
         })
         .collect();
     apply_representatives(mesh, &rep)

@@ -2,6 +2,7 @@
 //! a welded, triangulated [`TriMesh`] out.
 
 use super::{triangulate, At, Ctx, MeshFormat, ReadError};
+use crate::geom::Point3;
 use crate::mesh::{Provenance, TriMesh};
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -101,6 +102,12 @@ fn canonical(x: f64) -> f64 {
     }
 }
 
+/// The weld key of a position: its coordinates' bits, `-0.0` as `0.0`.
+/// Two positions weld exactly when their keys are equal.
+pub(crate) fn weld_key(p: Point3) -> [u64; 3] {
+    p.map(|c| canonical(c).to_bits())
+}
+
 /// Checks the indices, welds, triangulates and fills the provenance.
 pub(crate) fn finish(
     raw: Raw,
@@ -135,11 +142,7 @@ pub(crate) fn finish(
     let mut group = Vec::with_capacity(n);
     let mut first_record: Vec<u32> = Vec::new();
     for (r, p) in raw.positions.iter().enumerate() {
-        let key = [
-            canonical(p[0]).to_bits(),
-            canonical(p[1]).to_bits(),
-            canonical(p[2]).to_bits(),
-        ];
+        let key = weld_key(*p);
         let next = first_record.len() as u32;
         let g = *map.entry(key).or_insert(next);
         if g == next {
