@@ -85,7 +85,12 @@ fn named_metrics_match_closed_forms_on_a_cube() {
             center: [0.5; 3],
             radius,
         }];
-        let s = MetricSettings::default();
+        // The closed forms are checked to 0.01: the cube's 8 vertices
+        // would get the fewest samples, whose errors are about that.
+        let s = MetricSettings {
+            min_samples: 200_000,
+            ..MetricSettings::default()
+        };
         quality(
             &cube.positions,
             &cube.triangles,
@@ -199,4 +204,34 @@ fn no_certified_protrusion_on_a_mesh_with_holes() {
     .unwrap();
     let a = pipeline::approx(&ValidMesh::new(m, &s).unwrap(), &s).unwrap();
     assert!(a.report.quality.unwrap().certified_protrusion.is_some());
+}
+
+/// The default sampling follows the mesh (a cube has 8 vertices, so it
+/// gets the fewest samples), and the solid coverage is exactly 1 for a
+/// ball that holds the solid, and below 1 for one that leaves a corner
+/// bare, whatever the sampling error.
+#[test]
+fn solid_coverage_is_one_exactly_when_the_union_holds_the_solid() {
+    use ballcover::certify::inside::InsideRule;
+    use ballcover::certify::metrics::{quality, MetricSettings};
+    use ballcover::geom::Ball;
+    let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
+    let s = MetricSettings::default();
+    assert_eq!(s.samples(s.volume_samples, cube.positions.len()), 20_000);
+    let q = |center: [f64; 3], radius: f64| {
+        let b = [Ball { center, radius }];
+        quality(
+            &cube.positions,
+            &cube.triangles,
+            1.0,
+            &b,
+            &s,
+            InsideRule::Parity,
+        )
+    };
+    // Half the diagonal, 0.866, reaches the corners.
+    assert_eq!(q([0.5; 3], 0.87).solid_coverage, 1.0);
+    // Moved off the centre, it leaves the far corner's region bare.
+    let off = q([0.45; 3], 0.87).solid_coverage;
+    assert!(off < 1.0 && off > 0.9, "{off}");
 }

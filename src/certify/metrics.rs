@@ -11,26 +11,69 @@ use rayon::prelude::*;
 /// Sampling effort of [`quality`].
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MetricSettings {
-    /// Sample points on the surface, spread over the triangles by area
-    /// (at least one per triangle). Default 200 000.
+    /// Most sample points on the surface, spread over the triangles by
+    /// area (at least one per triangle): the count follows the mesh, see
+    /// [`samples_per_vertex`](Self::samples_per_vertex). Default 200 000.
     pub surface_samples: usize,
     /// Sample directions on each ball's sphere for the protrusion. Default
-    /// 64, fewer when there are many balls: about `surface_samples` in all,
+    /// 64, fewer when there are many balls: about as many in all as surface samples,
     /// and at least [`MIN_SPHERE_SAMPLES`] per ball (so that the metrics
     /// stay a small part of a run with tens of thousands of balls).
     pub sphere_samples: usize,
-    /// Sample points in the union's bounding box for the volume ratio.
+    /// Most sample points in the union's bounding box for the volume
+    /// ratio (the count follows the mesh, as the surface samples' does).
     /// Default 200 000.
     pub volume_samples: usize,
-    /// Uncovered surface samples whose distance to the balls is measured
-    /// for the surface gap (evenly spread over all uncovered ones).
-    /// Default 20 000.
+    /// Most uncovered surface samples whose distance to the balls is
+    /// measured for the surface gap (evenly spread over all uncovered
+    /// ones), and at most a tenth of the surface samples. Default 20 000.
     #[serde(default = "default_gap_samples")]
     pub gap_samples: usize,
+    /// Surface and volume samples per vertex of the mesh, between
+    /// [`min_samples`](Self::min_samples) and the caps above. A run's cost
+    /// grows with the vertices and the metrics' with the samples, so a
+    /// fixed count would be most of a small mesh's run (the metrics are
+    /// to cost at most a tenth of it); the sampling error of a fraction
+    /// from `n` samples is at most `0.5 / sqrt(n)` (0.35% at the least,
+    /// 20 000, the count `quality.py` uses). Default 2.
+    #[serde(default = "default_samples_per_vertex")]
+    pub samples_per_vertex: usize,
+    /// Fewest surface and volume samples (unless a cap above is lower).
+    /// Default 20 000.
+    #[serde(default = "default_min_samples")]
+    pub min_samples: usize,
 }
 
 fn default_gap_samples() -> usize {
     MetricSettings::default().gap_samples
+}
+
+fn default_samples_per_vertex() -> usize {
+    MetricSettings::default().samples_per_vertex
+}
+
+fn default_min_samples() -> usize {
+    MetricSettings::default().min_samples
+}
+
+impl MetricSettings {
+    /// The samples of a kind whose most is `cap` on a mesh of `vertices`
+    /// vertices: `samples_per_vertex` per vertex, at least `min_samples`,
+    /// at most `cap`.
+    ///
+    /// ```
+    /// use ballcover::certify::metrics::MetricSettings;
+    /// let s = MetricSettings::default();
+    /// assert_eq!(s.samples(s.surface_samples, 8), 20_000);
+    /// assert_eq!(s.samples(s.surface_samples, 34_834), 69_668);
+    /// assert_eq!(s.samples(s.surface_samples, 1_000_000), 200_000);
+    /// ```
+    pub fn samples(&self, cap: usize, vertices: usize) -> usize {
+        cap.min(
+            self.min_samples
+                .max(self.samples_per_vertex.saturating_mul(vertices)),
+        )
+    }
 }
 
 impl Default for MetricSettings {
@@ -40,12 +83,14 @@ impl Default for MetricSettings {
             sphere_samples: 64,
             volume_samples: 200_000,
             gap_samples: 20_000,
+            samples_per_vertex: 2,
+            min_samples: 20_000,
         }
     }
 }
 
 /// The excess volume classifies one volume sample in this many against the
-/// mesh (50 000 of the default 200 000): the inside test costs far more
+/// mesh (a quarter of the volume samples): the inside test costs far more
 /// than the ball test, and the estimate's sampling error stays well under
 /// a percent of the union.
 pub const EXCESS_STRIDE: usize = 4;
@@ -72,8 +117,9 @@ pub struct Quality {
     /// the mesh (cuRobo's "protrusion").
     pub protrusion_fraction: f64,
     /// Fraction of the mesh's solid inside the union (cuRobo's
-    /// "coverage"): the union's sampled volume less its sampled part
-    /// outside the mesh, over the mesh volume.
+    /// "coverage"): one less the sampled volume of the solid outside every
+    /// ball over the mesh volume (exactly 1 when no sample of the solid is
+    /// bare, as when the union holds the mesh).
     pub solid_coverage: f64,
     /// Mean distance from the surface samples outside every ball to the
     /// nearest ball (0 when all are covered).
@@ -162,6 +208,9 @@ pub fn quality_with(
     s: &MetricSettings,
 ) -> Quality {
     let grid = CoverGrid::new(balls);
+    let surface_samples = s.samples(s.surface_samples, positions.len());
+    let volume_samples = s.samples(s.volume_samples, positions.len());
+    let gap_samples = s.gap_samples.min(surface_samples / 10);
     let covers = |x: Point3, skip: Option<usize>| grid.covers_except(x, skip.map(|i| i as u32));
     let vertex_coverage = fraction(positions.par_iter().map(|&p| covers(p, None)));
 
@@ -178,7 +227,7 @@ pub fn quality_with(
     let samples: Vec<(Point3, bool)> = (0..triangles.len())
         .into_par_iter()
         .flat_map_iter(|t| {
-            let n = ((areas[t] / total_area.max(f64::MIN_POSITIVE)) * s.surface_samples as f64)
+            let n = ((areas[t] / total_area.max(f64::MIN_POSITIVE)) * surface_samples as f64)
                 .ceil()
                 .max(1.0) as usize;
             let [a, b, c] = triangles[t].map(|i| positions[i as usize]);
@@ -198,7 +247,7 @@ pub fn quality_with(
     // The gaps of at most `gap_samples` of the uncovered samples, evenly
     // spread over them.
     let uncovered = samples.iter().filter(|s| !s.1).count();
-    let stride = uncovered.div_ceil(s.gap_samples.max(1)).max(1);
+    let stride = uncovered.div_ceil(gap_samples.max(1)).max(1);
     let picked: Vec<Point3> = samples
         .iter()
         .filter(|s| !s.1)
@@ -216,7 +265,7 @@ pub fn quality_with(
     // (in no other ball) and outside the mesh.
     let per_ball = s
         .sphere_samples
-        .min((s.surface_samples / balls.len().max(1)).max(MIN_SPHERE_SAMPLES));
+        .min((surface_samples / balls.len().max(1)).max(MIN_SPHERE_SAMPLES));
     let dirs = sphere_directions(per_ball);
     // Per sample on the union's boundary: its ball, and `None` inside the
     // mesh, else its distance to the surface.
@@ -239,31 +288,45 @@ pub fn quality_with(
     let mut outside: Vec<f64> = boundary.iter().filter_map(|b| b.1).collect();
     let (mean_protrusion, p95_protrusion, max_protrusion) = mean_p95_max(&mut outside);
 
-    // Volume of the union by sampling its bounding box.
-    let (lo, hi) = Ball::bounding_box(balls);
+    // The volumes by sampling a box holding the union and the mesh.
+    let (mut lo, mut hi) = Ball::bounding_box(balls);
+    let (mesh_lo, mesh_hi) = geom::bounding_box(positions);
+    if balls.is_empty() {
+        (lo, hi) = (mesh_lo, mesh_hi);
+    }
+    for k in 0..3 {
+        lo[k] = lo[k].min(mesh_lo[k]);
+        hi[k] = hi[k].max(mesh_hi[k]);
+    }
+    let in_mesh_box = |x: Point3| (0..3).all(|k| x[k] >= mesh_lo[k] && x[k] <= mesh_hi[k]);
     let box_volume: f64 = (0..3).map(|k| (hi[k] - lo[k]).max(0.0)).product();
     let chunks = 64usize;
-    let per = s.volume_samples.div_ceil(chunks);
-    // Per chunk: the samples in the union, and those of them (one in
-    // `EXCESS_STRIDE`) to classify against the mesh.
-    let chunked: Vec<(usize, Vec<Point3>)> = (0..chunks)
+    let per = volume_samples.div_ceil(chunks);
+    // Per chunk: the samples in the union; one sample in `EXCESS_STRIDE`
+    // to classify against the mesh, if it is in the union (for the
+    // excess) or else in the mesh's box (for the solid left bare).
+    let chunked: Vec<(usize, Vec<Point3>, Vec<Point3>)> = (0..chunks)
         .into_par_iter()
         .map(|c| {
             let mut rng = Rng(0x5EED ^ c as u64);
-            let (mut inside, mut probes) = (0, Vec::new());
+            let (mut inside, mut probes, mut bare) = (0, Vec::new(), Vec::new());
             for i in 0..per {
                 let x = [0, 1, 2].map(|k| lo[k] + rng.next() * (hi[k] - lo[k]));
-                if covers(x, None) {
-                    inside += 1;
-                    if i % EXCESS_STRIDE == 0 {
+                let covered = covers(x, None);
+                inside += usize::from(covered);
+                if i % EXCESS_STRIDE == 0 {
+                    if covered {
                         probes.push(x);
+                    } else if in_mesh_box(x) {
+                        bare.push(x);
                     }
                 }
             }
-            (inside, probes)
+            (inside, probes, bare)
         })
         .collect();
     let inside: usize = chunked.iter().map(|c| c.0).sum();
+    let bare: Vec<Point3> = chunked.iter().flat_map(|c| c.2.iter().copied()).collect();
     let probes: Vec<Point3> = chunked.into_iter().flat_map(|c| c.1).collect();
     let inner = inner_balls(balls, oracle, probes.len());
     let outside_mesh = probes
@@ -273,11 +336,11 @@ pub fn quality_with(
                 && oracle.classify(x) == Verdict::Outside
         })
         .count();
-    let per_sample = if balls.is_empty() {
-        0.0
-    } else {
-        box_volume / (per * chunks) as f64
-    };
+    let bare_solid = bare
+        .par_iter()
+        .filter(|&&x| oracle.classify(x) == Verdict::Inside)
+        .count();
+    let per_sample = box_volume / (per * chunks) as f64;
     let union_volume = per_sample * inside as f64;
     let excess_volume = per_sample * (EXCESS_STRIDE * outside_mesh) as f64 / volume;
     let certified_protrusion = oracle
@@ -292,9 +355,10 @@ pub fn quality_with(
         mean_protrusion,
         p95_protrusion,
         protrusion_fraction,
-        // Both terms are estimates from the same samples: the difference
-        // is clamped to what a fraction can be.
-        solid_coverage: (volume_ratio - excess_volume).clamp(0.0, 1.0),
+        // The volume is exact and the bare part an estimate, which can
+        // exceed it by chance.
+        solid_coverage: (1.0 - per_sample * (EXCESS_STRIDE * bare_solid) as f64 / volume)
+            .clamp(0.0, 1.0),
         mean_surface_gap,
         p95_surface_gap,
         max_surface_gap,
