@@ -1061,3 +1061,39 @@ fn a_time_limit_finishes_a_large_component_with_the_plain_greedy() {
         assert_eq!(solve(&inst, &s).chosen.len(), r.count, "{what}");
     }
 }
+
+/// A component of at least `batch_min_balls` balls takes its greedy picks
+/// in batches (issue 19: one pick at a time, each with a reduction and a
+/// split of the whole component, is quadratic on a million points). On
+/// the torus of 3x3 windows (no reduction applies), batched and one at a
+/// time both give valid covers with sound bounds, the same on a second
+/// run, and here both tile the torus: the optimum.
+#[test]
+fn a_large_component_takes_its_greedy_picks_in_batches() {
+    let m = 90usize;
+    let id = |i: usize, j: usize| ((i % m) * m + (j % m)) as u32;
+    let lists: Vec<Vec<u32>> = (0..m * m)
+        .map(|b| {
+            let (i, j) = (b / m, b % m);
+            let mut l: Vec<u32> = (0..9)
+                .map(|k| id(i + m - 1 + k / 3, j + m - 1 + k % 3))
+                .collect();
+            l.sort_unstable();
+            l
+        })
+        .collect();
+    let inst = Instance::from_ball_lists(m * m, &lists).unwrap();
+    let opt = m * m / 9;
+    for batch_min_balls in [0, usize::MAX] {
+        let s = CoverSettings {
+            batch_min_balls,
+            ..CoverSettings::default()
+        };
+        let r = solve(&inst, &s);
+        let what = format!("torus {m}x{m}, batch_min_balls {batch_min_balls}");
+        check_result(&inst, &r, opt, &what);
+        assert_eq!(r.count, opt, "{what}");
+        assert_eq!(r.stats.batches > 0, batch_min_balls == 0, "{what}");
+        assert_eq!(solve(&inst, &s).chosen, r.chosen, "{what}");
+    }
+}

@@ -164,6 +164,9 @@ pub struct CoverStats {
     /// Two-for-one swaps after the hybrid (see
     /// [`CoverSettings::swap_rounds`]).
     pub swaps: usize,
+    /// Batches of greedy picks on large components (see
+    /// [`CoverSettings::batch_min_balls`]).
+    pub batches: usize,
     /// HiGHS integer programs run ([`Engine::Highs`](super::Engine::Highs)).
     pub highs_mip_solves: usize,
     /// ... of which proven optimal.
@@ -502,6 +505,20 @@ impl Run<'_> {
                 }
                 retry = self.retry_below(c.nb());
             }
+            if self.settings.pick_rule == PickRule::Greedy
+                && c.nb() >= self.settings.batch_min_balls
+            {
+                let batch = batch_picks(&c);
+                self.chosen.extend(batch.iter().map(|&b| c.balls[b]));
+                self.picks += batch.len();
+                self.stats.batches += 1;
+                let (rest, db, dp) = c.without_balls_and_their_points(&batch);
+                let rest = self.reduce(rest, Some((db, dp)));
+                let mut parts = self.split(rest);
+                parts.reverse();
+                stack.extend(parts.into_iter().map(|p| (p, retry)));
+                continue;
+            }
             let b = match self.settings.pick_rule {
                 PickRule::Greedy => best_ball(&c),
                 PickRule::GreedyAllUncovered => self.best_ball_all_uncovered(&c),
@@ -517,6 +534,29 @@ impl Run<'_> {
         }
         self.picks - picks0
     }
+}
+
+/// A batch of greedy picks on `s` (local indices, at least one; see
+/// [`CoverSettings::batch_min_balls`]): the balls with the most points, in
+/// index order, each sharing no point with an earlier one of the batch.
+/// The first is [`best_ball`]'s pick; each later one has as many points
+/// as the first and, sharing none with the earlier picks, still has them
+/// all after those: it is the greedy rule's next pick (lowest index among
+/// the most points) unless a reduction between the picks would have
+/// changed the counts.
+fn batch_picks(s: &Sub) -> Vec<usize> {
+    let most = s.ball_len(best_ball(s));
+    let mut taken = vec![false; s.np()];
+    let mut batch = Vec::new();
+    for b in 0..s.nb() {
+        if s.ball_len(b) == most && s.ball(b).iter().all(|&p| !taken[p as usize]) {
+            for &p in s.ball(b) {
+                taken[p as usize] = true;
+            }
+            batch.push(b);
+        }
+    }
+    batch
 }
 
 /// Runs the hybrid algorithm of Figure 2 and computes the bounds of
@@ -1035,6 +1075,56 @@ fn remove_redundant(inst: &Instance, chosen: &[u32]) -> Vec<u32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The plain greedy rule, recounting after each pick: the lowest
+    /// global index among the balls with the most uncovered points.
+    fn greedy_in_pick_order(inst: &Instance) -> Vec<u32> {
+        let mut covered = vec![false; inst.num_points()];
+        let mut picks = Vec::new();
+        loop {
+            let count = |b: usize| {
+                inst.ball_points(b)
+                    .iter()
+                    .filter(|&&p| !covered[p as usize])
+                    .count()
+            };
+            let best = (0..inst.num_balls())
+                .max_by_key(|&b| (count(b), std::cmp::Reverse(b)))
+                .filter(|&b| count(b) > 0);
+            let Some(b) = best else { break };
+            for &p in inst.ball_points(b) {
+                covered[p as usize] = true;
+            }
+            picks.push(b as u32);
+        }
+        picks
+    }
+
+    /// A batch is exactly the plain greedy rule's next picks (without
+    /// reductions between them), on random instances with many ties.
+    #[test]
+    fn a_batch_is_the_greedy_rules_next_picks() {
+        let mut rng = crate::cover::Lcg(909);
+        let mut longest = 0;
+        for _ in 0..300 {
+            let n = 2 + rng.next(60) as u32;
+            let lists: Vec<Vec<u32>> = (0..1 + rng.next(50))
+                .map(|_| {
+                    let k = 1 + rng.next(3);
+                    (0..k).map(|_| rng.next(n as u64) as u32).collect()
+                })
+                .chain((0..n).map(|p| vec![p]))
+                .collect();
+            let inst = Instance::from_ball_lists(n as usize, &lists).unwrap();
+            let s = Sub::from_instance(&inst);
+            let batch: Vec<u32> = batch_picks(&s).iter().map(|&b| s.balls[b]).collect();
+            let want = greedy_in_pick_order(&inst);
+            assert!(!batch.is_empty());
+            assert_eq!(batch[..], want[..batch.len()]);
+            longest = longest.max(batch.len());
+        }
+        assert!(longest > 3, "batches of more than one pick: {longest}");
+    }
 
     fn bounds(thm3: usize, thm4: usize, lp: Option<usize>, combined: usize) -> LowerBounds {
         LowerBounds {

@@ -75,6 +75,18 @@ pub struct CoverSettings {
     /// Which ball a pick in step 4 takes. Theorem 3 holds for any rule.
     /// Default [`PickRule::Greedy`], the paper's.
     pub pick_rule: PickRule,
+    /// With [`PickRule::Greedy`], a component of at least this many balls
+    /// takes its greedy picks in batches, with one reduction and one split
+    /// after each batch instead of after each pick (each costs the whole
+    /// component, so one pick at a time is quadratic on a component of a
+    /// million points, as refined flat facets give). A batch is the balls
+    /// of the most points, in index order, that share no point with an
+    /// earlier ball of the batch: the picks the greedy rule would make next
+    /// without the reductions between them (their counts are untouched by
+    /// the others). Every one counts as a greedy pick, so Theorem 3 holds.
+    /// Any value is valid (`usize::MAX`: never). Default 20000.
+    #[serde(default = "default_batch_min_balls")]
+    pub batch_min_balls: usize,
     /// Subgradient iterations per pick for [`PickRule::Lagrangian`]
     /// (warm-started from the previous pick's multipliers). Default 30.
     pub pick_lp_iterations: usize,
@@ -211,6 +223,10 @@ fn default_ipm_dual_margin() -> f64 {
     1e-7
 }
 
+fn default_batch_min_balls() -> usize {
+    20_000
+}
+
 fn default_swap_rounds() -> usize {
     8
 }
@@ -315,6 +331,7 @@ impl Default for CoverSettings {
             greedy_baseline: true,
             remove_redundant: true,
             swap_rounds: default_swap_rounds(),
+            batch_min_balls: default_batch_min_balls(),
             pick_rule: PickRule::Greedy,
             pick_lp_iterations: 30,
             pick_lp_reuse: 1,

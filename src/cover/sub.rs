@@ -430,11 +430,23 @@ impl<'a> Sub<'a> {
     /// Removes local ball `b` together with every point it covers (a
     /// greedy pick), flagging what changed for the next reduction.
     pub(crate) fn without_ball_and_its_points(self, b: usize) -> (Sub<'a>, Vec<bool>, Vec<bool>) {
+        self.without_balls_and_their_points(&[b])
+    }
+
+    /// Removes the local balls `picked` together with every point they
+    /// cover (a batch of greedy picks), flagging what changed for the next
+    /// reduction.
+    pub(crate) fn without_balls_and_their_points(
+        self,
+        picked: &[usize],
+    ) -> (Sub<'a>, Vec<bool>, Vec<bool>) {
         let mut keep_ball = vec![true; self.nb()];
-        keep_ball[b] = false;
         let mut keep_point = vec![true; self.np()];
-        for &p in self.ball(b) {
-            keep_point[p as usize] = false;
+        for &b in picked {
+            keep_ball[b] = false;
+            for &p in self.ball(b) {
+                keep_point[p as usize] = false;
+            }
         }
         let (nb, np) = (self.nb(), self.np());
         self.restrict_tracked(&keep_ball, &keep_point, &vec![false; nb], &vec![false; np])
