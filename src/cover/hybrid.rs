@@ -508,7 +508,7 @@ impl Run<'_> {
             if self.settings.pick_rule == PickRule::Greedy
                 && c.nb() >= self.settings.batch_min_balls
             {
-                let batch = batch_picks(&c);
+                let batch = batch_picks(&c, self.settings.batch_band);
                 self.chosen.extend(batch.iter().map(|&b| c.balls[b]));
                 self.picks += batch.len();
                 self.stats.batches += 1;
@@ -537,19 +537,26 @@ impl Run<'_> {
 }
 
 /// A batch of greedy picks on `s` (local indices, at least one; see
-/// [`CoverSettings::batch_min_balls`]): the balls with the most points, in
-/// index order, each sharing no point with an earlier one of the batch.
-/// The first is [`best_ball`]'s pick; each later one has as many points
+/// [`CoverSettings::batch_min_balls`]): the balls with at least `1 - band`
+/// times the most points, most points first (ties: lowest index), each
+/// sharing no point with an earlier one of the batch. The first is
+/// [`best_ball`]'s pick. With `band` 0, each later one has as many points
 /// as the first and, sharing none with the earlier picks, still has them
 /// all after those: it is the greedy rule's next pick (lowest index among
 /// the most points) unless a reduction between the picks would have
-/// changed the counts.
-fn batch_picks(s: &Sub) -> Vec<usize> {
+/// changed the counts. With a band, each pick holds at least that share
+/// of the greedy rule's next pick, as in the parallel greedy set covers
+/// (Berger, Rompel and Shor; Blelloch, Peng and Tangwongsan).
+fn batch_picks(s: &Sub, band: f64) -> Vec<usize> {
     let most = s.ball_len(best_ball(s));
+    // The band never leaves out a ball with the most points.
+    let floor = ((most as f64 * (1.0 - band)).ceil() as usize).clamp(1, most.max(1));
+    let mut order: Vec<usize> = (0..s.nb()).filter(|&b| s.ball_len(b) >= floor).collect();
+    order.sort_by_key(|&b| (std::cmp::Reverse(s.ball_len(b)), b));
     let mut taken = vec![false; s.np()];
     let mut batch = Vec::new();
-    for b in 0..s.nb() {
-        if s.ball_len(b) == most && s.ball(b).iter().all(|&p| !taken[p as usize]) {
+    for b in order {
+        if s.ball(b).iter().all(|&p| !taken[p as usize]) {
             for &p in s.ball(b) {
                 taken[p as usize] = true;
             }
@@ -1117,11 +1124,29 @@ mod tests {
                 .collect();
             let inst = Instance::from_ball_lists(n as usize, &lists).unwrap();
             let s = Sub::from_instance(&inst);
-            let batch: Vec<u32> = batch_picks(&s).iter().map(|&b| s.balls[b]).collect();
+            let batch: Vec<u32> = batch_picks(&s, 0.0).iter().map(|&b| s.balls[b]).collect();
             let want = greedy_in_pick_order(&inst);
             assert!(!batch.is_empty());
             assert_eq!(batch[..], want[..batch.len()]);
             longest = longest.max(batch.len());
+            // With a band: the greedy pick first, disjoint picks within the
+            // band, and every ball of the band left out shares a point with
+            // a pick.
+            let band = 0.4;
+            let wide = batch_picks(&s, band);
+            assert_eq!(wide[0], best_ball(&s));
+            let most = s.ball_len(wide[0]) as f64;
+            let mut owner = vec![usize::MAX; s.np()];
+            for &b in &wide {
+                assert!(s.ball_len(b) as f64 >= most * (1.0 - band));
+                for &p in s.ball(b) {
+                    assert_eq!(owner[p as usize], usize::MAX, "picks share a point");
+                    owner[p as usize] = b;
+                }
+            }
+            for b in (0..s.nb()).filter(|&b| s.ball_len(b) as f64 >= most * (1.0 - band)) {
+                assert!(s.ball(b).iter().any(|&p| owner[p as usize] != usize::MAX));
+            }
         }
         assert!(longest > 3, "batches of more than one pick: {longest}");
     }
