@@ -18,9 +18,20 @@ use crate::settings::{display_bytes, display_number, CoverTarget, Settings};
 /// the reductions and the components make. Measured with `/usr/bin/time
 /// -v ballcover approx` on the shared dragon, bunny (34,834 vertices) and
 /// fertility at 1% and 3%: (peak - resident at the estimate) / nonzeros
-/// was 8.9 to 13.5 bytes; 14 errs on the high side (see the README's
-/// "Limits" for the estimates against the peaks).
-pub const BYTES_PER_NONZERO: f64 = 14.0;
+/// was 8.9 to 13.5 bytes; on the scale bench's million-vertex bunny at
+/// 0.1% (166 million nonzeros, whose first reduction keeps a large
+/// component, copied by the batches and by the bound beside them) 22.3.
+/// 24 errs on the high side (see the README's "Limits" for the estimates
+/// against the peaks).
+pub const BYTES_PER_NONZERO: f64 = 24.0;
+
+/// Bytes of peak memory per point beyond the estimate's moment, whatever
+/// the nonzeros: the final check and the metrics on the mesh as given
+/// (the inside oracle over its triangles, the ball grids, about one ball
+/// per three points at the smallest offsets). On the scale bench at
+/// 0.00001%, where the nonzeros are few, the peak was 630 bytes per point
+/// above the estimate at a million points and 480 at half a million.
+pub const BYTES_PER_POINT: f64 = 700.0;
 
 /// With `--cover surface` the triangle instance is built from the vertex
 /// incidence and held with it; a triangle lies in a ball when its three
@@ -42,8 +53,9 @@ pub struct MemoryEstimate {
     pub resident_bytes: u64,
     /// The estimated peak: the resident memory plus
     /// [`BYTES_PER_NONZERO`] per nonzero (times
-    /// [`SURFACE_NONZERO_FACTOR`] for a surface cover), or the peak so far
-    /// if that is larger.
+    /// [`SURFACE_NONZERO_FACTOR`] for a surface cover) plus
+    /// [`BYTES_PER_POINT`] per point, or the peak so far if that is
+    /// larger.
     pub peak_bytes: u64,
     /// The limit it was checked against (`None`: no limit).
     pub limit_bytes: Option<u64>,
@@ -94,7 +106,8 @@ pub(crate) fn check(
         CoverTarget::Vertices => BYTES_PER_NONZERO,
         CoverTarget::Surface => BYTES_PER_NONZERO * SURFACE_NONZERO_FACTOR,
     };
-    let peak = |nnz: f64| ((rss as f64 + factor * nnz) as u64).max(hwm);
+    let later = BYTES_PER_POINT * points.len() as f64;
+    let peak = |nnz: f64| ((rss as f64 + factor * nnz + later) as u64).max(hwm);
     let nonzeros = estimate_nonzeros(&tree, &poles, eps, SAMPLE_BALLS);
     let limit = settings.limits.memory_limit.bytes();
     let estimate = MemoryEstimate {

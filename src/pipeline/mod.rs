@@ -16,7 +16,9 @@ pub mod rounds;
 mod surface;
 
 pub use count::{approx_count, CountSearch};
-pub use memory::{MemoryEstimate, BYTES_PER_NONZERO, SAMPLE_BALLS, SURFACE_NONZERO_FACTOR};
+pub use memory::{
+    MemoryEstimate, BYTES_PER_NONZERO, BYTES_PER_POINT, SAMPLE_BALLS, SURFACE_NONZERO_FACTOR,
+};
 pub use rounds::RoundStats;
 
 use crate::candidates::{candidates, CandidateStats, Candidates, CandidatesError};
