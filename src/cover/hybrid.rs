@@ -59,6 +59,7 @@ use super::improve::two_for_one;
 use super::instance::Instance;
 use super::ipm::ipm_bound;
 use super::lns::{lns, LnsLimits};
+use super::pdlp::pdlp_bound;
 use super::reduce::{reduce_sub_until, Dirty, ReductionStats};
 use super::settings::{CoverSettings, Engine, PickRule};
 use super::sub::Sub;
@@ -180,6 +181,12 @@ pub struct CoverStats {
     /// Components whose LP bound the anytime mode's interior-point solve
     /// computed.
     pub ipm_solves: usize,
+    /// Components of the anytime mode above
+    /// [`CoverSettings::ipm_max_nonzeros`] whose LP bound the first-order
+    /// method (restarted PDHG) computed instead.
+    pub pdlp_solves: usize,
+    /// Iterations of those runs, in total.
+    pub pdlp_iterations: usize,
     /// Components whose LP bound came from HiGHS's LP (optimal status,
     /// verified duals).
     pub highs_lp_optimal: usize,
@@ -785,8 +792,9 @@ pub fn solve_with_progress(
 /// The anytime mode ([`CoverSettings::anytime`]), or the small-instance
 /// search with `node_budget` nodes (0: none), on the components of R,
 /// after the hybrid covered them: first the interior-point LP bound of
-/// each component whose bounds leave a gap (largest gaps first, within
-/// [`CoverSettings::ipm_time_share`] of the time left), then the
+/// each component whose bounds leave a gap (the first-order one of the
+/// pdlp module above [`CoverSettings::ipm_max_nonzeros`]; largest gaps
+/// first, within [`CoverSettings::ipm_time_share`] of the time left), then the
 /// large-neighbourhood search on each component's own reduced matrix, from
 /// the hybrid's cover of it (largest gaps first, each with a share of the
 /// time left proportional to its gap). `run.chosen` keeps the balls chosen
@@ -840,15 +848,26 @@ fn anytime(
     for &i in &order {
         let (lp_c, other, _) = comp_bounds[i];
         let c = &rest[i].0;
-        if c.nnz() > settings.ipm_max_nonzeros || ipm_deadline.passed() {
+        if ipm_deadline.passed() {
             continue;
         }
         let start: Vec<usize> = run.chosen[ranges[i].clone()]
             .iter()
             .filter_map(|b| c.balls.binary_search(b).ok())
             .collect();
-        if let Some(l) = ipm_bound(c, &start, ipm_deadline, settings.ipm_dual_margin) {
-            run.stats.ipm_solves += 1;
+        let bound = if c.nnz() > settings.ipm_max_nonzeros {
+            // Too large for the interior point: the first-order LP bound.
+            let ub = comp_bounds[i].2 as f64;
+            let o = pdlp_bound(c, &start, ub, settings.pdlp_max_iterations, ipm_deadline);
+            run.stats.pdlp_solves += 1;
+            run.stats.pdlp_iterations += o.iterations;
+            Some(o.bound)
+        } else {
+            let l = ipm_bound(c, &start, ipm_deadline, settings.ipm_dual_margin);
+            run.stats.ipm_solves += usize::from(l.is_some());
+            l
+        };
+        if let Some(l) = bound {
             let l = ceil_bound(l, settings.bound_tolerance);
             if l > lp_c {
                 lp_gain += l - lp_c;

@@ -84,6 +84,7 @@ mod incidence;
 mod instance;
 mod ipm;
 mod lns;
+mod pdlp;
 mod reduce;
 mod settings;
 mod sub;

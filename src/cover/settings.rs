@@ -129,11 +129,23 @@ pub struct CoverSettings {
     #[serde(default = "default_lns_node_limit")]
     pub lns_node_limit: u64,
     /// The interior-point LP bound is computed for components with at most
-    /// this many nonzeros (larger ones keep the Lagrangian bound: there the
-    /// solves of the column generation take seconds each, and the time is
-    /// better spent on the search). Default 250000.
+    /// this many nonzeros; larger ones get the first-order LP bound
+    /// (restarted primal-dual hybrid gradient, see
+    /// [`pdlp_max_iterations`](Self::pdlp_max_iterations)) instead: there
+    /// the interior-point solves of the column generation take seconds
+    /// each and do not finish. Default 250000.
     #[serde(default = "default_ipm_max_nonzeros")]
     pub ipm_max_nonzeros: usize,
+    /// Iteration limit of the first-order LP bound of the anytime mode (on
+    /// the components above [`ipm_max_nonzeros`](Self::ipm_max_nonzeros));
+    /// it shares the interior-point bounds' time
+    /// ([`ipm_time_share`](Self::ipm_time_share)), which usually ends it
+    /// first on large components. An iteration costs two passes over the
+    /// component's nonzeros. Deterministic when it ends by this limit. Any
+    /// value is valid (0: only the starting multipliers, the shares).
+    /// Default 20000.
+    #[serde(default = "default_pdlp_max_iterations")]
+    pub pdlp_max_iterations: usize,
     /// Relative margin taken off the interior-point duals before they are
     /// evaluated as a Lagrangian bound: `u <- u (1 - margin)`, so duals a
     /// hair infeasible in the solver's own accuracy become feasible (the
@@ -205,6 +217,10 @@ fn default_lns_node_limit() -> u64 {
 
 fn default_ipm_max_nonzeros() -> usize {
     250_000
+}
+
+fn default_pdlp_max_iterations() -> usize {
+    20_000
 }
 
 fn default_ipm_dual_margin() -> f64 {
@@ -327,6 +343,7 @@ impl Default for CoverSettings {
             lns_node_limit: default_lns_node_limit(),
             ipm_max_nonzeros: default_ipm_max_nonzeros(),
             ipm_dual_margin: default_ipm_dual_margin(),
+            pdlp_max_iterations: default_pdlp_max_iterations(),
             ipm_time_share: default_ipm_time_share(),
             small_search_max_nonzeros: default_small_search_max_nonzeros(),
             small_search_max_balls: default_small_search_max_balls(),
@@ -380,9 +397,10 @@ impl CoverSettings {
         if !(self.ipm_dual_margin.is_finite() && (0.0..0.5).contains(&self.ipm_dual_margin)) {
             return err("ipm_dual_margin", "must be in [0, 0.5)");
         }
-        // `anytime_node_budget`, `ipm_max_nonzeros` and the
-        // `small_search_*` limits are valid at any value (0 turns the
-        // budget off, the search off, or the interior-point bound off).
+        // `anytime_node_budget`, `ipm_max_nonzeros`, `pdlp_max_iterations`
+        // and the `small_search_*` limits are valid at any value (0 turns
+        // the budget off, the search off, the interior-point bound off, or
+        // leaves the first-order bound at its start).
         if !(self.bound_tolerance.is_finite() && (0.0..0.5).contains(&self.bound_tolerance)) {
             return err("bound_tolerance", "must be in [0, 0.5)");
         }

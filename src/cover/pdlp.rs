@@ -1,0 +1,435 @@
+//! A first-order LP bound for components too large for the interior-point
+//! solve: restarted primal-dual hybrid gradient (PDHG) in the manner of
+//! PDLP (Applegate et al., 2021), with diagonal preconditioning, adaptive
+//! restarts and primal-weight updates.
+//!
+//! Why: the interior-point bound ([`ipm_bound`](super::ipm::ipm_bound))
+//! factorises a matrix that grows with the component and does not finish
+//! on the shared meshes' large components (about a million nonzeros); the
+//! subgradient ascent of the bounds module stalls 3-4% below the LP. PDHG
+//! only multiplies by the matrix and its transpose, so an iteration costs
+//! two passes over the nonzeros, and with restarts it converges linearly
+//! on LPs, to the 0.05% that the bound needs.
+//!
+//! The LP is `min sum_b x_b` subject to `sum_{b ∋ p} x_b >= 1` for every
+//! point and `0 <= x <= 1`, with multipliers `u >= 0` of the point rows.
+//! Its dual objective at any `u >= 0` is the Lagrangian value `L(u) =
+//! sum_p u_p + sum_b min(0, 1 - sum_{p in b} u_p)` (the bounds module),
+//! which is a lower bound on the optimum whatever `u` is. The iterates are
+//! only multiplier vectors: the bound returned is the exact value of `L`
+//! (and of its dual-feasible repair, see
+//! [`dual_repair`](super::bounds::dual_repair)) at the best dual iterate
+//! found, so it is valid however the iteration ended (iteration limit,
+//! time limit, or not converged).
+//!
+//! Preconditioning: with the step sizes `tau_b = eta / (omega |b|)` and
+//! `sigma_p = eta omega / deg(p)` (Pock and Chambolle's diagonal steps for
+//! a 0/1 matrix) the scaled matrix has norm exactly 1, so a fixed `eta <
+//! 1` is a valid step without a norm estimate. `omega` (the primal weight)
+//! balances the primal and dual steps and is updated at every restart from
+//! the distances the iterates moved, as in PDLP.
+//!
+//! Restarts (PDLP's KKT-based scheme): the iterates and their average since
+//! the last restart are compared every [`CHECK_EVERY`] iterations by their
+//! KKT error; the better one becomes the restart candidate, and the method
+//! restarts from it when the error has fallen enough since the last
+//! restart, or stopped falling, or the restart is long overdue.
+//!
+//! Deterministic: every product sums its row in a fixed order (each row on
+//! one thread, whatever the number of threads), and every reduction is
+//! sequential, so a fixed iteration count gives the same bound; the
+//! deadline may end it earlier (then the bound is that of the iterates so
+//! far, still valid).
+
+#![allow(clippy::needless_range_loop)] // index loops over parallel arrays
+
+use rayon::prelude::*;
+
+use super::bounds::{dual_repair, shares, Packed};
+use super::deadline::Deadline;
+use super::sub::Sub;
+
+// Controls of the iteration. As with the subgradient ascent's, none touches
+// validity (the bound is an exact `L(u)`); they trade speed for strength.
+/// The step-size factor: the steps are `eta` times the largest that the
+/// theory allows (the scaled matrix has norm 1).
+const ETA: f64 = 0.99;
+/// The KKT errors are evaluated, and a restart considered, every this many
+/// iterations (two extra products each time).
+const CHECK_EVERY: usize = 64;
+/// Restart when the candidate's KKT error is at most this fraction of the
+/// error at the last restart (PDLP's sufficient decay).
+const RESTART_SUFFICIENT: f64 = 0.2;
+/// ... or at most this fraction and larger than at the previous check
+/// (PDLP's necessary decay, with no more local progress).
+const RESTART_NECESSARY: f64 = 0.8;
+/// ... or when the iterations since the last restart exceed this fraction
+/// of all the iterations so far (PDLP's artificial restart).
+const RESTART_ARTIFICIAL: f64 = 0.36;
+/// Smoothing of the primal weight at a restart: `log omega <- theta log
+/// (du / dx) + (1 - theta) log omega` (PDLP's 0.5).
+const PRIMAL_WEIGHT_SMOOTHING: f64 = 0.5;
+/// The iteration stops once the relative gap between the primal objective
+/// of a (nearly) feasible iterate and the best bound is below this: the
+/// bound cannot rise much further.
+const STOP_REL_GAP: f64 = 1e-5;
+/// A primal iterate counts as feasible for that test when no point is
+/// covered less than `1 - FEASIBLE_SLACK`.
+const FEASIBLE_SLACK: f64 = 1e-6;
+/// Matrices with fewer entries are multiplied on one thread.
+const PARALLEL_NNZ: usize = 100_000;
+/// Rows per parallel task.
+const ROWS_PER_TASK: usize = 512;
+
+/// What one run of [`pdlp_bound`] did, for the statistics.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct PdlpOutcome {
+    /// The bound (before rounding): the best `L(u)` over the evaluated
+    /// dual iterates and their repairs.
+    pub bound: f64,
+    /// Iterations done.
+    pub iterations: usize,
+    /// Restarts done.
+    pub restarts: usize,
+    /// Whether the relative gap test ended it (else the iteration limit,
+    /// the deadline or the upper bound did).
+    pub converged: bool,
+}
+
+/// Compressed rows of both directions, for the two products.
+struct Csr {
+    /// Ball `b` is `b_idx[b_off[b]..b_off[b + 1]]` (its points).
+    b_off: Vec<u32>,
+    b_idx: Vec<u32>,
+    /// Point `p` is `p_idx[p_off[p]..p_off[p + 1]]` (its balls).
+    p_off: Vec<u32>,
+    p_idx: Vec<u32>,
+    parallel: bool,
+}
+
+impl Csr {
+    fn new(s: &Sub) -> Csr {
+        let mut c = Csr {
+            b_off: vec![0],
+            b_idx: Vec::with_capacity(s.nnz()),
+            p_off: vec![0],
+            p_idx: Vec::with_capacity(s.nnz()),
+            parallel: s.nnz() >= PARALLEL_NNZ,
+        };
+        for b in 0..s.nb() {
+            c.b_idx.extend_from_slice(s.ball(b));
+            c.b_off.push(c.b_idx.len() as u32);
+        }
+        for p in 0..s.np() {
+            c.p_idx.extend_from_slice(s.point(p));
+            c.p_off.push(c.p_idx.len() as u32);
+        }
+        c
+    }
+
+    /// `out[r] = sum_{k in row r} v[k]` over the rows `off`/`idx`.
+    fn rows(off: &[u32], idx: &[u32], v: &[f64], out: &mut [f64], parallel: bool) {
+        let row = |r: usize| -> f64 {
+            idx[off[r] as usize..off[r + 1] as usize]
+                .iter()
+                .map(|&k| v[k as usize])
+                .sum()
+        };
+        if parallel {
+            out.par_chunks_mut(ROWS_PER_TASK)
+                .enumerate()
+                .for_each(|(t, o)| {
+                    for (i, ov) in o.iter_mut().enumerate() {
+                        *ov = row(t * ROWS_PER_TASK + i);
+                    }
+                });
+        } else {
+            for (r, ov) in out.iter_mut().enumerate() {
+                *ov = row(r);
+            }
+        }
+    }
+
+    /// The loads `sum_{p in b} u_p` of every ball.
+    fn loads(&self, u: &[f64], out: &mut [f64]) {
+        Csr::rows(&self.b_off, &self.b_idx, u, out, self.parallel)
+    }
+
+    /// The coverage `sum_{b ∋ p} x_b` of every point.
+    fn coverage(&self, x: &[f64], out: &mut [f64]) {
+        Csr::rows(&self.p_off, &self.p_idx, x, out, self.parallel)
+    }
+}
+
+/// `L(u)` from the loads of `u` (sequential sums, ball order).
+fn lagrangian(u: &[f64], loads: &[f64]) -> f64 {
+    let mut l: f64 = u.iter().sum();
+    for &a in loads {
+        if a > 1.0 {
+            l += 1.0 - a;
+        }
+    }
+    l
+}
+
+/// A primal-dual pair and what its KKT error needs.
+struct Eval {
+    kkt: f64,
+    dual: f64,
+    primal: f64,
+    feasible: bool,
+}
+
+/// The KKT error of `(x, u)` in the scaled norms (see the module
+/// documentation): the weighted primal residual and the gap between `sum
+/// x` and `L(u)` (the box makes every reduced cost dual feasible, so the
+/// dual residual is zero).
+fn evaluate(
+    csr: &Csr,
+    x: &[f64],
+    u: &[f64],
+    omega: f64,
+    inv_deg: &[f64],
+    cov: &mut [f64],
+    loads: &mut [f64],
+) -> Eval {
+    csr.coverage(x, cov);
+    csr.loads(u, loads);
+    let mut res = 0.0;
+    let mut feasible = true;
+    for p in 0..cov.len() {
+        let r = 1.0 - cov[p];
+        if r > 0.0 {
+            res += r * r * inv_deg[p];
+            if r > FEASIBLE_SLACK {
+                feasible = false;
+            }
+        }
+    }
+    let dual = lagrangian(u, loads);
+    let primal: f64 = x.iter().sum();
+    let gap = primal - dual;
+    Eval {
+        kkt: (omega * res + gap * gap).sqrt(),
+        dual,
+        primal,
+        feasible,
+    }
+}
+
+/// The restarted-PDHG LP bound of `s` (before rounding), with at most
+/// `iters` iterations, started from `x` = the balls `start` (local
+/// indices, typically the cover's) and `u` = the shares. `ub` is a known
+/// cover size: the iteration stops once the bound rounds up to it.
+pub(crate) fn pdlp_bound(
+    s: &Sub,
+    start: &[usize],
+    ub: f64,
+    iters: usize,
+    deadline: Deadline,
+) -> PdlpOutcome {
+    let (nb, np) = (s.nb(), s.np());
+    let mut out = PdlpOutcome::default();
+    if np == 0 {
+        return out;
+    }
+    let csr = Csr::new(s);
+    let inv_len: Vec<f64> = (0..nb).map(|b| 1.0 / s.ball_len(b) as f64).collect();
+    let inv_deg: Vec<f64> = (0..np).map(|p| 1.0 / s.point_len(p) as f64).collect();
+    let mut x = vec![0.0; nb];
+    for &b in start {
+        x[b] = 1.0;
+    }
+    let mut u = shares(s);
+    // Initial primal weight: ||c|| / ||b|| in the scaled space (PDLP).
+    let mut omega = (inv_len.iter().sum::<f64>() / inv_deg.iter().sum::<f64>()).sqrt();
+    let (mut loads, mut cov) = (vec![0.0; nb], vec![0.0; np]);
+    let (mut x_avg, mut u_avg) = (vec![0.0; nb], vec![0.0; np]);
+    let (mut x_new, mut xbar) = (vec![0.0; nb], vec![0.0; nb]);
+    let (mut ev_loads, mut ev_cov) = (vec![0.0; nb], vec![0.0; np]);
+    let mut best_u = u.clone();
+    let first = evaluate(&csr, &x, &u, omega, &inv_deg, &mut ev_cov, &mut ev_loads);
+    let mut best = first.dual;
+    let mut kkt_restart = first.kkt;
+    let mut kkt_prev = f64::INFINITY;
+    let (mut x_last, mut u_last) = (x.clone(), u.clone());
+    let mut since_restart = 0usize;
+    let mut best_primal = f64::INFINITY;
+    csr.loads(&u, &mut loads);
+    for it in 0..iters {
+        if best > ub - 1.0 + 1e-9 {
+            break;
+        }
+        if it % 8 == 0 && deadline.passed() {
+            break;
+        }
+        let tau = ETA / omega;
+        let sigma = ETA * omega;
+        // Primal step: x <- clamp(x - tau_b (1 - load_b)).
+        for b in 0..nb {
+            let v = (x[b] - tau * inv_len[b] * (1.0 - loads[b])).clamp(0.0, 1.0);
+            x_new[b] = v;
+            xbar[b] = 2.0 * v - x[b];
+        }
+        std::mem::swap(&mut x, &mut x_new);
+        // Dual step: u <- max(0, u + sigma_p (1 - coverage_p(xbar))).
+        csr.coverage(&xbar, &mut cov);
+        for p in 0..np {
+            u[p] = (u[p] + sigma * inv_deg[p] * (1.0 - cov[p])).max(0.0);
+        }
+        csr.loads(&u, &mut loads);
+        since_restart += 1;
+        let w = 1.0 / since_restart as f64;
+        for b in 0..nb {
+            x_avg[b] += (x[b] - x_avg[b]) * w;
+        }
+        for p in 0..np {
+            u_avg[p] += (u[p] - u_avg[p]) * w;
+        }
+        out.iterations = it + 1;
+        if (it + 1) % CHECK_EVERY != 0 {
+            continue;
+        }
+        let cur = evaluate(&csr, &x, &u, omega, &inv_deg, &mut ev_cov, &mut ev_loads);
+        let avg = evaluate(
+            &csr,
+            &x_avg,
+            &u_avg,
+            omega,
+            &inv_deg,
+            &mut ev_cov,
+            &mut ev_loads,
+        );
+        for (e, v) in [(&cur, &u), (&avg, &u_avg)] {
+            if e.dual > best {
+                best = e.dual;
+                best_u.copy_from_slice(v);
+            }
+            if e.feasible {
+                best_primal = best_primal.min(e.primal);
+            }
+        }
+        if best_primal - best <= STOP_REL_GAP * best.abs().max(1.0) {
+            out.converged = true;
+            break;
+        }
+        let use_avg = avg.kkt < cur.kkt;
+        let kkt_cand = if use_avg { avg.kkt } else { cur.kkt };
+        let restart = kkt_cand <= RESTART_SUFFICIENT * kkt_restart
+            || (kkt_cand <= RESTART_NECESSARY * kkt_restart && kkt_cand > kkt_prev)
+            || since_restart as f64 >= RESTART_ARTIFICIAL * (it + 1) as f64;
+        kkt_prev = kkt_cand;
+        if !restart {
+            continue;
+        }
+        if use_avg {
+            x.copy_from_slice(&x_avg);
+            u.copy_from_slice(&u_avg);
+        }
+        // Primal weight from the scaled distances moved since the last
+        // restart.
+        let dx: f64 = (0..nb)
+            .map(|b| (x[b] - x_last[b]).powi(2) / inv_len[b])
+            .sum::<f64>()
+            .sqrt();
+        let du: f64 = (0..np)
+            .map(|p| (u[p] - u_last[p]).powi(2) / inv_deg[p])
+            .sum::<f64>()
+            .sqrt();
+        if dx > 1e-12 && du > 1e-12 {
+            let t = PRIMAL_WEIGHT_SMOOTHING;
+            omega = (t * (du / dx).ln() + (1.0 - t) * omega.ln()).exp();
+        }
+        x_last.copy_from_slice(&x);
+        u_last.copy_from_slice(&u);
+        x_avg.copy_from_slice(&x);
+        u_avg.copy_from_slice(&u);
+        since_restart = 0;
+        kkt_restart = kkt_cand;
+        kkt_prev = f64::INFINITY;
+        out.restarts += 1;
+        csr.loads(&u, &mut loads);
+    }
+    // The last iterate too, then the exact evaluations of the best.
+    csr.loads(&u, &mut loads);
+    let last = lagrangian(&u, &loads);
+    if last > best {
+        best_u.copy_from_slice(&u);
+    }
+    let packed = Packed::new(s);
+    let mut xs = vec![false; nb];
+    let direct = packed.value(&best_u, &mut xs);
+    let repaired = dual_repair(s, &packed, &mut best_u);
+    out.bound = direct.max(repaired);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cover::greedy::greedy_sub;
+    use crate::cover::ipm::ipm_bound;
+    use crate::cover::{solve_exact, CoverSettings, Instance};
+
+    /// Random instances: intervals, and balls of random points (each
+    /// point also in a singleton ball, so a cover exists).
+    fn instances() -> Vec<Instance> {
+        let mut rng = crate::cover::Lcg(2021);
+        let mut v = Vec::new();
+        for _ in 0..12 {
+            v.push(rng.intervals((20, 15), 30, 9).2);
+        }
+        for _ in 0..12 {
+            let np = 25 + rng.next(40) as usize;
+            let nb = 20 + rng.next(40) as usize;
+            let lists: Vec<Vec<u32>> = (0..nb)
+                .map(|_| {
+                    (0..2 + rng.next(8))
+                        .map(|_| rng.next(np as u64) as u32)
+                        .collect()
+                })
+                .chain((0..np as u32).map(|p| vec![p]))
+                .collect();
+            v.push(Instance::from_ball_lists(np, &lists).unwrap());
+        }
+        v
+    }
+
+    /// The bound is at most the exact optimum and at most a known cover,
+    /// and within 0.1% of the interior-point LP bound (the LP optimum to
+    /// the solver's accuracy).
+    #[test]
+    fn pdlp_bound_is_valid_and_near_the_lp() {
+        for (i, inst) in instances().iter().enumerate() {
+            let s = Sub::from_instance(inst);
+            let cover = greedy_sub(&s);
+            let start: Vec<usize> = cover.iter().map(|&b| b as usize).collect();
+            let exact = solve_exact(inst, &CoverSettings::default());
+            assert!(exact.proven, "instance {i}");
+            let o = pdlp_bound(&s, &start, f64::INFINITY, 20_000, Deadline::none());
+            assert!(o.bound <= exact.count as f64 + 1e-9, "instance {i}: {o:?}");
+            assert!(o.bound <= cover.len() as f64 + 1e-9, "instance {i}");
+            let lp = ipm_bound(&s, &start, Deadline::none(), 1e-7).unwrap();
+            assert!(
+                o.bound <= lp + 1e-5 * (1.0 + lp),
+                "instance {i}: {o:?} lp {lp}"
+            );
+            assert!(
+                o.bound >= lp - 1e-3 * (1.0 + lp),
+                "instance {i}: {o:?} lp {lp}"
+            );
+        }
+    }
+
+    /// A fixed iteration count gives the same bound bit for bit.
+    #[test]
+    fn pdlp_bound_is_deterministic() {
+        let inst = &instances()[3];
+        let s = Sub::from_instance(inst);
+        let start: Vec<usize> = greedy_sub(&s).iter().map(|&b| b as usize).collect();
+        let a = pdlp_bound(&s, &start, f64::INFINITY, 500, Deadline::none());
+        let b = pdlp_bound(&s, &start, f64::INFINITY, 500, Deadline::none());
+        assert_eq!(a.bound.to_bits(), b.bound.to_bits());
+        assert_eq!(a.iterations, b.iterations);
+    }
+}
