@@ -858,7 +858,8 @@ fn anytime(
         let bound = if c.nnz() > settings.ipm_max_nonzeros {
             // Too large for the interior point: the first-order LP bound.
             let ub = comp_bounds[i].2 as f64;
-            let o = pdlp_bound(c, &start, ub, settings.pdlp_max_iterations, ipm_deadline);
+            let (tol, iters) = (settings.bound_tolerance, settings.pdlp_max_iterations);
+            let o = pdlp_bound(c, &start, ub, tol, iters, ipm_deadline);
             run.stats.pdlp_solves += 1;
             run.stats.pdlp_iterations += o.iterations;
             Some(o.bound)

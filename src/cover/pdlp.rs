@@ -45,7 +45,7 @@
 
 use rayon::prelude::*;
 
-use super::bounds::{dual_repair, shares, Packed};
+use super::bounds::{ceil_bound, dual_repair, shares, Packed};
 use super::deadline::Deadline;
 use super::sub::Sub;
 
@@ -69,13 +69,10 @@ const RESTART_ARTIFICIAL: f64 = 0.36;
 /// Smoothing of the primal weight at a restart: `log omega <- theta log
 /// (du / dx) + (1 - theta) log omega` (PDLP's 0.5).
 const PRIMAL_WEIGHT_SMOOTHING: f64 = 0.5;
-/// The iteration stops once the relative gap between the primal objective
-/// of a (nearly) feasible iterate and the best bound is below this: the
-/// bound cannot rise much further.
-const STOP_REL_GAP: f64 = 1e-5;
-/// A primal iterate counts as feasible for that test when no point is
-/// covered less than `1 - FEASIBLE_SLACK`.
-const FEASIBLE_SLACK: f64 = 1e-6;
+/// The iteration stops once the rounded bound reaches `ceil(upper -
+/// UPPER_EPS)`, `upper` the objective of a feasible repair of a primal
+/// iterate (a margin for the floating-point error of that sum).
+const UPPER_EPS: f64 = 1e-9;
 /// Matrices with fewer entries are multiplied on one thread.
 const PARALLEL_NNZ: usize = 100_000;
 /// Rows per parallel task.
@@ -96,44 +93,109 @@ pub(crate) struct PdlpOutcome {
     pub converged: bool,
 }
 
+/// Column indices of a [`Csr`]: `u16` when they fit (half the memory
+/// traffic of the products), else `u32`.
+enum Idx {
+    U16(Vec<u16>),
+    U32(Vec<u32>),
+}
+
+impl Idx {
+    fn new(s: &Sub, n_rows: usize, row: impl Fn(usize) -> Vec<u32>, n_cols: usize) -> Idx {
+        let all = (0..n_rows).flat_map(row);
+        if n_cols <= 1 << 16 {
+            Idx::U16(all.map(|k| k as u16).collect())
+        } else {
+            let mut v = Vec::with_capacity(s.nnz());
+            v.extend(all);
+            Idx::U32(v)
+        }
+    }
+}
+
+/// The sum of `v` at the indices `idx`, in four interleaved partial sums
+/// (independent additions the processor overlaps), added at the end: a
+/// fixed order, so the same value on every run.
+#[inline]
+fn gather_sum<I: Copy, V: Copy + Into<f64>>(idx: &[I], v: &[V], at: impl Fn(I) -> usize) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let mut chunks = idx.chunks_exact(4);
+    for c in &mut chunks {
+        for k in 0..4 {
+            acc[k] += v[at(c[k])].into();
+        }
+    }
+    for (k, &i) in chunks.remainder().iter().enumerate() {
+        acc[k] += v[at(i)].into();
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
+
 /// Compressed rows of both directions, for the two products.
 struct Csr {
     /// Ball `b` is `b_idx[b_off[b]..b_off[b + 1]]` (its points).
     b_off: Vec<u32>,
-    b_idx: Vec<u32>,
+    b_idx: Idx,
     /// Point `p` is `p_idx[p_off[p]..p_off[p + 1]]` (its balls).
     p_off: Vec<u32>,
-    p_idx: Vec<u32>,
+    p_idx: Idx,
     parallel: bool,
+}
+
+/// CSR offsets of rows of the given lengths.
+fn offsets(lens: impl Iterator<Item = usize>) -> Vec<u32> {
+    let mut off = vec![0u32];
+    let mut at = 0u32;
+    for l in lens {
+        at += l as u32;
+        off.push(at);
+    }
+    off
 }
 
 impl Csr {
     fn new(s: &Sub) -> Csr {
-        let mut c = Csr {
-            b_off: vec![0],
-            b_idx: Vec::with_capacity(s.nnz()),
-            p_off: vec![0],
-            p_idx: Vec::with_capacity(s.nnz()),
+        Csr {
+            b_off: offsets((0..s.nb()).map(|b| s.ball_len(b))),
+            b_idx: Idx::new(s, s.nb(), |b| s.ball(b).to_vec(), s.np()),
+            p_off: offsets((0..s.np()).map(|p| s.point_len(p))),
+            p_idx: Idx::new(s, s.np(), |p| s.point(p).to_vec(), s.nb()),
             parallel: s.nnz() >= PARALLEL_NNZ,
-        };
-        for b in 0..s.nb() {
-            c.b_idx.extend_from_slice(s.ball(b));
-            c.b_off.push(c.b_idx.len() as u32);
         }
-        for p in 0..s.np() {
-            c.p_idx.extend_from_slice(s.point(p));
-            c.p_off.push(c.p_idx.len() as u32);
+    }
+
+    /// The balls of point `p`.
+    fn point_balls(&self, p: usize) -> Vec<usize> {
+        let r = self.p_off[p] as usize..self.p_off[p + 1] as usize;
+        match &self.p_idx {
+            Idx::U16(i) => i[r].iter().map(|&k| k as usize).collect(),
+            Idx::U32(i) => i[r].iter().map(|&k| k as usize).collect(),
         }
-        c
+    }
+
+    /// The points of ball `b`.
+    fn ball_points(&self, b: usize) -> Vec<usize> {
+        let r = self.b_off[b] as usize..self.b_off[b + 1] as usize;
+        match &self.b_idx {
+            Idx::U16(i) => i[r].iter().map(|&k| k as usize).collect(),
+            Idx::U32(i) => i[r].iter().map(|&k| k as usize).collect(),
+        }
     }
 
     /// `out[r] = sum_{k in row r} v[k]` over the rows `off`/`idx`.
-    fn rows(off: &[u32], idx: &[u32], v: &[f64], out: &mut [f64], parallel: bool) {
+    fn rows<V: Copy + Into<f64> + Sync>(
+        off: &[u32],
+        idx: &Idx,
+        v: &[V],
+        out: &mut [f64],
+        parallel: bool,
+    ) {
         let row = |r: usize| -> f64 {
-            idx[off[r] as usize..off[r + 1] as usize]
-                .iter()
-                .map(|&k| v[k as usize])
-                .sum()
+            let e = off[r] as usize..off[r + 1] as usize;
+            match idx {
+                Idx::U16(i) => gather_sum(&i[e], v, |k| k as usize),
+                Idx::U32(i) => gather_sum(&i[e], v, |k| k as usize),
+            }
         };
         if parallel {
             out.par_chunks_mut(ROWS_PER_TASK)
@@ -159,6 +221,17 @@ impl Csr {
     fn coverage(&self, x: &[f64], out: &mut [f64]) {
         Csr::rows(&self.p_off, &self.p_idx, x, out, self.parallel)
     }
+
+    /// [`loads`](Self::loads) of `u` rounded to `f32` (the iteration's
+    /// products: half the memory of the vector read at random).
+    fn loads32(&self, u: &[f32], out: &mut [f64]) {
+        Csr::rows(&self.b_off, &self.b_idx, u, out, self.parallel)
+    }
+
+    /// [`coverage`](Self::coverage) of `x` rounded to `f32`.
+    fn coverage32(&self, x: &[f32], out: &mut [f64]) {
+        Csr::rows(&self.p_off, &self.p_idx, x, out, self.parallel)
+    }
 }
 
 /// `L(u)` from the loads of `u` (sequential sums, ball order).
@@ -172,12 +245,43 @@ fn lagrangian(u: &[f64], loads: &[f64]) -> f64 {
     l
 }
 
-/// A primal-dual pair and what its KKT error needs.
+/// `sum_b x'_b` for a feasible `x' >= x` made from `x` (in `[0,1]`, not
+/// necessarily feasible): in point order, each point covered less than 1
+/// raises its ball of largest `x` (ties: lowest index) by its deficit,
+/// capped at 1 (a ball at 1 covers the point). An upper bound on the LP
+/// optimum.
+fn primal_repair(csr: &Csr, x: &[f64], cov: &mut [f64]) -> f64 {
+    let mut x = x.to_vec();
+    csr.coverage(&x, cov);
+    for p in 0..cov.len() {
+        let d = 1.0 - cov[p];
+        if d <= 0.0 {
+            continue;
+        }
+        let balls = csr.point_balls(p);
+        let mut best = balls[0];
+        for &b in &balls {
+            if x[b] > x[best] {
+                best = b;
+            }
+        }
+        let old = x[best];
+        let new = (old + d).min(1.0);
+        x[best] = new;
+        cov[p] = cov[p].max(1.0);
+        for q in csr.ball_points(best) {
+            if q != p {
+                cov[q] += new - old;
+            }
+        }
+    }
+    x.iter().sum()
+}
+
+/// The KKT error of a primal-dual pair and its dual objective.
 struct Eval {
     kkt: f64,
     dual: f64,
-    primal: f64,
-    feasible: bool,
 }
 
 /// The KKT error of `(x, u)` in the scaled norms (see the module
@@ -196,35 +300,31 @@ fn evaluate(
     csr.coverage(x, cov);
     csr.loads(u, loads);
     let mut res = 0.0;
-    let mut feasible = true;
     for p in 0..cov.len() {
         let r = 1.0 - cov[p];
         if r > 0.0 {
             res += r * r * inv_deg[p];
-            if r > FEASIBLE_SLACK {
-                feasible = false;
-            }
         }
     }
     let dual = lagrangian(u, loads);
-    let primal: f64 = x.iter().sum();
-    let gap = primal - dual;
+    let gap = x.iter().sum::<f64>() - dual;
     Eval {
         kkt: (omega * res + gap * gap).sqrt(),
         dual,
-        primal,
-        feasible,
     }
 }
 
 /// The restarted-PDHG LP bound of `s` (before rounding), with at most
 /// `iters` iterations, started from `x` = the balls `start` (local
 /// indices, typically the cover's) and `u` = the shares. `ub` is a known
-/// cover size: the iteration stops once the bound rounds up to it.
+/// cover size: the iteration stops once the bound rounds up to it (with
+/// `ceil_bound(_, tol)`, as the caller rounds), or to the rounded-up
+/// objective of a feasible primal repair.
 pub(crate) fn pdlp_bound(
     s: &Sub,
     start: &[usize],
     ub: f64,
+    tol: f64,
     iters: usize,
     deadline: Deadline,
 ) -> PdlpOutcome {
@@ -245,7 +345,9 @@ pub(crate) fn pdlp_bound(
     let mut omega = (inv_len.iter().sum::<f64>() / inv_deg.iter().sum::<f64>()).sqrt();
     let (mut loads, mut cov) = (vec![0.0; nb], vec![0.0; np]);
     let (mut x_avg, mut u_avg) = (vec![0.0; nb], vec![0.0; np]);
-    let (mut x_new, mut xbar) = (vec![0.0; nb], vec![0.0; nb]);
+    let mut x_new = vec![0.0; nb];
+    // The vectors of the iteration's products, rounded to `f32`.
+    let (mut xbar32, mut u32) = (vec![0.0f32; nb], vec![0.0f32; np]);
     let (mut ev_loads, mut ev_cov) = (vec![0.0; nb], vec![0.0; np]);
     let mut best_u = u.clone();
     let first = evaluate(&csr, &x, &u, omega, &inv_deg, &mut ev_cov, &mut ev_loads);
@@ -254,10 +356,12 @@ pub(crate) fn pdlp_bound(
     let mut kkt_prev = f64::INFINITY;
     let (mut x_last, mut u_last) = (x.clone(), u.clone());
     let mut since_restart = 0usize;
-    let mut best_primal = f64::INFINITY;
+    let mut upper = f64::INFINITY;
+    let packed = Packed::new(s);
+    let mut scratch = vec![0.0; np];
     csr.loads(&u, &mut loads);
     for it in 0..iters {
-        if best > ub - 1.0 + 1e-9 {
+        if ceil_bound(best, tol) as f64 >= ub {
             break;
         }
         if it % 8 == 0 && deadline.passed() {
@@ -269,15 +373,16 @@ pub(crate) fn pdlp_bound(
         for b in 0..nb {
             let v = (x[b] - tau * inv_len[b] * (1.0 - loads[b])).clamp(0.0, 1.0);
             x_new[b] = v;
-            xbar[b] = 2.0 * v - x[b];
+            xbar32[b] = (2.0 * v - x[b]) as f32;
         }
         std::mem::swap(&mut x, &mut x_new);
         // Dual step: u <- max(0, u + sigma_p (1 - coverage_p(xbar))).
-        csr.coverage(&xbar, &mut cov);
+        csr.coverage32(&xbar32, &mut cov);
         for p in 0..np {
             u[p] = (u[p] + sigma * inv_deg[p] * (1.0 - cov[p])).max(0.0);
+            u32[p] = u[p] as f32;
         }
-        csr.loads(&u, &mut loads);
+        csr.loads32(&u32, &mut loads);
         since_restart += 1;
         let w = 1.0 / since_restart as f64;
         for b in 0..nb {
@@ -300,16 +405,26 @@ pub(crate) fn pdlp_bound(
             &mut ev_cov,
             &mut ev_loads,
         );
+        // The bound: both dual iterates, as they are and repaired; the
+        // upper bound: both primal iterates, repaired.
         for (e, v) in [(&cur, &u), (&avg, &u_avg)] {
             if e.dual > best {
                 best = e.dual;
                 best_u.copy_from_slice(v);
             }
-            if e.feasible {
-                best_primal = best_primal.min(e.primal);
+            scratch.copy_from_slice(v);
+            let r = dual_repair(s, &packed, &mut scratch);
+            if r > best {
+                best = r;
+                best_u.copy_from_slice(&scratch);
             }
         }
-        if best_primal - best <= STOP_REL_GAP * best.abs().max(1.0) {
+        for v in [&x, &x_avg] {
+            upper = upper.min(primal_repair(&csr, v, &mut ev_cov));
+        }
+        if ceil_bound(best, tol) as f64 >= (upper - UPPER_EPS).ceil() {
+            // No larger integer bound exists: the LP optimum is at most
+            // `upper`.
             out.converged = true;
             break;
         }
@@ -356,7 +471,6 @@ pub(crate) fn pdlp_bound(
     if last > best {
         best_u.copy_from_slice(&u);
     }
-    let packed = Packed::new(s);
     let mut xs = vec![false; nb];
     let direct = packed.value(&best_u, &mut xs);
     let repaired = dual_repair(s, &packed, &mut best_u);
@@ -396,8 +510,8 @@ mod tests {
     }
 
     /// The bound is at most the exact optimum and at most a known cover,
-    /// and within 0.1% of the interior-point LP bound (the LP optimum to
-    /// the solver's accuracy).
+    /// at most the interior-point LP bound (the LP optimum to the solver's
+    /// accuracy), and rounds up to the same integer.
     #[test]
     fn pdlp_bound_is_valid_and_near_the_lp() {
         for (i, inst) in instances().iter().enumerate() {
@@ -406,7 +520,7 @@ mod tests {
             let start: Vec<usize> = cover.iter().map(|&b| b as usize).collect();
             let exact = solve_exact(inst, &CoverSettings::default());
             assert!(exact.proven, "instance {i}");
-            let o = pdlp_bound(&s, &start, f64::INFINITY, 20_000, Deadline::none());
+            let o = pdlp_bound(&s, &start, f64::INFINITY, 1e-6, 20_000, Deadline::none());
             assert!(o.bound <= exact.count as f64 + 1e-9, "instance {i}: {o:?}");
             assert!(o.bound <= cover.len() as f64 + 1e-9, "instance {i}");
             let lp = ipm_bound(&s, &start, Deadline::none(), 1e-7).unwrap();
@@ -414,8 +528,10 @@ mod tests {
                 o.bound <= lp + 1e-5 * (1.0 + lp),
                 "instance {i}: {o:?} lp {lp}"
             );
-            assert!(
-                o.bound >= lp - 1e-3 * (1.0 + lp),
+            // It may stop early, once no larger integer bound exists.
+            assert_eq!(
+                ceil_bound(o.bound, 1e-6),
+                ceil_bound(lp, 1e-6),
                 "instance {i}: {o:?} lp {lp}"
             );
         }
@@ -427,8 +543,8 @@ mod tests {
         let inst = &instances()[3];
         let s = Sub::from_instance(inst);
         let start: Vec<usize> = greedy_sub(&s).iter().map(|&b| b as usize).collect();
-        let a = pdlp_bound(&s, &start, f64::INFINITY, 500, Deadline::none());
-        let b = pdlp_bound(&s, &start, f64::INFINITY, 500, Deadline::none());
+        let a = pdlp_bound(&s, &start, f64::INFINITY, 1e-6, 500, Deadline::none());
+        let b = pdlp_bound(&s, &start, f64::INFINITY, 1e-6, 500, Deadline::none());
         assert_eq!(a.bound.to_bits(), b.bound.to_bits());
         assert_eq!(a.iterations, b.iterations);
     }
