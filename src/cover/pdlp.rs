@@ -1,15 +1,16 @@
 //! A first-order LP bound for components too large for the interior-point
-//! solve: restarted primal-dual hybrid gradient (PDHG) in the manner of
-//! PDLP (Applegate et al., 2021), with diagonal preconditioning, adaptive
-//! restarts and primal-weight updates.
+//! solve: restarted primal-dual hybrid gradient (PDHG) with diagonal
+//! preconditioning, adaptive restarts and primal-weight updates as in PDLP
+//! (Applegate et al., 2021), iterated in the reflected Halpern form of
+//! r2HPDHG (Lu and Yang, 2024).
 //!
 //! Why: the interior-point bound ([`ipm_bound`](super::ipm::ipm_bound))
 //! factorises a matrix that grows with the component and does not finish
-//! on the shared meshes' large components (about a million nonzeros); the
+//! on the shared meshes' large components (0.5 to 1 million nonzeros); the
 //! subgradient ascent of the bounds module stalls 3-4% below the LP. PDHG
 //! only multiplies by the matrix and its transpose, so an iteration costs
 //! two passes over the nonzeros, and with restarts it converges linearly
-//! on LPs, to the 0.05% that the bound needs.
+//! on LPs, to the 0.05% that the bound needs in a few thousand iterations.
 //!
 //! The LP is `min sum_b x_b` subject to `sum_{b ∋ p} x_b >= 1` for every
 //! point and `0 <= x <= 1`, with multipliers `u >= 0` of the point rows.
@@ -29,11 +30,16 @@
 //! balances the primal and dual steps and is updated at every restart from
 //! the distances the iterates moved, as in PDLP.
 //!
-//! Restarts (PDLP's KKT-based scheme): the iterates and their average since
-//! the last restart are compared every [`CHECK_EVERY`] iterations by their
-//! KKT error; the better one becomes the restart candidate, and the method
-//! restarts from it when the error has fallen enough since the last
-//! restart, or stopped falling, or the restart is long overdue.
+//! Iteration: with `T` one PDHG step (projected: `x` in the box, `u >=
+//! 0`), `z <- a ((1 + r) T(z) - r z) + (1 - a) z0`, `a = (k + 1) / (k +
+//! 2)` after `k` steps since the last restart `z0` ([`REFLECTION`] `r`).
+//! Every [`CHECK_EVERY`] iterations `T(z)` is evaluated: its KKT error
+//! (primal residual and gap), its dual bound as it is and repaired, and
+//! the objective of a feasible repair of its primal (an upper bound on the
+//! LP, so the iteration stops once the rounded bound reaches its rounding
+//! up: no larger integer bound exists). The method restarts from `T(z)`
+//! when the KKT error has fallen enough since the last restart, or
+//! stopped falling, or the restart is long overdue (PDLP's criteria).
 //!
 //! Deterministic: every product sums its row in a fixed order (each row on
 //! one thread, whatever the number of threads), and every reduction is
@@ -54,8 +60,9 @@ use super::sub::Sub;
 /// The step-size factor: the steps are `eta` times the largest that the
 /// theory allows (the scaled matrix has norm 1).
 const ETA: f64 = 0.99;
-/// The KKT errors are evaluated, and a restart considered, every this many
-/// iterations (two extra products each time).
+/// The KKT error and the bound are evaluated, and a restart considered,
+/// every this many iterations (about seven extra passes over the nonzeros
+/// each time).
 const CHECK_EVERY: usize = 64;
 /// Restart when the candidate's KKT error is at most this fraction of the
 /// error at the last restart (PDLP's sufficient decay).
@@ -66,6 +73,11 @@ const RESTART_NECESSARY: f64 = 0.8;
 /// ... or when the iterations since the last restart exceed this fraction
 /// of all the iterations so far (PDLP's artificial restart).
 const RESTART_ARTIFICIAL: f64 = 0.36;
+/// The reflection of the Halpern iteration: `z <- a ((1 + r) T(z) - r z) +
+/// (1 - a) z0` with `r` this (1: fully reflected, about half the
+/// iterations of the plain `r = 0` and of PDLP's averaging on the shared
+/// meshes' components).
+const REFLECTION: f64 = 1.0;
 /// Smoothing of the primal weight at a restart: `log omega <- theta log
 /// (du / dx) + (1 - theta) log omega` (PDLP's 0.5).
 const PRIMAL_WEIGHT_SMOOTHING: f64 = 0.5;
@@ -336,16 +348,18 @@ pub(crate) fn pdlp_bound(
     let csr = Csr::new(s);
     let inv_len: Vec<f64> = (0..nb).map(|b| 1.0 / s.ball_len(b) as f64).collect();
     let inv_deg: Vec<f64> = (0..np).map(|p| 1.0 / s.point_len(p) as f64).collect();
+    // The iterate z = (x, u), its PDHG step T(z) = (xt, ut), and the
+    // anchor z0 = (x0, u0) of the Halpern iteration (the last restart).
     let mut x = vec![0.0; nb];
     for &b in start {
         x[b] = 1.0;
     }
     let mut u = shares(s);
+    let (mut xt, mut ut) = (x.clone(), u.clone());
+    let (mut x0, mut u0) = (x.clone(), u.clone());
     // Initial primal weight: ||c|| / ||b|| in the scaled space (PDLP).
     let mut omega = (inv_len.iter().sum::<f64>() / inv_deg.iter().sum::<f64>()).sqrt();
     let (mut loads, mut cov) = (vec![0.0; nb], vec![0.0; np]);
-    let (mut x_avg, mut u_avg) = (vec![0.0; nb], vec![0.0; np]);
-    let mut x_new = vec![0.0; nb];
     // The vectors of the iteration's products, rounded to `f32`.
     let (mut xbar32, mut u32) = (vec![0.0f32; nb], vec![0.0f32; np]);
     let (mut ev_loads, mut ev_cov) = (vec![0.0; nb], vec![0.0; np]);
@@ -354,7 +368,6 @@ pub(crate) fn pdlp_bound(
     let mut best = first.dual;
     let mut kkt_restart = first.kkt;
     let mut kkt_prev = f64::INFINITY;
-    let (mut x_last, mut u_last) = (x.clone(), u.clone());
     let mut since_restart = 0usize;
     let mut upper = f64::INFINITY;
     let packed = Packed::new(s);
@@ -367,110 +380,85 @@ pub(crate) fn pdlp_bound(
         if it % 8 == 0 && deadline.passed() {
             break;
         }
-        let tau = ETA / omega;
-        let sigma = ETA * omega;
-        // Primal step: x <- clamp(x - tau_b (1 - load_b)).
+        let (tau, sigma) = (ETA / omega, ETA * omega);
+        // T(z), primal: xt = clamp(x - tau_b (1 - load_b)), extrapolated
+        // to 2 xt - x for the dual step.
         for b in 0..nb {
-            let v = (x[b] - tau * inv_len[b] * (1.0 - loads[b])).clamp(0.0, 1.0);
-            x_new[b] = v;
-            xbar32[b] = (2.0 * v - x[b]) as f32;
+            xt[b] = (x[b] - tau * inv_len[b] * (1.0 - loads[b])).clamp(0.0, 1.0);
+            xbar32[b] = (2.0 * xt[b] - x[b]) as f32;
         }
-        std::mem::swap(&mut x, &mut x_new);
-        // Dual step: u <- max(0, u + sigma_p (1 - coverage_p(xbar))).
+        // T(z), dual: ut = max(0, u + sigma_p (1 - coverage_p(2 xt - x))).
         csr.coverage32(&xbar32, &mut cov);
+        // Reflected Halpern: z <- a ((1 + r) T(z) - r z) + (1 - a) z0.
+        let k = since_restart as f64;
+        let (a, r) = ((k + 1.0) / (k + 2.0), REFLECTION);
+        for b in 0..nb {
+            x[b] = a * ((1.0 + r) * xt[b] - r * x[b]) + (1.0 - a) * x0[b];
+        }
         for p in 0..np {
-            u[p] = (u[p] + sigma * inv_deg[p] * (1.0 - cov[p])).max(0.0);
+            ut[p] = (u[p] + sigma * inv_deg[p] * (1.0 - cov[p])).max(0.0);
+            u[p] = a * ((1.0 + r) * ut[p] - r * u[p]) + (1.0 - a) * u0[p];
             u32[p] = u[p] as f32;
         }
         csr.loads32(&u32, &mut loads);
         since_restart += 1;
-        let w = 1.0 / since_restart as f64;
-        for b in 0..nb {
-            x_avg[b] += (x[b] - x_avg[b]) * w;
-        }
-        for p in 0..np {
-            u_avg[p] += (u[p] - u_avg[p]) * w;
-        }
         out.iterations = it + 1;
         if (it + 1) % CHECK_EVERY != 0 {
             continue;
         }
-        let cur = evaluate(&csr, &x, &u, omega, &inv_deg, &mut ev_cov, &mut ev_loads);
-        let avg = evaluate(
-            &csr,
-            &x_avg,
-            &u_avg,
-            omega,
-            &inv_deg,
-            &mut ev_cov,
-            &mut ev_loads,
-        );
-        // The bound: both dual iterates, as they are and repaired; the
-        // upper bound: both primal iterates, repaired.
-        for (e, v) in [(&cur, &u), (&avg, &u_avg)] {
-            if e.dual > best {
-                best = e.dual;
-                best_u.copy_from_slice(v);
-            }
-            scratch.copy_from_slice(v);
-            let r = dual_repair(s, &packed, &mut scratch);
-            if r > best {
-                best = r;
-                best_u.copy_from_slice(&scratch);
-            }
+        // T(z) is a projected pair (x in the box, u >= 0): its dual value,
+        // as it is and repaired, is a bound; its primal repair an upper
+        // bound.
+        let e = evaluate(&csr, &xt, &ut, omega, &inv_deg, &mut ev_cov, &mut ev_loads);
+        if e.dual > best {
+            best = e.dual;
+            best_u.copy_from_slice(&ut);
         }
-        for v in [&x, &x_avg] {
-            upper = upper.min(primal_repair(&csr, v, &mut ev_cov));
+        scratch.copy_from_slice(&ut);
+        let repaired = dual_repair(s, &packed, &mut scratch);
+        if repaired > best {
+            best = repaired;
+            best_u.copy_from_slice(&scratch);
         }
+        upper = upper.min(primal_repair(&csr, &xt, &mut ev_cov));
         if ceil_bound(best, tol) as f64 >= (upper - UPPER_EPS).ceil() {
             // No larger integer bound exists: the LP optimum is at most
             // `upper`.
             out.converged = true;
             break;
         }
-        let use_avg = avg.kkt < cur.kkt;
-        let kkt_cand = if use_avg { avg.kkt } else { cur.kkt };
-        let restart = kkt_cand <= RESTART_SUFFICIENT * kkt_restart
-            || (kkt_cand <= RESTART_NECESSARY * kkt_restart && kkt_cand > kkt_prev)
+        let restart = e.kkt <= RESTART_SUFFICIENT * kkt_restart
+            || (e.kkt <= RESTART_NECESSARY * kkt_restart && e.kkt > kkt_prev)
             || since_restart as f64 >= RESTART_ARTIFICIAL * (it + 1) as f64;
-        kkt_prev = kkt_cand;
+        kkt_prev = e.kkt;
         if !restart {
             continue;
         }
-        if use_avg {
-            x.copy_from_slice(&x_avg);
-            u.copy_from_slice(&u_avg);
-        }
-        // Primal weight from the scaled distances moved since the last
-        // restart.
+        // Restart from T(z); the primal weight from the scaled distances
+        // moved since the last restart.
         let dx: f64 = (0..nb)
-            .map(|b| (x[b] - x_last[b]).powi(2) / inv_len[b])
+            .map(|b| (xt[b] - x0[b]).powi(2) / inv_len[b])
             .sum::<f64>()
             .sqrt();
         let du: f64 = (0..np)
-            .map(|p| (u[p] - u_last[p]).powi(2) / inv_deg[p])
+            .map(|p| (ut[p] - u0[p]).powi(2) / inv_deg[p])
             .sum::<f64>()
             .sqrt();
         if dx > 1e-12 && du > 1e-12 {
             let t = PRIMAL_WEIGHT_SMOOTHING;
             omega = (t * (du / dx).ln() + (1.0 - t) * omega.ln()).exp();
         }
-        x_last.copy_from_slice(&x);
-        u_last.copy_from_slice(&u);
-        x_avg.copy_from_slice(&x);
-        u_avg.copy_from_slice(&u);
+        x.copy_from_slice(&xt);
+        u.copy_from_slice(&ut);
+        x0.copy_from_slice(&xt);
+        u0.copy_from_slice(&ut);
         since_restart = 0;
-        kkt_restart = kkt_cand;
+        kkt_restart = e.kkt;
         kkt_prev = f64::INFINITY;
         out.restarts += 1;
         csr.loads(&u, &mut loads);
     }
-    // The last iterate too, then the exact evaluations of the best.
-    csr.loads(&u, &mut loads);
-    let last = lagrangian(&u, &loads);
-    if last > best {
-        best_u.copy_from_slice(&u);
-    }
+    // The exact evaluations of the best multipliers.
     let mut xs = vec![false; nb];
     let direct = packed.value(&best_u, &mut xs);
     let repaired = dual_repair(s, &packed, &mut best_u);
