@@ -78,6 +78,18 @@ const RESTART_ARTIFICIAL: f64 = 0.36;
 /// iterations of the plain `r = 0` and of PDLP's averaging on the shared
 /// meshes' components).
 const REFLECTION: f64 = 1.0;
+/// Iterations per stall window: at the end of each, the bound's values at
+/// the last three window ends predict its limit (see
+/// [`extrapolated_gain`]), and the iteration stops when even
+/// [`STALL_SAFETY`] times the predicted further gain would not round the
+/// bound up to a larger integer. A heuristic: it only ends the iteration
+/// early, the bound stays that of the iterates so far.
+const STALL_WINDOW: usize = 512;
+/// The margin on the predicted further gain of the stall test (the
+/// prediction is low: on the shared meshes' components the bound still
+/// rose 3 to 5 times the predicted gain; the test stops there only
+/// because the LP itself rounds to the same integer).
+const STALL_SAFETY: f64 = 4.0;
 /// Smoothing of the primal weight at a restart: `log omega <- theta log
 /// (du / dx) + (1 - theta) log omega` (PDLP's 0.5).
 const PRIMAL_WEIGHT_SMOOTHING: f64 = 0.5;
@@ -257,6 +269,22 @@ fn lagrangian(u: &[f64], loads: &[f64]) -> f64 {
     l
 }
 
+/// The further gain of the bound that its last three window values
+/// predict, when their gains shrink (Aitken's extrapolation of a geometric
+/// sequence: gains `d1`, `d2 = q d1` leave `d2 q / (1 - q)`); `None` when
+/// there are fewer than three values or the gains do not shrink.
+fn extrapolated_gain(window: &[f64]) -> Option<f64> {
+    let [b0, b1, b2] = window.get(window.len().checked_sub(3)?..)? else {
+        return None;
+    };
+    let (d1, d2) = (b1 - b0, b2 - b1);
+    if !(d1 > 0.0 && d2 >= 0.0 && d2 < d1) {
+        return None;
+    }
+    let q = d2 / d1;
+    Some(d2 * q / (1.0 - q))
+}
+
 /// `sum_b x'_b` for a feasible `x' >= x` made from `x` (in `[0,1]`, not
 /// necessarily feasible): in point order, each point covered less than 1
 /// raises its ball of largest `x` (ties: lowest index) by its deficit,
@@ -372,6 +400,8 @@ pub(crate) fn pdlp_bound(
     let mut upper = f64::INFINITY;
     let packed = Packed::new(s);
     let mut scratch = vec![0.0; np];
+    // The best bound at the end of every stall window.
+    let mut window: Vec<f64> = Vec::new();
     csr.loads(&u, &mut loads);
     for it in 0..iters {
         if ceil_bound(best, tol) as f64 >= ub {
@@ -426,6 +456,14 @@ pub(crate) fn pdlp_bound(
             // `upper`.
             out.converged = true;
             break;
+        }
+        if (it + 1) % STALL_WINDOW == 0 {
+            window.push(best);
+            if let Some(gain) = extrapolated_gain(&window) {
+                if ceil_bound(best + STALL_SAFETY * gain, tol) <= ceil_bound(best, tol) {
+                    break;
+                }
+            }
         }
         let restart = e.kkt <= RESTART_SUFFICIENT * kkt_restart
             || (e.kkt <= RESTART_NECESSARY * kkt_restart && e.kkt > kkt_prev)
@@ -523,6 +561,18 @@ mod tests {
                 "instance {i}: {o:?} lp {lp}"
             );
         }
+    }
+
+    /// The stall test's extrapolation: a geometric sequence's remaining
+    /// gain, nothing without three values or with gains that do not
+    /// shrink.
+    #[test]
+    fn extrapolation_of_shrinking_gains() {
+        let g = extrapolated_gain(&[0.0, 4.0, 6.0]).unwrap();
+        assert!((g - 2.0).abs() < 1e-12, "{g}");
+        assert_eq!(extrapolated_gain(&[1.0, 2.0]), None);
+        assert_eq!(extrapolated_gain(&[0.0, 1.0, 3.0]), None);
+        assert_eq!(extrapolated_gain(&[0.0, 0.0, 0.0]), None);
     }
 
     /// A fixed iteration count gives the same bound bit for bit.
