@@ -278,6 +278,47 @@ fn anytime_on_geometric_instances() {
     }
 }
 
+/// The first-order LP bound (forced onto small instances by
+/// `ipm_max_nonzeros = 0`), in the anytime mode and in the default run:
+/// the bounds stay at most the exact optimum and the runs are
+/// deterministic with a node budget.
+#[test]
+fn first_order_bound_is_valid() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2121);
+    let mut solves = 0;
+    for i in 0..cases().min(16) {
+        let g = random_geometric(&mut rng, 120, 400, i % 2 == 1);
+        let inst = incidence(&g.points, &g.balls, g.eps, &g.generators).unwrap();
+        let exact = solve_exact(&inst, &CoverSettings::default());
+        if !exact.proven {
+            continue;
+        }
+        let what = format!("geometric case {i}");
+        let base = CoverSettings {
+            exact_max_balls: 8,
+            ipm_max_nonzeros: 0,
+            small_search_node_budget: 0,
+            pdlp_default_iterations: 256,
+            ..CoverSettings::default()
+        };
+        let anytime = CoverSettings {
+            anytime: true,
+            anytime_node_budget: 2000,
+            ..base.clone()
+        };
+        for s in [&base, &anytime] {
+            let a = solve(&inst, s);
+            check_result(&inst, &a, exact.count, &what);
+            let b = solve(&inst, s);
+            assert_eq!(a.chosen, b.chosen, "{what}: not deterministic");
+            assert_eq!(a.lower_bound, b.lower_bound, "{what}");
+            assert_eq!(a.stats.ipm_solves, 0, "{what}");
+            solves += a.stats.pdlp_solves;
+        }
+    }
+    assert!(solves > 0, "the first-order bound never ran");
+}
+
 /// The default small-instance search (`small_search_*`): it runs only
 /// within both size limits and with a node budget, reports nothing, is
 /// deterministic, and never gives more balls or a lower bound than the

@@ -643,8 +643,18 @@ pub fn solve_with_progress(
                 || run.solve_large(c.clone(), *tried),
                 || {
                     let t = Instant::now();
-                    let ub = greedy_sub(c).len() as f64;
-                    let l = lagrangian_bound(c, ub, settings.lp_max_iterations, lp_deadline);
+                    let greedy = greedy_sub(c);
+                    let ub = greedy.len() as f64;
+                    let pdlp_iters = settings.pdlp_default_iterations;
+                    let l = if c.nnz() > settings.ipm_max_nonzeros && pdlp_iters > 0 {
+                        // Large: a few PDHG iterations, about the ascent's
+                        // cost and a tighter bound.
+                        let start: Vec<usize> = greedy.iter().map(|&b| b as usize).collect();
+                        let tol = settings.bound_tolerance;
+                        pdlp_bound(c, &start, ub, tol, pdlp_iters, lp_deadline).bound
+                    } else {
+                        lagrangian_bound(c, ub, settings.lp_max_iterations, lp_deadline)
+                    };
                     (l, t.elapsed())
                 },
             );

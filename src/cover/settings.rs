@@ -146,6 +146,18 @@ pub struct CoverSettings {
     /// Default 20000.
     #[serde(default = "default_pdlp_max_iterations")]
     pub pdlp_max_iterations: usize,
+    /// Without the anytime mode, the LP bound of a component above
+    /// [`ipm_max_nonzeros`](Self::ipm_max_nonzeros) is this many
+    /// iterations of the same first-order method instead of the
+    /// subgradient ascent (0: the ascent), computed on the other core
+    /// while the hybrid solves the component, as the ascent is, and
+    /// within [`lp_time_limit_s`](Self::lp_time_limit_s). Off by default
+    /// because it is not free: on the optimum bench's bunny 1% and dragon
+    /// 1% rows, 256 iterations raised the default run's bound from 269 to
+    /// 275 and from 403 to 414, but the run took up to 0.2 s longer (a
+    /// shared machine, noisy). Any value is valid. Default 0.
+    #[serde(default = "default_pdlp_default_iterations")]
+    pub pdlp_default_iterations: usize,
     /// Relative margin taken off the interior-point duals before they are
     /// evaluated as a Lagrangian bound: `u <- u (1 - margin)`, so duals a
     /// hair infeasible in the solver's own accuracy become feasible (the
@@ -221,6 +233,10 @@ fn default_ipm_max_nonzeros() -> usize {
 
 fn default_pdlp_max_iterations() -> usize {
     20_000
+}
+
+fn default_pdlp_default_iterations() -> usize {
+    0
 }
 
 fn default_ipm_dual_margin() -> f64 {
@@ -344,6 +360,7 @@ impl Default for CoverSettings {
             ipm_max_nonzeros: default_ipm_max_nonzeros(),
             ipm_dual_margin: default_ipm_dual_margin(),
             pdlp_max_iterations: default_pdlp_max_iterations(),
+            pdlp_default_iterations: default_pdlp_default_iterations(),
             ipm_time_share: default_ipm_time_share(),
             small_search_max_nonzeros: default_small_search_max_nonzeros(),
             small_search_max_balls: default_small_search_max_balls(),
@@ -397,8 +414,8 @@ impl CoverSettings {
         if !(self.ipm_dual_margin.is_finite() && (0.0..0.5).contains(&self.ipm_dual_margin)) {
             return err("ipm_dual_margin", "must be in [0, 0.5)");
         }
-        // `anytime_node_budget`, `ipm_max_nonzeros`, `pdlp_max_iterations`
-        // and the `small_search_*` limits are valid at any value (0 turns
+        // `anytime_node_budget`, `ipm_max_nonzeros`, `pdlp_max_iterations`,
+        // `pdlp_default_iterations` and the `small_search_*` limits are valid at any value (0 turns
         // the budget off, the search off, the interior-point bound off, or
         // leaves the first-order bound at its start).
         if !(self.bound_tolerance.is_finite() && (0.0..0.5).contains(&self.bound_tolerance)) {
