@@ -104,7 +104,8 @@ pub struct CoverSettings {
     /// The anytime mode (the CLI's `--time-limit` turns it on): after the
     /// hybrid, spend what is left of [`time_limit_s`](Self::time_limit_s)
     /// on a near-exact LP bound of each large component (an interior-point
-    /// solve whose duals are verified as a Lagrangian bound) and on
+    /// solve, or above [`ipm_max_nonzeros`](Self::ipm_max_nonzeros) a
+    /// first-order one, whose duals are verified as a Lagrangian bound) and on
     /// large-neighbourhood search (free the chosen balls of a region,
     /// re-solve it exactly), reporting each improvement through the
     /// progress hook ([`set_progress_hook`](super::set_progress_hook)).
