@@ -1128,6 +1128,7 @@ fn a_large_component_takes_its_greedy_picks_in_batches() {
     for batch_min_balls in [0, usize::MAX] {
         let s = CoverSettings {
             batch_min_balls,
+            batch_min_cover: 0,
             ..CoverSettings::default()
         };
         let r = solve(&inst, &s);

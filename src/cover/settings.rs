@@ -88,6 +88,15 @@ pub struct CoverSettings {
     /// any value (`usize::MAX`: never). Default 20000.
     #[serde(default = "default_batch_min_balls")]
     pub batch_min_balls: usize,
+    /// Batches are taken only on a component that needs at least this
+    /// many balls by its points over its largest ball's (each ball holds
+    /// at most that many): few picks cost little one at a time, while a
+    /// batch of few disjoint large balls costs as much as one pick and
+    /// takes fewer (on the scale bench's million-vertex bunny at 3%, whose
+    /// 100 balls each hold thousands of points, batches doubled the
+    /// cover's time). Any value is valid. Default 1000.
+    #[serde(default = "default_batch_min_cover")]
+    pub batch_min_cover: usize,
     /// The band of a batch (see
     /// [`batch_min_balls`](Self::batch_min_balls)): a pick may hold this
     /// fraction fewer points than the most. In `[0, 1)`. Default 0.5: on
@@ -269,6 +278,10 @@ fn default_batch_min_balls() -> usize {
     20_000
 }
 
+fn default_batch_min_cover() -> usize {
+    1000
+}
+
 fn default_batch_band() -> f64 {
     0.5
 }
@@ -378,6 +391,7 @@ impl Default for CoverSettings {
             remove_redundant: true,
             swap_rounds: default_swap_rounds(),
             batch_min_balls: default_batch_min_balls(),
+            batch_min_cover: default_batch_min_cover(),
             batch_band: default_batch_band(),
             pick_rule: PickRule::Greedy,
             pick_lp_iterations: 30,
