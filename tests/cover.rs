@@ -1053,6 +1053,23 @@ fn incidence_on_a_mesh_matches_the_plain_construction() {
     assert!(inst == plain);
 }
 
+/// The 3x3 windows of an `m` x `m` torus of points, one ball per point
+/// (no reduction applies; with `m` a multiple of 3 the optimum is `m²/9`).
+fn torus_windows(m: usize) -> Instance {
+    let id = |i: usize, j: usize| ((i % m) * m + (j % m)) as u32;
+    let lists: Vec<Vec<u32>> = (0..m * m)
+        .map(|b| {
+            let (i, j) = (b / m, b % m);
+            let mut l: Vec<u32> = (0..9)
+                .map(|k| id(i + m - 1 + k / 3, j + m - 1 + k % 3))
+                .collect();
+            l.sort_unstable();
+            l
+        })
+        .collect();
+    Instance::from_ball_lists(m * m, &lists).unwrap()
+}
+
 /// Regression (the scale bench: a million-point bunny at 0.00001% ran past
 /// five minutes with the default 60 s limit): past the time limit, the
 /// hybrid finished its large components pick by pick, each pick copying,
@@ -1066,18 +1083,7 @@ fn incidence_on_a_mesh_matches_the_plain_construction() {
 #[test]
 fn a_time_limit_finishes_a_large_component_with_the_plain_greedy() {
     let m = 150usize;
-    let id = |i: usize, j: usize| ((i % m) * m + (j % m)) as u32;
-    let lists: Vec<Vec<u32>> = (0..m * m)
-        .map(|b| {
-            let (i, j) = (b / m, b % m);
-            let mut l: Vec<u32> = (0..9)
-                .map(|k| id(i + m - 1 + k / 3, j + m - 1 + k % 3))
-                .collect();
-            l.sort_unstable();
-            l
-        })
-        .collect();
-    let inst = Instance::from_ball_lists(m * m, &lists).unwrap();
+    let inst = torus_windows(m);
     let opt = m * m / 9;
     for limit in [0.0, 0.02] {
         let s = CoverSettings {
@@ -1112,18 +1118,7 @@ fn a_time_limit_finishes_a_large_component_with_the_plain_greedy() {
 #[test]
 fn a_large_component_takes_its_greedy_picks_in_batches() {
     let m = 90usize;
-    let id = |i: usize, j: usize| ((i % m) * m + (j % m)) as u32;
-    let lists: Vec<Vec<u32>> = (0..m * m)
-        .map(|b| {
-            let (i, j) = (b / m, b % m);
-            let mut l: Vec<u32> = (0..9)
-                .map(|k| id(i + m - 1 + k / 3, j + m - 1 + k % 3))
-                .collect();
-            l.sort_unstable();
-            l
-        })
-        .collect();
-    let inst = Instance::from_ball_lists(m * m, &lists).unwrap();
+    let inst = torus_windows(m);
     let opt = m * m / 9;
     for batch_min_balls in [0, usize::MAX] {
         let s = CoverSettings {

@@ -94,7 +94,9 @@ pub struct CoverSettings {
     /// batch of few disjoint large balls costs as much as one pick and
     /// takes fewer (on the scale bench's million-vertex bunny at 3%, whose
     /// 100 balls each hold thousands of points, batches doubled the
-    /// cover's time). Any value is valid. Default 1000.
+    /// cover's time; there the component needs about 12 by this count,
+    /// and at 0.1%, where batches pay, about 400). Any value is valid.
+    /// Default 100.
     #[serde(default = "default_batch_min_cover")]
     pub batch_min_cover: usize,
     /// The band of a batch (see
@@ -279,7 +281,7 @@ fn default_batch_min_balls() -> usize {
 }
 
 fn default_batch_min_cover() -> usize {
-    1000
+    100
 }
 
 fn default_batch_band() -> f64 {

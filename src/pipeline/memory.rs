@@ -28,9 +28,10 @@ pub const BYTES_PER_NONZERO: f64 = 24.0;
 /// Bytes of peak memory per point beyond the estimate's moment, whatever
 /// the nonzeros: the final check and the metrics on the mesh as given
 /// (the inside oracle over its triangles, the ball grids, about one ball
-/// per three points at the smallest offsets). On the scale bench at
-/// 0.00001%, where the nonzeros are few, the peak was 630 bytes per point
-/// above the estimate at a million points and 480 at half a million.
+/// per three points at the smallest offsets), on top of the peak before
+/// it. On the scale bench at 0.00001%, where the nonzeros are few, the
+/// peak was 620 bytes per point above the peak before the estimate at a
+/// million points (2.01 against 1.39 GB) and 480 at half a million.
 pub const BYTES_PER_POINT: f64 = 700.0;
 
 /// With `--cover surface` the triangle instance is built from the vertex
@@ -53,9 +54,8 @@ pub struct MemoryEstimate {
     pub resident_bytes: u64,
     /// The estimated peak: the resident memory plus
     /// [`BYTES_PER_NONZERO`] per nonzero (times
-    /// [`SURFACE_NONZERO_FACTOR`] for a surface cover) plus
-    /// [`BYTES_PER_POINT`] per point, or the peak so far if that is
-    /// larger.
+    /// [`SURFACE_NONZERO_FACTOR`] for a surface cover) or the peak so far
+    /// if that is larger, plus [`BYTES_PER_POINT`] per point.
     pub peak_bytes: u64,
     /// The limit it was checked against (`None`: no limit).
     pub limit_bytes: Option<u64>,
@@ -106,8 +106,10 @@ pub(crate) fn check(
         CoverTarget::Vertices => BYTES_PER_NONZERO,
         CoverTarget::Surface => BYTES_PER_NONZERO * SURFACE_NONZERO_FACTOR,
     };
+    // The final check runs on what is resident then, at most the larger
+    // of the peak so far and the cover's.
     let later = BYTES_PER_POINT * points.len() as f64;
-    let peak = |nnz: f64| ((rss as f64 + factor * nnz + later) as u64).max(hwm);
+    let peak = |nnz: f64| ((rss as f64 + factor * nnz).max(hwm as f64) + later) as u64;
     let nonzeros = estimate_nonzeros(&tree, &poles, eps, SAMPLE_BALLS);
     let limit = settings.limits.memory_limit.bytes();
     let estimate = MemoryEstimate {
