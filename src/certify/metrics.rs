@@ -16,8 +16,8 @@ pub struct MetricSettings {
     /// [`samples_per_vertex`](Self::samples_per_vertex). Default 200 000.
     pub surface_samples: usize,
     /// Sample directions on each ball's sphere for the protrusion. Default
-    /// 64, fewer when there are many balls: about as many in all as surface samples,
-    /// and at least [`MIN_SPHERE_SAMPLES`] per ball (so that the metrics
+    /// 64, fewer when there are many balls: about as many in all as
+    /// surface samples, and at least [`MIN_SPHERE_SAMPLES`] per ball (so that the metrics
     /// stay a small part of a run with tens of thousands of balls).
     pub sphere_samples: usize,
     /// Most sample points in the union's bounding box for the volume
@@ -33,8 +33,8 @@ pub struct MetricSettings {
     /// [`min_samples`](Self::min_samples) and the caps above. A run's cost
     /// grows with the vertices and the metrics' with the samples, so a
     /// fixed count would be most of a small mesh's run (the metrics are
-    /// to cost at most a tenth of it); the sampling error of a fraction
-    /// from `n` samples is at most `0.5 / sqrt(n)` (0.35% at the least,
+    /// to cost at most a tenth of it); the standard error of a fraction
+    /// sampled `n` times is at most `0.5 / sqrt(n)` (0.35% at the least,
     /// 20 000, the count `quality.py` uses). Default 2.
     #[serde(default = "default_samples_per_vertex")]
     pub samples_per_vertex: usize,
