@@ -1120,17 +1120,20 @@ fn a_large_component_takes_its_greedy_picks_in_batches() {
     let m = 90usize;
     let inst = torus_windows(m);
     let opt = m * m / 9;
-    for batch_min_balls in [0, usize::MAX] {
+    // The largest limits never batch (and do not overflow).
+    for (batch_min_balls, batch_min_cover, batched) in
+        [(0, 0, true), (usize::MAX, 0, false), (0, usize::MAX, false)]
+    {
         let s = CoverSettings {
             batch_min_balls,
-            batch_min_cover: 0,
+            batch_min_cover,
             ..CoverSettings::default()
         };
         let r = solve(&inst, &s);
-        let what = format!("torus {m}x{m}, batch_min_balls {batch_min_balls}");
+        let what = format!("torus {m}x{m}, batch limits {batch_min_balls} {batch_min_cover}");
         check_result(&inst, &r, opt, &what);
         assert_eq!(r.count, opt, "{what}");
-        assert_eq!(r.stats.batches > 0, batch_min_balls == 0, "{what}");
+        assert_eq!(r.stats.batches > 0, batched, "{what}");
         assert_eq!(solve(&inst, &s).chosen, r.chosen, "{what}");
     }
 }

@@ -516,7 +516,11 @@ impl Run<'_> {
             // ball's balls: batches pay when that is many.
             if self.settings.pick_rule == PickRule::Greedy
                 && c.nb() >= self.settings.batch_min_balls
-                && c.np() >= self.settings.batch_min_cover * c.ball_len(best_ball(&c))
+                && c.np()
+                    >= self
+                        .settings
+                        .batch_min_cover
+                        .saturating_mul(c.ball_len(best_ball(&c)))
             {
                 let batch = batch_picks(&c, self.settings.batch_band);
                 self.chosen.extend(batch.iter().map(|&b| c.balls[b]));
