@@ -90,6 +90,22 @@ struct Geo {
     eps: f64,
 }
 
+/// The geometric instances (120 points, 400 balls) of the first
+/// `cases().min(n)` draws from `seed` whose exact optimum is proven, with
+/// their draw number and optimum; draw `i` is patchy when `i % 2 ==
+/// patch_parity`.
+fn proven_geometric(seed: u64, n: usize, patch_parity: usize) -> Vec<(usize, Instance, usize)> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..cases().min(n))
+        .filter_map(|i| {
+            let g = random_geometric(&mut rng, 120, 400, i % 2 == patch_parity);
+            let inst = incidence(&g.points, &g.balls, g.eps, &g.generators).unwrap();
+            let exact = solve_exact(&inst, &CoverSettings::default());
+            exact.proven.then_some((i, inst, exact.count))
+        })
+        .collect()
+}
+
 fn random_geometric(rng: &mut ChaCha8Rng, m: usize, n: usize, patch: bool) -> Geo {
     let mut pts: Vec<Point3> = Vec::new();
     while pts.len() < n {
@@ -245,14 +261,7 @@ fn anytime_matches_exhaustive_random() {
 /// never above the default run's.
 #[test]
 fn anytime_on_geometric_instances() {
-    let mut rng = ChaCha8Rng::seed_from_u64(77);
-    for i in 0..cases().min(20) {
-        let g = random_geometric(&mut rng, 120, 400, i % 2 == 0);
-        let inst = incidence(&g.points, &g.balls, g.eps, &g.generators).unwrap();
-        let exact = solve_exact(&inst, &CoverSettings::default());
-        if !exact.proven {
-            continue;
-        }
+    for (i, inst, exact) in proven_geometric(77, 20, 0) {
         let what = format!("geometric case {i}");
         let s = CoverSettings {
             anytime: true,
@@ -260,7 +269,7 @@ fn anytime_on_geometric_instances() {
             exact_max_balls: 8,
             ..CoverSettings::default()
         };
-        let a = solve_anytime(&inst, &s, exact.count, &what);
+        let a = solve_anytime(&inst, &s, exact, &what);
         let d = solve(
             &inst,
             &CoverSettings {
@@ -284,15 +293,8 @@ fn anytime_on_geometric_instances() {
 /// deterministic with a node budget.
 #[test]
 fn first_order_bound_is_valid() {
-    let mut rng = ChaCha8Rng::seed_from_u64(2121);
     let mut solves = 0;
-    for i in 0..cases().min(16) {
-        let g = random_geometric(&mut rng, 120, 400, i % 2 == 1);
-        let inst = incidence(&g.points, &g.balls, g.eps, &g.generators).unwrap();
-        let exact = solve_exact(&inst, &CoverSettings::default());
-        if !exact.proven {
-            continue;
-        }
+    for (i, inst, exact) in proven_geometric(2121, 16, 1) {
         let what = format!("geometric case {i}");
         let base = CoverSettings {
             exact_max_balls: 8,
@@ -308,7 +310,7 @@ fn first_order_bound_is_valid() {
         };
         for s in [&base, &anytime] {
             let a = solve(&inst, s);
-            check_result(&inst, &a, exact.count, &what);
+            check_result(&inst, &a, exact, &what);
             let b = solve(&inst, s);
             assert_eq!(a.chosen, b.chosen, "{what}: not deterministic");
             assert_eq!(a.lower_bound, b.lower_bound, "{what}");
@@ -325,15 +327,8 @@ fn first_order_bound_is_valid() {
 /// hybrid alone; the bounds stay at most the exact optimum.
 #[test]
 fn small_search_follows_its_limits() {
-    let mut rng = ChaCha8Rng::seed_from_u64(2122);
     let mut searched = 0;
-    for i in 0..cases().min(20) {
-        let g = random_geometric(&mut rng, 120, 400, i % 2 == 1);
-        let inst = incidence(&g.points, &g.balls, g.eps, &g.generators).unwrap();
-        let exact = solve_exact(&inst, &CoverSettings::default());
-        if !exact.proven {
-            continue;
-        }
+    for (i, inst, exact) in proven_geometric(2122, 20, 1) {
         let what = format!("geometric case {i}");
         let on = CoverSettings {
             exact_max_balls: 8,
@@ -346,7 +341,7 @@ fn small_search_follows_its_limits() {
             0,
             "{what}: reports without --time-limit"
         );
-        check_result(&inst, &a, exact.count, &what);
+        check_result(&inst, &a, exact, &what);
         let b = solve(&inst, &on);
         assert_eq!(a.chosen, b.chosen, "{what}: not deterministic");
         assert_eq!(a.lower_bound, b.lower_bound, "{what}");
@@ -372,7 +367,7 @@ fn small_search_follows_its_limits() {
         ];
         for s in &off {
             let h = solve(&inst, s);
-            check_result(&inst, &h, exact.count, &what);
+            check_result(&inst, &h, exact, &what);
             if a.stats.reduced_balls > 0 {
                 assert_eq!(h.stats.lns_nodes, 0, "{what}: searched beyond the limits");
                 assert_eq!(h.stats.ipm_solves, 0, "{what}");

@@ -76,30 +76,14 @@ fn certified_protrusion_bounds_the_sampled_one() {
 /// one ball at its centre, inside it (radius 0.3) and around it (radius 1).
 #[test]
 fn named_metrics_match_closed_forms_on_a_cube() {
-    use ballcover::certify::inside::InsideRule;
-    use ballcover::certify::metrics::{quality, MetricSettings};
-    use ballcover::geom::Ball;
-    let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
-    let q = |radius: f64| {
-        let b = [Ball {
-            center: [0.5; 3],
-            radius,
-        }];
-        // The closed forms are checked to 0.01: the cube's 8 vertices
-        // would get the fewest samples, whose errors are about that.
-        let s = MetricSettings {
-            min_samples: 200_000,
-            ..MetricSettings::default()
-        };
-        quality(
-            &cube.positions,
-            &cube.triangles,
-            1.0,
-            &b,
-            &s,
-            InsideRule::Parity,
-        )
+    use ballcover::certify::metrics::MetricSettings;
+    // The closed forms are checked to 0.01: the cube's 8 vertices would
+    // get the fewest samples, whose errors are about that.
+    let s = MetricSettings {
+        min_samples: 200_000,
+        ..MetricSettings::default()
     };
+    let q = |radius: f64| unit_cube_quality([0.5; 3], radius, &s);
     let inner = q(0.3);
     assert_eq!(inner.surface_coverage, 0.0);
     assert_eq!(inner.protrusion_fraction, 0.0);
@@ -206,29 +190,29 @@ fn no_certified_protrusion_on_a_mesh_with_holes() {
     assert!(a.report.quality.unwrap().certified_protrusion.is_some());
 }
 
+/// The metrics of one ball against the unit cube (parity inside rule).
+fn unit_cube_quality(
+    center: [f64; 3],
+    radius: f64,
+    s: &ballcover::certify::metrics::MetricSettings,
+) -> ballcover::certify::metrics::Quality {
+    let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
+    let b = [ballcover::geom::Ball { center, radius }];
+    let parity = ballcover::certify::inside::InsideRule::Parity;
+    ballcover::certify::metrics::quality(&cube.positions, &cube.triangles, 1.0, &b, s, parity)
+}
+
 /// The default sampling follows the mesh (a cube has 8 vertices, so it
 /// gets the fewest samples), and the solid coverage is exactly 1 for a
 /// ball that holds the solid, and below 1 for one that leaves a corner
 /// bare, whatever the sampling error.
 #[test]
 fn solid_coverage_is_one_exactly_when_the_union_holds_the_solid() {
-    use ballcover::certify::inside::InsideRule;
-    use ballcover::certify::metrics::{quality, MetricSettings};
-    use ballcover::geom::Ball;
+    use ballcover::certify::metrics::MetricSettings;
     let cube = ballcover::shapes::cuboid([0.0; 3], [1.0; 3]);
     let s = MetricSettings::default();
     assert_eq!(s.samples(s.volume_samples, cube.positions.len()), 20_000);
-    let q = |center: [f64; 3], radius: f64| {
-        let b = [Ball { center, radius }];
-        quality(
-            &cube.positions,
-            &cube.triangles,
-            1.0,
-            &b,
-            &s,
-            InsideRule::Parity,
-        )
-    };
+    let q = |center: [f64; 3], radius: f64| unit_cube_quality(center, radius, &s);
     // Half the diagonal, 0.866, reaches the corners.
     assert_eq!(q([0.5; 3], 0.87).solid_coverage, 1.0);
     // Moved off the centre, it leaves the far corner's region bare.
