@@ -1,103 +1,64 @@
 """The GIL is released while ballcover computes: Python code runs beside a
-call, and two threads cover two meshes faster than two calls in a row."""
+call. The test times nothing: the GIL's rules make the held and the released
+cases differ in kind, not in degree, so load on the machine cannot flip it.
+The speed of two threads against two calls in a row is a benchmark
+(``python/bench/threads.py``)."""
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 import threading
 import time
+
+import pytest
 
 import ballcover
 from conftest import mesh_path
 
-MESH = "organic/bunny_closed_3485v.off"
+SMALL = "organic/bunny_closed_3485v.off"
+LARGE = "organic/dragon_closed_50000v.obj"
 
 
-def test_python_runs_while_a_cover_computes():
-    """The main thread keeps running Python code during a call made in
-    another thread: its longest pause is a small part of the call (were the
-    GIL held, it would be the whole call)."""
-    v, f = ballcover.load(mesh_path(MESH))
-    ballcover.cover(v, f, metrics=False)  # warm up
-    done = threading.Event()
+def calls():
+    """Each heavy entry point, as a call on arrays read once."""
+    v, f = ballcover.load(mesh_path(SMALL))
+    dv, df = ballcover.load(mesh_path(LARGE))
+    r = ballcover.cover(dv, df, offset="1%", metrics=False)
+    return {
+        "cover": lambda: ballcover.cover(v, f, metrics=False),
+        "check": lambda: ballcover.check(dv, df, self_intersections=True),
+        "verify": lambda: ballcover.verify(dv, df, r.centers, r.radii),
+    }
+
+
+CALLS = calls()
+
+
+@pytest.mark.parametrize("name", sorted(CALLS))
+def test_python_runs_while_a_call_computes(name):
+    """The main thread stamps the clock in a loop while another thread makes
+    the call. Were the GIL held through the call, no stamp could fall inside
+    it but for one switch interval (5 ms) at its start: a thread that holds
+    the GIL in native code never yields it, and the stamping loop cannot
+    run without it. Released, the loop runs all through the call. So the
+    middle half of the call must hold stamps."""
+    run = CALLS[name]
+    run()  # warm up
     spans = []
 
     def work():
-        t = time.perf_counter()
-        ballcover.cover(v, f, metrics=False)
-        spans.append(time.perf_counter() - t)
-        done.set()
+        t0 = time.perf_counter()
+        run()
+        spans.append((t0, time.perf_counter()))
 
     worker = threading.Thread(target=work)
-    ticks = 0
-    longest = 0.0
+    stamps = []
     worker.start()
-    last = time.perf_counter()
-    while not done.is_set():
-        ticks += 1
-        now = time.perf_counter()
-        longest = max(longest, now - last)
-        last = now
+    while worker.is_alive():
+        stamps.append(time.perf_counter())
     worker.join()
-    call = spans[0]
-    print(f"\ncall {call * 1e3:.0f} ms; main thread: {ticks} iterations, longest pause {longest * 1e3:.1f} ms")
-    assert ticks > 1000
-    assert longest < 0.5 * call, f"the main thread stalled {longest:.3f} s of a {call:.3f} s call"
-
-
-TIMING = r"""
-import hashlib, sys, threading, time
-import ballcover
-v, f = ballcover.load(sys.argv[1])
-threads = None if sys.argv[2] == "pool" else int(sys.argv[2])
-data = b"x" * (48 << 20)
-jobs = {
-    "ballcover": lambda: ballcover.cover(v, f, metrics=False, threads=threads),
-    # A reference that certainly runs in parallel when two cores are free
-    # (hashlib releases the GIL over large buffers).
-    "sha256": lambda: hashlib.sha256(data).digest(),
-}
-for name, run in jobs.items():
-    run()
-    best_seq = best_thr = float("inf")
-    for _ in range(3):
-        t = time.perf_counter(); run(); run(); best_seq = min(best_seq, time.perf_counter() - t)
-        ts = [threading.Thread(target=run) for _ in range(2)]
-        t = time.perf_counter()
-        for th in ts: th.start()
-        for th in ts: th.join()
-        best_thr = min(best_thr, time.perf_counter() - t)
-    print(name, best_seq, best_thr)
-"""
-
-
-def timing(threads: str):
-    out = subprocess.run(
-        [sys.executable, "-c", TIMING, str(mesh_path(MESH)), threads],
-        capture_output=True, text=True, check=True,
-    ).stdout.split("\n")
-    return {l.split()[0]: (float(l.split()[1]), float(l.split()[2])) for l in out if l.strip()}
-
-
-def test_two_threads_beat_two_sequential_calls():
-    """Each call on a thread of its own (``threads=1``): two Python threads
-    take less than two calls in a row when two cores are free, which only a
-    released GIL allows. The machine is shared, so the ratio is compared
-    with that of a reference job known to run in parallel (SHA-256 of a
-    large buffer) measured alongside: it must not be clearly worse. Best of
-    three; the figures are printed, with the default (the shared pool, which
-    one call already keeps busy)."""
-    assert (os.cpu_count() or 1) >= 2
-    t = timing("1")
-    (seq, thr), (rseq, rthr) = t["ballcover"], t["sha256"]
-    print(f"\nthreads=1: two sequential calls {seq:.3f} s, two threads {thr:.3f} s: "
-          f"{thr / seq:.2f} of sequential (reference job: {rthr / rseq:.2f})")
-    pseq, pthr = timing("pool")["ballcover"]
-    print(f"shared pool: two sequential calls {pseq:.3f} s, two threads {pthr:.3f} s: "
-          f"{pthr / pseq:.2f} of sequential")
-    assert thr / seq < rthr / rseq + 0.15, (
-        f"two threads took {thr / seq:.2f} of two sequential calls; the reference job "
-        f"{rthr / rseq:.2f}"
-    )
+    ((t0, t1),) = spans
+    lo, hi = t0 + 0.25 * (t1 - t0), t1 - 0.25 * (t1 - t0)
+    inside = sum(lo <= s <= hi for s in stamps)
+    print(f"\n{name}: call {(t1 - t0) * 1e3:.0f} ms; {len(stamps)} stamps, {inside} in its middle half")
+    assert t1 - t0 > 0.1, f"the call took {t1 - t0:.3f} s: too short to tell"
+    assert inside > 0, f"the main thread did not run during the {name} call: the GIL was held"
