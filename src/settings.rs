@@ -281,6 +281,67 @@ pub struct RoundSettings {
     /// at the paper's offsets, up to 3%, stay above it: their tables are
     /// solved once); must be in `(0, 1]`.
     pub max_fraction: f64,
+    /// The rounds are also used, whatever the first round's fraction, when
+    /// the incidence over all points is estimated (from a sample of the
+    /// balls, as `--memory-limit`'s estimate is) at more than this many
+    /// nonzeros: a dense mesh at a large offset (a million vertices at 1%:
+    /// 2.3e9 nonzeros, about 50 GB) cannot be solved at once. Default
+    /// `2.5e8` (about 6 GB at `pipeline::memory::BYTES_PER_NONZERO`; the
+    /// scale bench's million vertices at 0.1%, 1.7e8 nonzeros, is solved at
+    /// once in 44 s). `0` never forces the rounds. Must be finite and
+    /// `>= 0`.
+    #[serde(default = "default_direct_max_nonzeros")]
+    pub direct_max_nonzeros: f64,
+    /// When the first round's incidence over all candidates is estimated at
+    /// more than this many nonzeros, the rounds solve over representative
+    /// candidates instead (the largest ball of each cell of a grid over the
+    /// centres, cells `candidate_cell_of_offset` times the offset wide),
+    /// adding a ball wherever a point lies in no representative; and while
+    /// the representatives' instance is still estimated above it, both
+    /// grids (points and centres) are made coarser together, up to four
+    /// times. The lower bound is then proven over every candidate by one
+    /// pass over all of them (`pipeline::rounds`). Default `3e7` (the scale
+    /// bench's million vertices: at 2% and 3% the first grids fit, 14 and
+    /// 11 million nonzeros; at 1% they are made 1.95 times coarser, 17
+    /// million; `6e7` there took 37 s instead of 29 for 401 balls instead
+    /// of 411). `0` always, and infinity never, thins. Must be `>= 0` (not
+    /// NaN).
+    #[serde(default = "default_thin_candidates_nonzeros")]
+    pub thin_candidates_nonzeros: f64,
+    /// The width of the representatives' grid cells as a fraction of the
+    /// offset (see `thin_candidates_nonzeros`). Default `0.6` (at 3% on the
+    /// scale bench's million vertices: 0.3 gave 134,406 representatives,
+    /// 90 balls in 32.5 s; 0.6 gave 29,761, 84 balls in 19.8 s; 1.0 gave
+    /// 8,091, 90 balls in 14.9 s); must be finite and `> 0`.
+    #[serde(default = "default_candidate_cell_of_offset")]
+    pub candidate_cell_of_offset: f64,
+    /// Over representatives, the rounds stop after this many: the points
+    /// the last one leaves uncovered are then covered by added balls (the
+    /// ball holding most of them first) instead of another round. Each
+    /// round's cover is a new one with slivers of its own between the
+    /// round's points, so the rounds converge slowly (the scale bench's
+    /// million vertices at 3%, with a grid of centres half as wide as the
+    /// default: 35 rounds of 1.6 s, each adding 0.3-1% of the points). At
+    /// 1%, 16 rounds instead of 8 took 37.6 s instead of 28.7 for 402
+    /// balls instead of 411. Default 8; at least 1.
+    #[serde(default = "default_max_rounds")]
+    pub max_rounds: usize,
+}
+
+fn default_max_rounds() -> usize {
+    8
+}
+
+fn default_direct_max_nonzeros() -> f64 {
+    2.5e8
+}
+
+fn default_thin_candidates_nonzeros() -> f64 {
+    3e7
+}
+
+fn default_candidate_cell_of_offset() -> f64 {
+    0.6
 }
 
 impl Default for RoundSettings {
@@ -288,6 +349,10 @@ impl Default for RoundSettings {
         RoundSettings {
             cell_of_offset: 0.3,
             max_fraction: 0.125,
+            direct_max_nonzeros: default_direct_max_nonzeros(),
+            thin_candidates_nonzeros: default_thin_candidates_nonzeros(),
+            candidate_cell_of_offset: default_candidate_cell_of_offset(),
+            max_rounds: default_max_rounds(),
         }
     }
 }
@@ -825,6 +890,34 @@ impl Settings {
                 name: "max_fraction",
                 want: "in (0, 1]",
                 value: r.max_fraction,
+            });
+        }
+        if !(r.direct_max_nonzeros.is_finite() && r.direct_max_nonzeros >= 0.0) {
+            return Err(SettingsError::BadRounds {
+                name: "direct_max_nonzeros",
+                want: "a finite number >= 0",
+                value: r.direct_max_nonzeros,
+            });
+        }
+        if r.thin_candidates_nonzeros.is_nan() || r.thin_candidates_nonzeros < 0.0 {
+            return Err(SettingsError::BadRounds {
+                name: "thin_candidates_nonzeros",
+                want: "a number >= 0",
+                value: r.thin_candidates_nonzeros,
+            });
+        }
+        if r.max_rounds == 0 {
+            return Err(SettingsError::BadRounds {
+                name: "max_rounds",
+                want: "at least 1",
+                value: 0.0,
+            });
+        }
+        if !(r.candidate_cell_of_offset.is_finite() && r.candidate_cell_of_offset > 0.0) {
+            return Err(SettingsError::BadRounds {
+                name: "candidate_cell_of_offset",
+                want: "a finite number > 0",
+                value: r.candidate_cell_of_offset,
             });
         }
         Ok(())

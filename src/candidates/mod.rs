@@ -220,19 +220,30 @@ impl Candidates {
     /// assert!(poles.iter().zip(&c.balls).all(|(p, b)| p.radius + c.stats.eps == b.radius));
     /// ```
     pub fn pole_balls(&self) -> (Vec<Ball>, Vec<Vec<u32>>) {
-        let poles = self
-            .balls
+        let generators = (0..self.balls.len())
+            .map(|b| self.generators_of(b).to_vec())
+            .collect();
+        (self.poles(), generators)
+    }
+
+    /// The pole balls of [`pole_balls`](Self::pole_balls) alone, without
+    /// their generators (enough to count the points they hold).
+    ///
+    /// ```
+    /// use ballcover::{candidates::candidates, mesh::ValidMesh, shapes, Settings};
+    /// let s = Settings::default();
+    /// let c = candidates(&ValidMesh::new(shapes::torus(2.0, 0.5, 24, 12), &s).unwrap(), &s).unwrap();
+    /// assert_eq!(c.poles(), c.pole_balls().0);
+    /// ```
+    pub fn poles(&self) -> Vec<Ball> {
+        self.balls
             .iter()
             .zip(&self.pole_radius)
             .map(|(b, &r)| Ball {
                 center: b.center,
                 radius: r,
             })
-            .collect();
-        let generators = (0..self.balls.len())
-            .map(|b| self.generators_of(b).to_vec())
-            .collect();
-        (poles, generators)
+            .collect()
     }
 }
 

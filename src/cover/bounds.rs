@@ -351,8 +351,15 @@ impl Index for u32 {
 }
 
 /// Rounds a fractional lower bound up, after subtracting a relative
-/// tolerance that absorbs floating-point error.
-pub(crate) fn ceil_bound(l: f64, tol: f64) -> usize {
+/// tolerance that absorbs floating-point error
+/// (`CoverSettings::bound_tolerance` is the one the solver uses).
+///
+/// ```
+/// use ballcover::cover::ceil_bound;
+/// assert_eq!(ceil_bound(3.0000000001, 1e-9), 3);
+/// assert_eq!(ceil_bound(3.2, 1e-9), 4);
+/// ```
+pub fn ceil_bound(l: f64, tol: f64) -> usize {
     let v = (l - tol * (1.0 + l.abs())).ceil();
     if v.is_finite() && v > 0.0 {
         v as usize
@@ -392,6 +399,42 @@ pub(crate) fn lagrangian_bound(s: &Sub, ub: f64, iters: usize, deadline: Deadlin
     let packed = Packed::new(s);
     let best = subgradient_packed(s, &packed, &mut u, ub, iters, deadline, None);
     best.max(dual_repair(s, &packed, &mut u))
+}
+
+/// Lagrangian multipliers `u >= 0` of the points of `inst` (by index),
+/// from the shares and at most `iterations` subgradient steps with the
+/// cover size `ub` as the target, stopping at the wall-clock limit
+/// `time_limit_s` (seconds; infinite for none). The best `u` seen.
+///
+/// For a bound over a larger family of balls than `inst`'s (the rounds'
+/// representative candidates stand for all of them): any `u >= 0` made
+/// dual feasible over that family proves `sum_p u_p`, however it was found.
+///
+/// ```
+/// use ballcover::cover::{lagrangian_multipliers, Instance};
+/// // Three points on a path of two balls: {0, 1} and {1, 2}.
+/// let inst = Instance::from_ball_lists(3, &[vec![0, 1], vec![1, 2]]).unwrap();
+/// let u = lagrangian_multipliers(&inst, 2, 100, f64::INFINITY);
+/// assert_eq!(u.len(), 3);
+/// assert!(u.iter().all(|&x| x >= 0.0));
+/// ```
+pub fn lagrangian_multipliers(
+    inst: &super::Instance,
+    ub: usize,
+    iterations: usize,
+    time_limit_s: f64,
+) -> Vec<f64> {
+    let s = Sub::from_instance(inst);
+    let mut u = shares(&s);
+    let deadline = Deadline::after(std::time::Instant::now(), time_limit_s);
+    let packed = Packed::new(&s);
+    subgradient_packed(&s, &packed, &mut u, ub as f64, iterations, deadline, None);
+    // `Sub` keeps every point of the instance, in order.
+    let mut out = vec![0.0; inst.num_points()];
+    for (k, &p) in s.points.iter().enumerate() {
+        out[p as usize] = u[k];
+    }
+    out
 }
 
 /// Makes `u >= 0` dual feasible (`sum_{p in b} u_p <= 1` for every ball)

@@ -133,6 +133,7 @@ impl Lcg {
     }
 }
 
+pub use bounds::{ceil_bound, lagrangian_multipliers};
 pub use exact::{solve_exact, ExactResult};
 pub use greedy::greedy;
 pub use hybrid::{

@@ -91,15 +91,7 @@ pub(crate) fn check(
     let t = std::time::Instant::now();
     let eps = c.stats.eps;
     // The pole balls alone (the generators are not needed to count).
-    let poles: Vec<crate::geom::Ball> = c
-        .balls
-        .iter()
-        .zip(&c.pole_radius)
-        .map(|(b, &radius)| crate::geom::Ball {
-            center: b.center,
-            radius,
-        })
-        .collect();
+    let poles = c.poles();
     let tree = KdTree::new(points);
     let (rss, hwm) = resident();
     let factor = match settings.target {

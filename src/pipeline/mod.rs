@@ -535,7 +535,7 @@ pub fn cover_candidates(
     let eps = c.stats.eps;
     let t0 = Instant::now();
     let first = match settings.target {
-        CoverTarget::Vertices => rounds::first_round(&mesh.mesh().positions, eps, settings),
+        CoverTarget::Vertices => rounds::first_round(&mesh.mesh().positions, c, settings),
         CoverTarget::Surface => None,
     };
     let by_rounds = match first {

@@ -17,13 +17,22 @@
 //! (it would need the whole matrix).
 
 use crate::candidates::Candidates;
-use crate::cover::{self, CoverError, CoverResult};
+use crate::cover::{self, estimate_nonzeros, CoverError, CoverResult};
 use crate::geom::kdtree::KdTree;
 use crate::geom::{Ball, Point3};
 use crate::settings::Settings;
 use rayon::prelude::*;
 
 use super::PipelineError;
+
+/// Over representatives, the factor by which both grids (points and
+/// centres) grow at a time while the instance is estimated above
+/// `RoundSettings::thin_candidates_nonzeros`, and the most they grow: a
+/// coarser grid of points leaves wider slivers between them for the later
+/// rounds and the patch to cover. Not tolerances: they trade the rounds'
+/// time against their count, never validity.
+const CELL_SCALE_STEP: f64 = 1.25;
+const MAX_CELL_SCALE: f64 = 4.0;
 
 /// What the rounds did.
 #[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -34,6 +43,16 @@ pub struct RoundStats {
     pub first_points: usize,
     /// Points of the last round (the instance the bounds were proven on).
     pub final_points: usize,
+    /// With representative candidates
+    /// (`RoundSettings::thin_candidates_nonzeros`): how many the last round
+    /// solved over (the representatives and the balls added for points
+    /// that lay in none); `None` when every candidate took part.
+    #[serde(default)]
+    pub candidates: Option<usize>,
+    /// Balls added after the last round over representatives for the
+    /// points it left uncovered (`RoundSettings::max_rounds`).
+    #[serde(default)]
+    pub patched: usize,
 }
 
 /// The points of the first round: for each cell of a grid with cells
@@ -52,17 +71,69 @@ pub fn thinned(points: &[Point3], cell: f64) -> Vec<bool> {
         .collect()
 }
 
+/// The representative candidates: of the balls whose centres fall in one
+/// cell of a grid with cells `cell` wide, the one with the largest radius
+/// (the lowest index among equals). Balls with a non-finite centre or
+/// radius are left out (the rounds add a ball where a point needs one).
+/// Sorted; deterministic (the hash map only finds a cell's best so far).
+pub fn representatives(poles: &[Ball], cell: f64) -> Vec<u32> {
+    let mut best: std::collections::HashMap<[i64; 3], u32> =
+        std::collections::HashMap::with_capacity(poles.len() / 8);
+    for (b, ball) in poles.iter().enumerate() {
+        if !(ball.radius.is_finite() && ball.center.iter().all(|x| x.is_finite())) {
+            continue;
+        }
+        let key = ball.center.map(|x| (x / cell).floor() as i64);
+        let e = best.entry(key).or_insert(b as u32);
+        if poles[*e as usize].radius < ball.radius {
+            *e = b as u32;
+        }
+    }
+    let mut out: Vec<u32> = best.into_values().collect();
+    out.sort_unstable();
+    out
+}
+
 /// The first round's points when rounds pay (`Settings::rounds`): the
-/// thinned subset, if it holds at most `max_fraction` of the points.
-pub fn first_round(points: &[Point3], eps: f64, settings: &Settings) -> Option<Vec<bool>> {
+/// thinned subset, if it holds at most `max_fraction` of the points, or
+/// if it is any smaller than all of them and the incidence over all
+/// points is estimated at more than `direct_max_nonzeros`.
+pub fn first_round(points: &[Point3], c: &Candidates, settings: &Settings) -> Option<Vec<bool>> {
     let r = &settings.rounds;
+    let eps = c.stats.eps;
     let cell = r.cell_of_offset * eps;
     if !(cell > 0.0 && cell.is_finite()) || points.is_empty() {
         return None;
     }
     let s = thinned(points, cell);
     let n = s.iter().filter(|&&b| b).count();
-    (n as f64 <= r.max_fraction * points.len() as f64).then_some(s)
+    if n as f64 <= r.max_fraction * points.len() as f64 {
+        return Some(s);
+    }
+    if r.direct_max_nonzeros > 0.0 && n < points.len() {
+        let tree = KdTree::new(points);
+        let all = estimate_nonzeros(&tree, &c.poles(), eps, super::memory::SAMPLE_BALLS);
+        if all > r.direct_max_nonzeros {
+            return Some(s);
+        }
+    }
+    None
+}
+
+/// The points of the ball `ball` (grown by `eps`) with generators `g` that
+/// are marked in `in_s`, by the incidence's rule, from a tree over all
+/// points; sorted.
+fn ball_points(tree: &KdTree, ball: Ball, g: &[u32], eps: f64, in_s: &[bool]) -> Vec<u32> {
+    let mut l = Vec::new();
+    let r = ball.radius + eps;
+    if r.is_finite() && r >= 0.0 {
+        tree.within(ball.center, r * r, &mut l);
+    }
+    l.retain(|&q| in_s[q as usize]);
+    l.extend(g.iter().filter(|&&q| in_s[q as usize]));
+    l.sort_unstable();
+    l.dedup();
+    l
 }
 
 /// Solves the vertex cover of `points` by the candidates `c` in rounds,
@@ -74,6 +145,16 @@ pub fn first_round(points: &[Point3], eps: f64, settings: &Settings) -> Option<V
 /// adds no point (the solver's cover of its points would then disagree
 /// with that rule, which cannot happen): the caller solves all points at
 /// once.
+///
+/// When the first round's incidence over every candidate is estimated
+/// above `RoundSettings::thin_candidates_nonzeros`, the rounds solve over
+/// [`representatives`] instead, and a point the chosen balls leave
+/// uncovered that lies in no ball of the round also brings in the largest
+/// candidate holding it. The solver's bounds then speak of the
+/// representatives only; the lower bound reported is that of their
+/// Lagrangian multipliers made feasible over every candidate
+/// ([`feasible_over_all`]), and the overheads are
+/// `count - bound` (Theorems 3 and 4 are not claimed).
 pub fn solve_by_rounds(
     points: &[Point3],
     c: &Candidates,
@@ -93,14 +174,47 @@ pub fn solve_by_rounds(
     // Each ball's points of the current round (indices into `points`,
     // sorted): the first round by range queries over its points, later
     // ones add the new points by a search over the balls' centres.
-    let first_idx: Vec<u32> = (0..n as u32).filter(|&i| in_s[i as usize]).collect();
-    let first_pts: Vec<Point3> = first_idx.iter().map(|&i| points[i as usize]).collect();
-    let sub_tree = KdTree::new(&first_pts);
+    let sample = |in_s: &[bool]| {
+        let idx: Vec<u32> = (0..n as u32).filter(|&i| in_s[i as usize]).collect();
+        let pts: Vec<Point3> = idx.iter().map(|&i| points[i as usize]).collect();
+        let tree = KdTree::new(&pts);
+        (idx, tree)
+    };
+    let (mut first_idx, mut sub_tree) = sample(&in_s);
+    let r = &settings.rounds;
+    let target = r.thin_candidates_nonzeros;
+    let thin = estimate_nonzeros(&sub_tree, &poles, eps, super::memory::SAMPLE_BALLS) > target;
+    // The balls of the rounds, and whether each takes part.
+    let mut active = vec![!thin; poles.len()];
+    if thin {
+        // Both grids coarser by one factor until the representatives'
+        // instance is estimated at the target.
+        let mut scale = 1.0;
+        let reps = loop {
+            let reps = representatives(&poles, scale * r.candidate_cell_of_offset * eps);
+            let picked: Vec<Ball> = reps.iter().map(|&b| poles[b as usize]).collect();
+            let est = estimate_nonzeros(&sub_tree, &picked, eps, super::memory::SAMPLE_BALLS);
+            if est <= target || scale >= MAX_CELL_SCALE {
+                break reps;
+            }
+            scale = (scale * CELL_SCALE_STEP).min(MAX_CELL_SCALE);
+            in_s = thinned(points, scale * r.cell_of_offset * eps);
+            (first_idx, sub_tree) = sample(&in_s);
+        };
+        stats.first_points = first_idx.len();
+        for b in reps {
+            active[b as usize] = true;
+        }
+    }
     let mut lists: Vec<Vec<u32>> = poles
         .par_iter()
         .zip(&generators)
-        .map(|(ball, g)| {
+        .zip(&active)
+        .map(|((ball, g), &on)| {
             let mut l = Vec::new();
+            if !on {
+                return l;
+            }
             let r = ball.radius + eps;
             if r.is_finite() && r >= 0.0 {
                 sub_tree.within(ball.center, r * r, &mut l);
@@ -129,6 +243,25 @@ pub fn solve_by_rounds(
             gen_of[q as usize].push(b as u32);
         }
     }
+    // The balls holding each of the points `new`, by the incidence's rule.
+    let found_balls = |new: &[u32]| -> Vec<Vec<u32>> {
+        new.par_iter()
+            .map(|&q| {
+                let p = points[q as usize];
+                let mut near = Vec::new();
+                centre_tree.within(p, reach * reach, &mut near);
+                near.retain(|&b| {
+                    let ball = poles[b as usize];
+                    let r = ball.radius + eps;
+                    r.is_finite() && r >= 0.0 && crate::geom::dist2(p, ball.center) <= r * r
+                });
+                near.extend_from_slice(&gen_of[q as usize]);
+                near.sort_unstable();
+                near.dedup();
+                near
+            })
+            .collect()
+    };
     // The rounds before the balls first cover everything skip the lower
     // bounds; the round after that proves them on the same points (the
     // choice does not depend on them, so it covers everything again; if it
@@ -148,12 +281,16 @@ pub fn solve_by_rounds(
                 u32::MAX
             };
         }
+        // The instance's columns: the active balls, in index order.
+        let columns: Vec<u32> = (0..poles.len() as u32)
+            .filter(|&b| active[b as usize])
+            .collect();
         // Numbering in index order keeps every list sorted.
-        let mut off = Vec::with_capacity(lists.len() + 1);
+        let mut off = Vec::with_capacity(columns.len() + 1);
         off.push(0u32);
-        let mut idx = Vec::with_capacity(lists.iter().map(Vec::len).sum());
-        for l in &lists {
-            idx.extend(l.iter().map(|&q| local[q as usize]));
+        let mut idx = Vec::with_capacity(columns.iter().map(|&b| lists[b as usize].len()).sum());
+        for &b in &columns {
+            idx.extend(lists[b as usize].iter().map(|&q| local[q as usize]));
             let end = u32::try_from(idx.len()).map_err(|_| CoverError::TooLarge {
                 what: "nonzeros",
                 value: idx.len() as u64,
@@ -170,11 +307,55 @@ pub fn solve_by_rounds(
         // per round and per link (the SO-ARM101 at 5 mm: 3.9 s -> 8.9 s).
         cs.small_search_node_budget = 0;
         cs.time_limit_s = super::remaining_s(start, settings.cover.time_limit_s);
-        let res = cover::solve(&inst, &cs);
+        let mut res = cover::solve(&inst, &cs);
+        for b in &mut res.chosen {
+            *b = columns[*b as usize];
+        }
         let covered = covered_by(&tree, n, &poles, &generators, eps, &res.chosen, &mut out);
         let new: Vec<u32> = (0..n as u32).filter(|&i| !covered[i as usize]).collect();
         if new.iter().any(|&q| in_s[q as usize]) {
             return Ok(None);
+        }
+        if thin && (new.is_empty() || stats.rounds >= r.max_rounds) {
+            // Over representatives the solver's bounds do not count (they
+            // speak of the representatives only): the bound comes from
+            // this round's instance, made feasible over every candidate,
+            // on its points (a subset of all: the uncovered ones are left
+            // out, which keeps it a bound).
+            let mut chosen = std::mem::take(&mut res.chosen);
+            let patched = patch(&new, &found_balls(&new));
+            chosen.extend(&patched);
+            chosen.sort_unstable();
+            chosen.dedup();
+            stats.final_points = m as usize;
+            stats.candidates = Some(columns.len());
+            stats.patched = patched.len();
+            let s_idx: Vec<u32> = (0..n as u32).filter(|&i| in_s[i as usize]).collect();
+            let iterations = if settings.cover.lp_bound {
+                settings.cover.lp_max_iterations
+            } else {
+                // The shares alone (no ascent): Theorem 4's multipliers.
+                0
+            };
+            let limit = settings
+                .cover
+                .lp_time_limit_s
+                .min(super::remaining_s(start, settings.cover.time_limit_s));
+            let u = cover::lagrangian_multipliers(&inst, chosen.len(), iterations, limit);
+            let value: f64 = feasible_over_all(points, &s_idx, &u, &poles, &generators, eps)
+                .iter()
+                .sum();
+            res.count = chosen.len();
+            res.chosen = chosen;
+            res.lower_bound =
+                cover::ceil_bound(value, settings.cover.bound_tolerance).min(res.count);
+            res.optimal = res.lower_bound == res.count;
+            res.overhead_bounds = cover::OverheadBounds {
+                lp: Some(res.count - res.lower_bound),
+                thm3: None,
+                thm4: None,
+            };
+            return Ok(Some((res, stats)));
         }
         if new.is_empty() {
             if with_bounds {
@@ -184,28 +365,54 @@ pub fn solve_by_rounds(
             with_bounds = true;
             continue;
         }
-        // The balls holding each new point, by the same rule.
-        let found: Vec<Vec<u32>> = new
+        let found = found_balls(&new);
+        for &q in &new {
+            in_s[q as usize] = true;
+        }
+        // A new point in no ball of the rounds brings in the largest ball
+        // holding it (the lowest index among equals; its own pole ball
+        // holds it as a generator, so there is one), with all its points.
+        let mut brought = Vec::new();
+        for balls in &found {
+            if balls.iter().any(|&b| active[b as usize]) {
+                continue;
+            }
+            let pick = balls
+                .iter()
+                .copied()
+                .max_by(|&a, &b| {
+                    poles[a as usize]
+                        .radius
+                        .total_cmp(&poles[b as usize].radius)
+                        .then(b.cmp(&a))
+                })
+                .expect("a point is a generator of its pole ball");
+            if !active[pick as usize] {
+                active[pick as usize] = true;
+                brought.push(pick);
+            }
+        }
+        let filled: Vec<Vec<u32>> = brought
             .par_iter()
-            .map(|&q| {
-                let p = points[q as usize];
-                let mut near = Vec::new();
-                centre_tree.within(p, reach * reach, &mut near);
-                near.retain(|&b| {
-                    let ball = poles[b as usize];
-                    let r = ball.radius + eps;
-                    r.is_finite() && r >= 0.0 && crate::geom::dist2(p, ball.center) <= r * r
-                });
-                near.extend_from_slice(&gen_of[q as usize]);
-                near.sort_unstable();
-                near.dedup();
-                near
+            .map(|&b| {
+                let b = b as usize;
+                ball_points(&tree, poles[b], &generators[b], eps, &in_s)
             })
             .collect();
+        let mut fresh = vec![false; 0];
+        if !brought.is_empty() {
+            fresh = vec![false; poles.len()];
+            for (&b, l) in brought.iter().zip(filled) {
+                fresh[b as usize] = true;
+                lists[b as usize] = l;
+            }
+        }
         let mut touched = Vec::new();
         for (&q, balls) in new.iter().zip(&found) {
-            in_s[q as usize] = true;
             for &b in balls {
+                if !active[b as usize] || fresh.get(b as usize).copied().unwrap_or(false) {
+                    continue;
+                }
                 let l = &mut lists[b as usize];
                 if l.last().is_some_and(|&last| last > q) && !unsorted[b as usize] {
                     unsorted[b as usize] = true;
@@ -219,6 +426,106 @@ pub fn solve_by_rounds(
             lists[b as usize].sort_unstable();
         }
     }
+}
+
+/// Balls that cover the points whose holders are `found` (each point's
+/// balls, by index): greedily, the ball holding most of the points not yet
+/// covered first (the lowest index among equals). Sorted.
+fn patch(new: &[u32], found: &[Vec<u32>]) -> Vec<u32> {
+    let mut holders: std::collections::BTreeMap<u32, Vec<usize>> = Default::default();
+    for (k, balls) in found.iter().enumerate() {
+        for &b in balls {
+            holders.entry(b).or_default().push(k);
+        }
+    }
+    let mut done = vec![false; new.len()];
+    let mut left = new.len();
+    let mut out = Vec::new();
+    while left > 0 {
+        let Some((&b, _)) = holders
+            .iter()
+            .map(|(b, ks)| (b, ks.iter().filter(|&&k| !done[k]).count()))
+            .max_by(|x, y| x.1.cmp(&y.1).then(y.0.cmp(x.0)))
+            .filter(|&(_, c)| c > 0)
+        else {
+            break;
+        };
+        for &k in &holders[&b] {
+            if !done[k] {
+                done[k] = true;
+                left -= 1;
+            }
+        }
+        holders.remove(&b);
+        out.push(b);
+    }
+    out.sort_unstable();
+    out
+}
+
+/// Multipliers `u >= 0` on the points `s_idx` (a subset of `points`;
+/// `u[k]` belongs to `points[s_idx[k]]`) made dual feasible over every one
+/// of the balls `poles` (grown by `eps`, with their `generators`): their
+/// sum is then a lower bound, before rounding, on the fewest of the balls
+/// that cover `points`, however `u` was found.
+///
+/// Each ball's
+/// load `sum_{p in b} u_p` (over the points of `s_idx` it holds, by the
+/// incidence's rule) is computed in one pass over the balls, and each
+/// `u_p` divided by the largest load of a ball holding it (when above 1).
+/// Every ball then holds at most 1, so `sum_p u_p` bounds the LP over the
+/// subset from below, hence the optimum over the subset and so over all
+/// points. One range query per ball; nothing of size nonzeros is kept.
+pub fn feasible_over_all(
+    points: &[Point3],
+    s_idx: &[u32],
+    u: &[f64],
+    poles: &[Ball],
+    generators: &[Vec<u32>],
+    eps: f64,
+) -> Vec<f64> {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    let n = points.len();
+    let mut local = vec![u32::MAX; n];
+    for (k, &q) in s_idx.iter().enumerate() {
+        local[q as usize] = k as u32;
+    }
+    let s_pts: Vec<Point3> = s_idx.iter().map(|&q| points[q as usize]).collect();
+    let tree = KdTree::new(&s_pts);
+    let held = |b: usize, l: &mut Vec<u32>| {
+        l.clear();
+        let ball = poles[b];
+        let r = ball.radius + eps;
+        if r.is_finite() && r >= 0.0 {
+            tree.within(ball.center, r * r, l);
+        }
+        l.extend(
+            generators[b]
+                .iter()
+                .map(|&q| local[q as usize])
+                .filter(|&k| k != u32::MAX),
+        );
+        l.sort_unstable();
+        l.dedup();
+    };
+    // The largest load over the balls holding each point, as the bits of
+    // a non-negative f64 (which order as the values do).
+    let most: Vec<AtomicU64> = (0..s_idx.len()).map(|_| AtomicU64::new(0)).collect();
+    (0..poles.len())
+        .into_par_iter()
+        .for_each_init(Vec::new, |l, b| {
+            held(b, l);
+            let load: f64 = l.iter().map(|&k| u[k as usize]).sum();
+            if load > 1.0 {
+                for &k in l.iter() {
+                    most[k as usize].fetch_max(load.to_bits(), Ordering::Relaxed);
+                }
+            }
+        });
+    u.iter()
+        .zip(&most)
+        .map(|(&x, m)| x / f64::from_bits(m.load(Ordering::Relaxed)).max(1.0))
+        .collect()
 }
 
 /// Which of the points the balls `chosen` of `poles` (grown by `eps`) hold,
@@ -264,13 +571,14 @@ mod tests {
             rounds: RoundSettings {
                 cell_of_offset: 0.5,
                 max_fraction: 1.0,
+                ..RoundSettings::default()
             },
             ..Settings::default()
         };
         let mesh = ValidMesh::new(crate::shapes::torus(2.0, 0.5, 48, 24), &settings).unwrap();
         let c = candidates(&mesh, &settings).unwrap();
         let pts = &mesh.mesh().positions;
-        let first = first_round(pts, c.stats.eps, &settings).unwrap();
+        let first = first_round(pts, &c, &settings).unwrap();
         assert!(first.iter().filter(|&&b| b).count() < pts.len() / 2);
         let (res, stats) = solve_by_rounds(pts, &c, &settings, first).unwrap().unwrap();
         assert!(stats.rounds >= 2 && stats.final_points < pts.len());
@@ -291,6 +599,136 @@ mod tests {
         let full = cover::solve(&inst, &settings.cover);
         assert!(res.lower_bound <= full.count);
         assert!(full.lower_bound <= res.count);
+    }
+
+    /// Over representative candidates (always thinned, coarse cells, the
+    /// grids made coarser to their limit), stopping after one round (the
+    /// patch covers what it leaves) or after eight: fewer balls take part,
+    /// the balls still cover every vertex, and the bound, proven over every
+    /// candidate, is at most the one-shot solve's count over all of them;
+    /// the one-shot bound is at most the rounds' count. Deterministic.
+    #[test]
+    fn rounds_over_representatives_cover_every_point_and_bound_the_optimum() {
+        let mut settings = Settings {
+            offset: Offset::Percent(20.0),
+            rounds: RoundSettings {
+                cell_of_offset: 0.5,
+                max_fraction: 1.0,
+                thin_candidates_nonzeros: 0.0,
+                candidate_cell_of_offset: 0.25,
+                ..RoundSettings::default()
+            },
+            ..Settings::default()
+        };
+        let mesh = ValidMesh::new(crate::shapes::torus(2.0, 0.5, 48, 24), &settings).unwrap();
+        let c = candidates(&mesh, &settings).unwrap();
+        let pts = &mesh.mesh().positions;
+        let (inst, _) = super::super::cover_instance(&mesh, &c, settings.target).unwrap();
+        let full = cover::solve(&inst, &settings.cover);
+        let (poles, gens) = c.pole_balls();
+        let tree = KdTree::new(pts);
+        let mut patched = 0;
+        for max_rounds in [1, 8] {
+            settings.rounds.max_rounds = max_rounds;
+            let first = first_round(pts, &c, &settings).unwrap();
+            let (res, stats) = solve_by_rounds(pts, &c, &settings, first.clone())
+                .unwrap()
+                .unwrap();
+            let used = stats.candidates.unwrap();
+            assert!(used < c.balls.len() / 2, "{used} of {}", c.balls.len());
+            assert!(stats.rounds <= max_rounds);
+            patched += stats.patched;
+            let cov = covered_by(
+                &tree,
+                pts.len(),
+                &poles,
+                &gens,
+                c.stats.eps,
+                &res.chosen,
+                &mut Vec::new(),
+            );
+            assert!(cov.iter().all(|&b| b));
+            assert_eq!(res.count, res.chosen.len());
+            assert!(res.lower_bound >= 1 && res.lower_bound <= res.count);
+            assert_eq!(res.overhead_bounds.thm3, None);
+            assert!(
+                res.lower_bound <= full.count,
+                "{} > {}",
+                res.lower_bound,
+                full.count
+            );
+            assert!(full.lower_bound <= res.count);
+            let again = solve_by_rounds(pts, &c, &settings, first).unwrap().unwrap();
+            assert_eq!(again.0.chosen, res.chosen);
+            assert_eq!(again.0.lower_bound, res.lower_bound);
+        }
+        // The coarse grids leave slivers: the patch runs.
+        assert!(patched > 0);
+    }
+
+    /// The repaired multipliers hold at most 1 in every ball, by a brute
+    /// force over the pairs with the incidence's rule, for random
+    /// multipliers on a random subset of the points; and the repair
+    /// changes nothing that is feasible already (all zero but one point).
+    #[test]
+    fn multipliers_made_feasible_over_all_balls_hold_at_most_one_in_each() {
+        let settings = Settings {
+            offset: Offset::Percent(10.0),
+            ..Settings::default()
+        };
+        let mesh = ValidMesh::new(crate::shapes::torus(2.0, 0.5, 24, 12), &settings).unwrap();
+        let c = candidates(&mesh, &settings).unwrap();
+        let pts = &mesh.mesh().positions;
+        let (poles, gens) = c.pole_balls();
+        let eps = c.stats.eps;
+        let mut state = 7u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..5 {
+            let s_idx: Vec<u32> = (0..pts.len() as u32).filter(|_| next() < 0.4).collect();
+            let u: Vec<f64> = s_idx.iter().map(|_| 2.0 * next()).collect();
+            let v = feasible_over_all(pts, &s_idx, &u, &poles, &gens, eps);
+            assert!(v.iter().zip(&u).all(|(&a, &b)| a >= 0.0 && a <= b));
+            for (b, ball) in poles.iter().enumerate() {
+                let r = ball.radius + eps;
+                let load: f64 = s_idx
+                    .iter()
+                    .zip(&v)
+                    .filter(|&(&q, _)| {
+                        gens[b].contains(&q)
+                            || crate::geom::dist2(pts[q as usize], ball.center) <= r * r
+                    })
+                    .map(|(_, &x)| x)
+                    .sum();
+                assert!(load <= 1.0 + 1e-12, "ball {b} holds {load}");
+            }
+            let mut one = vec![0.0; s_idx.len()];
+            one[0] = 1.0;
+            assert_eq!(
+                feasible_over_all(pts, &s_idx, &one, &poles, &gens, eps),
+                one
+            );
+        }
+    }
+
+    #[test]
+    fn representatives_keep_the_largest_ball_of_each_cell() {
+        let ball = |x: f64, r: f64| Ball {
+            center: [x, 0.0, 0.0],
+            radius: r,
+        };
+        let poles = [
+            ball(0.1, 1.0),
+            ball(0.2, 2.0),
+            ball(0.3, 2.0),
+            ball(1.5, 0.5),
+            ball(f64::NAN, 9.0),
+        ];
+        assert_eq!(representatives(&poles, 1.0), vec![1, 3]);
     }
 
     #[test]
