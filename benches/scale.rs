@@ -14,7 +14,11 @@
 //! `pipeline::approx` with default settings (metrics and the final check
 //! included), not the generation. A row that exceeds three times its time
 //! goal is stopped and reported as such; one the memory limit refuses
-//! (`--memory-limit`'s default) is reported with the refusal.
+//! (`--memory-limit`'s default) is reported with the refusal. A row solved
+//! in rounds has no pure greedy of its own: its `greedy` is the streaming
+//! one (`pipeline::rounds::streaming_greedy`), run after the timed part and
+//! after the peak is read, on the million-vertex rows (the goals of the
+//! five-million row are its time and memory).
 //!
 //! Run with `cargo bench --bench scale`. `BALLCOVER_SCALE_ROWS` overrides the
 //! rows (`VERTICES@OFFSET`, comma separated, e.g. `200000@1%,1000000@3%`);
@@ -26,7 +30,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use ballcover::mesh::{self, TriMesh, ValidMesh};
-use ballcover::{pipeline, refine, testdata, Settings};
+use ballcover::{candidates, pipeline, refine, testdata, Settings};
 
 /// The environment variable that makes this binary one row's child.
 const CHILD: &str = "BALLCOVER_SCALE_CHILD";
@@ -148,6 +152,9 @@ fn main() {
                 );
                 if detail {
                     println!("          stages (ms): {}", v["timings_ms"]);
+                    if !v["rounds"].is_null() {
+                        println!("          rounds: {}", v["rounds"]);
+                    }
                 }
             }
             (None, _) => {
@@ -253,19 +260,35 @@ fn child(row: &str) {
     let t = Instant::now();
     let result = ValidMesh::new(big, &settings)
         .map_err(|e| e.to_string())
-        .and_then(|v| pipeline::approx(&v, &settings).map_err(|e| e.to_string()));
+        .and_then(|v| {
+            pipeline::approx(&v, &settings)
+                .map(|a| (v, a))
+                .map_err(|e| e.to_string())
+        });
     let seconds = t.elapsed().as_secs_f64();
+    let peak = peak_bytes();
     let row = match result {
-        Ok(a) => serde_json::json!({
+        Ok((v, a)) => serde_json::json!({
             "vertices": vertices,
             "offset": offset,
             "generate_seconds": generate_seconds,
             "balls": a.report.balls,
-            "greedy": a.report.greedy_balls,
+            // The rounds run no pure greedy (it would need the whole
+            // matrix): the bench runs the streaming one after the timed
+            // part, on candidates computed again, for the count goal.
+            "greedy": a.report.greedy_balls.or_else(|| {
+                // Only where the goals ask for it: the million-vertex rows.
+                let asked = n <= 2_000_000;
+                a.report.rounds.as_ref().filter(|_| asked).map(|_| {
+                    let c = candidates::candidates(&v, &settings).expect("the candidates again");
+                    pipeline::rounds::streaming_greedy(&v.mesh().positions, &c).len()
+                })
+            }),
+            "rounds": a.report.rounds,
             "lower_bound": a.report.lower_bound,
             "status": format!("{:?}", a.report.status),
             "seconds": seconds,
-            "peak_bytes": peak_bytes(),
+            "peak_bytes": peak,
             "estimated_peak_bytes": a.report.memory.as_ref().map(|m| m.peak_bytes),
             "memory": a.report.memory,
             "error": a.report.error,
@@ -277,7 +300,7 @@ fn child(row: &str) {
             "generate_seconds": generate_seconds,
             "status": "refused",
             "seconds": seconds,
-            "peak_bytes": peak_bytes(),
+            "peak_bytes": peak,
             "error": e,
         }),
     };

@@ -108,7 +108,30 @@ impl KdTree {
     /// The traversal of [`KdTree::within`]: `take` gets the ids of a node
     /// inside the ball at once, and each point of a leaf that passes the
     /// per-point test alone.
+    #[inline]
     fn visit(&self, c: Point3, r2: f64, mut take: impl FnMut(&[u32])) {
+        self.visit_where(
+            c,
+            r2,
+            |_| true,
+            |found| match found {
+                Found::Node(_, ids) => take(ids),
+                Found::Point(q) => take(std::slice::from_ref(&self.ids[q])),
+            },
+        );
+    }
+
+    /// The traversal behind every query: nodes for which `enter` is false
+    /// are skipped; `report` gets each node inside the ball and the tree
+    /// position of each leaf point that passes the per-point test.
+    #[inline]
+    fn visit_where(
+        &self,
+        c: Point3,
+        r2: f64,
+        enter: impl Fn(u32) -> bool,
+        mut report: impl FnMut(Found<'_>),
+    ) {
         if self.nodes.is_empty() || r2.is_nan() || r2 < 0.0 {
             return;
         }
@@ -122,7 +145,11 @@ impl KdTree {
         let mut top = 1usize;
         while top > 0 {
             top -= 1;
-            let node = &self.nodes[stack[top] as usize];
+            let id = stack[top];
+            if !enter(id) {
+                continue;
+            }
+            let node = &self.nodes[id as usize];
             let (mut dmin, mut dmax) = (0.0, 0.0);
             for ((&lo, &hi), &ck) in node.lo.iter().zip(&node.hi).zip(&c) {
                 let d = max(max(lo - ck, ck - hi), 0.0);
@@ -135,11 +162,11 @@ impl KdTree {
             }
             let (s, e) = (node.start as usize, node.end as usize);
             if dmax <= inner {
-                take(&self.ids[s..e]);
+                report(Found::Node(id, &self.ids[s..e]));
             } else if node.left == NONE {
                 for i in s..e {
                     if crate::geom::dist2(self.points[i], c) <= r2 {
-                        take(std::slice::from_ref(&self.ids[i]));
+                        report(Found::Point(i));
                     }
                 }
             } else {
@@ -148,6 +175,110 @@ impl KdTree {
                 top += 2;
             }
         }
+    }
+}
+
+/// What a traversal reports: a node inside the ball (its index and its
+/// points' ids), or the tree position of a leaf point inside it.
+enum Found<'a> {
+    Node(u32, &'a [u32]),
+    Point(usize),
+}
+
+/// Which points of a [`KdTree`] are still live, with the live count of
+/// every node, so that counting the live points in a ball skips dead
+/// subtrees and adds live nodes inside the ball at once (the streaming
+/// greedy's recounts, over balls of thousands of points that are mostly
+/// covered already). Made by [`KdTree::live`].
+#[derive(Clone, Debug)]
+pub struct Live {
+    /// Live points under each node.
+    counts: Vec<u32>,
+    /// Per tree position: live.
+    alive: Vec<bool>,
+    /// Per original index: its tree position.
+    position: Vec<u32>,
+    /// Per tree position: the leaf holding it.
+    leaf: Vec<u32>,
+    /// Per node: its parent (`NONE` for the root).
+    parent: Vec<u32>,
+}
+
+impl KdTree {
+    /// Every point live.
+    ///
+    /// ```
+    /// use ballcover::geom::kdtree::KdTree;
+    /// let pts: Vec<[f64; 3]> = (0..100).map(|i| [i as f64, 0.0, 0.0]).collect();
+    /// let tree = KdTree::new(&pts);
+    /// let mut live = tree.live();
+    /// assert_eq!(tree.count_live_within(&live, [10.0, 0.0, 0.0], 4.0), 5);
+    /// tree.kill(&mut live, 9);
+    /// tree.kill(&mut live, 9);
+    /// assert_eq!(tree.count_live_within(&live, [10.0, 0.0, 0.0], 4.0), 4);
+    /// assert!(!live.is_alive(9) && live.is_alive(10));
+    /// ```
+    pub fn live(&self) -> Live {
+        let mut parent = vec![NONE; self.nodes.len()];
+        let mut leaf = vec![0u32; self.points.len()];
+        for (i, n) in self.nodes.iter().enumerate() {
+            if n.left == NONE {
+                for q in n.start..n.end {
+                    leaf[q as usize] = i as u32;
+                }
+            } else {
+                parent[n.left as usize] = i as u32;
+                parent[n.right as usize] = i as u32;
+            }
+        }
+        let mut position = vec![0u32; self.points.len()];
+        for (q, &id) in self.ids.iter().enumerate() {
+            position[id as usize] = q as u32;
+        }
+        Live {
+            counts: self.nodes.iter().map(|n| n.end - n.start).collect(),
+            alive: vec![true; self.points.len()],
+            position,
+            leaf,
+            parent,
+        }
+    }
+
+    /// Marks the point with original index `id` dead (nothing if it is
+    /// already).
+    pub fn kill(&self, live: &mut Live, id: u32) {
+        let q = live.position[id as usize] as usize;
+        if !std::mem::replace(&mut live.alive[q], false) {
+            return;
+        }
+        let mut node = live.leaf[q];
+        while node != NONE {
+            live.counts[node as usize] -= 1;
+            node = live.parent[node as usize];
+        }
+    }
+
+    /// The number of live points `p` with `|p - c|^2 <= r2`, by the test of
+    /// [`KdTree::within`].
+    pub fn count_live_within(&self, live: &Live, c: Point3, r2: f64) -> usize {
+        let mut n = 0;
+        self.visit_where(
+            c,
+            r2,
+            |node| live.counts[node as usize] > 0,
+            |found| match found {
+                Found::Node(node, _) => n += live.counts[node as usize] as usize,
+                Found::Point(q) => n += usize::from(live.alive[q]),
+            },
+        );
+        n
+    }
+}
+
+impl Live {
+    /// Whether the point with original index `id` is live.
+    pub fn is_alive(&self, id: u32) -> bool {
+        self.alive[self.position[id as usize] as usize]
     }
 }
 
@@ -202,6 +333,39 @@ fn build(order: &mut [(Point3, u32)], offset: usize, nodes: &mut Vec<Node>) -> u
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Live counts after random kills match a brute force over the live
+    /// points, for random balls.
+    #[test]
+    fn live_counts_match_brute_force() {
+        let mut x = 777u64;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pts: Vec<Point3> = (0..3000).map(|_| [next(), next(), next()]).collect();
+        let tree = KdTree::new(&pts);
+        let mut live = tree.live();
+        let mut alive = vec![true; pts.len()];
+        for round in 0..6 {
+            for _ in 0..400 {
+                let q = (next() * pts.len() as f64) as usize % pts.len();
+                tree.kill(&mut live, q as u32);
+                alive[q] = false;
+            }
+            for k in 0..50 {
+                let c = [next(), next(), next()];
+                let r2 = ((k + round) as f64 / 50.0).powi(2) * 0.5;
+                let want = (0..pts.len())
+                    .filter(|&i| alive[i] && crate::geom::dist2(pts[i], c) <= r2)
+                    .count();
+                assert_eq!(tree.count_live_within(&live, c, r2), want);
+            }
+            assert!((0..pts.len()).all(|i| live.is_alive(i as u32) == alive[i]));
+        }
+    }
 
     #[test]
     fn within_matches_brute_force() {

@@ -19,7 +19,7 @@
 use crate::candidates::Candidates;
 use crate::cover::{self, estimate_nonzeros, CoverError, CoverResult};
 use crate::geom::kdtree::KdTree;
-use crate::geom::{Ball, Point3};
+use crate::geom::{dist2, Ball, Point3};
 use crate::settings::Settings;
 use rayon::prelude::*;
 
@@ -180,6 +180,9 @@ pub fn solve_by_rounds(
         let tree = KdTree::new(&pts);
         (idx, tree)
     };
+    if std::env::var("DBG_ROUNDS").is_ok() {
+        eprintln!("DBG setup at {:.1}s", start.elapsed().as_secs_f64());
+    }
     let (mut first_idx, mut sub_tree) = sample(&in_s);
     let r = &settings.rounds;
     let target = r.thin_candidates_nonzeros;
@@ -229,13 +232,10 @@ pub fn solve_by_rounds(
         })
         .collect();
     drop(sub_tree);
-    let centres: Vec<Point3> = poles.iter().map(|b| b.center).collect();
-    let centre_tree = KdTree::new(&centres);
-    let reach = poles
-        .iter()
-        .map(|b| b.radius + eps)
-        .filter(|r| r.is_finite())
-        .fold(0.0, f64::max);
+    if std::env::var("DBG_ROUNDS").is_ok() {
+        eprintln!("DBG lists at {:.1}s", start.elapsed().as_secs_f64());
+    }
+    let index = BallIndex::new(&poles, eps);
     // Which balls list each point as a generator (for the new points).
     let mut gen_of: Vec<Vec<u32>> = vec![Vec::new(); n];
     for (b, g) in generators.iter().enumerate() {
@@ -247,14 +247,8 @@ pub fn solve_by_rounds(
     let found_balls = |new: &[u32]| -> Vec<Vec<u32>> {
         new.par_iter()
             .map(|&q| {
-                let p = points[q as usize];
                 let mut near = Vec::new();
-                centre_tree.within(p, reach * reach, &mut near);
-                near.retain(|&b| {
-                    let ball = poles[b as usize];
-                    let r = ball.radius + eps;
-                    r.is_finite() && r >= 0.0 && crate::geom::dist2(p, ball.center) <= r * r
-                });
+                index.holding(points[q as usize], &mut near);
                 near.extend_from_slice(&gen_of[q as usize]);
                 near.sort_unstable();
                 near.dedup();
@@ -307,7 +301,11 @@ pub fn solve_by_rounds(
         // per round and per link (the SO-ARM101 at 5 mm: 3.9 s -> 8.9 s).
         cs.small_search_node_budget = 0;
         cs.time_limit_s = super::remaining_s(start, settings.cover.time_limit_s);
+        let t_solve = std::time::Instant::now();
         let mut res = cover::solve(&inst, &cs);
+        if std::env::var("DBG_ROUNDS").is_ok() {
+            eprintln!("DBG round {} at {:.1}s: {} points, {} columns, {} nnz, solve {:.1}s, count {}, status {:?}, thin {}", stats.rounds, start.elapsed().as_secs_f64(), m, columns.len(), inst.nonzeros(), t_solve.elapsed().as_secs_f64(), res.count, res.status, thin);
+        }
         for b in &mut res.chosen {
             *b = columns[*b as usize];
         }
@@ -341,10 +339,30 @@ pub fn solve_by_rounds(
                 .cover
                 .lp_time_limit_s
                 .min(super::remaining_s(start, settings.cover.time_limit_s));
+            let t_b = std::time::Instant::now();
             let u = cover::lagrangian_multipliers(&inst, chosen.len(), iterations, limit);
+            if std::env::var("DBG_ROUNDS").is_ok() {
+                eprintln!(
+                    "DBG multipliers {:.1}s at {:.1}s",
+                    t_b.elapsed().as_secs_f64(),
+                    start.elapsed().as_secs_f64()
+                );
+            }
             let value: f64 = feasible_over_all(points, &s_idx, &u, &poles, &generators, eps)
                 .iter()
                 .sum();
+            if std::env::var("DBG_ROUNDS").is_ok() {
+                eprintln!(
+                    "DBG positive {} of {}",
+                    u.iter().filter(|&&x| x > 0.0).count(),
+                    u.len()
+                );
+                eprintln!(
+                    "DBG feasible done at {:.1}s; patched {}",
+                    start.elapsed().as_secs_f64(),
+                    patched.len()
+                );
+            }
             res.count = chosen.len();
             res.chosen = chosen;
             res.lower_bound =
@@ -428,6 +446,101 @@ pub fn solve_by_rounds(
     }
 }
 
+/// The pure greedy cover of `points` by the candidates `c` (the paper's
+/// Greedy column: the ball holding the most uncovered points first, the
+/// lowest index among equals), without the incidence matrix: each ball's
+/// uncovered points are recounted by a range query when it reaches the top
+/// of a heap of upper bounds (lazy evaluation; counts only fall, so a
+/// recount equal to its bound is the true maximum), in a kd-tree that
+/// keeps the live count of each node (`KdTree::live`). The same balls as
+/// [`cover::greedy`] on the whole instance, in memory linear in the
+/// points and balls, for the instances the rounds solve without it.
+/// Sorted indices into `c.balls`.
+///
+/// ```
+/// use ballcover::{candidates::candidates, cover, mesh::ValidMesh, pipeline, shapes, Settings};
+/// let s = Settings::default();
+/// let mesh = ValidMesh::new(shapes::torus(2.0, 0.5, 24, 12), &s).unwrap();
+/// let c = candidates(&mesh, &s).unwrap();
+/// let (inst, _) = pipeline::cover_instance(&mesh, &c, s.target).unwrap();
+/// let g = pipeline::rounds::streaming_greedy(&mesh.mesh().positions, &c);
+/// assert_eq!(g, cover::greedy(&inst));
+/// ```
+pub fn streaming_greedy(points: &[Point3], c: &Candidates) -> Vec<u32> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let eps = c.stats.eps;
+    let (poles, generators) = c.pole_balls();
+    let tree = KdTree::new(points);
+    let mut live = tree.live();
+    // The uncovered points of ball `b`, by the incidence's rule: those
+    // within the grown radius (counted in the tree, which skips covered
+    // subtrees) and its generators beyond it.
+    let beyond = |b: usize| -> Vec<u32> {
+        let ball = poles[b];
+        let r = ball.radius + eps;
+        let inside =
+            |q: u32| r.is_finite() && r >= 0.0 && dist2(points[q as usize], ball.center) <= r * r;
+        let mut g: Vec<u32> = generators[b]
+            .iter()
+            .copied()
+            .filter(|&q| !inside(q))
+            .collect();
+        g.sort_unstable();
+        g.dedup();
+        g
+    };
+    let count = |b: usize, live: &crate::geom::kdtree::Live| -> u32 {
+        let ball = poles[b];
+        let r = ball.radius + eps;
+        let within = if r.is_finite() && r >= 0.0 {
+            tree.count_live_within(live, ball.center, r * r)
+        } else {
+            0
+        };
+        (within + beyond(b).iter().filter(|&&q| live.is_alive(q)).count()) as u32
+    };
+    let first: Vec<u32> = (0..poles.len())
+        .into_par_iter()
+        .map(|b| count(b, &live))
+        .collect();
+    let mut heap: BinaryHeap<(u32, Reverse<u32>)> = first
+        .iter()
+        .enumerate()
+        .filter(|e| *e.1 > 0)
+        .map(|(b, &n)| (n, Reverse(b as u32)))
+        .collect();
+    let mut left = points.len();
+    let mut chosen = Vec::new();
+    let mut out = Vec::new();
+    while left > 0 {
+        let Some((n, Reverse(b))) = heap.pop() else {
+            break;
+        };
+        let now = count(b as usize, &live);
+        if now == n {
+            chosen.push(b);
+            out.clear();
+            let ball = poles[b as usize];
+            let r = ball.radius + eps;
+            if r.is_finite() && r >= 0.0 {
+                tree.within(ball.center, r * r, &mut out);
+            }
+            out.extend(beyond(b as usize));
+            for &q in &out {
+                if live.is_alive(q) {
+                    tree.kill(&mut live, q);
+                    left -= 1;
+                }
+            }
+        } else if now > 0 {
+            heap.push((now, Reverse(b)));
+        }
+    }
+    chosen.sort_unstable();
+    chosen
+}
+
 /// Balls that cover the points whose holders are `found` (each point's
 /// balls, by index): greedily, the ball holding most of the points not yet
 /// covered first (the lowest index among equals). Sorted.
@@ -475,7 +588,8 @@ fn patch(new: &[u32], found: &[Vec<u32>]) -> Vec<u32> {
 /// `u_p` divided by the largest load of a ball holding it (when above 1).
 /// Every ball then holds at most 1, so `sum_p u_p` bounds the LP over the
 /// subset from below, hence the optimum over the subset and so over all
-/// points. One range query per ball; nothing of size nonzeros is kept.
+/// points. One range query per ball, over the points with a positive
+/// multiplier only; nothing of size nonzeros is kept.
 pub fn feasible_over_all(
     points: &[Point3],
     s_idx: &[u32],
@@ -485,13 +599,22 @@ pub fn feasible_over_all(
     eps: f64,
 ) -> Vec<f64> {
     use std::sync::atomic::{AtomicU64, Ordering};
-    let n = points.len();
-    let mut local = vec![u32::MAX; n];
-    for (k, &q) in s_idx.iter().enumerate() {
-        local[q as usize] = k as u32;
+    // Only the points with a positive multiplier load a ball (a zero, or
+    // anything not a finite positive number, is taken as zero): the tree
+    // and the queries are over them alone.
+    let positive: Vec<u32> = (0..s_idx.len() as u32)
+        .filter(|&k| u[k as usize] > 0.0 && u[k as usize].is_finite())
+        .collect();
+    let mut local = vec![u32::MAX; points.len()];
+    for (j, &k) in positive.iter().enumerate() {
+        local[s_idx[k as usize] as usize] = j as u32;
     }
-    let s_pts: Vec<Point3> = s_idx.iter().map(|&q| points[q as usize]).collect();
-    let tree = KdTree::new(&s_pts);
+    let pos_pts: Vec<Point3> = positive
+        .iter()
+        .map(|&k| points[s_idx[k as usize] as usize])
+        .collect();
+    let w: Vec<f64> = positive.iter().map(|&k| u[k as usize]).collect();
+    let tree = KdTree::new(&pos_pts);
     let held = |b: usize, l: &mut Vec<u32>| {
         l.clear();
         let ball = poles[b];
@@ -503,29 +626,88 @@ pub fn feasible_over_all(
             generators[b]
                 .iter()
                 .map(|&q| local[q as usize])
-                .filter(|&k| k != u32::MAX),
+                .filter(|&j| j != u32::MAX),
         );
         l.sort_unstable();
         l.dedup();
     };
     // The largest load over the balls holding each point, as the bits of
     // a non-negative f64 (which order as the values do).
-    let most: Vec<AtomicU64> = (0..s_idx.len()).map(|_| AtomicU64::new(0)).collect();
+    let most: Vec<AtomicU64> = (0..positive.len()).map(|_| AtomicU64::new(0)).collect();
     (0..poles.len())
         .into_par_iter()
         .for_each_init(Vec::new, |l, b| {
             held(b, l);
-            let load: f64 = l.iter().map(|&k| u[k as usize]).sum();
+            let load: f64 = l.iter().map(|&j| w[j as usize]).sum();
             if load > 1.0 {
-                for &k in l.iter() {
-                    most[k as usize].fetch_max(load.to_bits(), Ordering::Relaxed);
+                for &j in l.iter() {
+                    most[j as usize].fetch_max(load.to_bits(), Ordering::Relaxed);
                 }
             }
         });
-    u.iter()
-        .zip(&most)
-        .map(|(&x, m)| x / f64::from_bits(m.load(Ordering::Relaxed)).max(1.0))
-        .collect()
+    let mut out = vec![0.0; s_idx.len()];
+    for (j, &k) in positive.iter().enumerate() {
+        out[k as usize] = w[j] / f64::from_bits(most[j].load(Ordering::Relaxed)).max(1.0);
+    }
+    out
+}
+
+/// The balls (grown by the offset) that hold a point, by the incidence's
+/// distance rule. Their centres are in one kd-tree per class of grown
+/// radius (a factor of two wide), each searched to its largest radius: a
+/// single tree searched to the largest radius of all would list every
+/// centre near a point whenever one ball is huge (the scale bench's five
+/// million vertices: 25 s a round for a few thousand points).
+struct BallIndex<'a> {
+    poles: &'a [Ball],
+    eps: f64,
+    /// `(largest grown radius, the class's balls, a tree over their centres)`.
+    classes: Vec<(f64, Vec<u32>, KdTree)>,
+}
+
+impl<'a> BallIndex<'a> {
+    fn new(poles: &'a [Ball], eps: f64) -> BallIndex<'a> {
+        let mut by_class: std::collections::BTreeMap<i32, Vec<u32>> = Default::default();
+        for (b, ball) in poles.iter().enumerate() {
+            let r = ball.radius + eps;
+            if r.is_finite() && r >= 0.0 && ball.center.iter().all(|x| x.is_finite()) {
+                // Radii at or below the smallest positive f64 share a class.
+                let class = r.max(f64::MIN_POSITIVE).log2().floor() as i32;
+                by_class.entry(class).or_default().push(b as u32);
+            }
+        }
+        let classes = by_class
+            .into_values()
+            .map(|balls| {
+                let reach = balls
+                    .iter()
+                    .map(|&b| poles[b as usize].radius + eps)
+                    .fold(0.0, f64::max);
+                let centres: Vec<Point3> =
+                    balls.iter().map(|&b| poles[b as usize].center).collect();
+                (reach, balls, KdTree::new(&centres))
+            })
+            .collect();
+        BallIndex {
+            poles,
+            eps,
+            classes,
+        }
+    }
+
+    /// Appends the balls holding `p` to `out`, in no particular order.
+    fn holding(&self, p: Point3, out: &mut Vec<u32>) {
+        let mut near = Vec::new();
+        for (reach, balls, tree) in &self.classes {
+            near.clear();
+            tree.within(p, reach * reach, &mut near);
+            out.extend(near.iter().map(|&k| balls[k as usize]).filter(|&b| {
+                let ball = self.poles[b as usize];
+                let r = ball.radius + self.eps;
+                crate::geom::dist2(p, ball.center) <= r * r
+            }));
+        }
+    }
 }
 
 /// Which of the points the balls `chosen` of `poles` (grown by `eps`) hold,
