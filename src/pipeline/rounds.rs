@@ -180,9 +180,6 @@ pub fn solve_by_rounds(
         let tree = KdTree::new(&pts);
         (idx, tree)
     };
-    if std::env::var("DBG_ROUNDS").is_ok() {
-        eprintln!("DBG setup at {:.1}s", start.elapsed().as_secs_f64());
-    }
     let (mut first_idx, mut sub_tree) = sample(&in_s);
     let r = &settings.rounds;
     let target = r.thin_candidates_nonzeros;
@@ -232,9 +229,6 @@ pub fn solve_by_rounds(
         })
         .collect();
     drop(sub_tree);
-    if std::env::var("DBG_ROUNDS").is_ok() {
-        eprintln!("DBG lists at {:.1}s", start.elapsed().as_secs_f64());
-    }
     let index = BallIndex::new(&poles, eps);
     // Which balls list each point as a generator (for the new points).
     let mut gen_of: Vec<Vec<u32>> = vec![Vec::new(); n];
@@ -301,11 +295,7 @@ pub fn solve_by_rounds(
         // per round and per link (the SO-ARM101 at 5 mm: 3.9 s -> 8.9 s).
         cs.small_search_node_budget = 0;
         cs.time_limit_s = super::remaining_s(start, settings.cover.time_limit_s);
-        let t_solve = std::time::Instant::now();
         let mut res = cover::solve(&inst, &cs);
-        if std::env::var("DBG_ROUNDS").is_ok() {
-            eprintln!("DBG round {} at {:.1}s: {} points, {} columns, {} nnz, solve {:.1}s, count {}, status {:?}, thin {}", stats.rounds, start.elapsed().as_secs_f64(), m, columns.len(), inst.nonzeros(), t_solve.elapsed().as_secs_f64(), res.count, res.status, thin);
-        }
         for b in &mut res.chosen {
             *b = columns[*b as usize];
         }
@@ -339,30 +329,10 @@ pub fn solve_by_rounds(
                 .cover
                 .lp_time_limit_s
                 .min(super::remaining_s(start, settings.cover.time_limit_s));
-            let t_b = std::time::Instant::now();
             let u = cover::lagrangian_multipliers(&inst, chosen.len(), iterations, limit);
-            if std::env::var("DBG_ROUNDS").is_ok() {
-                eprintln!(
-                    "DBG multipliers {:.1}s at {:.1}s",
-                    t_b.elapsed().as_secs_f64(),
-                    start.elapsed().as_secs_f64()
-                );
-            }
             let value: f64 = feasible_over_all(points, &s_idx, &u, &poles, &generators, eps)
                 .iter()
                 .sum();
-            if std::env::var("DBG_ROUNDS").is_ok() {
-                eprintln!(
-                    "DBG positive {} of {}",
-                    u.iter().filter(|&&x| x > 0.0).count(),
-                    u.len()
-                );
-                eprintln!(
-                    "DBG feasible done at {:.1}s; patched {}",
-                    start.elapsed().as_secs_f64(),
-                    patched.len()
-                );
-            }
             res.count = chosen.len();
             res.chosen = chosen;
             res.lower_bound =
