@@ -304,3 +304,65 @@ fn table_rows_share_one_time_budget() {
     assert_eq!(second.count, t.rows[1].hybrid);
     assert_eq!(t.rows[1].error, None);
 }
+
+/// The rounds over representative candidates (forced: every first round
+/// qualifies, and every instance is thinned), on real meshes of several
+/// kinds: certified as every result is, with the bound proven over every
+/// candidate at most the one-shot solve's count, and the one-shot bound at
+/// most the rounds' count (both bound the same optimum); the rounds'
+/// report says how many candidates took part. Deterministic.
+#[test]
+fn rounds_over_representatives_are_certified_and_bound_the_optimum() {
+    let cases = [
+        ("organic/bunny_closed_3485v.off", "3%"),
+        ("genus/fertility_g4.off", "1%"),
+        ("cad/fandisk_7229v.off", "2%"),
+        ("thin/airplane_5400v.obj", "1%"),
+    ];
+    for (rel, offset) in cases {
+        let v = load_valid(rel);
+        let once = approx(&v, &settings(offset)).unwrap();
+        let mut s = settings(offset);
+        s.rounds.max_fraction = 1.0;
+        s.rounds.direct_max_nonzeros = 0.0;
+        s.rounds.thin_candidates_nonzeros = 0.0;
+        let a = approx(&v, &s).unwrap();
+        let name = format!("{rel} at {offset} in rounds");
+        assert_certified(&name, v.mesh(), &a);
+        let rounds = a.report.rounds.as_ref().expect("solved in rounds");
+        let used = rounds.candidates.expect("over representatives");
+        assert!(used < a.report.candidates, "{name}: {used}");
+        assert!(a.report.lower_bound <= once.report.balls, "{name}");
+        assert!(once.report.lower_bound <= a.report.balls, "{name}");
+        assert_eq!(a.report.overhead_bounds.thm3, None, "{name}");
+        let again = approx(&v, &s).unwrap();
+        assert_eq!(again.balls, a.balls, "{name}");
+        eprintln!(
+            "{name}: {} balls (bound {}; once {} / {}), {used} of {} candidates, {:?}",
+            a.report.balls,
+            a.report.lower_bound,
+            once.report.balls,
+            once.report.lower_bound,
+            a.report.candidates,
+            rounds
+        );
+    }
+}
+
+/// The streaming pure greedy picks the balls the pure greedy picks on the
+/// whole incidence matrix, on real meshes.
+#[test]
+fn streaming_greedy_is_the_pure_greedy() {
+    for (rel, offset) in [
+        ("organic/bunny_closed_3485v.off", "1%"),
+        ("genus/fertility_g4.off", "3%"),
+        ("cad/fandisk_7229v.off", "0.1%"),
+    ] {
+        let v = load_valid(rel);
+        let s = settings(offset);
+        let c = candidates(&v, &s).unwrap();
+        let (inst, _) = cover_instance(&v, &c, s.target).unwrap();
+        let g = ballcover::pipeline::rounds::streaming_greedy(&v.mesh().positions, &c);
+        assert_eq!(g, ballcover::cover::greedy(&inst), "{rel} at {offset}");
+    }
+}

@@ -269,6 +269,49 @@ pub fn solve_by_rounds(
                 u32::MAX
             };
         }
+        if thin {
+            // A point of the round in no ball of the round brings in the
+            // largest ball holding it (the lowest index among equals; its
+            // own pole ball holds it as a generator, so there is one),
+            // with all the round's points in it.
+            let mut held = vec![false; n];
+            for (l, _) in lists.iter().zip(&active).filter(|e| *e.1) {
+                for &q in l {
+                    held[q as usize] = true;
+                }
+            }
+            let missing: Vec<u32> = (0..n as u32)
+                .filter(|&q| in_s[q as usize] && !held[q as usize])
+                .collect();
+            let mut brought = Vec::new();
+            for balls in found_balls(&missing) {
+                if balls.iter().any(|&b| active[b as usize]) {
+                    continue;
+                }
+                let pick = balls
+                    .iter()
+                    .copied()
+                    .max_by(|&a, &b| {
+                        poles[a as usize]
+                            .radius
+                            .total_cmp(&poles[b as usize].radius)
+                            .then(b.cmp(&a))
+                    })
+                    .expect("a point is a generator of its pole ball");
+                active[pick as usize] = true;
+                brought.push(pick);
+            }
+            let filled: Vec<Vec<u32>> = brought
+                .par_iter()
+                .map(|&b| {
+                    let b = b as usize;
+                    ball_points(&tree, poles[b], &generators[b], eps, &in_s)
+                })
+                .collect();
+            for (&b, l) in brought.iter().zip(filled) {
+                lists[b as usize] = l;
+            }
+        }
         // The instance's columns: the active balls, in index order.
         let columns: Vec<u32> = (0..poles.len() as u32)
             .filter(|&b| active[b as usize])
@@ -357,48 +400,10 @@ pub fn solve_by_rounds(
         for &q in &new {
             in_s[q as usize] = true;
         }
-        // A new point in no ball of the rounds brings in the largest ball
-        // holding it (the lowest index among equals; its own pole ball
-        // holds it as a generator, so there is one), with all its points.
-        let mut brought = Vec::new();
-        for balls in &found {
-            if balls.iter().any(|&b| active[b as usize]) {
-                continue;
-            }
-            let pick = balls
-                .iter()
-                .copied()
-                .max_by(|&a, &b| {
-                    poles[a as usize]
-                        .radius
-                        .total_cmp(&poles[b as usize].radius)
-                        .then(b.cmp(&a))
-                })
-                .expect("a point is a generator of its pole ball");
-            if !active[pick as usize] {
-                active[pick as usize] = true;
-                brought.push(pick);
-            }
-        }
-        let filled: Vec<Vec<u32>> = brought
-            .par_iter()
-            .map(|&b| {
-                let b = b as usize;
-                ball_points(&tree, poles[b], &generators[b], eps, &in_s)
-            })
-            .collect();
-        let mut fresh = vec![false; 0];
-        if !brought.is_empty() {
-            fresh = vec![false; poles.len()];
-            for (&b, l) in brought.iter().zip(filled) {
-                fresh[b as usize] = true;
-                lists[b as usize] = l;
-            }
-        }
         let mut touched = Vec::new();
         for (&q, balls) in new.iter().zip(&found) {
             for &b in balls {
-                if !active[b as usize] || fresh.get(b as usize).copied().unwrap_or(false) {
+                if !active[b as usize] {
                     continue;
                 }
                 let l = &mut lists[b as usize];
