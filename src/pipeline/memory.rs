@@ -80,19 +80,55 @@ fn resident() -> (u64, u64) {
     (field("VmRSS:"), field("VmHWM:"))
 }
 
-/// Estimates the peak memory of the set cover of `points` by the
-/// candidates `c` and refuses it ([`PipelineError::MemoryLimit`]) when
+/// The vertex incidence's nonzeros over all points, estimated from a
+/// sample of [`SAMPLE_BALLS`] candidate balls, with the tree and the
+/// balls behind it: made once, for both the rounds' decision
+/// (`pipeline::rounds`) and the memory check.
+pub(crate) struct Estimate<'a> {
+    points: &'a [Point3],
+    c: &'a Candidates,
+    tree: std::cell::OnceCell<KdTree>,
+    poles: std::cell::OnceCell<Vec<crate::geom::Ball>>,
+    nonzeros: std::cell::OnceCell<f64>,
+}
+
+impl<'a> Estimate<'a> {
+    pub(crate) fn new(points: &'a [Point3], c: &'a Candidates) -> Estimate<'a> {
+        Estimate {
+            points,
+            c,
+            tree: Default::default(),
+            poles: Default::default(),
+            nonzeros: Default::default(),
+        }
+    }
+
+    fn tree(&self) -> &KdTree {
+        self.tree.get_or_init(|| KdTree::new(self.points))
+    }
+
+    /// The pole balls alone (the generators are not needed to count).
+    fn poles(&self) -> &[crate::geom::Ball] {
+        self.poles.get_or_init(|| self.c.poles())
+    }
+
+    /// The estimate at the candidates' own offset.
+    pub(crate) fn nonzeros(&self) -> f64 {
+        *self.nonzeros.get_or_init(|| {
+            estimate_nonzeros(self.tree(), self.poles(), self.c.stats.eps, SAMPLE_BALLS)
+        })
+    }
+}
+
+/// Estimates the peak memory of the set cover of the points of `est` by
+/// its candidates and refuses it ([`PipelineError::MemoryLimit`]) when
 /// that is above `settings.limits.memory_limit`.
-pub(crate) fn check(
-    points: &[Point3],
-    c: &Candidates,
-    settings: &Settings,
-) -> Result<MemoryEstimate, PipelineError> {
+pub(crate) fn check(est: &Estimate, settings: &Settings) -> Result<MemoryEstimate, PipelineError> {
     let t = std::time::Instant::now();
+    let (points, c) = (est.points, est.c);
     let eps = c.stats.eps;
-    // The pole balls alone (the generators are not needed to count).
-    let poles = c.poles();
-    let tree = KdTree::new(points);
+    let poles = est.poles();
+    let tree = est.tree();
     let (rss, hwm) = resident();
     let factor = match settings.target {
         CoverTarget::Vertices => BYTES_PER_NONZERO,
@@ -102,7 +138,7 @@ pub(crate) fn check(
     // of the peak so far and the cover's.
     let later = BYTES_PER_POINT * points.len() as f64;
     let peak = |nnz: f64| ((rss as f64 + factor * nnz).max(hwm as f64) + later) as u64;
-    let nonzeros = estimate_nonzeros(&tree, &poles, eps, SAMPLE_BALLS);
+    let nonzeros = est.nonzeros();
     let limit = settings.limits.memory_limit.bytes();
     let estimate = MemoryEstimate {
         nonzeros,
@@ -117,7 +153,7 @@ pub(crate) fn check(
     // The nonzeros grow with the offset: the largest offset that fits, by
     // bisection on the same sample. None when not even a vanishing offset
     // fits (the points alone are too many).
-    let fits = |e: f64| peak(estimate_nonzeros(&tree, &poles, e, SAMPLE_BALLS)) <= limit;
+    let fits = |e: f64| peak(estimate_nonzeros(tree, poles, e, SAMPLE_BALLS)) <= limit;
     let fitting = fits(0.0).then(|| {
         let (mut lo, mut hi) = (0.0, eps);
         for _ in 0..40 {

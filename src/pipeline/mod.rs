@@ -534,8 +534,11 @@ pub fn cover_candidates(
 ) -> Result<Approximation, PipelineError> {
     let eps = c.stats.eps;
     let t0 = Instant::now();
+    let estimate = memory::Estimate::new(&mesh.mesh().positions, c);
     let first = match settings.target {
-        CoverTarget::Vertices => rounds::first_round(&mesh.mesh().positions, c, settings),
+        CoverTarget::Vertices => {
+            rounds::first_round_estimated(&mesh.mesh().positions, c, settings, &estimate)
+        }
         CoverTarget::Surface => None,
     };
     let by_rounds = match first {
@@ -550,7 +553,7 @@ pub fn cover_candidates(
         None => {
             // Before the incidence, whose size it estimates; its time is
             // counted with the incidence's.
-            memory = Some(memory::check(&mesh.mesh().positions, c, settings)?);
+            memory = Some(memory::check(&estimate, settings)?);
             let (inst, all_balls) = cover_instance(mesh, c, settings.target)?;
             let incidence_ms = ms(t0);
             let t1 = Instant::now();

@@ -99,6 +99,22 @@ pub fn representatives(poles: &[Ball], cell: f64) -> Vec<u32> {
 /// if it is any smaller than all of them and the incidence over all
 /// points is estimated at more than `direct_max_nonzeros`.
 pub fn first_round(points: &[Point3], c: &Candidates, settings: &Settings) -> Option<Vec<bool>> {
+    first_round_estimated(
+        points,
+        c,
+        settings,
+        &super::memory::Estimate::new(points, c),
+    )
+}
+
+/// [`first_round`] with the whole incidence's estimate `est`, which the
+/// memory check reuses.
+pub(crate) fn first_round_estimated(
+    points: &[Point3],
+    c: &Candidates,
+    settings: &Settings,
+    est: &super::memory::Estimate,
+) -> Option<Vec<bool>> {
     let r = &settings.rounds;
     let eps = c.stats.eps;
     let cell = r.cell_of_offset * eps;
@@ -110,12 +126,8 @@ pub fn first_round(points: &[Point3], c: &Candidates, settings: &Settings) -> Op
     if n as f64 <= r.max_fraction * points.len() as f64 {
         return Some(s);
     }
-    if r.direct_max_nonzeros > 0.0 && n < points.len() {
-        let tree = KdTree::new(points);
-        let all = estimate_nonzeros(&tree, &c.poles(), eps, super::memory::SAMPLE_BALLS);
-        if all > r.direct_max_nonzeros {
-            return Some(s);
-        }
+    if r.direct_max_nonzeros > 0.0 && n < points.len() && est.nonzeros() > r.direct_max_nonzeros {
+        return Some(s);
     }
     None
 }
