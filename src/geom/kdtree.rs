@@ -338,13 +338,8 @@ mod tests {
     /// points, for random balls.
     #[test]
     fn live_counts_match_brute_force() {
-        let mut x = 777u64;
-        let mut next = || {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::geom::TestRng(777);
+        let mut next = || rng.unit();
         let pts: Vec<Point3> = (0..3000).map(|_| [next(), next(), next()]).collect();
         let tree = KdTree::new(&pts);
         let mut live = tree.live();

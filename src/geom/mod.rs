@@ -120,6 +120,22 @@ impl Aabb {
     }
 }
 
+/// A tiny deterministic generator for the unit tests (no dev-dependency
+/// needed): `unit()` is uniform enough in `[0, 1)`.
+#[cfg(test)]
+pub(crate) struct TestRng(pub(crate) u64);
+
+#[cfg(test)]
+impl TestRng {
+    pub(crate) fn unit(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 /// `a - b`.
 #[inline]
 pub fn sub(a: Point3, b: Point3) -> Point3 {

@@ -730,6 +730,38 @@ mod tests {
     use crate::mesh::ValidMesh;
     use crate::settings::{Offset, RoundSettings};
 
+    /// The rounds' result `res` covers every point by the incidence's rule,
+    /// its bound is at most its count and the one-shot count `full`, and
+    /// the one-shot bound at most its count (both bound one optimum).
+    fn assert_covers_and_bounds(
+        pts: &[Point3],
+        c: &Candidates,
+        res: &CoverResult,
+        full: &CoverResult,
+    ) {
+        let (poles, gens) = c.pole_balls();
+        let tree = KdTree::new(pts);
+        let eps = c.stats.eps;
+        let cov = covered_by(
+            &tree,
+            pts.len(),
+            &poles,
+            &gens,
+            eps,
+            &res.chosen,
+            &mut Vec::new(),
+        );
+        assert!(cov.iter().all(|&b| b));
+        assert!(res.lower_bound <= res.count);
+        assert!(
+            res.lower_bound <= full.count,
+            "{} > {}",
+            res.lower_bound,
+            full.count
+        );
+        assert!(full.lower_bound <= res.count);
+    }
+
     /// The rounds' balls cover every vertex, and their lower bound is at
     /// most the count of the one-shot solve over all points (both bound the
     /// same optimum from below).
@@ -751,23 +783,9 @@ mod tests {
         assert!(first.iter().filter(|&&b| b).count() < pts.len() / 2);
         let (res, stats) = solve_by_rounds(pts, &c, &settings, first).unwrap().unwrap();
         assert!(stats.rounds >= 2 && stats.final_points < pts.len());
-        let (poles, gens) = c.pole_balls();
-        let tree = KdTree::new(pts);
-        let cov = covered_by(
-            &tree,
-            pts.len(),
-            &poles,
-            &gens,
-            c.stats.eps,
-            &res.chosen,
-            &mut Vec::new(),
-        );
-        assert!(cov.iter().all(|&b| b));
-        assert!(res.lower_bound <= res.count);
         let (inst, _) = super::super::cover_instance(&mesh, &c, settings.target).unwrap();
         let full = cover::solve(&inst, &settings.cover);
-        assert!(res.lower_bound <= full.count);
-        assert!(full.lower_bound <= res.count);
+        assert_covers_and_bounds(pts, &c, &res, &full);
     }
 
     /// Over representative candidates (always thinned, coarse cells, the
@@ -794,8 +812,6 @@ mod tests {
         let pts = &mesh.mesh().positions;
         let (inst, _) = super::super::cover_instance(&mesh, &c, settings.target).unwrap();
         let full = cover::solve(&inst, &settings.cover);
-        let (poles, gens) = c.pole_balls();
-        let tree = KdTree::new(pts);
         let mut patched = 0;
         for max_rounds in [1, 8] {
             settings.rounds.max_rounds = max_rounds;
@@ -807,26 +823,10 @@ mod tests {
             assert!(used < c.balls.len() / 2, "{used} of {}", c.balls.len());
             assert!(stats.rounds <= max_rounds);
             patched += stats.patched;
-            let cov = covered_by(
-                &tree,
-                pts.len(),
-                &poles,
-                &gens,
-                c.stats.eps,
-                &res.chosen,
-                &mut Vec::new(),
-            );
-            assert!(cov.iter().all(|&b| b));
+            assert_covers_and_bounds(pts, &c, &res, &full);
             assert_eq!(res.count, res.chosen.len());
-            assert!(res.lower_bound >= 1 && res.lower_bound <= res.count);
+            assert!(res.lower_bound >= 1);
             assert_eq!(res.overhead_bounds.thm3, None);
-            assert!(
-                res.lower_bound <= full.count,
-                "{} > {}",
-                res.lower_bound,
-                full.count
-            );
-            assert!(full.lower_bound <= res.count);
             let again = solve_by_rounds(pts, &c, &settings, first).unwrap().unwrap();
             assert_eq!(again.0.chosen, res.chosen);
             assert_eq!(again.0.lower_bound, res.lower_bound);
@@ -850,13 +850,8 @@ mod tests {
         let pts = &mesh.mesh().positions;
         let (poles, gens) = c.pole_balls();
         let eps = c.stats.eps;
-        let mut state = 7u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::geom::TestRng(7);
+        let mut next = || rng.unit();
         for _ in 0..5 {
             let s_idx: Vec<u32> = (0..pts.len() as u32).filter(|_| next() < 0.4).collect();
             let u: Vec<f64> = s_idx.iter().map(|_| 2.0 * next()).collect();
