@@ -283,9 +283,10 @@ pub fn solve_by_rounds(
         }
         if thin {
             // A point of the round in no ball of the round brings in the
-            // largest ball holding it (the lowest index among equals; its
-            // own pole ball holds it as a generator, so there is one),
-            // with all the round's points in it.
+            // largest ball holding it (the lowest index among equals; a
+            // vertex's own pole ball holds it as a generator, so there is
+            // one unless it has no candidate at all), with all the round's
+            // points in it.
             let mut held = vec![false; n];
             for (l, _) in lists.iter().zip(&active).filter(|e| *e.1) {
                 for &q in l {
@@ -296,20 +297,19 @@ pub fn solve_by_rounds(
                 .filter(|&q| in_s[q as usize] && !held[q as usize])
                 .collect();
             let mut brought = Vec::new();
-            for balls in found_balls(&missing) {
+            for (&q, balls) in missing.iter().zip(found_balls(&missing)) {
                 if balls.iter().any(|&b| active[b as usize]) {
                     continue;
                 }
-                let pick = balls
-                    .iter()
-                    .copied()
-                    .max_by(|&a, &b| {
-                        poles[a as usize]
-                            .radius
-                            .total_cmp(&poles[b as usize].radius)
-                            .then(b.cmp(&a))
-                    })
-                    .expect("a point is a generator of its pole ball");
+                let Some(pick) = balls.iter().copied().max_by(|&a, &b| {
+                    poles[a as usize]
+                        .radius
+                        .total_cmp(&poles[b as usize].radius)
+                        .then(b.cmp(&a))
+                }) else {
+                    // Not even a whole incidence would cover it.
+                    return Err(CoverError::Uncovered { point: q as usize }.into());
+                };
                 active[pick as usize] = true;
                 brought.push(pick);
             }
@@ -366,7 +366,14 @@ pub fn solve_by_rounds(
             // on its points (a subset of all: the uncovered ones are left
             // out, which keeps it a bound).
             let mut chosen = std::mem::take(&mut res.chosen);
-            let patched = patch(&new, &found_balls(&new));
+            let found = found_balls(&new);
+            if let Some(k) = found.iter().position(Vec::is_empty) {
+                return Err(CoverError::Uncovered {
+                    point: new[k] as usize,
+                }
+                .into());
+            }
+            let patched = patch(&new, &found);
             chosen.extend(&patched);
             chosen.sort_unstable();
             chosen.dedup();
