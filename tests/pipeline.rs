@@ -313,15 +313,32 @@ fn table_rows_share_one_time_budget() {
 /// report says how many candidates took part. Deterministic.
 #[test]
 fn rounds_over_representatives_are_certified_and_bound_the_optimum() {
-    let cases = [
+    // Shared meshes, a CAD robot link, and a generated degenerate one: a
+    // cube whose faces are refined into coplanar, cocircular lattices.
+    // (Not overlapping shells: `assert_certified`'s oracle classifies by
+    // ray parity, which calls the overlap outside; the pipeline's is the
+    // winding number.)
+    let cube =
+        ballcover::refine::split_long_edges(&ballcover::shapes::cuboid([0.0; 3], [1.0; 3]), 0.08);
+    let s0 = Settings::default();
+    let mut cases: Vec<(String, ValidMesh, &str)> = [
         ("organic/bunny_closed_3485v.off", "3%"),
         ("genus/fertility_g4.off", "1%"),
         ("cad/fandisk_7229v.off", "2%"),
         ("thin/airplane_5400v.obj", "1%"),
-    ];
-    for (rel, offset) in cases {
-        let v = load_valid(rel);
+        ("robots/panda_visual/link1.obj", "3%"),
+    ]
+    .into_iter()
+    .map(|(rel, offset)| (rel.to_string(), load_valid(rel), offset))
+    .collect();
+    cases.push((
+        "refined cube".into(),
+        ValidMesh::new(cube, &s0).unwrap(),
+        "5%",
+    ));
+    for (rel, v, offset) in cases {
         let once = approx(&v, &settings(offset)).unwrap();
+        assert_certified(&format!("{rel} at {offset} at once"), v.mesh(), &once);
         let mut s = settings(offset);
         s.rounds.max_fraction = 1.0;
         s.rounds.direct_max_nonzeros = 0.0;

@@ -132,14 +132,21 @@ pub(crate) fn first_round_estimated(
     None
 }
 
+/// The square of `ball`'s radius grown by `eps`, or `None` when that is
+/// not a finite number `>= 0` (such a ball holds only its generators): the
+/// distance rule of the incidence, `dist2(p, centre) <= r2`.
+fn grown_r2(ball: Ball, eps: f64) -> Option<f64> {
+    let r = ball.radius + eps;
+    (r.is_finite() && r >= 0.0).then_some(r * r)
+}
+
 /// The points of the ball `ball` (grown by `eps`) with generators `g` that
 /// are marked in `in_s`, by the incidence's rule, from a tree over all
 /// points; sorted.
 fn ball_points(tree: &KdTree, ball: Ball, g: &[u32], eps: f64, in_s: &[bool]) -> Vec<u32> {
     let mut l = Vec::new();
-    let r = ball.radius + eps;
-    if r.is_finite() && r >= 0.0 {
-        tree.within(ball.center, r * r, &mut l);
+    if let Some(r2) = grown_r2(ball, eps) {
+        tree.within(ball.center, r2, &mut l);
     }
     l.retain(|&q| in_s[q as usize]);
     l.extend(g.iter().filter(|&&q| in_s[q as usize]));
@@ -227,9 +234,8 @@ pub fn solve_by_rounds(
             if !on {
                 return l;
             }
-            let r = ball.radius + eps;
-            if r.is_finite() && r >= 0.0 {
-                sub_tree.within(ball.center, r * r, &mut l);
+            if let Some(r2) = grown_r2(*ball, eps) {
+                sub_tree.within(ball.center, r2, &mut l);
             }
             for x in &mut l {
                 *x = first_idx[*x as usize];
@@ -467,32 +473,30 @@ pub fn streaming_greedy(points: &[Point3], c: &Candidates) -> Vec<u32> {
     let (poles, generators) = c.pole_balls();
     let tree = KdTree::new(points);
     let mut live = tree.live();
-    // The uncovered points of ball `b`, by the incidence's rule: those
-    // within the grown radius (counted in the tree, which skips covered
-    // subtrees) and its generators beyond it.
-    let beyond = |b: usize| -> Vec<u32> {
-        let ball = poles[b];
-        let r = ball.radius + eps;
-        let inside =
-            |q: u32| r.is_finite() && r >= 0.0 && dist2(points[q as usize], ball.center) <= r * r;
-        let mut g: Vec<u32> = generators[b]
-            .iter()
-            .copied()
-            .filter(|&q| !inside(q))
-            .collect();
-        g.sort_unstable();
-        g.dedup();
-        g
-    };
+    // A ball's points by the incidence's rule: those within the grown
+    // radius (counted in the tree, which skips covered subtrees) and its
+    // generators beyond it (made once: mostly none, as a generator lies on
+    // the pole's sphere).
+    let beyond: Vec<Vec<u32>> = poles
+        .par_iter()
+        .zip(&generators)
+        .map(|(&ball, g)| {
+            let r2 = grown_r2(ball, eps);
+            let mut g: Vec<u32> = g
+                .iter()
+                .copied()
+                .filter(|&q| r2.is_none_or(|r2| dist2(points[q as usize], ball.center) > r2))
+                .collect();
+            g.sort_unstable();
+            g.dedup();
+            g
+        })
+        .collect();
     let count = |b: usize, live: &crate::geom::kdtree::Live| -> u32 {
         let ball = poles[b];
-        let r = ball.radius + eps;
-        let within = if r.is_finite() && r >= 0.0 {
-            tree.count_live_within(live, ball.center, r * r)
-        } else {
-            0
-        };
-        (within + beyond(b).iter().filter(|&&q| live.is_alive(q)).count()) as u32
+        let within =
+            grown_r2(ball, eps).map_or(0, |r2| tree.count_live_within(live, ball.center, r2));
+        (within + beyond[b].iter().filter(|&&q| live.is_alive(q)).count()) as u32
     };
     let first: Vec<u32> = (0..poles.len())
         .into_par_iter()
@@ -516,11 +520,10 @@ pub fn streaming_greedy(points: &[Point3], c: &Candidates) -> Vec<u32> {
             chosen.push(b);
             out.clear();
             let ball = poles[b as usize];
-            let r = ball.radius + eps;
-            if r.is_finite() && r >= 0.0 {
-                tree.within(ball.center, r * r, &mut out);
+            if let Some(r2) = grown_r2(ball, eps) {
+                tree.within(ball.center, r2, &mut out);
             }
-            out.extend(beyond(b as usize));
+            out.extend(&beyond[b as usize]);
             for &q in &out {
                 if live.is_alive(q) {
                     tree.kill(&mut live, q);
@@ -612,9 +615,8 @@ pub fn feasible_over_all(
     let held = |b: usize, l: &mut Vec<u32>| {
         l.clear();
         let ball = poles[b];
-        let r = ball.radius + eps;
-        if r.is_finite() && r >= 0.0 {
-            tree.within(ball.center, r * r, l);
+        if let Some(r2) = grown_r2(ball, eps) {
+            tree.within(ball.center, r2, l);
         }
         l.extend(
             generators[b]
@@ -718,10 +720,9 @@ fn covered_by(
     let mut covered = vec![false; n];
     for &b in chosen {
         let ball = poles[b as usize];
-        let r = ball.radius + eps;
         out.clear();
-        if r.is_finite() && r >= 0.0 {
-            tree.within(ball.center, r * r, out);
+        if let Some(r2) = grown_r2(ball, eps) {
+            tree.within(ball.center, r2, out);
         }
         for &q in out.iter().chain(&generators[b as usize]) {
             covered[q as usize] = true;
