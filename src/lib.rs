@@ -13,6 +13,7 @@ pub mod cover;
 pub mod delaunay;
 pub mod error;
 pub mod export;
+pub mod fit;
 pub mod geom;
 pub mod label;
 pub mod mesh;

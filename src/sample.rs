@@ -167,7 +167,7 @@ pub fn spacing(
 }
 
 /// [`spacing`] with `auto_factor` in place of [`AUTO_SPACING`].
-fn spacing_at(
+pub(crate) fn spacing_at(
     mesh: &ValidMesh,
     settings: &Settings,
     eps: f64,

@@ -787,6 +787,13 @@ pub struct Settings {
     /// `true`; `false` keeps the paper's radius (pole radius plus offset).
     #[serde(default = "default_shrink")]
     pub shrink: bool,
+    /// With `--cover surface`: after the cover and before shrinking, each
+    /// chosen ball moves to the candidate centre (an inner pole) that holds
+    /// its share of the triangles with the least outside cap
+    /// ([`crate::fit`]). The balls are checked again after. Default `true`;
+    /// `false` keeps every ball at the pole it was grown from.
+    #[serde(default = "default_shrink")]
+    pub fit: bool,
     /// When the vertex cover is solved in rounds of points (large offsets).
     #[serde(default)]
     pub rounds: RoundSettings,
@@ -820,6 +827,7 @@ impl Default for Settings {
             scale: default_scale(),
             spacing: Spacing::Auto,
             shrink: default_shrink(),
+            fit: default_shrink(),
             rounds: RoundSettings::default(),
         }
     }

@@ -34,6 +34,18 @@ pub struct ShrinkStats {
     pub passes: usize,
 }
 
+/// Room added to a shrunk or fitted radius for the rounding of the surface
+/// check's part corners (its `corner_error`, at the largest coordinate of
+/// the mesh, four times over), so that what shrinking keeps, the check
+/// certifies.
+pub fn margin(positions: &[Point3]) -> f64 {
+    let scale = positions
+        .iter()
+        .flat_map(|p| p.iter())
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    4.0 * crate::certify::surface::corner_error(scale)
+}
+
 /// Shrinks `balls` (changing radii only) so that every triangle still lies
 /// in one of them by its corners. `holders(t)` lists the indices into
 /// `balls` that contain triangle `t`'s three corners (every triangle must
@@ -63,14 +75,7 @@ where
 {
     use rayon::prelude::*;
     let before: Vec<f64> = balls.iter().map(|b| b.radius).collect();
-    // Room for the rounding of the surface check's part corners (its
-    // `corner_error`, at the largest coordinate of the mesh, four times
-    // over), so that what shrinking keeps, the check certifies.
-    let scale = positions
-        .iter()
-        .flat_map(|p| p.iter())
-        .fold(0.0f64, |m, x| m.max(x.abs()));
-    let margin = 4.0 * crate::certify::surface::corner_error(scale);
+    let margin = margin(positions);
     let far2 = |b: &Ball, t: &[u32; 3]| {
         t.iter()
             .map(|&i| dist2(positions[i as usize], b.center))

@@ -78,14 +78,16 @@ fn counted_surface_covers_of_robot_links_are_certified() {
     }
 }
 
-/// Shrinking keeps the count, never grows a ball, and keeps the cover
-/// certified; the paper's radii (no shrinking) are pole radius + offset.
+/// Shrinking (centres fixed: no fitting) never adds or grows a ball, and
+/// keeps the cover certified; the paper's radii (no shrinking) are pole
+/// radius + offset.
 #[test]
 fn shrinking_keeps_the_cover_and_never_grows_a_ball() {
     let v = load("robots/panda_collision/hand.stl");
     let base = Settings {
         target: CoverTarget::Surface,
         offset: "6%".parse().unwrap(),
+        fit: false,
         ..Settings::default()
     };
     let plain = pipeline::approx(
@@ -97,15 +99,92 @@ fn shrinking_keeps_the_cover_and_never_grows_a_ball() {
     )
     .unwrap();
     let shrunk = pipeline::approx(&v, &base).unwrap();
-    assert!(plain.report.shrink.is_none());
+    assert!(plain.report.shrink.is_none() && plain.report.united.is_none());
     let k = shrunk.report.shrink.as_ref().unwrap();
-    assert_eq!(plain.balls.len(), shrunk.balls.len());
-    for (p, s) in plain.balls.iter().zip(&shrunk.balls) {
-        assert_eq!(p.center, s.center);
+    let u = shrunk.report.united.as_ref().unwrap();
+    assert_eq!(plain.balls.len(), shrunk.balls.len() + u.dropped);
+    assert_eq!(shrunk.report.balls, shrunk.balls.len());
+    // The kept balls in order, each at its old centre and no larger.
+    let mut old = plain.balls.iter();
+    for s in &shrunk.balls {
+        let p = old.find(|p| p.center == s.center).expect("an old centre");
         assert!(s.radius <= p.radius);
     }
     assert!(k.shrunk > 0 && k.radius_sum_after < k.radius_sum_before);
+    assert!(u.radius_sum_after < u.radius_sum_before);
     assert!(certified(&v, &shrunk) && certified(&v, &plain));
+}
+
+/// Fitting and shrinking against the union, on robot links, a CAD part
+/// and a refined cube (coplanar, cocircular points): the cover stays
+/// certified on the mesh as given, every centre is an inner pole of the
+/// cover's candidates, and the balls hold less outside the part than the
+/// same cover's balls kept at their poles.
+#[test]
+fn fitted_balls_stay_certified_and_hold_less_outside() {
+    let cube = ValidMesh::new(
+        refine::split_long_edges(&shapes::cuboid([0.0; 3], [1.0, 2.0, 0.5]), 0.2),
+        &Settings::default(),
+    )
+    .unwrap();
+    let meshes = [
+        (
+            "robots/panda_collision/link1.stl",
+            load("robots/panda_collision/link1.stl"),
+            "4%",
+        ),
+        (
+            "robots/ur5e_collision/forearm.obj",
+            load("robots/ur5e_collision/forearm.obj"),
+            "5%",
+        ),
+        (
+            "cad/angle_block_g1.stl",
+            load("cad/angle_block_g1.stl"),
+            "4%",
+        ),
+        ("a refined box", cube, "10%"),
+    ];
+    for (name, v, offset) in meshes {
+        let s = Settings {
+            target: CoverTarget::Surface,
+            offset: offset.parse().unwrap(),
+            ..Settings::default()
+        };
+        let fitted = pipeline::approx(&v, &s).unwrap();
+        let kept = pipeline::approx(
+            &v,
+            &Settings {
+                fit: false,
+                ..s.clone()
+            },
+        )
+        .unwrap();
+        assert!(certified(&v, &fitted), "{name}");
+        let f = fitted.report.fit.as_ref().unwrap();
+        assert!(f.cap_after <= f.cap_before, "{name}: {f:?}");
+        assert!(fitted.balls.len() <= kept.balls.len(), "{name}");
+        let (qf, qk) = (
+            fitted.report.quality.as_ref().unwrap(),
+            kept.report.quality.as_ref().unwrap(),
+        );
+        // Sampled volumes: a little room for the sampling's noise.
+        assert!(
+            qf.excess_volume <= qk.excess_volume * 1.02,
+            "{name}: fitted {} vs kept {}",
+            qf.excess_volume,
+            qk.excess_volume
+        );
+        // Every centre is an inner pole of the candidates at this offset.
+        let (work, _) = sample::sample(&v, &s, fitted.report.eps).unwrap();
+        let c = ballcover::candidates::candidates(&work, &s).unwrap();
+        for b in &fitted.balls {
+            assert!(
+                c.balls.iter().any(|p| p.center == b.center),
+                "{name}: a centre that is no pole"
+            );
+        }
+    }
 }
 
 /// Vertex covers keep the paper's problem: no sampling by default.

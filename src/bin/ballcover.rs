@@ -532,12 +532,18 @@ struct SamplingArgs {
     /// of the triangles needs.
     #[arg(long)]
     no_shrink: bool,
+    /// With `--cover surface`: keep every chosen ball at the pole it was
+    /// grown from instead of moving it to the inner pole that holds its
+    /// share of the triangles with the least of the ball outside.
+    #[arg(long)]
+    no_fit: bool,
 }
 
 impl SamplingArgs {
     fn apply(&self, settings: &mut Settings) {
         settings.spacing = self.spacing;
         settings.shrink = !self.no_shrink;
+        settings.fit = !self.no_fit;
     }
 }
 
@@ -1580,12 +1586,28 @@ fn approx_text(r: &ballcover::pipeline::ApproxReport, settings: &Settings) -> St
         "greedy picks       {} ({} balls forced before the first)\n",
         r.greedy_picks, r.forced_before_greedy
     );
+    let smaller = |after: f64, before: f64| 100.0 * (1.0 - after / before.max(f64::MIN_POSITIVE));
+    if let Some(f) = &r.fit {
+        s += &format!(
+            "fitted             {} balls moved to better inner poles in {} rounds (outside cap {:.1}% smaller)\n",
+            f.moved,
+            f.rounds,
+            smaller(f.cap_after, f.cap_before)
+        );
+    }
     if let Some(k) = &r.shrink {
         s += &format!(
-            "shrunk             {} of {} balls to their share of the triangles (radii {:.1}% smaller in sum)\n",
+            "shrunk             {} balls to their share of the triangles (radii {:.1}% smaller in sum)\n",
             k.shrunk,
-            r.balls,
-            100.0 * (1.0 - k.radius_sum_after / k.radius_sum_before.max(f64::MIN_POSITIVE))
+            smaller(k.radius_sum_after, k.radius_sum_before)
+        );
+    }
+    if let Some(u) = &r.united {
+        s += &format!(
+            "shrunk to union    {} balls to the parts no other ball holds, {} dropped (radii {:.1}% smaller in sum)\n",
+            u.shrunk,
+            u.dropped,
+            smaller(u.radius_sum_after, u.radius_sum_before)
         );
     }
     if let Some(q) = &r.quality {

@@ -71,6 +71,10 @@ pub fn approx_count(
     // The steps are drafts: the small-instance search, like the LP bound,
     // is left to the final run (its fixed cost would be paid per step).
     fast.cover.small_search_node_budget = 0;
+    // Fitting and shrinking only ever drop a ball (never add one), and
+    // cost a few times a step's set cover at large offsets: the final run's.
+    fast.fit = false;
+    fast.shrink = false;
     let mut steps = Vec::new();
     let budget = Instant::now();
     let limit = settings.cover.time_limit_s;

@@ -119,6 +119,12 @@ pub struct ApproxReport {
     /// With `--cover surface` and [`Settings::shrink`]: what shrinking the
     /// chosen balls to their share of the triangles did.
     pub shrink: Option<ShrinkStats>,
+    /// With `--cover surface` and [`Settings::fit`]: what moving the chosen
+    /// balls to better centres did.
+    pub fit: Option<crate::fit::FitStats>,
+    /// With `--cover surface` and [`Settings::shrink`]: what shrinking
+    /// each ball against the union of the others did.
+    pub united: Option<crate::fit::UnionStats>,
     /// Candidate balls |B_eps|.
     pub candidates: usize,
     /// Balls chosen |B_f| (`ball_count` in JSON: in a ball file `balls` is
@@ -218,23 +224,38 @@ pub fn approx(mesh: &ValidMesh, settings: &Settings) -> Result<Approximation, Pi
 /// The poles that several offsets share (the rows of [`table`], the steps
 /// of [`approx_count`]): computed once on the sampled mesh, unless the
 /// sampling follows the offset ([`sample::follows_offset`]); then each
-/// offset samples and computes its own.
-pub(crate) struct SharedPoles<'m>(Option<(Cow<'m, ValidMesh>, Candidates, Sampling)>);
+/// offset samples and computes its own, except that consecutive offsets
+/// whose spacing is the same (below a large offset the automatic spacing
+/// stops at its point floor) share the last one's.
+pub(crate) struct SharedPoles<'m> {
+    fixed: Option<Sampled<'m>>,
+    last: std::sync::Mutex<Option<(u64, bool, std::sync::Arc<Sampled<'m>>)>>,
+}
+
+/// A sampled mesh, its poles, and how it was sampled.
+type Sampled<'m> = (Cow<'m, ValidMesh>, Candidates, Sampling);
 
 impl<'m> SharedPoles<'m> {
     pub(crate) fn new(mesh: &'m ValidMesh, settings: &Settings) -> Result<Self, PipelineError> {
-        if sample::follows_offset(settings) {
-            return Ok(SharedPoles(None));
-        }
-        let eps = settings.offset.length(mesh.report().bbox_longest_edge);
-        let (work, sampling) = sample::sample(mesh, settings, eps)?;
-        let poles = candidates(&work, settings)?;
-        Ok(SharedPoles(Some((work, poles, sampling))))
+        let fixed = if sample::follows_offset(settings) {
+            None
+        } else {
+            let eps = settings.offset.length(mesh.report().bbox_longest_edge);
+            let (work, sampling) = sample::sample(mesh, settings, eps)?;
+            let poles = candidates(&work, settings)?;
+            Some((work, poles, sampling))
+        };
+        Ok(SharedPoles {
+            fixed,
+            last: std::sync::Mutex::new(None),
+        })
     }
 
     /// Candidate balls computed once (0 when each offset has its own).
     pub(crate) fn candidates(&self) -> usize {
-        self.0.as_ref().map_or(0, |(_, poles, _)| poles.balls.len())
+        self.fixed
+            .as_ref()
+            .map_or(0, |(_, poles, _)| poles.balls.len())
     }
 
     /// The set cover of `mesh` at offset `eps` (`pct` percent of the
@@ -242,23 +263,36 @@ impl<'m> SharedPoles<'m> {
     /// offset when the sampling follows it.
     pub(crate) fn cover_at(
         &self,
-        mesh: &ValidMesh,
+        mesh: &'m ValidMesh,
         settings: &Settings,
         eps: f64,
         pct: f64,
         auto_factor: f64,
     ) -> Result<Approximation, PipelineError> {
-        let mut a = match &self.0 {
+        let mut a = match &self.fixed {
             Some((work, poles, sampling)) => {
                 let mut a = cover_candidates(work, &poles.with_offset(eps, pct), settings)?;
                 a.report.sampling = sampling.clone();
                 a
             }
             None => {
-                let (work, sampling) = sample::sample_at(mesh, settings, eps, auto_factor)?;
-                let c = candidates(&work, settings)?.with_offset(eps, pct);
-                let mut a = cover_candidates(&work, &c, settings)?;
-                a.report.sampling = sampling;
+                let spacing = sample::spacing_at(mesh, settings, eps, auto_factor)?;
+                let key = spacing.map_or((u64::MAX, false), |(s, grown)| (s.to_bits(), grown));
+                let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+                let sampled = match &*last {
+                    Some((bits, grown, sampled)) if (*bits, *grown) == key => sampled.clone(),
+                    _ => {
+                        let (work, sampling) = sample::sample_at(mesh, settings, eps, auto_factor)?;
+                        let c = candidates(&work, settings)?;
+                        let sampled = std::sync::Arc::new((work, c, sampling));
+                        *last = Some((key.0, key.1, sampled.clone()));
+                        sampled
+                    }
+                };
+                drop(last);
+                let (work, c, sampling) = &*sampled;
+                let mut a = cover_candidates(work, &c.with_offset(eps, pct), settings)?;
+                a.report.sampling = sampling.clone();
                 a
             }
         };
@@ -565,23 +599,49 @@ pub fn cover_candidates(
     let mut balls: Vec<Ball> = res.chosen.iter().map(|&b| all_balls[b as usize]).collect();
     let t1 = Instant::now();
     let m = mesh.mesh();
-    let surface_inst = inst
-        .as_ref()
-        .filter(|_| settings.target == CoverTarget::Surface && settings.shrink);
-    let shrunk = surface_inst.map(|inst| {
-        // Chosen position of each candidate, for the triangle's holders.
-        let mut at = vec![u32::MAX; all_balls.len()];
-        for (k, &b) in res.chosen.iter().enumerate() {
-            at[b as usize] = k as u32;
-        }
+    let surface = settings.target == CoverTarget::Surface && inst.is_some();
+    let margin = crate::shrink::margin(&m.positions);
+    let fitted = (surface && settings.fit).then(|| {
+        let mut at = res.chosen.clone();
+        let centres: Vec<_> = all_balls.iter().map(|b| b.center).collect();
+        // A ball of its own for a triangle no candidate held is centred on
+        // that triangle: no depth.
+        let depth: Vec<f64> = (0..all_balls.len())
+            .map(|b| c.pole_radius.get(b).copied().unwrap_or(0.0))
+            .collect();
+        crate::fit::fit(
+            &m.positions,
+            &m.triangles,
+            crate::fit::Centres {
+                centres: &centres,
+                depth: &depth,
+            },
+            &mut balls,
+            &mut at,
+            margin,
+        )
+    });
+    let shrunk = (surface && settings.shrink).then(|| {
+        let tree =
+            crate::geom::kdtree::KdTree::new(&balls.iter().map(|b| b.center).collect::<Vec<_>>());
+        let r_max = balls.iter().map(|b| b.radius).fold(0.0, f64::max);
+        let current = balls.clone();
         shrink(&m.positions, &m.triangles, &mut balls, |t| {
-            inst.point_balls(t)
-                .iter()
-                .map(|&b| at[b as usize])
-                .filter(|&k| k != u32::MAX)
-                .map(|k| k as usize)
+            let tri = m.triangles[t];
+            let mut near = Vec::new();
+            tree.within(m.positions[tri[0] as usize], r_max * r_max, &mut near);
+            near.sort_unstable();
+            near.retain(|&k| {
+                let b = &current[k as usize];
+                tri.iter().all(|&i| {
+                    crate::geom::dist2(m.positions[i as usize], b.center) <= b.radius * b.radius
+                })
+            });
+            near.into_iter().map(|k| k as usize)
         })
     });
+    let united = (surface && settings.shrink)
+        .then(|| crate::fit::shrink_union(&m.positions, &m.triangles, &mut balls, margin));
     let cover_ms = solve_ms + ms(t1);
     let t = &c.stats.timings_ms;
     let timings_ms = PipelineTimings {
@@ -604,8 +664,10 @@ pub fn cover_candidates(
             ..Sampling::default()
         },
         shrink: shrunk,
+        fit: fitted,
+        united,
         candidates: all_balls.len(),
-        balls: res.count,
+        balls: balls.len(),
         greedy_balls: res.greedy_count,
         greedy_picks: res.greedy_picks,
         forced_before_greedy: res.forced_before_greedy,
