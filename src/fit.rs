@@ -68,28 +68,28 @@ fn radius_for(d2: f64, margin: f64) -> f64 {
 }
 
 /// Moves and resizes `balls`, each at candidate centre `at[k]`, so that
-/// every triangle still lies in one of them by its corners (every triangle
-/// must lie in one on entry). `margin` is added to every radius (room for
-/// the rounding the surface check allows its part corners).
+/// every part (a triangle, or a piece of one cut at edge midpoints) still
+/// lies in one of them by its corners (every part must lie in one on
+/// entry). `margin` is added to every radius (room for the rounding the
+/// surface check allows its part corners).
 ///
 /// ```
 /// use ballcover::fit::{fit, Centres};
 /// use ballcover::geom::Ball;
 /// // A thin slab's top face, two triangles, held by a ball far too deep.
 /// let p = [[0.0, 0.0, 1.0], [2.0, 0.0, 1.0], [0.0, 2.0, 1.0], [2.0, 2.0, 1.0]];
-/// let t = [[0, 1, 2], [1, 3, 2]];
+/// let t = [[p[0], p[1], p[2]], [p[1], p[3], p[2]]];
 /// let centres = [[1.0, 1.0, -3.0], [1.0, 1.0, 0.5]];
 /// let depth = [0.5, 0.5];
 /// let mut balls = [Ball { center: centres[0], radius: 4.5 }];
 /// let mut at = [0u32];
-/// let s = fit(&p, &t, Centres { centres: &centres, depth: &depth }, &mut balls, &mut at, 0.0);
+/// let s = fit(&t, Centres { centres: &centres, depth: &depth }, &mut balls, &mut at, 0.0);
 /// assert_eq!((at[0], s.moved), (1, 1));
 /// assert!((balls[0].radius - (2.0f64 + 0.25).sqrt()).abs() < 1e-12);
 /// assert!(s.cap_after < s.cap_before);
 /// ```
 pub fn fit(
-    positions: &[Point3],
-    triangles: &[[u32; 3]],
+    parts: &[[Point3; 3]],
     pool: Centres<'_>,
     balls: &mut [Ball],
     at: &mut [u32],
@@ -107,22 +107,18 @@ pub fn fit(
     };
     let cap_before = cap_of(balls, at);
     let pool_tree = KdTree::new(pool.centres);
-    let far2 = |c: Point3, t: &[u32; 3]| {
-        t.iter()
-            .map(|&i| dist2(positions[i as usize], c))
-            .fold(0.0, f64::max)
-    };
+    let far2 = |c: Point3, t: &[Point3; 3]| t.iter().map(|&x| dist2(x, c)).fold(0.0, f64::max);
     let mut rounds = 0;
     for _ in 0..MAX_ROUNDS {
         rounds += 1;
         // Assign: the holder where the triangle needs the least protrusion.
         let tree = KdTree::new(&balls.iter().map(|b| b.center).collect::<Vec<_>>());
         let r_max = balls.iter().map(|b| b.radius).fold(0.0, f64::max);
-        let owner: Vec<Option<u32>> = triangles
+        let owner: Vec<Option<u32>> = parts
             .par_iter()
             .map_init(Vec::new, |near, tri| {
                 near.clear();
-                tree.within(positions[tri[0] as usize], r_max * r_max, near);
+                tree.within(tri[0], r_max * r_max, near);
                 let mut best: Option<(f64, u32)> = None;
                 for &k in near.iter() {
                     let b = &balls[k as usize];
@@ -143,12 +139,12 @@ pub fn fit(
             // the balls as they are; the final check reports it.
             break;
         }
-        let mut corners: Vec<Vec<u32>> = vec![Vec::new(); balls.len()];
-        for (tri, k) in triangles.iter().zip(owner.into_iter().flatten()) {
+        let mut corners: Vec<Vec<Point3>> = vec![Vec::new(); balls.len()];
+        for (tri, k) in parts.iter().zip(owner.into_iter().flatten()) {
             corners[k as usize].extend_from_slice(tri);
         }
         for c in corners.iter_mut() {
-            c.sort_unstable();
+            c.sort_unstable_by_key(|p| p.map(f64::to_bits));
             c.dedup();
         }
         // Move: the candidate near the ball with the smallest cap.
@@ -163,16 +159,7 @@ pub fn fit(
                 near.clear();
                 pool_tree.within(b.center, b.radius * b.radius, near);
                 near.sort_unstable();
-                let need2 = |c: Point3, stop2: f64| {
-                    let mut m = 0.0f64;
-                    for &i in cs {
-                        m = m.max(dist2(positions[i as usize], c));
-                        if m > stop2 {
-                            break;
-                        }
-                    }
-                    m
-                };
+                let need2 = |c: Point3, stop2: f64| farthest2(cs, c, stop2);
                 let d0 = pool.depth[j0 as usize];
                 let r0 = radius_for(need2(b.center, f64::INFINITY), 0.0);
                 let mut best = (cap(r0, d0), j0, r0);
@@ -239,6 +226,74 @@ fn cap_radius(c: f64, depth: f64) -> f64 {
     hi
 }
 
+/// Midpoint levels below a triangle that two or more balls hold that
+/// [`fit`] hands out piece by piece (at most [`UNION_LEVELS`], so that the
+/// union stages find every finest part in one ball): the balls meeting
+/// over a long triangle can split it between them.
+pub const FIT_LEVELS: u32 = 2;
+
+/// The parts [`fit`] hands out: each triangle that at most one of `balls`
+/// holds by its corners whole, each other one cut at its edge midpoints
+/// `levels` times (the same cuts, to the bit, as the union stages and the
+/// certified surface check make).
+///
+/// ```
+/// use ballcover::fit::split_shared;
+/// use ballcover::geom::Ball;
+/// let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+/// let one = [Ball { center: [0.3, 0.3, 0.0], radius: 1.0 }];
+/// assert_eq!(split_shared(&p, &[[0, 1, 2]], &one, 2).len(), 1);
+/// let two = [one[0], one[0]];
+/// assert_eq!(split_shared(&p, &[[0, 1, 2]], &two, 2).len(), 16);
+/// ```
+pub fn split_shared(
+    positions: &[Point3],
+    triangles: &[[u32; 3]],
+    balls: &[Ball],
+    levels: u32,
+) -> Vec<[Point3; 3]> {
+    let tree = KdTree::new(&balls.iter().map(|b| b.center).collect::<Vec<_>>());
+    let r_max = balls.iter().map(|b| b.radius).fold(0.0, f64::max);
+    let mut near = Vec::new();
+    let mut out = Vec::new();
+    for t in triangles {
+        let p = t.map(|i| positions[i as usize]);
+        near.clear();
+        tree.within(p[0], r_max * r_max, &mut near);
+        let holders = near
+            .iter()
+            .filter(|&&k| {
+                let b = &balls[k as usize];
+                p.iter().all(|&x| dist2(x, b.center) <= b.radius * b.radius)
+            })
+            .count();
+        if holders <= 1 {
+            out.push(p);
+        } else {
+            cut(p, levels, &mut out);
+        }
+    }
+    out
+}
+
+/// The parts of `t` after `levels` rounds of cuts at its edge midpoints,
+/// in the order the union stages and the surface check cut them.
+fn cut(t: [Point3; 3], levels: u32, out: &mut Vec<[Point3; 3]>) {
+    if levels == 0 {
+        out.push(t);
+        return;
+    }
+    let (ab, bc, ca) = (mid(t[0], t[1]), mid(t[1], t[2]), mid(t[2], t[0]));
+    for q in [[t[0], ab, ca], [ab, t[1], bc], [ca, bc, t[2]], [ab, bc, ca]] {
+        cut(q, levels - 1, out);
+    }
+}
+
+/// The midpoint `0.5 (p + q)`, as the surface check computes it.
+fn mid(p: Point3, q: Point3) -> Point3 {
+    [0, 1, 2].map(|k| 0.5 * (p[k] + q[k]))
+}
+
 /// Midpoint levels below a triangle that [`shrink_union`] looks at: a
 /// ball's new radius need only reach the parts, an eighth of a triangle
 /// across, that no other ball holds (a work limit, not a tolerance: every
@@ -258,61 +313,59 @@ pub struct UnionStats {
     pub radius_sum_after: f64,
 }
 
-/// Shrinks each ball in turn (largest first) to the parts of the triangles
-/// it meets that no other ball holds whole, where a part is a triangle cut
-/// at its edge midpoints up to [`UNION_LEVELS`] times. On entry, every
-/// triangle must lie in one ball by its corners; on return, every part at
-/// the finest level lies in one ball by its corners (with `margin` of room),
-/// so the union still covers the surface, which the certified surface check
-/// confirms by splitting the same way. Balls that need no part are dropped
-/// (removed from `balls`, the order of the rest kept).
-///
-/// ```
-/// use ballcover::fit::shrink_union;
-/// use ballcover::geom::Ball;
-/// // One triangle held whole by each of two balls: the second is not needed.
-/// let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
-/// let t = [[0, 1, 2]];
-/// let mut balls = vec![
-///     Ball { center: [0.3, 0.3, 0.0], radius: 1.0 },
-///     Ball { center: [0.3, 0.3, 0.0], radius: 2.0 },
-/// ];
-/// let s = shrink_union(&p, &t, &mut balls, 0.0);
-/// assert_eq!((balls.len(), s.dropped), (1, 1));
-/// assert_eq!(balls[0].radius, 1.0);
-/// ```
-pub fn shrink_union(
-    positions: &[Point3],
-    triangles: &[[u32; 3]],
-    balls: &mut Vec<Ball>,
-    margin: f64,
-) -> UnionStats {
-    let before: f64 = balls.iter().map(|b| b.radius).sum();
-    let n_before = balls.len();
-    let centroid = |t: &[u32; 3]| {
-        let [a, b, c] = t.map(|i| positions[i as usize]);
-        [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0)
-    };
-    let centroids: Vec<Point3> = triangles.iter().map(centroid).collect();
-    let reach2: Vec<f64> = triangles
-        .iter()
-        .zip(&centroids)
-        .map(|(t, &c)| {
-            t.iter()
-                .map(|&i| dist2(positions[i as usize], c))
-                .fold(0.0, f64::max)
-        })
-        .collect();
-    let reach_max = reach2.iter().copied().fold(0.0, f64::max).sqrt();
-    let tri_tree = KdTree::new(&centroids);
-    let mut order: Vec<usize> = (0..balls.len()).collect();
-    order.sort_by(|&a, &b| balls[b].radius.total_cmp(&balls[a].radius).then(a.cmp(&b)));
-    let mut alive = vec![true; balls.len()];
-    let mut shrunk = 0;
-    let mut near = Vec::new();
-    let mut stack: Vec<([Point3; 3], u32)> = Vec::new();
-    let mid = |p: Point3, q: Point3| [0, 1, 2].map(|k| 0.5 * (p[k] + q[k]));
-    for &k in &order {
+/// The triangles near a ball, and the parts of them that only it holds.
+struct Parts<'a> {
+    positions: &'a [Point3],
+    triangles: &'a [[u32; 3]],
+    centroids: Vec<Point3>,
+    reach: Vec<f64>,
+    reach_max: f64,
+    tree: KdTree,
+}
+
+impl<'a> Parts<'a> {
+    fn new(positions: &'a [Point3], triangles: &'a [[u32; 3]]) -> Self {
+        let centroids: Vec<Point3> = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| positions[i as usize]);
+                [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0)
+            })
+            .collect();
+        let reach: Vec<f64> = triangles
+            .iter()
+            .zip(&centroids)
+            .map(|(t, &c)| {
+                t.iter()
+                    .map(|&i| dist2(positions[i as usize], c))
+                    .fold(0.0, f64::max)
+                    .sqrt()
+            })
+            .collect();
+        let reach_max = reach.iter().copied().fold(0.0, f64::max);
+        let tree = KdTree::new(&centroids);
+        Parts {
+            positions,
+            triangles,
+            centroids,
+            reach,
+            reach_max,
+            tree,
+        }
+    }
+
+    /// The corners of the parts, [`UNION_LEVELS`] midpoint cuts down, of
+    /// the triangles ball `k` meets that no other live ball holds whole
+    /// (with half of `margin` to spare), appended to `out`; whether there
+    /// was any.
+    fn needed(
+        &self,
+        k: usize,
+        balls: &[Ball],
+        alive: &[bool],
+        margin: f64,
+        out: &mut Vec<Point3>,
+    ) -> bool {
         let bk = balls[k];
         // The balls that may hold a part of a triangle this one meets.
         let others: Vec<Ball> = balls
@@ -332,31 +385,27 @@ pub fn shrink_union(
                 r >= 0.0 && p.iter().all(|&c| dist2(c, b.center) <= r * r)
             })
         };
-        near.clear();
-        let q = bk.radius + reach_max;
-        tri_tree.within(bk.center, q * q, &mut near);
-        let mut need2 = 0.0f64;
+        let apart = |c: Point3, reach: f64| dist2(c, bk.center).sqrt() - reach > bk.radius + margin;
+        let mut near = Vec::new();
+        let q = bk.radius + self.reach_max;
+        self.tree.within(bk.center, q * q, &mut near);
+        near.sort_unstable();
         let mut needed = false;
-        for &t in near.iter() {
+        let mut stack: Vec<([Point3; 3], u32)> = Vec::new();
+        for &t in &near {
             let t = t as usize;
-            let reach = reach2[t].sqrt();
-            if dist2(centroids[t], bk.center).sqrt() - reach > bk.radius + margin {
+            if apart(self.centroids[t], self.reach[t]) {
                 continue;
             }
-            stack.clear();
-            stack.push((triangles[t].map(|i| positions[i as usize]), 0));
+            stack.push((self.triangles[t].map(|i| self.positions[i as usize]), 0));
             while let Some((p, level)) = stack.pop() {
                 let c = [0, 1, 2].map(|a| (p[0][a] + p[1][a] + p[2][a]) / 3.0);
-                let r2 = p.iter().map(|&x| dist2(x, c)).fold(0.0, f64::max);
-                if dist2(c, bk.center).sqrt() - r2.sqrt() > bk.radius + margin {
-                    continue; // apart from this ball: others hold it
-                }
-                if held_by_other(&p) {
-                    continue;
+                let r = p.iter().map(|&x| dist2(x, c)).fold(0.0, f64::max).sqrt();
+                if apart(c, r) || held_by_other(&p) {
+                    continue; // others hold it
                 }
                 if level == UNION_LEVELS {
-                    let far = p.iter().map(|&x| dist2(x, bk.center)).fold(0.0, f64::max);
-                    need2 = need2.max(far);
+                    out.extend_from_slice(&p);
                     needed = true;
                     continue;
                 }
@@ -367,26 +416,308 @@ pub fn shrink_union(
                 );
             }
         }
-        if !needed {
-            alive[k] = false;
-            continue;
-        }
-        let r = radius_for(need2, margin);
-        if r < bk.radius {
-            balls[k].radius = r;
-            shrunk += 1;
+        needed
+    }
+}
+
+/// The farthest of `points` from `c`, squared, stopping early once past
+/// `stop2`.
+fn farthest2(points: &[Point3], c: Point3, stop2: f64) -> f64 {
+    let mut m = 0.0f64;
+    for &p in points {
+        m = m.max(dist2(p, c));
+        if m > stop2 {
+            break;
         }
     }
+    m
+}
+
+/// Balls in order of decreasing radius (ties by index): the order in which
+/// the union stages visit them, so that the largest give up the most.
+fn largest_first(balls: &[Ball]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..balls.len()).collect();
+    order.sort_by(|&a, &b| balls[b].radius.total_cmp(&balls[a].radius).then(a.cmp(&b)));
+    order
+}
+
+/// Removes the balls (and their entries of `at`) that are not `alive`,
+/// keeping the order of the rest.
+fn keep_alive(balls: &mut Vec<Ball>, at: &mut Vec<u32>, alive: &[bool]) {
     let mut k = 0;
     balls.retain(|_| {
         k += 1;
         alive[k - 1]
     });
+    let mut k = 0;
+    at.retain(|_| {
+        k += 1;
+        alive[k - 1]
+    });
+}
+
+/// Shrinks each ball in turn (largest first) to the parts of the triangles
+/// it meets that no other ball holds whole, where a part is a triangle cut
+/// at its edge midpoints up to [`UNION_LEVELS`] times. On entry, every
+/// triangle must lie in one ball by its corners; on return, every part at
+/// the finest level lies in one ball by its corners (with `margin` of room),
+/// so the union still covers the surface, which the certified surface check
+/// confirms by splitting the same way. Balls that need no part are dropped
+/// (removed from `balls` and `at`, the order of the rest kept).
+///
+/// ```
+/// use ballcover::fit::shrink_union;
+/// use ballcover::geom::Ball;
+/// // One triangle held whole by each of two balls: the second is not needed.
+/// let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+/// let t = [[0, 1, 2]];
+/// let mut balls = vec![
+///     Ball { center: [0.3, 0.3, 0.0], radius: 1.0 },
+///     Ball { center: [0.3, 0.3, 0.0], radius: 2.0 },
+/// ];
+/// let mut at = vec![7, 9];
+/// let s = shrink_union(&p, &t, &mut balls, &mut at, 0.0);
+/// assert_eq!((balls.len(), s.dropped, at), (1, 1, vec![7]));
+/// // And the first shrinks to its farthest corner, (1, 0, 0).
+/// assert!((balls[0].radius - 0.58f64.sqrt()).abs() < 1e-12);
+/// ```
+pub fn shrink_union(
+    positions: &[Point3],
+    triangles: &[[u32; 3]],
+    balls: &mut Vec<Ball>,
+    at: &mut Vec<u32>,
+    margin: f64,
+) -> UnionStats {
+    assert_eq!(balls.len(), at.len());
+    let before: f64 = balls.iter().map(|b| b.radius).sum();
+    let n_before = balls.len();
+    let parts = Parts::new(positions, triangles);
+    let mut alive = vec![true; balls.len()];
+    let mut shrunk = 0;
+    let mut corners = Vec::new();
+    for k in largest_first(balls) {
+        corners.clear();
+        if !parts.needed(k, balls, &alive, margin, &mut corners) {
+            alive[k] = false;
+            continue;
+        }
+        let r = radius_for(farthest2(&corners, balls[k].center, f64::INFINITY), margin);
+        if r < balls[k].radius {
+            balls[k].radius = r;
+            shrunk += 1;
+        }
+    }
+    keep_alive(balls, at, &alive);
     UnionStats {
         shrunk,
         dropped: n_before - balls.len(),
         radius_sum_before: before,
         radius_sum_after: balls.iter().map(|b| b.radius).sum(),
+    }
+}
+
+/// Lattice points over the balls' bounding box that [`descend`] counts the
+/// union's outside volume on, about (a work limit: the figure the descent
+/// lowers is this estimate; the balls' validity does not depend on it).
+pub const DESCENT_SAMPLES: usize = 100_000;
+
+/// Rounds of [`descend`] over every ball at most (a work limit).
+pub const DESCENT_ROUNDS: usize = 4;
+
+/// What the descent on the outside volume did.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct DescentStats {
+    /// Balls whose centre moved.
+    pub moved: usize,
+    /// Balls dropped: every part they held is held by others.
+    pub dropped: usize,
+    /// Rounds made.
+    pub rounds: usize,
+    /// Lattice points outside the solid that the estimate counts.
+    pub samples: usize,
+    /// The union's volume outside the solid, estimated on the lattice
+    /// (mesh units cubed), before and after.
+    pub outside_before: f64,
+    /// See `outside_before`.
+    pub outside_after: f64,
+}
+
+/// Coordinate descent on the union's volume outside the solid: each ball
+/// in turn (largest first) moves to the candidate centre near it, or stays,
+/// whose smallest radius holding the parts only it holds (as in
+/// [`shrink_union`]) leaves the least of the union outside, counted on a
+/// lattice of about [`DESCENT_SAMPLES`] points over the balls' box
+/// (`inside` labels them). A move is taken only if it lowers the count,
+/// and never past the largest protrusion bound of the set on entry
+/// (radius less depth), so the largest protrusion does not grow. The
+/// finest parts stay held as on entry, so the surface stays covered.
+#[allow(clippy::too_many_arguments)]
+pub fn descend(
+    positions: &[Point3],
+    triangles: &[[u32; 3]],
+    pool: Centres<'_>,
+    balls: &mut Vec<Ball>,
+    at: &mut Vec<u32>,
+    margin: f64,
+    inside: impl Fn(&[Point3]) -> Vec<bool>,
+) -> DescentStats {
+    assert_eq!(balls.len(), at.len());
+    let n_before = balls.len();
+    let start: Vec<Point3> = balls.iter().map(|b| b.center).collect();
+    let (lo, hi) = Ball::bounding_box(balls);
+    let size = [0, 1, 2].map(|k| (hi[k] - lo[k]).max(0.0));
+    let volume = size[0] * size[1] * size[2];
+    if balls.is_empty() || volume <= 0.0 {
+        return DescentStats::default();
+    }
+    let h = (volume / DESCENT_SAMPLES as f64).cbrt();
+    let n = size.map(|s| ((s / h).ceil() as usize).max(1));
+    let mut lattice = Vec::with_capacity(n[0] * n[1] * n[2]);
+    for i in 0..n[0] {
+        for j in 0..n[1] {
+            for k in 0..n[2] {
+                let ijk = [i, j, k];
+                lattice.push([0, 1, 2].map(|a| lo[a] + (ijk[a] as f64 + 0.5) * h));
+            }
+        }
+    }
+    let labels = inside(&lattice);
+    let outside: Vec<Point3> = lattice
+        .into_iter()
+        .zip(labels)
+        .filter(|(_, i)| !i)
+        .map(|(p, _)| p)
+        .collect();
+    let cell = h * h * h;
+    let tree = KdTree::new(&outside);
+    let mut count = vec![0u32; outside.len()];
+    let mut list = Vec::new();
+    for b in balls.iter() {
+        list.clear();
+        tree.within(b.center, b.radius * b.radius, &mut list);
+        for &p in &list {
+            count[p as usize] += 1;
+        }
+    }
+    let covered = |count: &[u32]| count.iter().filter(|&&c| c > 0).count() as f64 * cell;
+    let outside_before = covered(&count);
+    let protrusion_cap = balls
+        .iter()
+        .zip(at.iter())
+        .map(|(b, &j)| b.radius - pool.depth[j as usize])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let parts = Parts::new(positions, triangles);
+    let pool_tree = KdTree::new(pool.centres);
+    let mut alive = vec![true; balls.len()];
+    let (mut corners, mut near, mut old, mut new) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut rounds = 0;
+    for _ in 0..DESCENT_ROUNDS {
+        rounds += 1;
+        let mut changed = false;
+        for k in largest_first(balls) {
+            if !alive[k] {
+                continue;
+            }
+            corners.clear();
+            let b = balls[k];
+            old.clear();
+            tree.within(b.center, b.radius * b.radius, &mut old);
+            if !parts.needed(k, balls, &alive, margin, &mut corners) {
+                alive[k] = false;
+                for &p in &old {
+                    count[p as usize] -= 1;
+                }
+                changed = true;
+                continue;
+            }
+            // Points only this ball covers now: lost unless the new ball
+            // keeps them.
+            old.sort_unstable();
+            let gain = |c: Point3, r: f64, new: &mut Vec<u32>| -> i64 {
+                new.clear();
+                tree.within(c, r * r, new);
+                let mut d = 0i64;
+                for &p in new.iter() {
+                    if count[p as usize] == 0 {
+                        d += 1;
+                    }
+                }
+                for &p in &old {
+                    if count[p as usize] == 1 && dist2(outside[p as usize], c) > r * r {
+                        d -= 1;
+                    }
+                }
+                d
+            };
+            let j0 = at[k];
+            let r0 = radius_for(farthest2(&corners, b.center, f64::INFINITY), margin);
+            let mut best = (gain(b.center, r0, &mut new), j0, r0);
+            near.clear();
+            pool_tree.within(b.center, b.radius * b.radius, &mut near);
+            near.sort_unstable();
+            for &j in &near {
+                if j == j0 {
+                    continue;
+                }
+                let d = pool.depth[j as usize];
+                let stop = protrusion_cap + d - margin;
+                if stop <= 0.0 {
+                    continue;
+                }
+                let c = pool.centres[j as usize];
+                let f2 = farthest2(&corners, c, stop * stop);
+                if f2 > stop * stop {
+                    continue;
+                }
+                let r = radius_for(f2, margin);
+                let g = gain(c, r, &mut new);
+                if g < best.0 || (g == best.0 && r < best.2) {
+                    best = (g, j, r);
+                }
+            }
+            let (_, j, r) = best;
+            if j == j0 && r >= b.radius {
+                continue;
+            }
+            for &p in &old {
+                count[p as usize] -= 1;
+            }
+            let c = if j == j0 {
+                b.center
+            } else {
+                pool.centres[j as usize]
+            };
+            new.clear();
+            tree.within(c, r * r, &mut new);
+            for &p in &new {
+                count[p as usize] += 1;
+            }
+            changed |= j != j0;
+            balls[k] = Ball {
+                center: c,
+                radius: r,
+            };
+            at[k] = j;
+        }
+        if !changed {
+            break;
+        }
+    }
+    let moved = balls
+        .iter()
+        .zip(&alive)
+        .zip(&start)
+        .filter(|((b, a), s)| **a && b.center != **s)
+        .count();
+    keep_alive(balls, at, &alive);
+    DescentStats {
+        moved,
+        dropped: n_before - balls.len(),
+        rounds,
+        samples: outside.len(),
+        outside_before,
+        outside_after: covered(&count),
     }
 }
 
@@ -440,7 +771,8 @@ mod tests {
         for seed in 1..=20 {
             let (p, t, mut balls) = covered_cube(seed);
             let before = balls.clone();
-            let s = shrink_union(&p, &t, &mut balls, 0.0);
+            let mut at: Vec<u32> = (0..balls.len() as u32).collect();
+            let s = shrink_union(&p, &t, &mut balls, &mut at, 0.0);
             assert!(s.radius_sum_after <= s.radius_sum_before, "seed {seed}");
             assert!(s.shrunk + s.dropped > 0, "seed {seed}: nothing to gain?");
             // Kept balls are the old ones, in order, no larger.
@@ -461,7 +793,8 @@ mod tests {
                 }
             }
             let mut again = before.clone();
-            assert_eq!(shrink_union(&p, &t, &mut again, 0.0), s);
+            let mut at: Vec<u32> = (0..again.len() as u32).collect();
+            assert_eq!(shrink_union(&p, &t, &mut again, &mut at, 0.0), s);
             assert_eq!(again, balls, "seed {seed}: not deterministic");
         }
     }
@@ -485,9 +818,9 @@ mod tests {
             }
             let mut balls = balls0.clone();
             let mut at: Vec<u32> = (0..balls.len() as u32).collect();
+            let parts = split_shared(&p, &t, &balls, FIT_LEVELS);
             let s = fit(
-                &p,
-                &t,
+                &parts,
                 Centres {
                     centres: &centres,
                     depth: &depth,
@@ -503,9 +836,72 @@ mod tests {
             for (b, &j) in balls.iter().zip(&at) {
                 assert_eq!(b.center, centres[j as usize]);
             }
+            // Every finest part in one ball (the parts of a triangle two
+            // balls held were fitted one by one).
+            let mut leaves_of = Vec::new();
             for tri in &t {
-                assert!(whole(&balls, &tri.map(|i| p[i as usize])), "seed {seed}");
+                leaves_of.clear();
+                leaves(tri.map(|i| p[i as usize]), FIT_LEVELS, &mut leaves_of);
+                for q in &leaves_of {
+                    assert!(whole(&balls, q), "seed {seed}");
+                }
             }
+        }
+    }
+
+    #[test]
+    fn the_descent_lowers_the_outside_count_and_keeps_every_finest_part() {
+        for seed in 1..=10 {
+            let (p, t, mut balls) = covered_cube(seed);
+            let mut centres: Vec<Point3> = balls.iter().map(|b| b.center).collect();
+            let mut at: Vec<u32> = (0..balls.len() as u32).collect();
+            shrink_union(&p, &t, &mut balls, &mut at, 0.0);
+            let mut depth: Vec<f64> = vec![0.0; centres.len()];
+            for i in 1..6 {
+                for j in 1..6 {
+                    for k in 1..6 {
+                        let c = [i, j, k].map(|x| x as f64 / 6.0);
+                        depth.push(c.iter().map(|&x| x.min(1.0 - x)).fold(1.0, f64::min));
+                        centres.push(c);
+                    }
+                }
+            }
+            let inside = |qs: &[Point3]| -> Vec<bool> {
+                qs.iter()
+                    .map(|q| q.iter().all(|&x| (0.0..=1.0).contains(&x)))
+                    .collect()
+            };
+            let run = |balls: &mut Vec<Ball>, at: &mut Vec<u32>| {
+                descend(
+                    &p,
+                    &t,
+                    Centres {
+                        centres: &centres,
+                        depth: &depth,
+                    },
+                    balls,
+                    at,
+                    0.0,
+                    inside,
+                )
+            };
+            let (mut again, mut at2) = (balls.clone(), at.clone());
+            let s = run(&mut balls, &mut at);
+            assert!(s.outside_after <= s.outside_before, "seed {seed}: {s:?}");
+            assert!(s.samples > 0);
+            let mut parts = Vec::new();
+            for tri in &t {
+                parts.clear();
+                leaves(tri.map(|i| p[i as usize]), UNION_LEVELS, &mut parts);
+                for q in &parts {
+                    assert!(whole(&balls, q), "seed {seed}: a part no ball holds");
+                }
+            }
+            for (b, &j) in balls.iter().zip(&at) {
+                assert_eq!(b.center, centres[j as usize]);
+            }
+            assert_eq!(run(&mut again, &mut at2), s);
+            assert_eq!(again, balls, "seed {seed}: not deterministic");
         }
     }
 }

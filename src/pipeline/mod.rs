@@ -14,6 +14,7 @@ mod count;
 mod memory;
 pub mod rounds;
 mod surface;
+mod tighten;
 
 pub use count::{approx_count, CountSearch};
 pub use memory::{
@@ -30,7 +31,7 @@ use crate::geom::Ball;
 use crate::mesh::{InsideMethod, ValidMesh};
 use crate::sample::{self, Sampling};
 use crate::settings::{CoverTarget, Offset, Settings};
-use crate::shrink::{shrink, ShrinkStats};
+use crate::shrink::ShrinkStats;
 use std::borrow::Cow;
 use std::time::Instant;
 
@@ -125,6 +126,9 @@ pub struct ApproxReport {
     /// With `--cover surface` and [`Settings::shrink`]: what shrinking
     /// each ball against the union of the others did.
     pub united: Option<crate::fit::UnionStats>,
+    /// With `--cover surface` and [`Settings::fit`]: what the descent on
+    /// the union's outside volume did.
+    pub descent: Option<crate::fit::DescentStats>,
     /// Candidate balls |B_eps|.
     pub candidates: usize,
     /// Balls chosen |B_f| (`ball_count` in JSON: in a ball file `balls` is
@@ -598,50 +602,15 @@ pub fn cover_candidates(
     let extra = all_balls.len() - c.balls.len();
     let mut balls: Vec<Ball> = res.chosen.iter().map(|&b| all_balls[b as usize]).collect();
     let t1 = Instant::now();
-    let m = mesh.mesh();
     let surface = settings.target == CoverTarget::Surface && inst.is_some();
-    let margin = crate::shrink::margin(&m.positions);
-    let fitted = (surface && settings.fit).then(|| {
-        let mut at = res.chosen.clone();
-        let centres: Vec<_> = all_balls.iter().map(|b| b.center).collect();
-        // A ball of its own for a triangle no candidate held is centred on
-        // that triangle: no depth.
+    let tight = if surface {
         let depth: Vec<f64> = (0..all_balls.len())
             .map(|b| c.pole_radius.get(b).copied().unwrap_or(0.0))
             .collect();
-        crate::fit::fit(
-            &m.positions,
-            &m.triangles,
-            crate::fit::Centres {
-                centres: &centres,
-                depth: &depth,
-            },
-            &mut balls,
-            &mut at,
-            margin,
-        )
-    });
-    let shrunk = (surface && settings.shrink).then(|| {
-        let tree =
-            crate::geom::kdtree::KdTree::new(&balls.iter().map(|b| b.center).collect::<Vec<_>>());
-        let r_max = balls.iter().map(|b| b.radius).fold(0.0, f64::max);
-        let current = balls.clone();
-        shrink(&m.positions, &m.triangles, &mut balls, |t| {
-            let tri = m.triangles[t];
-            let mut near = Vec::new();
-            tree.within(m.positions[tri[0] as usize], r_max * r_max, &mut near);
-            near.sort_unstable();
-            near.retain(|&k| {
-                let b = &current[k as usize];
-                tri.iter().all(|&i| {
-                    crate::geom::dist2(m.positions[i as usize], b.center) <= b.radius * b.radius
-                })
-            });
-            near.into_iter().map(|k| k as usize)
-        })
-    });
-    let united = (surface && settings.shrink)
-        .then(|| crate::fit::shrink_union(&m.positions, &m.triangles, &mut balls, margin));
+        tighten::tighten(mesh, &all_balls, &depth, &res.chosen, &mut balls, settings)
+    } else {
+        tighten::Tightening::default()
+    };
     let cover_ms = solve_ms + ms(t1);
     let t = &c.stats.timings_ms;
     let timings_ms = PipelineTimings {
@@ -663,9 +632,10 @@ pub fn cover_candidates(
             vertices: c.stats.points,
             ..Sampling::default()
         },
-        shrink: shrunk,
-        fit: fitted,
-        united,
+        shrink: tight.shrink,
+        fit: tight.fit,
+        united: tight.united,
+        descent: tight.descent,
         candidates: all_balls.len(),
         balls: balls.len(),
         greedy_balls: res.greedy_count,
