@@ -21,13 +21,17 @@
 //! cover the surface, and the summed cap never grows. The pipeline checks
 //! the result again ([`crate::certify::verify`]) as it does every ball set.
 
-use crate::geom::kdtree::KdTree;
+use crate::geom::kdtree::{BallIndex, KdTree};
 use crate::geom::{dist2, Ball, Point3};
 
 /// Rounds of assign and move at most (a work limit, not a tolerance: every
-/// round keeps the cover; on the shared robot links the descent settles in
-/// 3 to 8).
-pub const MAX_ROUNDS: usize = 12;
+/// round keeps the cover; on the shared robot links it settles in 2 to 4).
+pub const MAX_ROUNDS: usize = 6;
+
+/// Parts [`fit`] hands out at most, about: [`split_shared`] cuts shared
+/// triangles less finely past it (a work limit; each round of `fit` looks
+/// at every part's holders).
+pub const FIT_PARTS: usize = 200_000;
 
 /// What fitting did.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
@@ -112,13 +116,12 @@ pub fn fit(
     for _ in 0..MAX_ROUNDS {
         rounds += 1;
         // Assign: the holder where the triangle needs the least protrusion.
-        let tree = KdTree::new(&balls.iter().map(|b| b.center).collect::<Vec<_>>());
-        let r_max = balls.iter().map(|b| b.radius).fold(0.0, f64::max);
+        let index = BallIndex::new(balls, 0.0);
         let owner: Vec<Option<u32>> = parts
             .par_iter()
             .map_init(Vec::new, |near, tri| {
                 near.clear();
-                tree.within(tri[0], r_max * r_max, near);
+                index.holding(tri[0], near);
                 let mut best: Option<(f64, u32)> = None;
                 for &k in near.iter() {
                     let b = &balls[k as usize];
@@ -252,22 +255,33 @@ pub fn split_shared(
     balls: &[Ball],
     levels: u32,
 ) -> Vec<[Point3; 3]> {
-    let tree = KdTree::new(&balls.iter().map(|b| b.center).collect::<Vec<_>>());
-    let r_max = balls.iter().map(|b| b.radius).fold(0.0, f64::max);
+    let index = BallIndex::new(balls, 0.0);
     let mut near = Vec::new();
+    let holders: Vec<usize> = triangles
+        .iter()
+        .map(|t| {
+            let p = t.map(|i| positions[i as usize]);
+            near.clear();
+            index.holding(p[0], &mut near);
+            near.iter()
+                .filter(|&&k| {
+                    let b = &balls[k as usize];
+                    p.iter().all(|&x| dist2(x, b.center) <= b.radius * b.radius)
+                })
+                .count()
+        })
+        .collect();
+    // Fewer cuts where there are many shared triangles, so that `fit`
+    // hands out at most FIT_PARTS parts.
+    let shared = holders.iter().filter(|&&h| h > 1).count();
+    let mut levels = levels;
+    while levels > 0 && (triangles.len() - shared) + (shared << (2 * levels)) > FIT_PARTS {
+        levels -= 1;
+    }
     let mut out = Vec::new();
-    for t in triangles {
+    for (t, &h) in triangles.iter().zip(&holders) {
         let p = t.map(|i| positions[i as usize]);
-        near.clear();
-        tree.within(p[0], r_max * r_max, &mut near);
-        let holders = near
-            .iter()
-            .filter(|&&k| {
-                let b = &balls[k as usize];
-                p.iter().all(|&x| dist2(x, b.center) <= b.radius * b.radius)
-            })
-            .count();
-        if holders <= 1 {
+        if h <= 1 {
             out.push(p);
         } else {
             cut(p, levels, &mut out);
@@ -521,6 +535,11 @@ pub fn shrink_union(
 /// lowers is this estimate; the balls' validity does not depend on it).
 pub const DESCENT_SAMPLES: usize = 100_000;
 
+/// Candidate centres per ball whose outside volume [`descend`] counts: the
+/// ones with the smallest outside cap (a work limit: each count is a range
+/// query over the lattice).
+pub const DESCENT_CANDIDATES: usize = 8;
+
 /// Rounds of [`descend`] over every ball at most (a work limit).
 pub const DESCENT_ROUNDS: usize = 4;
 
@@ -611,6 +630,7 @@ pub fn descend(
     let mut alive = vec![true; balls.len()];
     let (mut corners, mut near, mut old, mut new) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut tried: Vec<(f64, u32, f64)> = Vec::new();
     let mut rounds = 0;
     for _ in 0..DESCENT_ROUNDS {
         rounds += 1;
@@ -656,6 +676,10 @@ pub fn descend(
             near.clear();
             pool_tree.within(b.center, b.radius * b.radius, &mut near);
             near.sort_unstable();
+            // The candidates within the protrusion bound, with their
+            // radius; only the few with the smallest outside cap are
+            // counted on the lattice (each count is a range query).
+            tried.clear();
             for &j in &near {
                 if j == j0 {
                     continue;
@@ -665,13 +689,15 @@ pub fn descend(
                 if stop <= 0.0 {
                     continue;
                 }
-                let c = pool.centres[j as usize];
-                let f2 = farthest2(&corners, c, stop * stop);
-                if f2 > stop * stop {
-                    continue;
+                let f2 = farthest2(&corners, pool.centres[j as usize], stop * stop);
+                if f2 <= stop * stop {
+                    let r = radius_for(f2, margin);
+                    tried.push((cap(r, d), j, r));
                 }
-                let r = radius_for(f2, margin);
-                let g = gain(c, r, &mut new);
+            }
+            tried.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            for &(_, j, r) in tried.iter().take(DESCENT_CANDIDATES) {
+                let g = gain(pool.centres[j as usize], r, &mut new);
                 if g < best.0 || (g == best.0 && r < best.2) {
                     best = (g, j, r);
                 }
@@ -762,6 +788,23 @@ mod tests {
         }
     }
 
+    /// Candidate centres: the balls' own (depth 0), then the inner points
+    /// of an `n`-lattice over the unit cube, each with its true depth.
+    fn pool_with_lattice(balls: &[Ball], n: usize) -> (Vec<Point3>, Vec<f64>) {
+        let mut centres: Vec<Point3> = balls.iter().map(|b| b.center).collect();
+        let mut depth: Vec<f64> = vec![0.0; centres.len()];
+        for i in 1..n {
+            for j in 1..n {
+                for k in 1..n {
+                    let c = [i, j, k].map(|x| x as f64 / n as f64);
+                    depth.push(c.iter().map(|&x| x.min(1.0 - x)).fold(1.0, f64::min));
+                    centres.push(c);
+                }
+            }
+        }
+        (centres, depth)
+    }
+
     fn whole(balls: &[Ball], p: &[Point3; 3]) -> bool {
         balls.iter().any(|b| p.iter().all(|&x| b.contains(x)))
     }
@@ -805,17 +848,7 @@ mod tests {
             let (p, t, balls0) = covered_cube(seed);
             // Candidate centres: the balls' own, and a lattice inside the
             // cube with its true depth.
-            let mut centres: Vec<Point3> = balls0.iter().map(|b| b.center).collect();
-            let mut depth: Vec<f64> = vec![0.0; centres.len()];
-            for i in 1..8 {
-                for j in 1..8 {
-                    for k in 1..8 {
-                        let c = [i, j, k].map(|x| x as f64 / 8.0);
-                        depth.push(c.iter().map(|&x| x.min(1.0 - x)).fold(1.0, f64::min));
-                        centres.push(c);
-                    }
-                }
-            }
+            let (centres, depth) = pool_with_lattice(&balls0, 8);
             let mut balls = balls0.clone();
             let mut at: Vec<u32> = (0..balls.len() as u32).collect();
             let parts = split_shared(&p, &t, &balls, FIT_LEVELS);
@@ -853,19 +886,9 @@ mod tests {
     fn the_descent_lowers_the_outside_count_and_keeps_every_finest_part() {
         for seed in 1..=10 {
             let (p, t, mut balls) = covered_cube(seed);
-            let mut centres: Vec<Point3> = balls.iter().map(|b| b.center).collect();
+            let (centres, depth) = pool_with_lattice(&balls, 6);
             let mut at: Vec<u32> = (0..balls.len() as u32).collect();
             shrink_union(&p, &t, &mut balls, &mut at, 0.0);
-            let mut depth: Vec<f64> = vec![0.0; centres.len()];
-            for i in 1..6 {
-                for j in 1..6 {
-                    for k in 1..6 {
-                        let c = [i, j, k].map(|x| x as f64 / 6.0);
-                        depth.push(c.iter().map(|&x| x.min(1.0 - x)).fold(1.0, f64::min));
-                        centres.push(c);
-                    }
-                }
-            }
             let inside = |qs: &[Point3]| -> Vec<bool> {
                 qs.iter()
                     .map(|q| q.iter().all(|&x| (0.0..=1.0).contains(&x)))

@@ -780,18 +780,20 @@ pub struct Settings {
     /// [`Spacing::Auto`].
     #[serde(default)]
     pub spacing: Spacing,
-    /// With `--cover surface`: after the cover, each chosen ball shrinks to
-    /// the radius its share of the triangles needs (each triangle goes to
-    /// the chosen ball that holds it with the most room; a ball left with no
-    /// share keeps its radius). The balls are checked again after. Default
-    /// `true`; `false` keeps the paper's radius (pole radius plus offset).
+    /// With `--cover surface`: after the cover the chosen balls are made
+    /// tighter (`pipeline::tighten`): each shrinks to what its share of the
+    /// triangles needs, then to the parts no other ball holds (a ball that
+    /// needs none is dropped). The balls are checked again after. Default
+    /// `true`; `false` keeps the paper's radius (pole radius plus offset)
+    /// and pole, and turns [`Settings::fit`] off too.
     #[serde(default = "default_shrink")]
     pub shrink: bool,
-    /// With `--cover surface`: after the cover and before shrinking, each
-    /// chosen ball moves to the candidate centre (an inner pole) that holds
-    /// its share of the triangles with the least outside cap
-    /// ([`crate::fit`]). The balls are checked again after. Default `true`;
-    /// `false` keeps every ball at the pole it was grown from.
+    /// With `--cover surface` and [`Settings::shrink`]: each chosen ball
+    /// also moves, first to the inner pole that holds its share of the
+    /// triangles with the least outside cap ([`crate::fit::fit`]), and at
+    /// the end by a descent on the union's outside volume
+    /// ([`crate::fit::descend`]). Default `true`; `false` keeps every ball
+    /// at the pole it was grown from.
     #[serde(default = "default_shrink")]
     pub fit: bool,
     /// When the vertex cover is solved in rounds of points (large offsets).

@@ -356,6 +356,7 @@ def cover(
     threads: Optional[int] = None,
     spacing: Optional[Offset] = None,
     shrink: bool = True,
+    fit: bool = True,
     memory_limit: Optional[str] = None,
 ) -> Cover:
     """Covers a mesh with few balls: ``ballcover approx`` on arrays.
@@ -384,8 +385,13 @@ def cover(
       (``"auto"``, the default: with ``cover="surface"`` 1.5 times the
       offset, else off; ``"off"``; or a length or percentage as for
       ``offset``). The report's ``sampling`` says how many points were added.
-    - ``shrink``: with ``cover="surface"``, shrink each ball to what its
-      share of the triangles needs (default ``True``).
+    - ``shrink``: with ``cover="surface"``, make the balls tighter: each
+      shrinks to the parts of the surface no other ball holds, and balls
+      that need none are dropped (default ``True``; ``False`` keeps the
+      paper's radius and pole, as ``--no-shrink``).
+    - ``fit``: with ``shrink``, also move each ball to the inner pole that
+      holds its share with the least of it outside (default ``True``;
+      ``False`` as ``--no-fit``).
     - ``memory_limit``: refuse, before it starts, a set cover whose
       estimated peak memory is above this (``"8G"``, ``"500M"``, ``"off"``;
       ``None``: ``"auto"``, 90% of the memory available), raising
@@ -421,6 +427,7 @@ def cover(
         _threads(threads),
         _option_text(spacing, "spacing"),
         bool(shrink),
+        bool(fit),
         _option_text(memory_limit, "memory_limit"),
     )
     _warn(warns)

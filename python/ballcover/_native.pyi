@@ -37,6 +37,7 @@ def cover(
     threads: Optional[int],
     spacing: Optional[str],
     shrink: bool,
+    fit: bool,
     memory_limit: Optional[str],
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], str, List[str]]: ...
 def verify(

@@ -301,7 +301,7 @@ type CoverOut<'py> = (
 #[pyfunction]
 #[pyo3(signature = (vertices, faces, source, offset, count, cover, engine, time_limit,
                     highs_time_limit, fix_orientation, inside, scale, metrics, threads,
-                    spacing, shrink, memory_limit))]
+                    spacing, shrink, fit, memory_limit))]
 #[allow(clippy::too_many_arguments)]
 fn cover<'py>(
     py: Python<'py>,
@@ -321,6 +321,7 @@ fn cover<'py>(
     threads: Option<usize>,
     spacing: Option<&str>,
     shrink: bool,
+    fit: bool,
     memory_limit: Option<&str>,
 ) -> PyResult<CoverOut<'py>> {
     let input = (points(&vertices, "vertices"), self::faces(&faces));
@@ -337,6 +338,7 @@ fn cover<'py>(
                 .map_err(settings_error)?;
         }
         settings.shrink = shrink;
+        settings.fit = fit;
         if let Some(m) = memory_limit {
             settings.limits.memory_limit =
                 m.parse::<settings::MemoryLimit>().map_err(settings_error)?;

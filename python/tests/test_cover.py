@@ -69,6 +69,32 @@ def test_surface_cover_holds_every_triangle():
     assert plain["verdict"]["surface_check"]["uncovered"] == 0
 
 
+def test_tightening_stages_follow_shrink_and_fit():
+    """The surface cover's tightening is reported stage by stage; fit=False
+    keeps the poles, shrink=False the paper's balls; each is certified."""
+    v, f = ballcover.load(mesh_path("organic/decimated_knight_502v.off"))
+    runs = {
+        (s, ft): ballcover.cover(v, f, cover="surface", offset="4%", shrink=s, fit=ft)
+        for s, ft in [(True, True), (True, False), (False, True)]
+    }
+    full, kept, plain = runs[(True, True)], runs[(True, False)], runs[(False, True)]
+    assert full.report["fit"] is not None and full.report["descent"] is not None
+    assert full.report["united"] is not None
+    assert kept.report["fit"] is None and kept.report["descent"] is None
+    assert kept.report["shrink"] is not None and kept.report["united"] is not None
+    for key in ["fit", "shrink", "united", "descent"]:
+        assert plain.report[key] is None
+    # Without fitting the centres are the paper's poles: a subset of the
+    # untightened run's at the same offset, no ball larger.
+    by_centre = {tuple(c): r for c, r in zip(plain.centers, plain.radii)}
+    for c, r in zip(kept.centers, kept.radii):
+        assert r <= by_centre[tuple(c)]
+    for r in runs.values():
+        assert ballcover.verify(v, f, r.centers, r.radii, cover="surface",
+                                spacing=r.report["sampling"]["spacing"])["valid"]
+    assert full.report["quality"]["excess_volume"] <= plain.report["quality"]["excess_volume"]
+
+
 def test_count_meets_the_budget_and_reports_the_search():
     v, f = ballcover.load(mesh_path("organic/bunny_closed_1839v.obj"))
     r = ballcover.cover(v, f, count=40, metrics=False)

@@ -528,13 +528,14 @@ struct SamplingArgs {
     )]
     spacing: ballcover::settings::Spacing,
     /// With `--cover surface`: keep every chosen ball at the paper's radius
-    /// (pole radius plus offset) instead of shrinking it to what its share
-    /// of the triangles needs.
+    /// (pole radius plus offset) and pole, instead of tightening it (moved
+    /// to a better pole, shrunk to the parts of the surface no other ball
+    /// holds; balls that need none are dropped).
     #[arg(long)]
     no_shrink: bool,
     /// With `--cover surface`: keep every chosen ball at the pole it was
-    /// grown from instead of moving it to the inner pole that holds its
-    /// share of the triangles with the least of the ball outside.
+    /// grown from (it still shrinks) instead of moving it to the inner pole
+    /// that holds its share of the surface with the least of it outside.
     #[arg(long)]
     no_fit: bool,
 }

@@ -4,7 +4,7 @@
 //! without testing its points one by one (large offsets give balls with
 //! thousands of points).
 
-use crate::geom::Point3;
+use crate::geom::{Ball, Point3};
 
 const LEAF: usize = 12;
 const NONE: u32 = u32::MAX;
@@ -328,6 +328,79 @@ fn build(order: &mut [(Point3, u32)], offset: usize, nodes: &mut Vec<Node>) -> u
         nodes[id as usize].right = r;
     }
     id
+}
+
+/// The balls (grown by an offset) that hold a point: `|p - c|^2 <= (r +
+/// eps)^2`, the incidence's distance rule. Their centres are in one kd-tree per class of grown
+/// radius (a factor of two wide), each searched to its largest radius: a
+/// single tree searched to the largest radius of all would list every
+/// centre near a point whenever one ball is huge (the scale bench's five
+/// million vertices: 25 s a round for a few thousand points).
+pub struct BallIndex<'a> {
+    poles: &'a [Ball],
+    eps: f64,
+    /// `(largest grown radius, the class's balls, a tree over their centres)`.
+    classes: Vec<(f64, Vec<u32>, KdTree)>,
+}
+
+impl<'a> BallIndex<'a> {
+    /// Indexes `balls`, each grown by `eps`.
+    pub fn new(poles: &'a [Ball], eps: f64) -> BallIndex<'a> {
+        let mut by_class: std::collections::BTreeMap<i32, Vec<u32>> = Default::default();
+        for (b, ball) in poles.iter().enumerate() {
+            let r = ball.radius + eps;
+            if r.is_finite() && r >= 0.0 && ball.center.iter().all(|x| x.is_finite()) {
+                // Radii at or below the smallest positive f64 share a class.
+                let class = r.max(f64::MIN_POSITIVE).log2().floor() as i32;
+                by_class.entry(class).or_default().push(b as u32);
+            }
+        }
+        let classes = by_class
+            .into_values()
+            .map(|balls| {
+                let reach = balls
+                    .iter()
+                    .map(|&b| poles[b as usize].radius + eps)
+                    .fold(0.0, f64::max);
+                let centres: Vec<Point3> =
+                    balls.iter().map(|&b| poles[b as usize].center).collect();
+                (reach, balls, KdTree::new(&centres))
+            })
+            .collect();
+        BallIndex {
+            poles,
+            eps,
+            classes,
+        }
+    }
+
+    /// Appends the balls holding `p` to `out`, in no particular order.
+    ///
+    /// ```
+    /// use ballcover::geom::{kdtree::BallIndex, Ball};
+    /// let balls = [
+    ///     Ball { center: [0.0; 3], radius: 100.0 },
+    ///     Ball { center: [5.0, 0.0, 0.0], radius: 1.0 },
+    ///     Ball { center: [9.0, 0.0, 0.0], radius: 1.0 },
+    /// ];
+    /// let index = BallIndex::new(&balls, 0.5);
+    /// let mut out = Vec::new();
+    /// index.holding([6.4, 0.0, 0.0], &mut out);
+    /// out.sort();
+    /// assert_eq!(out, vec![0, 1]);
+    /// ```
+    pub fn holding(&self, p: Point3, out: &mut Vec<u32>) {
+        let mut near = Vec::new();
+        for (reach, balls, tree) in &self.classes {
+            near.clear();
+            tree.within(p, reach * reach, &mut near);
+            out.extend(near.iter().map(|&k| balls[k as usize]).filter(|&b| {
+                let ball = self.poles[b as usize];
+                let r = ball.radius + self.eps;
+                super::dist2(p, ball.center) <= r * r
+            }));
+        }
+    }
 }
 
 #[cfg(test)]

@@ -247,7 +247,7 @@ pub fn solve_by_rounds(
         })
         .collect();
     drop(sub_tree);
-    let index = BallIndex::new(&poles, eps);
+    let index = crate::geom::kdtree::BallIndex::new(&poles, eps);
     // Which balls list each point as a generator (for the new points).
     let mut gen_of: Vec<Vec<u32>> = vec![Vec::new(); n];
     for (b, g) in generators.iter().enumerate() {
@@ -646,64 +646,6 @@ pub fn feasible_over_all(
         out[k as usize] = w[j] / f64::from_bits(most[j].load(Ordering::Relaxed)).max(1.0);
     }
     out
-}
-
-/// The balls (grown by the offset) that hold a point, by the incidence's
-/// distance rule. Their centres are in one kd-tree per class of grown
-/// radius (a factor of two wide), each searched to its largest radius: a
-/// single tree searched to the largest radius of all would list every
-/// centre near a point whenever one ball is huge (the scale bench's five
-/// million vertices: 25 s a round for a few thousand points).
-struct BallIndex<'a> {
-    poles: &'a [Ball],
-    eps: f64,
-    /// `(largest grown radius, the class's balls, a tree over their centres)`.
-    classes: Vec<(f64, Vec<u32>, KdTree)>,
-}
-
-impl<'a> BallIndex<'a> {
-    fn new(poles: &'a [Ball], eps: f64) -> BallIndex<'a> {
-        let mut by_class: std::collections::BTreeMap<i32, Vec<u32>> = Default::default();
-        for (b, ball) in poles.iter().enumerate() {
-            let r = ball.radius + eps;
-            if r.is_finite() && r >= 0.0 && ball.center.iter().all(|x| x.is_finite()) {
-                // Radii at or below the smallest positive f64 share a class.
-                let class = r.max(f64::MIN_POSITIVE).log2().floor() as i32;
-                by_class.entry(class).or_default().push(b as u32);
-            }
-        }
-        let classes = by_class
-            .into_values()
-            .map(|balls| {
-                let reach = balls
-                    .iter()
-                    .map(|&b| poles[b as usize].radius + eps)
-                    .fold(0.0, f64::max);
-                let centres: Vec<Point3> =
-                    balls.iter().map(|&b| poles[b as usize].center).collect();
-                (reach, balls, KdTree::new(&centres))
-            })
-            .collect();
-        BallIndex {
-            poles,
-            eps,
-            classes,
-        }
-    }
-
-    /// Appends the balls holding `p` to `out`, in no particular order.
-    fn holding(&self, p: Point3, out: &mut Vec<u32>) {
-        let mut near = Vec::new();
-        for (reach, balls, tree) in &self.classes {
-            near.clear();
-            tree.within(p, reach * reach, &mut near);
-            out.extend(near.iter().map(|&k| balls[k as usize]).filter(|&b| {
-                let ball = self.poles[b as usize];
-                let r = ball.radius + self.eps;
-                crate::geom::dist2(p, ball.center) <= r * r
-            }));
-        }
-    }
 }
 
 /// Which of the points the balls `chosen` of `poles` (grown by `eps`) hold,

@@ -4,7 +4,7 @@
 //! [`crate::fit::shrink_union`], [`crate::fit::descend`]).
 
 use crate::fit::{self, Centres, DescentStats, FitStats, UnionStats};
-use crate::geom::kdtree::KdTree;
+use crate::geom::kdtree::BallIndex;
 use crate::geom::{dist2, Ball};
 use crate::mesh::ValidMesh;
 use crate::settings::Settings;
@@ -55,13 +55,12 @@ pub(super) fn tighten(
     } else {
         // Without fitting, every triangle is still whole in a ball: each
         // goes to the holder with the most room.
-        let tree = KdTree::new(&balls.iter().map(|b| b.center).collect::<Vec<_>>());
-        let r_max = balls.iter().map(|b| b.radius).fold(0.0, f64::max);
         let current = balls.clone();
+        let index = BallIndex::new(&current, 0.0);
         out.shrink = Some(shrink::shrink(&m.positions, &m.triangles, balls, |t| {
             let tri = m.triangles[t];
             let mut near = Vec::new();
-            tree.within(m.positions[tri[0] as usize], r_max * r_max, &mut near);
+            index.holding(m.positions[tri[0] as usize], &mut near);
             near.sort_unstable();
             near.retain(|&k| {
                 let b = &current[k as usize];
@@ -79,7 +78,10 @@ pub(super) fn tighten(
         margin,
     ));
     if settings.fit {
-        let solid = WindingNumber::new(&m.positions, &m.triangles);
+        // Inside as the mesh decides it: on the triangles a sampled mesh
+        // refines (fewer of them, and fewer boundary loops to cap).
+        let sm = mesh.solid_mesh();
+        let solid = WindingNumber::new(&sm.positions, &sm.triangles);
         out.descent = Some(fit::descend(
             &m.positions,
             &m.triangles,
