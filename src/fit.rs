@@ -418,7 +418,13 @@ impl<'a> Parts<'a> {
                 if apart(c, r) || held_by_other(&p) {
                     continue; // others hold it
                 }
-                if level == UNION_LEVELS {
+                // No other ball meets it: every finer part needs this one,
+                // and the farthest point of any of them is one of its corners.
+                let alone = !others.iter().any(|b| {
+                    let q = b.radius + r;
+                    dist2(c, b.center) <= q * q
+                });
+                if level == UNION_LEVELS || alone {
                     out.extend_from_slice(&p);
                     needed = true;
                     continue;
@@ -541,7 +547,7 @@ pub const DESCENT_SAMPLES: usize = 100_000;
 pub const DESCENT_CANDIDATES: usize = 8;
 
 /// Rounds of [`descend`] over every ball at most (a work limit).
-pub const DESCENT_ROUNDS: usize = 4;
+pub const DESCENT_ROUNDS: usize = 2;
 
 /// What the descent on the outside volume did.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]

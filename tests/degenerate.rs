@@ -76,7 +76,9 @@ fn assert_sound(name: &str, m: TriMesh) {
                 },
             );
             assert!(verdict.valid, "{name} at {offset}: {:?}", verdict.failure());
-            assert!(a.report.lower_bound <= a.report.balls, "{name}");
+            // The bound is the set cover's; tightening may only drop balls.
+            assert!(a.report.lower_bound <= a.report.cover_balls, "{name}");
+            assert!(a.report.balls <= a.report.cover_balls, "{name}");
         }
     }
 }

@@ -8,7 +8,7 @@ use ballcover::certify::inside::{InsideOracle, Verdict};
 use ballcover::cover::Status;
 use ballcover::mesh::{self, TriMesh, ValidMesh};
 use ballcover::pipeline::{approx, cover_candidates, cover_instance, Approximation};
-use ballcover::settings::Offset;
+use ballcover::settings::{CoverTarget, Offset};
 use ballcover::{testdata, Settings};
 
 mod common;
@@ -52,16 +52,20 @@ fn assert_certified(name: &str, m: &TriMesh, a: &Approximation) {
     assert_eq!(r.balls, a.balls.len());
     assert_eq!(r.error, None, "{name}");
     assert_ne!(r.status, Status::InternalError, "{name}");
-    assert!(r.lower_bound <= r.balls, "{name}: {r:?}");
+    // The bounds are the set cover's; tightening a surface cover may only
+    // drop balls from it.
+    assert!(r.balls <= r.cover_balls, "{name}: {r:?}");
+    assert!(r.cover_balls == r.balls || r.target == CoverTarget::Surface);
+    assert!(r.lower_bound <= r.cover_balls, "{name}: {r:?}");
     if let Some(g) = r.greedy_balls {
         assert!(r.lower_bound <= g);
     }
     // Each method's bound is at most the best one.
     let o = &r.overhead_bounds;
     for bound in [o.lp, o.thm3, o.thm4].into_iter().flatten() {
-        assert!(r.balls - bound <= r.lower_bound, "{name}: {r:?}");
+        assert!(r.cover_balls - bound <= r.lower_bound, "{name}: {r:?}");
     }
-    assert_eq!(r.optimal, r.lower_bound == r.balls, "{name}");
+    assert_eq!(r.optimal, r.lower_bound == r.cover_balls, "{name}");
 }
 
 /// The pipeline on `v` at `s`, certified; on meshes of at most 4000
@@ -94,18 +98,18 @@ fn approx_checked(name: &str, v: &ValidMesh, s: &Settings) -> (Approximation, bo
             "{name}{how}: lower bound above the optimum {opt}: {r:?}"
         );
         assert!(
-            opt <= r.balls,
+            opt <= r.cover_balls,
             "{name}{how}: fewer balls than the optimum {opt}"
         );
         let o = &r.overhead_bounds;
         for bound in [o.lp, o.thm3, o.thm4].into_iter().flatten() {
             assert!(
-                r.balls - bound <= opt,
+                r.cover_balls - bound <= opt,
                 "{name}{how}: overhead {bound} claims too much (optimum {opt}): {r:?}"
             );
         }
         if r.optimal {
-            assert_eq!(r.balls, opt, "{name}{how}: claimed optimal");
+            assert_eq!(r.cover_balls, opt, "{name}{how}: claimed optimal");
         }
         if let Some(g) = r.greedy_balls {
             assert!(g >= opt, "{name}{how}");
@@ -183,8 +187,7 @@ fn deterministic_across_thread_counts() {
 #[test]
 fn surface_cover_verifies_on_every_closed_mesh() {
     use ballcover::certify::coverage::triangles_not_in_one_ball;
-    use ballcover::settings::CoverTarget;
-    let (mut lines, mut against_optimum) = (Vec::new(), 0);
+    let (mut lines, mut against_optimum, mut brute) = (Vec::new(), 0, 0);
     for (name, v) in testdata::closed_meshes() {
         let vert = Settings {
             quality: None,
@@ -198,18 +201,24 @@ fn surface_cover_verifies_on_every_closed_mesh() {
         let (a, checked) = approx_checked(&name, &v, &surf);
         against_optimum += checked as usize;
         // With the automatic sampling the input triangles were cut at the
-        // spacing: each part (a triangle of the refined mesh, made again
-        // here) lies inside one ball, by brute force; and the certified
-        // check on the mesh as given agrees.
+        // spacing, and tightening leaves each triangle of the refined mesh
+        // (made again here) held piece by piece: each of its parts after
+        // `fit::UNION_LEVELS` midpoint cuts lies inside one ball, by brute
+        // force; and the certified check on the mesh as given agrees.
         let m = v.mesh();
         let fine = match a.report.sampling.spacing {
             Some(sp) => ballcover::refine::split_long_edges(m, sp),
             None => m.clone(),
         };
-        assert!(
-            triangles_not_in_one_ball(&fine.positions, &fine.triangles, &a.balls).is_empty(),
-            "{name}"
-        );
+        // (Brute force on the smaller ones: 64 parts a triangle.)
+        if fine.triangles.len() <= 20_000 {
+            let (pts, tris) = midpoint_parts(&fine, ballcover::fit::UNION_LEVELS);
+            assert!(
+                triangles_not_in_one_ball(&pts, &tris, &a.balls).is_empty(),
+                "{name}"
+            );
+            brute += 1;
+        }
         let c = ballcover::certify::surface::check_surface(
             &m.positions,
             &m.triangles,
@@ -231,6 +240,35 @@ fn surface_cover_verifies_on_every_closed_mesh() {
         against_optimum >= 15,
         "only {against_optimum} surface covers checked against the optimum"
     );
+    assert!(
+        brute >= 30,
+        "only {brute} surface covers checked part by part"
+    );
+}
+
+/// Every triangle of `m` cut `levels` times at its edge midpoints, as
+/// separate triangles (corners repeated).
+fn midpoint_parts(m: &TriMesh, levels: u32) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let mid = |p: [f64; 3], q: [f64; 3]| [0, 1, 2].map(|k| 0.5 * (p[k] + q[k]));
+    let mut parts: Vec<[[f64; 3]; 3]> = m
+        .triangles
+        .iter()
+        .map(|t| t.map(|i| m.positions[i as usize]))
+        .collect();
+    for _ in 0..levels {
+        parts = parts
+            .iter()
+            .flat_map(|p| {
+                let (ab, bc, ca) = (mid(p[0], p[1]), mid(p[1], p[2]), mid(p[2], p[0]));
+                [[p[0], ab, ca], [ab, p[1], bc], [ca, bc, p[2]], [ab, bc, ca]]
+            })
+            .collect();
+    }
+    let pts = parts.iter().flatten().copied().collect();
+    let tris = (0..parts.len() as u32)
+        .map(|k| [3 * k, 3 * k + 1, 3 * k + 2])
+        .collect();
+    (pts, tris)
 }
 
 /// `--count N`: the result has at most N balls, and the search saw a

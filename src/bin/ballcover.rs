@@ -1565,6 +1565,13 @@ fn approx_text(r: &ballcover::pipeline::ApproxReport, settings: &Settings) -> St
         r.balls,
         b(r.greedy_balls)
     );
+    if r.cover_balls != r.balls {
+        s += &format!(
+            "                   the set cover's {}, of which tightening dropped {} (the bounds below are the set cover's)\n",
+            r.cover_balls,
+            r.cover_balls - r.balls
+        );
+    }
     s += &format!(
         "lower bound        {} ({}); overhead at most: LP {}, Thm 3 {}, Thm 4 {}\n",
         r.lower_bound,

@@ -136,6 +136,13 @@ pub struct ApproxReport {
     /// [`BallFileInfo`](crate::export::BallFileInfo)).
     #[serde(rename = "ball_count")]
     pub balls: usize,
+    /// Balls of the set cover itself: what `lower_bound`, `optimal` and the
+    /// overhead bounds speak of. The same as `balls`, except that tightening
+    /// a surface cover may drop balls whose every part others hold (the
+    /// union then covers the surface where no single ball holds a whole
+    /// triangle, which the set cover's instance does not allow), leaving
+    /// fewer.
+    pub cover_balls: usize,
     /// Balls of the pure greedy algorithm (the paper's Greedy column).
     pub greedy_balls: Option<usize>,
     /// Greedy picks of the hybrid (Theorem 3's k).
@@ -638,6 +645,7 @@ pub fn cover_candidates(
         descent: tight.descent,
         candidates: all_balls.len(),
         balls: balls.len(),
+        cover_balls: res.count,
         greedy_balls: res.greedy_count,
         greedy_picks: res.greedy_picks,
         forced_before_greedy: res.forced_before_greedy,

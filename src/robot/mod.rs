@@ -345,7 +345,9 @@ pub struct LinkResult {
     pub balls: Vec<Ball>,
     /// The offset used, in metres.
     pub offset: f64,
-    /// The best proven lower bound on the number of balls.
+    /// The best proven lower bound on the number of balls of the link's set
+    /// cover (tightening a surface cover may drop balls whose parts others
+    /// hold, and leave fewer: the pipeline's `cover_balls`).
     pub lower_bound: usize,
     /// Sampled surface coverage (fraction), when measured.
     pub surface_coverage: Option<f64>,
