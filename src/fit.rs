@@ -18,8 +18,17 @@
 //!
 //! Every triangle keeps a ball that holds it through both steps (a ball's
 //! new radius holds every corner it was assigned), so the balls always
-//! cover the surface, and the summed cap never grows. The pipeline checks
-//! the result again ([`crate::certify::verify`]) as it does every ball set.
+//! cover the surface, and the summed cap never grows.
+//!
+//! Two stages follow, on the union rather than on whole triangles:
+//! [`shrink_union`] shrinks each ball to the parts (triangles cut at their
+//! edge midpoints [`UNION_LEVELS`] times) that no other ball holds, and
+//! drops the balls that need none; [`descend`] moves each ball again, to
+//! the pole whose radius for those parts leaves the least of the union
+//! outside the solid. After them every finest part lies in one ball, which
+//! the certified surface check confirms by cutting the same way. The
+//! pipeline checks the result again ([`crate::certify::verify`]) as it does
+//! every ball set.
 
 use crate::geom::kdtree::{BallIndex, KdTree};
 use crate::geom::{dist2, Ball, Point3};
