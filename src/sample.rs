@@ -179,7 +179,11 @@ pub(crate) fn spacing_at(
         Spacing::Auto if settings.target == CoverTarget::Vertices => Ok(None),
         Spacing::Auto => {
             let s = eps * auto_factor;
-            let limit = settings.limits.auto_sample_points;
+            // Points added, not points in all: a mesh with more vertices
+            // than the limit still gets its long edges split (a closed
+            // scan's patched holes are long triangles the poles see through).
+            let vertices = mesh.mesh().positions.len() as u64;
+            let limit = vertices.saturating_add(settings.limits.auto_sample_points);
             let n = estimate_points(mesh, s, limit);
             if n > limit {
                 return Ok(spacing_for_points(mesh, limit).map(|t| (t.max(s), true)));

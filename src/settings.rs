@@ -96,10 +96,11 @@ pub struct Limits {
     /// that would fit. Default 5 million.
     #[serde(default = "default_max_sample_points")]
     pub max_sample_points: u64,
-    /// Most sample points [`Spacing::Auto`] makes: beyond this its spacing
-    /// grows (reported), because a larger spacing only adds balls of lone
-    /// triangles, never a wrong cover. Default 30 000, where a surface
-    /// cover of a robot link at 8 to 20 balls stays well under a second.
+    /// Most sample points [`Spacing::Auto`] adds to the vertices: beyond
+    /// this its spacing grows (reported), because a larger spacing only adds
+    /// balls of lone triangles, never a wrong cover. Default 30 000, where a
+    /// surface cover of a robot link at 8 to 20 balls stays well under a
+    /// second.
     #[serde(default = "default_auto_sample_points")]
     pub auto_sample_points: u64,
     /// The most memory a set cover may take (`--memory-limit`): before

@@ -516,9 +516,11 @@ struct SamplingArgs {
     /// Split every edge longer than this at its midpoint before computing
     /// the poles (the surface does not move; the report says how many points
     /// were added): a percentage of the longest bounding-box edge (`1%`) or a
-    /// length. `auto`: with `--cover surface` the offset itself (then every
-    /// triangle lies in the grown pole ball of each of its corners), grown
-    /// where that would pass 30,000 points; with `--cover vertices` off.
+    /// length. `auto`: with `--cover surface` 1.5 times the offset (at 1
+    /// every triangle would lie in the grown pole ball of each of its
+    /// corners), grown where that would add more than 30,000 points, and
+    /// finer where it would leave fewer than 3,000; with `--cover vertices`
+    /// off.
     /// `off`: the vertices as they are.
     #[arg(
         long,
