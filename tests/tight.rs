@@ -424,3 +424,24 @@ fn a_sampled_open_mesh_decides_inside_on_its_coarse_triangles() {
         }
     }
 }
+
+/// Regression: a mesh with more vertices than `limits.auto_sample_points`
+/// got no sampling at all, so the pole balls saw through its long
+/// triangles (the closed bunny's patched bottom: max protrusion 2.5 times
+/// the offset at 3%). The limit counts the points added.
+#[test]
+fn auto_spacing_samples_a_mesh_with_more_vertices_than_its_limit() {
+    let v = load("robots/panda_collision/link1.stl");
+    let vertices = v.mesh().positions.len() as u64;
+    let mut s = Settings {
+        target: CoverTarget::Surface,
+        offset: "1%".parse().unwrap(),
+        ..Settings::default()
+    };
+    s.limits.auto_sample_points = vertices / 2;
+    let eps = 0.01 * v.report().bbox_longest_edge;
+    let (fine, sm) = sample::sample(&v, &s, eps).unwrap();
+    assert!(sm.coarsened && sm.added > 0, "{sm:?}");
+    assert!(sm.added as u64 <= s.limits.auto_sample_points, "{sm:?}");
+    assert_eq!(fine.mesh().positions.len(), sm.vertices + sm.added);
+}
