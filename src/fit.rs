@@ -180,10 +180,10 @@ pub fn fit(
                         continue;
                     }
                     let d = pool.depth[j as usize];
-                    // A radius whose cap at depth d reaches the best so
-                    // far cannot win: stop the farthest-corner scan there.
-                    let stop = cap_radius(best.0, d);
-                    let r = radius_for(need2(pool.centres[j as usize], stop * stop), 0.0);
+                    // The whole scan: a partial farthest corner once won a
+                    // tie here (`1002_tray_bottom_g23` at 3%, kept as a
+                    // regression test).
+                    let r = radius_for(need2(pool.centres[j as usize], f64::INFINITY), 0.0);
                     let c = cap(r, d);
                     if c < best.0 || (c == best.0 && j < best.1) {
                         best = (c, j, r);
@@ -215,27 +215,6 @@ pub fn fit(
         cap_before,
         cap_after: cap_of(balls, at),
     }
-}
-
-/// The radius at which the cap at `depth` reaches `c` (the inverse of
-/// [`cap`] in the radius, by bisection: it is increasing there).
-fn cap_radius(c: f64, depth: f64) -> f64 {
-    if !c.is_finite() {
-        return f64::INFINITY;
-    }
-    let (mut lo, mut hi) = (depth, depth.max(1e-300) * 2.0 + c.cbrt());
-    while cap(hi, depth) < c {
-        hi *= 2.0;
-    }
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if cap(mid, depth) < c {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    hi
 }
 
 /// Midpoint levels below a triangle that two or more balls hold that

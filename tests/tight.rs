@@ -445,3 +445,19 @@ fn auto_spacing_samples_a_mesh_with_more_vertices_than_its_limit() {
     assert!(sm.added as u64 <= s.limits.auto_sample_points, "{sm:?}");
     assert_eq!(fine.mesh().positions.len(), sm.vertices + sm.added);
 }
+
+/// Regression: fitting moved a ball to a pole whose radius came from a
+/// farthest-corner scan stopped early, and the final check refused the
+/// cover (2 triangles bare, gap 0.10) on this CAD part at 3%.
+#[test]
+fn fitting_a_cad_tray_keeps_every_triangle() {
+    let v = load("cad/1002_tray_bottom_g23.stl");
+    let s = Settings {
+        target: CoverTarget::Surface,
+        offset: "3%".parse().unwrap(),
+        ..Settings::default()
+    };
+    let a = pipeline::approx(&v, &s).unwrap();
+    assert!(a.report.fit.is_some());
+    assert!(certified(&v, &a));
+}
