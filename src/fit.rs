@@ -71,14 +71,7 @@ fn cap(radius: f64, depth: f64) -> f64 {
     h * h * (3.0 * radius - h)
 }
 
-/// The smallest f64 radius whose square holds `d2`, plus `margin`.
-fn radius_for(d2: f64, margin: f64) -> f64 {
-    let mut r = d2.sqrt();
-    while r * r < d2 {
-        r = f64::from_bits(r.to_bits() + 1);
-    }
-    r + margin
-}
+use crate::shrink::radius_for;
 
 /// Moves and resizes `balls`, each at candidate centre `at[k]`, so that
 /// every part (a triangle, or a piece of one cut at edge midpoints) still

@@ -46,6 +46,16 @@ pub fn margin(positions: &[Point3]) -> f64 {
     4.0 * crate::certify::surface::corner_error(scale)
 }
 
+/// The smallest f64 radius whose square holds `d2`, plus `margin` (the
+/// radius every shrunk or fitted ball gets for the corners it must hold).
+pub(crate) fn radius_for(d2: f64, margin: f64) -> f64 {
+    let mut r = d2.sqrt();
+    while r * r < d2 {
+        r = f64::from_bits(r.to_bits() + 1);
+    }
+    r + margin
+}
+
 /// Shrinks `balls` (changing radii only) so that every triangle still lies
 /// in one of them by its corners. `holders(t)` lists the indices into
 /// `balls` that contain triangle `t`'s three corners (every triangle must
@@ -123,11 +133,7 @@ where
             if !own {
                 continue;
             }
-            let mut r = n2.sqrt();
-            while r * r < n2 {
-                r = f64::from_bits(r.to_bits() + 1);
-            }
-            r += margin;
+            let r = radius_for(n2, margin);
             if r < b.radius {
                 b.radius = r;
                 moved = true;
